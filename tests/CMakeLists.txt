@@ -1,0 +1,17 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+# One test executable per area keeps incremental builds cheap on small machines.
+set(PRIORTRACK_TEST_AREAS core body io motion gp pca track cli)
+foreach(area IN LISTS PRIORTRACK_TEST_AREAS)
+  file(GLOB area_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(area_sources)
+    add_executable(test_${area} ${area_sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+    target_link_libraries(test_${area} PRIVATE priortrack GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json Ceres::ceres)
+    target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+    target_compile_definitions(test_${area} PRIVATE
+      PRIORTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      PRIORTRACK_CLI_PATH="$<TARGET_FILE:priortrack_cli>")
+    add_dependencies(test_${area} priortrack_cli)
+    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
+  endif()
+endforeach()

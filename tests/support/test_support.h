@@ -1,0 +1,64 @@
+// tests/support/test_support.h — shared helpers for the GoogleTest suite.
+//
+// * numeric_jacobian(): central differences, the one reference every analytic derivative in
+//   priortrack is checked against (CONVENTIONS.md habit 1).
+// * jacobians_match(): relative comparison with a tolerance stated by the caller, reporting
+//   the worst entry so that failures name the case.
+// * PRIORTRACK_DATA_OR_SKIP(): locates bundled CMU data or skips with a clear message.
+// * run_cli(): runs the priortrack executable and captures exit code, stdout and stderr.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace priortrack::testing {
+
+/// d f / d x by central differences with step h * max(1, |x_i|).
+Eigen::MatrixXd numeric_jacobian(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                                 const Eigen::VectorXd& x, double h = 1e-6);
+
+/// Gradient of a scalar function by central differences.
+Eigen::VectorXd numeric_gradient(const std::function<double(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x,
+                                 double h = 1e-6);
+
+/// Passes when |A - N| <= rel_tol * max(1, |N|_max) entrywise... precisely: the largest
+/// |A_ij - N_ij| divided by max(abs_floor, max|N|) is at most rel_tol. The message names
+/// `what`, the worst entry and both values.
+::testing::AssertionResult jacobians_match(const Eigen::MatrixXd& analytic, const Eigen::MatrixXd& numeric,
+                                           double rel_tol, const std::string& what, double abs_floor = 1.0);
+
+/// Path of a bundled data file (relative to PRIORTRACK_DATA or ../shared/data), or nullopt.
+std::optional<std::filesystem::path> data_file(const std::string& relative);
+
+/// Repository source directory (for fixtures in tests/fixtures).
+std::filesystem::path source_dir();
+std::filesystem::path fixture(const std::string& name);
+
+/// A fresh empty temporary directory for this test (removed at process exit is not promised).
+std::filesystem::path temp_dir(const std::string& tag);
+
+struct CliResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+/// Runs the built `priortrack` executable with `args` (no shell quoting issues: each arg is
+/// quoted). Environment is inherited.
+CliResult run_cli(const std::vector<std::string>& args);
+
+}  // namespace priortrack::testing
+
+/// Declares `const std::filesystem::path var` for a bundled data file, or skips the test.
+#define PRIORTRACK_DATA_OR_SKIP(var, relative)                                                        \
+  const auto var##_opt = ::priortrack::testing::data_file(relative);                                  \
+  if (!var##_opt) {                                                                                   \
+    GTEST_SKIP() << "bundled mocap '" << (relative)                                                    \
+                 << "' not found: set PRIORTRACK_DATA to the folder holding cmu/ and cmu-bvh-iclone/"; \
+  }                                                                                                   \
+  const std::filesystem::path var = *var##_opt
