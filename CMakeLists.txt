@@ -26,21 +26,54 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Threads REQUIRED)
 
-# ---- library -------------------------------------------------------------
-file(GLOB_RECURSE PRIORTRACK_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
-add_library(priortrack ${PRIORTRACK_SOURCES})
+# ---- libraries ---------------------------------------------------------------
+# One static library per area (src/<area>/*.cpp), linked along the dependency order
+#   core <- body <- motion <- io <- gp <- track <- pca
+# and one umbrella target priortrack::priortrack that links them all.
+set(PRIORTRACK_AREAS core body motion io gp track pca)
+set(PRIORTRACK_DEPS_core "")
+set(PRIORTRACK_DEPS_body core)
+set(PRIORTRACK_DEPS_motion body)
+set(PRIORTRACK_DEPS_io motion)
+set(PRIORTRACK_DEPS_gp io)
+set(PRIORTRACK_DEPS_track gp)
+set(PRIORTRACK_DEPS_pca track)
+set(PRIORTRACK_AREA_TARGETS "")
+foreach(area IN LISTS PRIORTRACK_AREAS)
+  file(GLOB area_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${area}/*.cpp)
+  if(NOT area_sources)
+    continue()
+  endif()
+  set(target priortrack_${area})
+  add_library(${target} STATIC ${area_sources})
+  target_include_directories(${target}
+    PUBLIC
+      $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  target_link_libraries(${target}
+    PUBLIC Eigen3::Eigen
+    PRIVATE Ceres::ceres nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
+  foreach(dep IN LISTS PRIORTRACK_DEPS_${area})
+    # walk down the chain to the nearest area that has sources
+    set(d ${dep})
+    while(d AND NOT TARGET priortrack_${d})
+      set(d ${PRIORTRACK_DEPS_${d}})
+    endwhile()
+    if(d)
+      target_link_libraries(${target} PUBLIC priortrack_${d})
+    endif()
+  endforeach()
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter -Wno-restrict>)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${area})
+  add_library(priortrack::${area} ALIAS ${target})
+  list(APPEND PRIORTRACK_AREA_TARGETS ${target})
+endforeach()
+add_library(priortrack INTERFACE)
 add_library(priortrack::priortrack ALIAS priortrack)
-target_include_directories(priortrack
-  PUBLIC
-    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_compile_features(priortrack PUBLIC cxx_std_20)
-target_link_libraries(priortrack
-  PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
-target_compile_options(priortrack PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter -Wno-restrict>)
-set_target_properties(priortrack PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME priortrack)
+target_link_libraries(priortrack INTERFACE ${PRIORTRACK_AREA_TARGETS})
+set_target_properties(priortrack PROPERTIES EXPORT_NAME priortrack)
 
 # ---- command-line tool ---------------------------------------------------
 file(GLOB PRIORTRACK_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)
@@ -50,7 +83,7 @@ target_link_libraries(priortrack_cli PRIVATE priortrack CLI11::CLI11 nlohmann_js
 target_include_directories(priortrack_cli PRIVATE ${PROJECT_SOURCE_DIR}/tools ${PROJECT_SOURCE_DIR}/src)
 
 # ---- install / package config ---------------------------------------------
-install(TARGETS priortrack EXPORT priortrackTargets
+install(TARGETS priortrack ${PRIORTRACK_AREA_TARGETS} EXPORT priortrackTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -6,12 +6,21 @@ foreach(area IN LISTS PRIORTRACK_TEST_AREAS)
   file(GLOB area_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(area_sources)
     add_executable(test_${area} ${area_sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
-    target_link_libraries(test_${area} PRIVATE priortrack GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json Ceres::ceres)
+    # Link only the area's own library (and what it depends on), so a half-finished file in
+    # another area never breaks this area's tests; the cli tests use everything.
+    if(TARGET priortrack_${area})
+      set(area_lib priortrack_${area})
+    else()
+      set(area_lib priortrack)
+    endif()
+    target_link_libraries(test_${area} PRIVATE ${area_lib} GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json Ceres::ceres)
     target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
     target_compile_definitions(test_${area} PRIVATE
       PRIORTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       PRIORTRACK_CLI_PATH="$<TARGET_FILE:priortrack_cli>")
-    add_dependencies(test_${area} priortrack_cli)
+    if(area STREQUAL "cli")
+      add_dependencies(test_${area} priortrack_cli)
+    endif()
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
   endif()
 endforeach()
