@@ -1,5 +1,7 @@
 #include "priortrack/body/rotation.h"
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <numbers>
@@ -168,6 +170,74 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d m;
   m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
   return m;
+}
+
+namespace {
+// Below this angle the trigonometric ratios of the exponential map lose digits to
+// cancellation; their Taylor series (truncated after the theta^4 terms) are exact to
+// double precision there.
+constexpr double kSmallAngle = 1e-4;
+}  // namespace
+
+Eigen::Matrix3d so3_exp(const Eigen::Vector3d& r) {
+  const double theta2 = r.squaredNorm();
+  const double theta = std::sqrt(theta2);
+  double a, b;  // sin(t)/t and (1 - cos(t))/t^2
+  if (theta < kSmallAngle) {
+    a = 1.0 - theta2 / 6.0 + theta2 * theta2 / 120.0;
+    b = 0.5 - theta2 / 24.0 + theta2 * theta2 / 720.0;
+  } else {
+    a = std::sin(theta) / theta;
+    b = (1.0 - std::cos(theta)) / theta2;
+  }
+  const Eigen::Matrix3d k = skew(r);
+  return Eigen::Matrix3d::Identity() + a * k + b * (k * k);
+}
+
+Eigen::Vector3d so3_log(const Eigen::Matrix3d& m) {
+  Eigen::Quaterniond q(m);  // Shepperd's method: robust for every angle
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  const Eigen::Vector3d v = q.vec();
+  const double n = v.norm();
+  const double w = q.w();
+  // r = 2 atan2(n, w) v / n; for small n use atan(x)/x = 1 - x^2/3 with x = n/w (w ~ 1 there).
+  double scale;
+  if (n < kSmallAngle) scale = 2.0 / w * (1.0 - n * n / (3.0 * w * w));
+  else scale = 2.0 * std::atan2(n, w) / n;
+  return scale * v;
+}
+
+Eigen::Matrix3d so3_left_jacobian(const Eigen::Vector3d& r) {
+  const double theta2 = r.squaredNorm();
+  const double theta = std::sqrt(theta2);
+  double b, c;  // (1 - cos t)/t^2 and (t - sin t)/t^3
+  if (theta < kSmallAngle) {
+    b = 0.5 - theta2 / 24.0 + theta2 * theta2 / 720.0;
+    c = 1.0 / 6.0 - theta2 / 120.0 + theta2 * theta2 / 5040.0;
+  } else {
+    b = (1.0 - std::cos(theta)) / theta2;
+    c = (theta - std::sin(theta)) / (theta2 * theta);
+  }
+  const Eigen::Matrix3d k = skew(r);
+  return Eigen::Matrix3d::Identity() + b * k + c * (k * k);
+}
+
+Eigen::Matrix3d so3_left_jacobian_inverse(const Eigen::Vector3d& r) {
+  const double theta2 = r.squaredNorm();
+  const double theta = std::sqrt(theta2);
+  double d;  // (1 - t sin t / (2 (1 - cos t))) / t^2
+  if (theta < kSmallAngle) {
+    d = 1.0 / 12.0 + theta2 / 720.0 + theta2 * theta2 / 30240.0;
+  } else {
+    const double n = std::round(theta / (2.0 * kPi));
+    if (n > 0 && std::abs(theta - 2.0 * kPi * n) < 1e-9)
+      throw InvalidArgument("so3_left_jacobian_inverse: |r| = " + std::to_string(theta) +
+                            " is a multiple of 2*pi, where the exponential map is singular");
+    d = (1.0 - theta * std::sin(theta) / (2.0 * (1.0 - std::cos(theta)))) / theta2;
+  }
+  const Eigen::Matrix3d k = skew(r);
+  return Eigen::Matrix3d::Identity() - 0.5 * k + d * (k * k);
 }
 
 }  // namespace priortrack

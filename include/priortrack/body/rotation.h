@@ -46,4 +46,27 @@ double unwrap_near(double angle, double reference) noexcept;
 /// Skew-symmetric matrix [v]x with [v]x w = v x w.
 Eigen::Matrix3d skew(const Eigen::Vector3d& v);
 
+// ---- SO(3) exponential map ------------------------------------------------------------------
+// Rotation vectors r (radians): the rotation by |r| about r / |r|. Derivatives use the left
+// (spatial) perturbation dR = [w]x R, the convention of body/kinematics.h, so that
+//   so3_exp(r + dr) = so3_exp(so3_left_jacobian(r) * dr) * so3_exp(r) + O(|dr|^2).
+// (Added for motion/parameterization.h's exponential-map encoding, thesis ch. 7.1.1.)
+
+/// exp([r]x) by Rodrigues' formula, with Taylor series below |r| = 1e-4 so that it is accurate
+/// to machine precision near the identity.
+Eigen::Matrix3d so3_exp(const Eigen::Vector3d& r);
+
+/// Principal logarithm: r with |r| in [0, pi] and so3_exp(r) == m (m orthonormal, det +1).
+/// Computed through the unit quaternion, so it is accurate near 0 and near pi; at exactly pi
+/// the sign of r is arbitrary (r and -r are the same rotation).
+Eigen::Vector3d so3_log(const Eigen::Matrix3d& m);
+
+/// Left Jacobian J_l(r) = sum_k [r]x^k / (k+1)!: the angular velocity (left perturbation) that
+/// a change dr of the rotation vector induces, w = J_l(r) dr. Series below |r| = 1e-4.
+Eigen::Matrix3d so3_left_jacobian(const Eigen::Vector3d& r);
+
+/// Inverse of the left Jacobian; singular at |r| = 2*pi*n (n > 0), the exp-map discontinuity
+/// the thesis mentions (ch. 7.1.1). Throws InvalidArgument within 1e-9 of such a radius.
+Eigen::Matrix3d so3_left_jacobian_inverse(const Eigen::Vector3d& r);
+
 }  // namespace priortrack
