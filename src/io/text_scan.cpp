@@ -114,7 +114,9 @@ void append_number(std::string* out, double value, int significant, int min_deci
     const int magnitude = static_cast<int>(std::floor(std::log10(std::abs(value))));
     decimals = std::max(decimals, significant - 1 - magnitude);
   }
-  decimals = std::clamp(decimals, 0, 40);
+  // Beyond `significant` decimals the digits are noise for mocap values (1e-14 degrees is a
+  // rounding residue); capping keeps files readable without costing precision that matters.
+  decimals = std::clamp(decimals, 0, std::max(min_decimals, significant));
   std::array<char, 400> buf{};
   const auto [ptr, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), value, std::chars_format::fixed, decimals);
   std::string_view s(buf.data(), ec == std::errc() ? static_cast<size_t>(ptr - buf.data()) : 0);

@@ -47,8 +47,9 @@ bool parse_double(std::string_view token, double* out) noexcept;
 bool parse_int(std::string_view token, long long* out) noexcept;
 
 /// Appends `value` in plain decimal notation (never an exponent), with `significant` significant
-/// digits but at least `min_decimals` decimals, trailing zeros removed and "-0" printed as "0".
-/// With significant >= 9 and min_decimals = 6, angles in degrees round-trip to < 1e-6 degree.
+/// digits but at least `min_decimals` and at most max(min_decimals, significant) decimals,
+/// trailing zeros removed and "-0" printed as "0". The absolute error is at most
+/// 0.5 * 10^-min_decimals, so with min_decimals = 6 angles in degrees round-trip to < 1e-6 degree.
 void append_number(std::string* out, double value, int significant, int min_decimals = 6);
 std::string format_number(double value, int significant, int min_decimals = 6);
 
