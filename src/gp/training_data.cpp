@@ -1,0 +1,80 @@
+#include "priortrack/gp/training_data.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "priortrack/core/error.h"
+#include "priortrack/gp/sequences.h"
+
+namespace priortrack::gp {
+
+TrainingSet make_training_set(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vector<int>& lengths_in,
+                              const TrainingDataOptions& options) {
+  if (poses.rows() == 0 || poses.cols() == 0)
+    throw InvalidArgument("training data: expected a non-empty pose matrix, found " + std::to_string(poses.rows()) + "x" +
+                          std::to_string(poses.cols()));
+  if (!poses.allFinite()) throw InvalidArgument("training data: the pose matrix contains NaN or infinite values");
+  if (options.subsample < 1)
+    throw InvalidArgument("training data: expected subsample >= 1, found " + std::to_string(options.subsample));
+  const auto lengths = resolve_sequence_lengths(lengths_in, static_cast<int>(poses.rows()), "training data");
+
+  TrainingSet set;
+  std::vector<int> kept;  // distinct frames, in order
+  int row = 0;
+  for (int len : lengths) {
+    int n = 0;
+    const int first = static_cast<int>(kept.size());
+    for (int i = 0; i < len; i += options.subsample, ++n) kept.push_back(row + i);
+    set.sequence_lengths.push_back(n);
+    if (options.replicate_first_pose) {
+      set.source_rows.insert(set.source_rows.end(), kept.begin() + first, kept.end());
+      set.source_rows.push_back(kept[first]);
+      set.replica.insert(set.replica.end(), static_cast<std::size_t>(n), false);
+      set.replica.push_back(true);
+      ++set.sequence_lengths.back();
+    }
+    row += len;
+  }
+  if (!options.replicate_first_pose) {
+    set.source_rows = kept;
+    set.replica.assign(kept.size(), false);
+  }
+  set.mean = Eigen::VectorXd::Zero(poses.cols());
+  for (int r : kept) set.mean += poses.row(r).transpose();
+  set.mean /= static_cast<double>(kept.size());
+  set.Y.resize(static_cast<Eigen::Index>(set.source_rows.size()), poses.cols());
+  for (std::size_t i = 0; i < set.source_rows.size(); ++i)
+    set.Y.row(static_cast<Eigen::Index>(i)) = poses.row(set.source_rows[i]) - set.mean.transpose();
+  return set;
+}
+
+std::vector<int> constant_columns(const Eigen::Ref<const Eigen::MatrixXd>& poses, double relative_tolerance) {
+  std::vector<int> out;
+  if (poses.rows() == 0) return out;
+  const Eigen::RowVectorXd mean = poses.colwise().mean();
+  const Eigen::RowVectorXd sd = ((poses.rowwise() - mean).colwise().squaredNorm() / static_cast<double>(poses.rows()))
+                                    .cwiseSqrt();
+  const double largest = sd.size() ? sd.maxCoeff() : 0.0;
+  for (Eigen::Index j = 0; j < sd.size(); ++j)
+    if (sd[j] <= relative_tolerance * largest || largest == 0.0) out.push_back(static_cast<int>(j));
+  return out;
+}
+
+Eigen::MatrixXd remove_columns(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vector<int>& removed) {
+  std::vector<bool> drop(static_cast<std::size_t>(poses.cols()), false);
+  for (int c : removed) {
+    if (c < 0 || c >= poses.cols())
+      throw InvalidArgument("remove_columns: expected column indices in [0, " + std::to_string(poses.cols()) +
+                            "), found " + std::to_string(c));
+    drop[static_cast<std::size_t>(c)] = true;
+  }
+  const auto keep = static_cast<Eigen::Index>(std::count(drop.begin(), drop.end(), false));
+  Eigen::MatrixXd out(poses.rows(), keep);
+  Eigen::Index k = 0;
+  for (Eigen::Index c = 0; c < poses.cols(); ++c)
+    if (!drop[static_cast<std::size_t>(c)]) out.col(k++) = poses.col(c);
+  return out;
+}
+
+}  // namespace priortrack::gp
