@@ -28,10 +28,13 @@ void run_convert(const ConvertOptions& o) {
   const std::string in_ext = extension_of(parse_motion_spec(o.in).file.string());
   const std::string out_ext = extension_of(o.out);
   Motion m = o.input.load(o.in);
-  if (out_ext == ".amc" && !is_asf_compatible(m.skeleton)) {
-    // BVH -> AMC: the motion goes onto an ASF skeleton with the same joint names.
-    if (in_ext != ".bvh" || o.input.asf.empty())
-      throw InvalidArgument("writing '" + o.out + "' needs an ASF skeleton with the same joint names: pass --asf SKEL.asf");
+  const bool onto_asf = out_ext == ".amc" && in_ext == ".bvh" && !o.input.asf.empty();
+  std::string why;
+  if (out_ext == ".amc" && !onto_asf && !is_asf_compatible(m.skeleton, &why))
+    throw InvalidArgument("writing '" + o.out + "' needs an ASF skeleton with the same joint names (" + why +
+                          "): pass --asf SKEL.asf");
+  if (onto_asf) {
+    // BVH -> AMC: the motion goes onto the given ASF skeleton (same joint names).
     const Skeleton target = read_asf(o.input.asf);
     double residual = 0.0;
     m = transfer_to_skeleton(m, target, &residual);
