@@ -112,28 +112,31 @@ std::vector<double> prominent_maxima(const Eigen::VectorXd& x, int window, int l
 
 // Refined position of the peak of the unsmoothed x near `fallback` (a peak of the smoothed
 // signal): the vertex of the least-squares parabola through x over +-fit_half samples around
-// the largest raw sample within +-search_half. Smoothing flattens peaks, merges a nearby bump
-// into them and shifts them near the ends of a recording; the local fit does none of that
-// while still averaging out per-frame noise. `fallback` when the fit is no maximum there.
+// `fallback`, fitted once more around that vertex. Smoothing flattens peaks, merges a nearby
+// bump into them and shifts them near the ends of a recording; the local fit does not, while
+// still averaging out per-frame noise. The previous estimate is kept when a fit is no maximum
+// inside its window or moves further than search_half from `fallback`.
 double refine_peak(const Eigen::VectorXd& x, double fallback, int search_half, int fit_half) {
   const int n = static_cast<int>(x.size());
-  const int guess = static_cast<int>(std::lround(fallback));
-  int t0 = guess;
-  for (int j = std::max(0, guess - search_half); j <= std::min(n - 1, guess + search_half); ++j)
-    if (x[j] > x[t0]) t0 = j;
-  const int lo = std::max(0, t0 - fit_half), hi = std::min(n - 1, t0 + fit_half);
-  if (hi - lo < 2) return fallback;
-  Eigen::MatrixXd a(hi - lo + 1, 3);
-  Eigen::VectorXd b(hi - lo + 1);
-  for (int j = lo; j <= hi; ++j) {
-    const double u = j - t0;
-    a.row(j - lo) << 1.0, u, u * u;
-    b[j - lo] = x[j];
+  double centre = fallback;
+  for (int iteration = 0; iteration < 2; ++iteration) {
+    const int t0 = static_cast<int>(std::lround(centre));
+    const int lo = std::max(0, t0 - fit_half), hi = std::min(n - 1, t0 + fit_half);
+    if (hi - lo < 2) return centre;
+    Eigen::MatrixXd a(hi - lo + 1, 3);
+    Eigen::VectorXd b(hi - lo + 1);
+    for (int j = lo; j <= hi; ++j) {
+      const double u = j - t0;
+      a.row(j - lo) << 1.0, u, u * u;
+      b[j - lo] = x[j];
+    }
+    const Eigen::Vector3d c = a.colPivHouseholderQr().solve(b);
+    if (!(c[2] < 0)) return centre;
+    const double vertex = t0 - c[1] / (2 * c[2]);
+    if (!(vertex >= lo && vertex <= hi) || std::abs(vertex - fallback) > search_half) return centre;
+    centre = vertex;
   }
-  const Eigen::Vector3d c = a.colPivHouseholderQr().solve(b);
-  if (!(c[2] < 0)) return fallback;
-  const double vertex = t0 - c[1] / (2 * c[2]);
-  return vertex >= lo && vertex <= hi ? vertex : fallback;
+  return centre;
 }
 
 // Frames cut from the beginning and the end because they jump away from their neighbour by far

@@ -37,8 +37,9 @@
 // recorded, so the cycle it bounds is complete; a rise still climbing at the end, or a descent
 // from a peak before the start, is no event. The position is then refined on the unsmoothed s
 // (smoothing flattens peaks, merges nearby bumps into them and shifts them near the ends of a
-// recording): the vertex of the least-squares parabola over +-0.08 T around the largest raw
-// sample within +-0.1 T (fractional frames). An asymmetric peak biases the vertex by a fraction
+// recording): the vertex of the least-squares parabola over +-0.08 T around the smoothed peak,
+// refitted once around that vertex, and kept within +-0.1 T of the smoothed peak (fractional
+// frames). An asymmetric peak biases the vertex by a fraction
 // of a frame (0.6 frames, 5 ms, on the synthetic walker). On the CMU and iClone walks this maximum coincides with
 // initial contact within a few frames: the landing foot's toe comes down from its
 // dorsiflexion peak right after it. Right heel strike uses -s.
