@@ -268,7 +268,7 @@ void Sgplvm::save(const std::filesystem::path& path, const ModelMetadata& metada
   j["Y"] = detail::encode_matrix(data_.Y);
   j["mean"] = detail::encode_matrix(data_.mean);
   j["W"] = detail::encode_matrix(scales());
-  j["beta"] = detail::encode_matrix(kernel().log_parameters().array().exp().matrix());
+  j["beta"] = detail::encode_matrix(Eigen::Vector3d(kernel().beta1, kernel().beta2, kernel().beta3));
   j["active_set"] = detail::encode_ints(active_);
   j["sequence_lengths"] = detail::encode_ints(data_.sequence_lengths);
   j["source_rows"] = detail::encode_ints(data_.source_rows);

@@ -1,0 +1,108 @@
+// priortrack/gp/dynamics_prior.h — the learned GPDM latent dynamics as a prior over new
+// latent trajectories (ch. 6.1, eqs. 6.9, 6.14-6.17; ch. 6.2).
+//
+// Training transitions x_in -> x_out (X_in, X_out: N' x d, see gp/sequences.h) with the
+// linear + RBF kernel k_X (alpha1..alpha4, gp/kernel.h) define a GP on the first-order map
+// x_t = f(x_t-1) + noise. For one step (Algorithm 1 of ch. 6.2):
+//
+//   mu_X(x)       = X_out^T K_X^-1 k_X(x)
+//   sigma_X^2(x)  = k_X(x, x) - k_X(x)^T K_X^-1 k_X(x)     (k_X(x, x) includes 1/alpha4)
+//
+// (each latent coordinate has the same variance). For a window of new latent points
+// x'_1..x'_T that follows a fixed point x'_0 (the previous MAP estimate, eq. 6.16), the
+// density of the new motion with the training data held fixed (eq. 6.14) is the Gaussian
+// conditional of the new outputs X'_out = [x'_1..x'_T] given the new inputs
+// X'_in = [x'_0..x'_T-1] and the training pairs: with K_* = k_X(X_in, X'_in) (N' x T) and
+// K_** = k_X(X'_in, X'_in) + I/alpha4,
+//
+//   M = K_*^T K_X^-1 X_out                (T x d, row t = mean of x'_t)
+//   C = K_** - K_*^T K_X^-1 K_*           (T x T, shared by the d coordinates)
+//   -ln p(X'_out | X'_in, X, alpha) = d/2 ln|C| + 1/2 tr(C^-1 (X'_out - M)(X'_out - M)^T) + const.
+//
+// Tracking anneals it by an exponent lambda (ch. 6.2: "raising the dynamics density to a small
+// exponent ... for which the kernel matrix must also be updated to include X'_t"; lambda = 0.5):
+//
+//   E_dyn(X'; lambda) = lambda (d/2 ln|C| + 1/2 tr(C^-1 E E^T)),  E = X'_out - M.
+//
+// For a least-squares solver the two parts are offered separately: the whitened transition
+// residuals r = sqrt(lambda) L_C^-1 E (T*d values, C = L_C L_C^T, so 1/2 |r|^2 is the trace
+// part) with their Jacobian, and the log-determinant part lambda d/2 ln|C| with its gradient.
+// Window matrices hold one latent point per row; residuals and parameters are flattened
+// row-major (index t*d + c, i.e. frame by frame, as Ceres parameter blocks of size d).
+// With T = 1 the density is the one-step Gaussian N(x'_1; mu_X(x'_0), sigma_X^2(x'_0) I).
+//
+// Fair samples (fig. 6.3f) come in two kinds: kMarginal draws
+// x_t ~ N(mu_X(x_t-1), sigma_X^2(x_t-1) I) from the training GP alone; kSequential draws
+// exactly from the GP by adding every sampled transition to the conditioning set (a growing
+// Cholesky factor), so a trajectory never revisits a state with fresh independent noise.
+// kMean follows the mean prediction.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "priortrack/gp/kernel.h"
+
+namespace priortrack::gp {
+
+enum class DynamicsSampling { kMean, kMarginal, kSequential };
+
+class DynamicsPrior {
+ public:
+  struct Workspace {
+    explicit Workspace(const DynamicsPrior& prior);
+    Eigen::VectorXd k, Kinv_k;  ///< N'
+    Eigen::MatrixXd J_k_x;      ///< N' x d
+  };
+
+  DynamicsPrior() = default;
+  /// Factorises K_X (escalating jitter if needed; InvalidArgument if that fails or sizes
+  /// disagree).
+  DynamicsPrior(Eigen::MatrixXd X_in, Eigen::MatrixXd X_out, LinearRbfKernel kernel);
+  /// From stored precomputations (model files): predictions are bit-identical.
+  static DynamicsPrior from_precomputed(Eigen::MatrixXd X_in, Eigen::MatrixXd X_out, LinearRbfKernel kernel,
+                                        Eigen::MatrixXd Kinv, Eigen::MatrixXd Kinv_X_out, double jitter);
+
+  int size() const { return static_cast<int>(X_in_.rows()); }       ///< N'
+  int latent_dim() const { return static_cast<int>(X_in_.cols()); } ///< d
+  const Eigen::MatrixXd& inputs() const { return X_in_; }
+  const Eigen::MatrixXd& outputs() const { return X_out_; }
+  const LinearRbfKernel& kernel() const { return kernel_; }
+  const Eigen::MatrixXd& inverse_kernel_matrix() const { return Kinv_; }
+  const Eigen::MatrixXd& inverse_kernel_times_outputs() const { return Kinv_X_out_; }
+  double jitter() const { return jitter_; }
+
+  /// mu_X(x) into `next` (d), J (d x d) when non-null; returns sigma_X^2(x) and its gradient.
+  double predict(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::Ref<Eigen::VectorXd> next,
+                 Eigen::MatrixXd* J_mean_x = nullptr, Eigen::VectorXd* J_var_x = nullptr) const;
+  void mean(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::Ref<Eigen::VectorXd> next,
+            Eigen::MatrixXd* J_mean_x = nullptr) const;
+  double variance(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::VectorXd* J_var_x = nullptr) const;
+
+  /// E_dyn of a window (T x d) after `previous` (d); gradient w.r.t. the window (T x d) when
+  /// non-null. lambda > 0 (1: the plain conditional density, 0.5 when tracking).
+  double window_energy(const Eigen::Ref<const Eigen::VectorXd>& previous, const Eigen::Ref<const Eigen::MatrixXd>& window,
+                       double lambda, Eigen::MatrixXd* J_window = nullptr) const;
+  /// r = sqrt(lambda) L_C^-1 (X'_out - M), T*d values; J_r_window (T*d x T*d) when non-null.
+  void window_residuals(const Eigen::Ref<const Eigen::VectorXd>& previous, const Eigen::Ref<const Eigen::MatrixXd>& window,
+                        double lambda, Eigen::VectorXd& r, Eigen::MatrixXd* J_r_window = nullptr) const;
+  /// lambda d/2 ln|C|, gradient w.r.t. the window (T x d) when non-null.
+  double window_log_det(const Eigen::Ref<const Eigen::VectorXd>& previous, const Eigen::Ref<const Eigen::MatrixXd>& window,
+                        double lambda, Eigen::MatrixXd* J_window = nullptr) const;
+
+  /// A trajectory of `steps` + 1 rows starting at x0 (row 0), drawn with `seed`.
+  Eigen::MatrixXd sample(const Eigen::Ref<const Eigen::VectorXd>& x0, int steps, std::uint64_t seed,
+                         DynamicsSampling mode) const;
+
+ private:
+  struct Window;
+  void compute_window(const Eigen::Ref<const Eigen::VectorXd>& previous, const Eigen::Ref<const Eigen::MatrixXd>& window,
+                      Window& w) const;
+  void window_gradient(const Window& w, double lambda, bool trace_part, bool log_det_part, Eigen::MatrixXd& J) const;
+
+  Eigen::MatrixXd X_in_, X_out_, Kinv_, Kinv_X_out_;
+  LinearRbfKernel kernel_;
+  double jitter_ = 0.0;
+};
+
+}  // namespace priortrack::gp

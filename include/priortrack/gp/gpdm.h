@@ -1,0 +1,186 @@
+// priortrack/gp/gpdm.h — Gaussian Process Dynamical Model and Balanced GPDM (ch. 6.1).
+//
+// A GPDM pairs the reconstruction GP of the SGPLVM (poses from latent positions, RBF kernel
+// beta1..beta3, scales W; eq. 6.5) with a GP over first-order latent dynamics (linear + RBF
+// kernel alpha1..alpha4; eq. 6.9). Several training sequences share one latent space: X_in
+// and X_out skip the transitions between sequences, and the first latent position of every
+// sequence gets an isotropic Gaussian prior (ch. 6.1). Learning minimises (eq. 6.12, 6.13)
+//
+//   L = lambda [d/2 ln|K_X| + 1/2 tr(K_X^-1 X_out X_out^T)]
+//       + 1/2 sum_{sequences s} |x_(s,1)|^2
+//       - N ln|W| + D/2 ln|K_Y| + 1/2 tr(K_Y^-1 Y W^2 Y^T)
+//       + sum_i ln alpha_i + sum_i ln beta_i              [+ sum_j w_j^2 / (2 kappa^2)]
+//
+// over X, ln alpha, ln beta, ln w, with lambda = 1 for the GPDM and lambda = D/d for the
+// Balanced GPDM (eq. 6.13 rescales exactly the two dynamics terms; the reference MATLAB code
+// also rescales the x_1 prior, which makes no difference for lambda = 1). Constant pose
+// columns are handled as in sgplvm.h (refused unless kappa^2 > 0). Cyclic sequences may
+// replicate their first pose at the end (TrainingDataOptions::replicate_first_pose,
+// ch. 6.1.3).
+//
+// After learning, pose_prior() gives mu_Y, sigma^2 and L(x, y) (eqs. 6.24-6.25, 5.11) and
+// dynamics() the dynamics GP (mean prediction of Algorithm 1, the window density of
+// eqs. 6.14-6.17 with tracking's annealing exponent lambda = 0.5, samples for fig. 6.3f).
+// window_energy() combines them into the prior part of the tracking objective F_t (eq. 6.26)
+// under the approximation of eq. 6.17:
+//
+//   E(X', Y') = E_dyn(X'; lambda) + sum_j L(x'_j, y'_j).
+//
+//   gp::GpdmOptions options;            // d = 3, PCA start, GPDM
+//   options.balanced = true;            // B-GPDM, lambda = D/d
+//   options.data.replicate_first_pose = true;
+//   gp::LearnSummary summary;
+//   const gp::Gpdm model = gp::Gpdm::learn(Y, lengths, options, &summary);
+//   model.save("walk.model");
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "priortrack/gp/dynamics_prior.h"
+#include "priortrack/gp/kernel.h"
+#include "priortrack/gp/latent_init.h"
+#include "priortrack/gp/model_file.h"
+#include "priortrack/gp/optimizer.h"
+#include "priortrack/gp/pose_prior.h"
+#include "priortrack/gp/sequences.h"
+#include "priortrack/gp/training_data.h"
+
+namespace priortrack::gp {
+
+namespace detail {
+class ReconstructionTerm;
+class DynamicsTerm;
+}  // namespace detail
+
+/// Annealing exponent of the dynamics when tracking (ch. 6.2).
+inline constexpr double kTrackingDynamicsLambda = 0.5;
+
+struct GpdmOptions {
+  int latent_dim = 3;  ///< "the smallest dimension for which we can robustly learn complex motions" (6.1.3)
+  LatentInit init = LatentInit::kPca;
+  LatentInitOptions init_options;
+  TrainingDataOptions data;   ///< subsampling, replicate_first_pose for cyclic motions
+  bool balanced = false;      ///< Balanced GPDM (eq. 6.13)
+  double dynamics_weight = 0; ///< lambda; <= 0: 1 for the GPDM, D/d when balanced
+  RbfKernel initial_pose_kernel{1.0, 1.0, 1.0};             ///< "hyperparameters were initially set to one"
+  LinearRbfKernel initial_dynamics_kernel{1.0, 1.0, 1.0, 1.0};
+  double w_prior_variance = 0.0;  ///< kappa^2; 0: uniform prior on W
+  double constant_column_tolerance = 1e-10;
+  bool optimize_latent = true;
+  OptimizerOptions optimizer;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// The GPDM objective above as a DifferentiableFunction of
+///   p = [vec(X) (column-major, absent when fixed) | ln beta1..3 | ln alpha1..4 | ln w_1..D].
+/// evaluate() is const but uses internal workspaces: not thread-safe.
+class GpdmObjective final : public DifferentiableFunction {
+ public:
+  /// `Y` mean-subtracted (N x D), `lengths` the stacked sequences (each >= 2 poses).
+  GpdmObjective(Eigen::MatrixXd Y, std::vector<int> lengths, int latent_dim, double dynamics_weight,
+                double w_prior_variance, const Eigen::MatrixXd* fixed_latent = nullptr);
+  ~GpdmObjective() override;
+  GpdmObjective(const GpdmObjective&) = delete;
+  GpdmObjective& operator=(const GpdmObjective&) = delete;
+
+  int num_parameters() const override;
+  bool evaluate(const double* parameters, double* value, double* gradient) const override;
+
+  Eigen::VectorXd pack(const Eigen::Ref<const Eigen::MatrixXd>& X, const RbfKernel& pose_kernel,
+                       const LinearRbfKernel& dynamics_kernel, const Eigen::Ref<const Eigen::VectorXd>& w) const;
+  void unpack(const Eigen::Ref<const Eigen::VectorXd>& parameters, Eigen::MatrixXd* X, RbfKernel* pose_kernel,
+              LinearRbfKernel* dynamics_kernel, Eigen::VectorXd* w) const;
+
+  /// The objective's parts at `parameters` (for reports; total is what evaluate() returns).
+  struct Terms {
+    double reconstruction = 0;  ///< D/2 ln|K_Y| + 1/2 tr(...) - N ln|W| [+ W prior]
+    double dynamics = 0;        ///< lambda [d/2 ln|K_X| + 1/2 tr(...)]
+    double start_prior = 0;     ///< 1/2 sum |x_1|^2
+    double hyper_prior = 0;     ///< sum ln alpha + sum ln beta
+    double total = 0;
+  };
+  Terms terms(const Eigen::Ref<const Eigen::VectorXd>& parameters) const;
+
+  const Transitions& transitions() const { return transitions_; }
+  double dynamics_weight() const { return lambda_; }
+
+ private:
+  Eigen::MatrixXd Y_;
+  std::vector<int> lengths_;
+  Transitions transitions_;
+  int d_;
+  double lambda_, w_prior_variance_;
+  bool latent_free_;
+  Eigen::MatrixXd fixed_X_;
+  std::unique_ptr<detail::ReconstructionTerm> reconstruction_;
+  std::unique_ptr<detail::DynamicsTerm> dynamics_;
+  mutable Eigen::MatrixXd X_, J_X_;
+};
+
+class Gpdm {
+ public:
+  /// Learns from `poses` (N x D, not mean-subtracted; sequences stacked per `lengths`, each of
+  /// at least 2 poses; empty = one sequence). Throws InvalidArgument for invalid options or
+  /// data, Error when learning ends without a usable model; `summary` reports the run.
+  static Gpdm learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vector<int>& lengths,
+                    const GpdmOptions& options, LearnSummary* summary = nullptr);
+
+  /// Assembles a model from learned parts (`data.Y` mean-subtracted).
+  Gpdm(TrainingSet data, Eigen::MatrixXd X, RbfKernel pose_kernel, LinearRbfKernel dynamics_kernel, Eigen::VectorXd W,
+       double dynamics_weight, double w_prior_variance = 0.0);
+
+  /// "gpdm" (lambda = 1) or "bgpdm".
+  std::string model_type() const;
+  const PosePrior& pose_prior() const { return pose_; }
+  const DynamicsPrior& dynamics() const { return dynamics_; }
+  const Eigen::MatrixXd& latent_positions() const { return X_; }
+  const Eigen::MatrixXd& training_poses() const { return data_.Y; }
+  const Eigen::VectorXd& pose_mean() const { return data_.mean; }
+  const std::vector<int>& sequence_lengths() const { return data_.sequence_lengths; }
+  /// Rows added by replicate_first_pose (true) among the training rows.
+  const std::vector<bool>& replica() const { return data_.replica; }
+  const Eigen::VectorXd& scales() const { return pose_.scales(); }
+  const RbfKernel& pose_kernel() const { return pose_.kernel(); }
+  const LinearRbfKernel& dynamics_kernel() const { return dynamics_.kernel(); }
+  double dynamics_weight() const { return lambda_; }
+  double w_prior_variance() const { return w_prior_variance_; }
+  int latent_dim() const { return static_cast<int>(X_.cols()); }
+  int pose_dim() const { return static_cast<int>(data_.Y.cols()); }
+  int size() const { return static_cast<int>(X_.rows()); }
+
+  /// The learning objective (eq. 6.12 / 6.13, as GpdmObjective) at the model.
+  double learning_objective() const;
+  GpdmObjective::Terms learning_terms() const;
+
+  /// arg min_x L(x, y) (eq. 5.11) from the latent position of the nearest training pose.
+  FitLatentResult fit_latent(const Eigen::Ref<const Eigen::VectorXd>& y, const FitLatentOptions& options = {}) const;
+
+  /// E(X', Y') = E_dyn(X'; lambda) + sum_j L(x'_j, y'_j) for a window X' (T x d), Y' (T x D)
+  /// after the fixed latent point `previous`; gradients (T x d, T x D) when non-null.
+  double window_energy(const Eigen::Ref<const Eigen::VectorXd>& previous, const Eigen::Ref<const Eigen::MatrixXd>& X_window,
+                       const Eigen::Ref<const Eigen::MatrixXd>& Y_window, double lambda,
+                       Eigen::MatrixXd* J_X = nullptr, Eigen::MatrixXd* J_Y = nullptr) const;
+
+  /// mu_Y for every row of X (n x d) -> n x D poses.
+  Eigen::MatrixXd mean_poses(const Eigen::Ref<const Eigen::MatrixXd>& X) const;
+
+  /// Model file of type model_type() (gp/model_file.h).
+  void save(const std::filesystem::path& path, const ModelMetadata& metadata = {}) const;
+  static Gpdm load(const std::filesystem::path& path, ModelMetadata* metadata = nullptr);
+
+ private:
+  Gpdm() = default;
+  TrainingSet data_;
+  Eigen::MatrixXd X_;
+  PosePrior pose_;
+  DynamicsPrior dynamics_;
+  double lambda_ = 1.0;
+  double w_prior_variance_ = 0.0;
+};
+
+}  // namespace priortrack::gp

@@ -1,0 +1,296 @@
+#include "priortrack/gp/dynamics_prior.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <random>
+
+#include "gp/linalg.h"
+#include "priortrack/core/error.h"
+
+namespace priortrack::gp {
+
+namespace {
+std::string dims(Eigen::Index r, Eigen::Index c) { return std::to_string(r) + "x" + std::to_string(c); }
+}  // namespace
+
+// Everything a window evaluation derives from (previous, window).
+struct DynamicsPrior::Window {
+  Eigen::Index T = 0;
+  Eigen::MatrixXd X_in_new, X_out_new;  // T x d
+  Eigen::MatrixXd Ks;                   // N' x T
+  Eigen::MatrixXd Kss, Ess;             // T x T (with noise), unit RBF
+  Eigen::MatrixXd Q;                    // K_X^-1 Ks, N' x T
+  Eigen::MatrixXd M, E;                 // T x d
+  Eigen::MatrixXd C, LC, Cinv;          // T x T
+  Eigen::MatrixXd R;                    // L_C^-1 E (unscaled residuals), T x d
+  double log_det = 0.0;
+};
+
+DynamicsPrior::Workspace::Workspace(const DynamicsPrior& prior)
+    : k(prior.size()), Kinv_k(prior.size()), J_k_x(prior.size(), prior.latent_dim()) {}
+
+DynamicsPrior::DynamicsPrior(Eigen::MatrixXd X_in, Eigen::MatrixXd X_out, LinearRbfKernel kernel)
+    : X_in_(std::move(X_in)), X_out_(std::move(X_out)), kernel_(kernel) {
+  if (X_in_.rows() == 0 || X_in_.rows() != X_out_.rows() || X_in_.cols() != X_out_.cols())
+    throw InvalidArgument("dynamics prior: expected matching non-empty X_in and X_out, found " +
+                          dims(X_in_.rows(), X_in_.cols()) + " and " + dims(X_out_.rows(), X_out_.cols()));
+  if (!X_in_.allFinite() || !X_out_.allFinite()) throw InvalidArgument("dynamics prior: non-finite latent positions");
+  if (!kernel_.is_valid()) throw InvalidArgument("dynamics prior: kernel parameters must be finite and positive");
+  Eigen::MatrixXd K, L, work;
+  kernel_.matrix(X_in_, K);
+  const detail::CholeskyOutcome chol = detail::cholesky_with_jitter(K, L);
+  if (!chol.ok)
+    throw InvalidArgument("dynamics prior: the " + dims(K.rows(), K.cols()) +
+                          " kernel matrix is not positive definite even with jitter");
+  jitter_ = chol.jitter;
+  detail::inverse_from_factor(L, Kinv_, work);
+  Kinv_X_out_ = L.triangularView<Eigen::Lower>().solve(X_out_);
+  L.triangularView<Eigen::Lower>().transpose().solveInPlace(Kinv_X_out_);
+}
+
+DynamicsPrior DynamicsPrior::from_precomputed(Eigen::MatrixXd X_in, Eigen::MatrixXd X_out, LinearRbfKernel kernel,
+                                              Eigen::MatrixXd Kinv, Eigen::MatrixXd Kinv_X_out, double jitter) {
+  const Eigen::Index n = X_in.rows(), d = X_in.cols();
+  if (n == 0 || X_out.rows() != n || X_out.cols() != d || Kinv.rows() != n || Kinv.cols() != n ||
+      Kinv_X_out.rows() != n || Kinv_X_out.cols() != d)
+    throw InvalidArgument("dynamics prior: inconsistent precomputed sizes (X_in " + dims(n, d) + ", X_out " +
+                          dims(X_out.rows(), X_out.cols()) + ", K^-1 " + dims(Kinv.rows(), Kinv.cols()) + ")");
+  if (!kernel.is_valid()) throw InvalidArgument("dynamics prior: kernel parameters must be finite and positive");
+  DynamicsPrior p;
+  p.X_in_ = std::move(X_in);
+  p.X_out_ = std::move(X_out);
+  p.kernel_ = kernel;
+  p.Kinv_ = std::move(Kinv);
+  p.Kinv_X_out_ = std::move(Kinv_X_out);
+  p.jitter_ = jitter;
+  return p;
+}
+
+double DynamicsPrior::predict(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::Ref<Eigen::VectorXd> next,
+                              Eigen::MatrixXd* J_mean_x, Eigen::VectorXd* J_var_x) const {
+  kernel_.cross_covariance(X_in_, x, ws.k);
+  ws.Kinv_k.noalias() = Kinv_ * ws.k;
+  next.noalias() = Kinv_X_out_.transpose() * ws.k;
+  const double floor = kernel_.noise_variance();
+  const double raw = kernel_.self_covariance(x) - ws.k.dot(ws.Kinv_k);
+  const bool clamped = !(raw > floor);
+  if (J_mean_x || J_var_x) kernel_.cross_covariance_jacobian(X_in_, x, ws.J_k_x);
+  if (J_mean_x) {
+    J_mean_x->resize(latent_dim(), latent_dim());
+    J_mean_x->noalias() = Kinv_X_out_.transpose() * ws.J_k_x;
+  }
+  if (J_var_x) {
+    J_var_x->resize(latent_dim());
+    if (clamped) {
+      J_var_x->setZero();
+    } else {
+      J_var_x->noalias() = -2.0 * ws.J_k_x.transpose() * ws.Kinv_k;
+      *J_var_x += 2.0 * kernel_.alpha3 * x;
+    }
+  }
+  return clamped ? floor : raw;
+}
+
+void DynamicsPrior::mean(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::Ref<Eigen::VectorXd> next,
+                         Eigen::MatrixXd* J_mean_x) const {
+  kernel_.cross_covariance(X_in_, x, ws.k);
+  next.noalias() = Kinv_X_out_.transpose() * ws.k;
+  if (J_mean_x) {
+    kernel_.cross_covariance_jacobian(X_in_, x, ws.J_k_x);
+    J_mean_x->resize(latent_dim(), latent_dim());
+    J_mean_x->noalias() = Kinv_X_out_.transpose() * ws.J_k_x;
+  }
+}
+
+double DynamicsPrior::variance(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::VectorXd* J_var_x) const {
+  Eigen::VectorXd next(latent_dim());
+  return predict(x, ws, next, nullptr, J_var_x);
+}
+
+void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& previous,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& window, Window& w) const {
+  const Eigen::Index d = latent_dim();
+  if (previous.size() != d || window.cols() != d || window.rows() < 1)
+    throw InvalidArgument("dynamics window: expected a previous point of size " + std::to_string(d) +
+                          " and a window of T >= 1 rows of size " + std::to_string(d) + ", found " +
+                          std::to_string(previous.size()) + " and " + dims(window.rows(), window.cols()));
+  const Eigen::Index T = window.rows();
+  w.T = T;
+  w.X_out_new = window;
+  w.X_in_new.resize(T, d);
+  w.X_in_new.row(0) = previous.transpose();
+  if (T > 1) w.X_in_new.bottomRows(T - 1) = window.topRows(T - 1);
+  kernel_.cross_covariance(X_in_, w.X_in_new, w.Ks);
+  kernel_.matrix(w.X_in_new, w.Kss, &w.Ess);
+  w.Q.noalias() = Kinv_ * w.Ks;
+  w.M.noalias() = w.Ks.transpose() * Kinv_X_out_;
+  w.E = w.X_out_new - w.M;
+  w.C = w.Kss;
+  w.C.noalias() -= w.Ks.transpose() * w.Q;
+  w.C = 0.5 * (w.C + w.C.transpose());
+  // The conditional covariance is at least the noise variance on its diagonal in exact
+  // arithmetic; a failed factorisation means the inputs are degenerate beyond repair.
+  if (!detail::cholesky_with_jitter(w.C, w.LC).ok)
+    throw InvalidArgument("dynamics window: the conditional covariance is not positive definite");
+  w.LC.triangularView<Eigen::StrictlyUpper>().setZero();
+  w.log_det = detail::log_det_from_factor(w.LC);
+  w.R = w.LC.triangularView<Eigen::Lower>().solve(w.E);
+  Eigen::MatrixXd work;
+  detail::inverse_from_factor(w.LC, w.Cinv, work);
+}
+
+void DynamicsPrior::window_gradient(const Window& w, double lambda, bool trace_part, bool log_det_part,
+                                    Eigen::MatrixXd& J) const {
+  const Eigen::Index T = w.T, d = latent_dim();
+  // Reverse mode. f = lambda (d/2 ln|C| + 1/2 tr(C^-1 E E^T)).
+  Eigen::MatrixXd G_C = Eigen::MatrixXd::Zero(T, T);  // df/dC
+  Eigen::MatrixXd J_out = Eigen::MatrixXd::Zero(T, d);  // df/dX'_out (direct)
+  Eigen::MatrixXd J_M = Eigen::MatrixXd::Zero(T, d);    // df/dM
+  if (log_det_part) G_C += (0.5 * lambda * static_cast<double>(d)) * w.Cinv;
+  if (trace_part) {
+    const Eigen::MatrixXd P = w.Cinv * w.E;
+    G_C -= (0.5 * lambda) * P * P.transpose();
+    J_out = lambda * P;
+    J_M = -lambda * P;
+  }
+  // df/dKs through M = Ks^T B and C = Kss - Ks^T K^-1 Ks.
+  const Eigen::MatrixXd H = Kinv_X_out_ * J_M.transpose() - 2.0 * w.Q * G_C;  // N' x T
+  Eigen::MatrixXd J_in = Eigen::MatrixXd::Zero(T, d);
+  Eigen::MatrixXd Jk(size(), d);
+  for (Eigen::Index t = 0; t < T; ++t) {
+    kernel_.cross_covariance_jacobian(X_in_, w.X_in_new.row(t).transpose(), Jk);
+    J_in.row(t) += H.col(t).transpose() * Jk;
+  }
+  Eigen::VectorXd unused = Eigen::VectorXd::Zero(LinearRbfKernel::kNumParameters);
+  kernel_.accumulate_gradient(w.X_in_new, G_C, w.Ess, unused, &J_in);
+  J = J_out;
+  // Row t+1 of X'_in is window row t; row 0 is the fixed previous point.
+  if (T > 1) J.topRows(T - 1) += J_in.bottomRows(T - 1);
+}
+
+double DynamicsPrior::window_energy(const Eigen::Ref<const Eigen::VectorXd>& previous,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& window, double lambda,
+                                    Eigen::MatrixXd* J_window) const {
+  if (!(lambda > 0)) throw InvalidArgument("dynamics window: expected lambda > 0, found " + std::to_string(lambda));
+  Window w;
+  compute_window(previous, window, w);
+  if (J_window) window_gradient(w, lambda, true, true, *J_window);
+  return lambda * (0.5 * static_cast<double>(latent_dim()) * w.log_det + 0.5 * w.R.squaredNorm());
+}
+
+double DynamicsPrior::window_log_det(const Eigen::Ref<const Eigen::VectorXd>& previous,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& window, double lambda,
+                                     Eigen::MatrixXd* J_window) const {
+  if (!(lambda > 0)) throw InvalidArgument("dynamics window: expected lambda > 0, found " + std::to_string(lambda));
+  Window w;
+  compute_window(previous, window, w);
+  if (J_window) window_gradient(w, lambda, false, true, *J_window);
+  return lambda * 0.5 * static_cast<double>(latent_dim()) * w.log_det;
+}
+
+void DynamicsPrior::window_residuals(const Eigen::Ref<const Eigen::VectorXd>& previous,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& window, double lambda, Eigen::VectorXd& r,
+                                     Eigen::MatrixXd* J_r_window) const {
+  if (!(lambda > 0)) throw InvalidArgument("dynamics window: expected lambda > 0, found " + std::to_string(lambda));
+  Window w;
+  compute_window(previous, window, w);
+  const Eigen::Index T = w.T, d = latent_dim();
+  const double s = std::sqrt(lambda);
+  r.resize(T * d);
+  for (Eigen::Index t = 0; t < T; ++t)
+    for (Eigen::Index c = 0; c < d; ++c) r[t * d + c] = s * w.R(t, c);
+  if (!J_r_window) return;
+  // Forward mode, one window coordinate (frame u, coordinate c) at a time:
+  //   dr = sqrt(lambda) (L^-1 dE - A R),  A = Phi(L^-1 dC L^-T),  Phi = lower part, half diagonal,
+  // since C = L L^T gives L^-1 dC L^-T = A + A^T with A = L^-1 dL lower triangular.
+  J_r_window->setZero(T * d, T * d);
+  const auto L = w.LC.triangularView<Eigen::Lower>();
+  Eigen::MatrixXd Jk(size(), d), Jss(T, d), dE(T, d), dC(T, T), A(T, T);
+  for (Eigen::Index frame = 0; frame < T; ++frame) {
+    const Eigen::Index u = frame + 1;  // the X'_in row this window point also is (if u < T)
+    if (u < T) {
+      kernel_.cross_covariance_jacobian(X_in_, w.X_in_new.row(u).transpose(), Jk);
+      kernel_.cross_covariance_jacobian(w.X_in_new, w.X_in_new.row(u).transpose(), Jss);
+    }
+    for (Eigen::Index c = 0; c < d; ++c) {
+      dE.setZero();
+      dE(frame, c) = 1.0;
+      dC.setZero();
+      if (u < T) {
+        const Eigen::VectorXd dKs_u = Jk.col(c);                   // d Ks(:, u)
+        dE.row(u) -= dKs_u.transpose() * Kinv_X_out_;              // -dM
+        const Eigen::VectorXd q = w.Q.transpose() * dKs_u;         // T
+        for (Eigen::Index v = 0; v < T; ++v) {
+          const double dk = (v == u) ? 2.0 * kernel_.alpha3 * w.X_in_new(u, c) : Jss(v, c);
+          dC(u, v) += dk;
+          if (v != u) dC(v, u) += dk;
+        }
+        dC.row(u) -= q.transpose();
+        dC.col(u) -= q;
+      }
+      A = L.solve(L.solve(dC).transpose()).transpose();  // L^-1 dC L^-T (symmetric)
+      A.triangularView<Eigen::StrictlyUpper>().setZero();
+      A.diagonal() *= 0.5;
+      const Eigen::MatrixXd dR = L.solve(dE) - A * w.R;
+      for (Eigen::Index t = 0; t < T; ++t)
+        for (Eigen::Index cc = 0; cc < d; ++cc) (*J_r_window)(t * d + cc, frame * d + c) = s * dR(t, cc);
+    }
+  }
+}
+
+Eigen::MatrixXd DynamicsPrior::sample(const Eigen::Ref<const Eigen::VectorXd>& x0, int steps, std::uint64_t seed,
+                                      DynamicsSampling mode) const {
+  const Eigen::Index d = latent_dim();
+  if (x0.size() != d || steps < 0)
+    throw InvalidArgument("dynamics sampling: expected a start of size " + std::to_string(d) +
+                          " and steps >= 0, found " + std::to_string(x0.size()) + " and " + std::to_string(steps));
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::MatrixXd traj(steps + 1, d);
+  traj.row(0) = x0.transpose();
+  if (mode != DynamicsSampling::kSequential) {
+    Workspace ws(*this);
+    Eigen::VectorXd next(d);
+    for (int t = 1; t <= steps; ++t) {
+      const double var = predict(traj.row(t - 1).transpose(), ws, next);
+      if (mode == DynamicsSampling::kMarginal)
+        for (Eigen::Index c = 0; c < d; ++c) next[c] += std::sqrt(var) * normal(rng);
+      traj.row(t) = next.transpose();
+    }
+    return traj;
+  }
+  // Exact sequential sampling: every drawn transition joins the training pairs. Keep the
+  // Cholesky factor L of the growing K_X and Z = L^-1 X_out, so that a step costs O(n^2):
+  //   v = L^-1 k(x), mean = Z^T v, var = k(x, x) - |v|^2, new row of L = [v^T, sqrt(var)],
+  //   new row of Z = (x_new - Z^T v)^T / sqrt(var).
+  const Eigen::Index n0 = size(), n_max = n0 + steps;
+  Eigen::MatrixXd K;
+  kernel_.matrix(X_in_, K);
+  K.diagonal().array() += jitter_;
+  Eigen::MatrixXd L0;
+  if (!detail::cholesky_with_jitter(K, L0).ok) throw InternalError("dynamics sampling: K_X lost positive definiteness");
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n_max, n_max), Z(n_max, d), inputs(n_max, d);
+  L.topLeftCorner(n0, n0) = L0.triangularView<Eigen::Lower>();
+  Z.topRows(n0) = L0.triangularView<Eigen::Lower>().solve(X_out_);
+  inputs.topRows(n0) = X_in_;
+  Eigen::VectorXd k(n_max), v(n_max);
+  for (int t = 1; t <= steps; ++t) {
+    const Eigen::Index n = n0 + t - 1;
+    const Eigen::VectorXd x = traj.row(t - 1).transpose();
+    kernel_.cross_covariance(inputs.topRows(n), x, k.head(n));
+    v.head(n) = L.topLeftCorner(n, n).triangularView<Eigen::Lower>().solve(k.head(n));
+    const Eigen::VectorXd mean = Z.topRows(n).transpose() * v.head(n);
+    const double var = std::max(kernel_.self_covariance(x) + jitter_ - v.head(n).squaredNorm(), kernel_.noise_variance());
+    const double sd = std::sqrt(var);
+    Eigen::VectorXd next = mean;
+    for (Eigen::Index c = 0; c < d; ++c) next[c] += sd * normal(rng);
+    traj.row(t) = next.transpose();
+    L.row(n).head(n) = v.head(n).transpose();
+    L(n, n) = sd;
+    Z.row(n) = (next - mean).transpose() / sd;
+    inputs.row(n) = x.transpose();
+  }
+  return traj;
+}
+
+}  // namespace priortrack::gp

@@ -1,0 +1,324 @@
+#include "priortrack/gp/gpdm.h"
+
+#include <cmath>
+
+#include "gp/gp_terms.h"
+#include "gp/learn_common.h"
+#include "gp/payload.h"
+#include "priortrack/core/error.h"
+
+namespace priortrack::gp {
+
+namespace {
+constexpr int kBeta = RbfKernel::kNumParameters;
+constexpr int kAlpha = LinearRbfKernel::kNumParameters;
+}  // namespace
+
+bool GpdmOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (latent_dim < 1) return fail("latent_dim must be >= 1, found " + std::to_string(latent_dim));
+  if (!initial_pose_kernel.is_valid()) return fail("initial pose kernel parameters must be finite and positive");
+  if (!initial_dynamics_kernel.is_valid()) return fail("initial dynamics kernel parameters must be finite and positive");
+  if (!(w_prior_variance >= 0.0)) return fail("w_prior_variance must be >= 0");
+  if (!std::isfinite(dynamics_weight)) return fail("dynamics_weight must be finite");
+  if (data.subsample < 1) return fail("subsample must be >= 1, found " + std::to_string(data.subsample));
+  std::string why;
+  if (!optimizer.IsValid(&why)) return fail("optimizer: " + why);
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Objective
+
+GpdmObjective::GpdmObjective(Eigen::MatrixXd Y, std::vector<int> lengths, int latent_dim, double dynamics_weight,
+                             double w_prior_variance, const Eigen::MatrixXd* fixed_latent)
+    : Y_(std::move(Y)),
+      lengths_(resolve_sequence_lengths(lengths, static_cast<int>(Y_.rows()), "GPDM", 2)),
+      transitions_(make_transitions(lengths_)),
+      d_(latent_dim),
+      lambda_(dynamics_weight),
+      w_prior_variance_(w_prior_variance),
+      latent_free_(fixed_latent == nullptr),
+      reconstruction_(std::make_unique<detail::ReconstructionTerm>()),
+      dynamics_(std::make_unique<detail::DynamicsTerm>()) {
+  if (d_ < 1) throw InvalidArgument("GPDM objective: expected latent_dim >= 1, found " + std::to_string(d_));
+  if (!(lambda_ > 0)) throw InvalidArgument("GPDM objective: expected a positive dynamics weight, found " + std::to_string(lambda_));
+  if (fixed_latent) {
+    if (fixed_latent->rows() != Y_.rows() || fixed_latent->cols() != d_)
+      throw InvalidArgument("GPDM objective: expected fixed latent positions of size " + std::to_string(Y_.rows()) + "x" +
+                            std::to_string(d_));
+    fixed_X_ = *fixed_latent;
+  }
+}
+
+GpdmObjective::~GpdmObjective() = default;
+
+int GpdmObjective::num_parameters() const {
+  return (latent_free_ ? static_cast<int>(Y_.rows()) * d_ : 0) + kBeta + kAlpha + static_cast<int>(Y_.cols());
+}
+
+Eigen::VectorXd GpdmObjective::pack(const Eigen::Ref<const Eigen::MatrixXd>& X, const RbfKernel& pose_kernel,
+                                    const LinearRbfKernel& dynamics_kernel, const Eigen::Ref<const Eigen::VectorXd>& w) const {
+  Eigen::VectorXd p(num_parameters());
+  Eigen::Index o = 0;
+  if (latent_free_) {
+    const Eigen::MatrixXd contiguous = X;
+    p.head(X.size()) = Eigen::Map<const Eigen::VectorXd>(contiguous.data(), X.size());
+    o = X.size();
+  }
+  p.segment<kBeta>(o) = pose_kernel.log_parameters();
+  p.segment<kAlpha>(o + kBeta) = dynamics_kernel.log_parameters();
+  p.tail(Y_.cols()) = w.array().log().matrix();
+  return p;
+}
+
+void GpdmObjective::unpack(const Eigen::Ref<const Eigen::VectorXd>& p, Eigen::MatrixXd* X, RbfKernel* pose_kernel,
+                           LinearRbfKernel* dynamics_kernel, Eigen::VectorXd* w) const {
+  const Eigen::Index n = Y_.rows();
+  Eigen::Index o = 0;
+  if (latent_free_) {
+    if (X) *X = Eigen::Map<const Eigen::MatrixXd>(p.data(), n, d_);
+    o = n * d_;
+  } else if (X) {
+    *X = fixed_X_;
+  }
+  if (pose_kernel) *pose_kernel = RbfKernel::from_log_parameters(p.segment<kBeta>(o));
+  if (dynamics_kernel) *dynamics_kernel = LinearRbfKernel::from_log_parameters(p.segment<kAlpha>(o + kBeta));
+  if (w) *w = p.tail(Y_.cols()).array().exp().matrix();
+}
+
+bool GpdmObjective::evaluate(const double* parameters, double* value, double* gradient) const {
+  const Eigen::Index n = Y_.rows(), D = Y_.cols();
+  const Eigen::Map<const Eigen::VectorXd> p(parameters, num_parameters());
+  Eigen::Index o = 0;
+  if (latent_free_) {
+    X_ = Eigen::Map<const Eigen::MatrixXd>(parameters, n, d_);
+    o = n * d_;
+  } else {
+    X_ = fixed_X_;
+  }
+  const RbfKernel beta = RbfKernel::from_log_parameters(p.segment<kBeta>(o));
+  const LinearRbfKernel alpha = LinearRbfKernel::from_log_parameters(p.segment<kAlpha>(o + kBeta));
+  const Eigen::VectorXd w = p.tail(D).array().exp().matrix();
+  if (!beta.is_valid() || !alpha.is_valid() || !w.allFinite() || (w.array() <= 0.0).any()) return false;
+
+  double f = p.segment<kBeta + kAlpha>(o).sum();  // 1/alpha and 1/beta priors (eq. 6.10)
+  Eigen::Matrix<double, kBeta, 1> J_beta = Eigen::Matrix<double, kBeta, 1>::Ones();
+  Eigen::Matrix<double, kAlpha, 1> J_alpha = Eigen::Matrix<double, kAlpha, 1>::Ones();
+  Eigen::VectorXd J_w = Eigen::VectorXd::Zero(D);
+  Eigen::MatrixXd* J_X = nullptr;
+  if (gradient && latent_free_) {
+    J_X_.setZero(n, d_);
+    J_X = &J_X_;
+  }
+  for (int s : transitions_.starts) {
+    f += 0.5 * X_.row(s).squaredNorm();
+    if (J_X) J_X->row(s) += X_.row(s);
+  }
+  const bool want = gradient != nullptr;
+  if (!reconstruction_->evaluate(X_, Y_, beta, w, w_prior_variance_, want, &f, J_X, J_beta, J_w)) return false;
+  if (!dynamics_->evaluate(X_, transitions_.in, transitions_.out, alpha, lambda_, want, &f, J_X, J_alpha)) return false;
+  if (!std::isfinite(f)) return false;
+  *value = f;
+  if (gradient) {
+    Eigen::Map<Eigen::VectorXd> g(gradient, num_parameters());
+    if (latent_free_) g.head(n * d_) = Eigen::Map<const Eigen::VectorXd>(J_X_.data(), n * d_);
+    g.segment<kBeta>(o) = J_beta;
+    g.segment<kAlpha>(o + kBeta) = J_alpha;
+    g.tail(D) = J_w;
+  }
+  return true;
+}
+
+GpdmObjective::Terms GpdmObjective::terms(const Eigen::Ref<const Eigen::VectorXd>& p) const {
+  Terms t;
+  Eigen::MatrixXd X;
+  RbfKernel beta;
+  LinearRbfKernel alpha;
+  Eigen::VectorXd w;
+  unpack(p, &X, &beta, &alpha, &w);
+  Eigen::Index o = latent_free_ ? Y_.rows() * d_ : 0;
+  t.hyper_prior = p.segment<kBeta + kAlpha>(o).sum();
+  for (int s : transitions_.starts) t.start_prior += 0.5 * X.row(s).squaredNorm();
+  Eigen::Matrix<double, kBeta, 1> jb;
+  Eigen::Matrix<double, kAlpha, 1> ja;
+  Eigen::VectorXd jw(Y_.cols());
+  if (!reconstruction_->evaluate(X, Y_, beta, w, w_prior_variance_, false, &t.reconstruction, nullptr, jb, jw) ||
+      !dynamics_->evaluate(X, transitions_.in, transitions_.out, alpha, lambda_, false, &t.dynamics, nullptr, ja))
+    throw InvalidArgument("GPDM objective: undefined at the given parameters (kernel matrix not positive definite)");
+  t.total = t.reconstruction + t.dynamics + t.start_prior + t.hyper_prior;
+  return t;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Model
+
+namespace {
+DynamicsPrior make_dynamics(const Eigen::MatrixXd& X, const std::vector<int>& lengths, const LinearRbfKernel& kernel) {
+  const Transitions t = make_transitions(lengths);
+  return DynamicsPrior(detail::gather_rows(X, t.in), detail::gather_rows(X, t.out), kernel);
+}
+}  // namespace
+
+Gpdm::Gpdm(TrainingSet data, Eigen::MatrixXd X, RbfKernel pose_kernel, LinearRbfKernel dynamics_kernel, Eigen::VectorXd W,
+           double dynamics_weight, double w_prior_variance)
+    : data_(std::move(data)), X_(std::move(X)), lambda_(dynamics_weight), w_prior_variance_(w_prior_variance) {
+  if (X_.rows() != data_.Y.rows())
+    throw InvalidArgument("GPDM: expected one latent position per training pose (" + std::to_string(data_.Y.rows()) +
+                          "), found " + std::to_string(X_.rows()));
+  data_.sequence_lengths = resolve_sequence_lengths(data_.sequence_lengths, static_cast<int>(X_.rows()), "GPDM", 2);
+  if (data_.replica.size() != static_cast<std::size_t>(X_.rows())) data_.replica.assign(static_cast<std::size_t>(X_.rows()), false);
+  if (!(lambda_ > 0)) throw InvalidArgument("GPDM: expected a positive dynamics weight, found " + std::to_string(lambda_));
+  pose_ = PosePrior(X_, data_.Y, data_.mean, std::move(W), pose_kernel);
+  dynamics_ = make_dynamics(X_, data_.sequence_lengths, dynamics_kernel);
+}
+
+std::string Gpdm::model_type() const { return lambda_ == 1.0 ? "gpdm" : "bgpdm"; }
+
+GpdmObjective::Terms Gpdm::learning_terms() const {
+  GpdmObjective objective(data_.Y, data_.sequence_lengths, latent_dim(), lambda_, w_prior_variance_);
+  return objective.terms(objective.pack(X_, pose_kernel(), dynamics_kernel(), scales()));
+}
+
+double Gpdm::learning_objective() const { return learning_terms().total; }
+
+FitLatentResult Gpdm::fit_latent(const Eigen::Ref<const Eigen::VectorXd>& y, const FitLatentOptions& options) const {
+  const int nearest = pose_.nearest_training_pose(y);
+  return pose_.fit_latent(y, X_.row(nearest).transpose(), options);
+}
+
+double Gpdm::window_energy(const Eigen::Ref<const Eigen::VectorXd>& previous, const Eigen::Ref<const Eigen::MatrixXd>& X_window,
+                           const Eigen::Ref<const Eigen::MatrixXd>& Y_window, double lambda, Eigen::MatrixXd* J_X,
+                           Eigen::MatrixXd* J_Y) const {
+  if (Y_window.rows() != X_window.rows() || Y_window.cols() != pose_dim())
+    throw InvalidArgument("GPDM window: expected " + std::to_string(X_window.rows()) + " poses of size " +
+                          std::to_string(pose_dim()) + ", found " + std::to_string(Y_window.rows()) + "x" +
+                          std::to_string(Y_window.cols()));
+  double e = dynamics_.window_energy(previous, X_window, lambda, J_X);
+  if (J_Y) J_Y->resize(Y_window.rows(), Y_window.cols());
+  PosePrior::Workspace ws(pose_);
+  Eigen::VectorXd gx, gy;
+  for (Eigen::Index t = 0; t < X_window.rows(); ++t) {
+    e += pose_.neg_log_likelihood(X_window.row(t).transpose(), Y_window.row(t).transpose(), ws, J_X ? &gx : nullptr,
+                                  J_Y ? &gy : nullptr);
+    if (J_X) J_X->row(t) += gx.transpose();
+    if (J_Y) J_Y->row(t) = gy.transpose();
+  }
+  return e;
+}
+
+Eigen::MatrixXd Gpdm::mean_poses(const Eigen::Ref<const Eigen::MatrixXd>& X) const {
+  Eigen::MatrixXd out;
+  pose_.predict_batch(X, &out, nullptr);
+  return out;
+}
+
+Gpdm Gpdm::learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vector<int>& lengths,
+                 const GpdmOptions& options, LearnSummary* summary_out) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InvalidArgument("GPDM options: " + why);
+  TrainingSet data = make_training_set(poses, lengths, options.data);
+  (void)resolve_sequence_lengths(data.sequence_lengths, static_cast<int>(data.Y.rows()), "GPDM", 2);
+  detail::require_no_constant_columns(data.Y, options.constant_column_tolerance, options.w_prior_variance, "GPDM");
+  const int d = options.latent_dim;
+  const double lambda = options.dynamics_weight > 0 ? options.dynamics_weight
+                        : options.balanced          ? static_cast<double>(data.Y.cols()) / d
+                                                    : 1.0;
+  Eigen::MatrixXd X = initial_latent_positions(data.Y, d, options.init, data.sequence_lengths, options.init_options);
+  RbfKernel beta = options.initial_pose_kernel;
+  LinearRbfKernel alpha = options.initial_dynamics_kernel;
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(data.Y.cols());
+  GpdmObjective objective(data.Y, data.sequence_lengths, d, lambda, options.w_prior_variance,
+                          options.optimize_latent ? nullptr : &X);
+  Eigen::VectorXd p = objective.pack(X, beta, alpha, w);
+  const LearnSummary summary = minimize(objective, p, options.optimizer);
+  detail::require_usable(summary, p.allFinite(), "GPDM");
+  objective.unpack(p, &X, &beta, &alpha, &w);
+  if (summary_out) *summary_out = summary;
+  return Gpdm(std::move(data), std::move(X), beta, alpha, std::move(w), lambda, options.w_prior_variance);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Model files
+
+void Gpdm::save(const std::filesystem::path& path, const ModelMetadata& metadata) const {
+  nlohmann::json j;
+  j["X"] = detail::encode_matrix(X_);
+  j["Y"] = detail::encode_matrix(data_.Y);
+  j["mean"] = detail::encode_matrix(data_.mean);
+  j["W"] = detail::encode_matrix(scales());
+  const Eigen::Vector4d alpha(dynamics_kernel().alpha1, dynamics_kernel().alpha2, dynamics_kernel().alpha3,
+                              dynamics_kernel().alpha4);
+  j["alpha"] = detail::encode_matrix(alpha);
+  const Eigen::Vector3d beta(pose_kernel().beta1, pose_kernel().beta2, pose_kernel().beta3);
+  j["beta"] = detail::encode_matrix(beta);
+  j["sequence_lengths"] = detail::encode_ints(data_.sequence_lengths);
+  j["source_rows"] = detail::encode_ints(data_.source_rows);
+  std::vector<int> replica(data_.replica.begin(), data_.replica.end());
+  j["replica"] = detail::encode_ints(replica);
+  j["dynamics_weight"] = lambda_;
+  j["w_prior_variance"] = w_prior_variance_;
+  j["Kinv_Y"] = detail::encode_matrix(pose_.inverse_kernel_matrix());
+  j["Kinv_Y_poses"] = detail::encode_matrix(pose_.inverse_kernel_times_poses());
+  j["jitter_Y"] = pose_.jitter();
+  j["Kinv_X"] = detail::encode_matrix(dynamics_.inverse_kernel_matrix());
+  j["Kinv_X_out"] = detail::encode_matrix(dynamics_.inverse_kernel_times_outputs());
+  j["jitter_X"] = dynamics_.jitter();
+  ModelEnvelope envelope;
+  envelope.model_type = model_type();
+  envelope.payload = nlohmann::json::to_cbor(j);
+  envelope.metadata = metadata;
+  write_model_file(path, envelope);
+}
+
+Gpdm Gpdm::load(const std::filesystem::path& path, ModelMetadata* metadata) {
+  const ModelEnvelope envelope = read_model_file(path, {"gpdm", "bgpdm"});
+  const detail::PayloadReader r(envelope.payload, path.string());
+  Gpdm m;
+  m.X_ = r.matrix("X");
+  const Eigen::Index n = m.X_.rows(), d = m.X_.cols();
+  m.data_.Y = r.matrix("Y", n);
+  const Eigen::Index D = m.data_.Y.cols();
+  m.data_.mean = r.vector("mean", D);
+  const Eigen::VectorXd W = r.vector("W", D);
+  const Eigen::VectorXd beta = r.vector("beta", kBeta);
+  const Eigen::VectorXd alpha = r.vector("alpha", kAlpha);
+  m.data_.sequence_lengths = r.ints("sequence_lengths");
+  m.data_.source_rows = r.ints("source_rows");
+  const std::vector<int> replica = r.ints("replica");
+  if (replica.size() != static_cast<std::size_t>(n)) r.fail(std::to_string(n) + " replica flags", std::to_string(replica.size()));
+  m.data_.replica.assign(replica.begin(), replica.end());
+  m.lambda_ = r.number("dynamics_weight");
+  m.w_prior_variance_ = r.number("w_prior_variance");
+  if (!(m.lambda_ > 0)) r.fail("a positive dynamics_weight", std::to_string(m.lambda_));
+  if ((m.lambda_ == 1.0) != (envelope.model_type == "gpdm"))
+    r.fail("dynamics_weight consistent with model type '" + envelope.model_type + "'", std::to_string(m.lambda_));
+  Transitions t;
+  try {
+    m.data_.sequence_lengths = resolve_sequence_lengths(m.data_.sequence_lengths, static_cast<int>(n), "GPDM model", 2);
+    t = make_transitions(m.data_.sequence_lengths);
+  } catch (const InvalidArgument& e) {
+    r.fail("sequence lengths (>= 2 each) summing to the number of training poses", e.what());
+  }
+  const auto np = static_cast<Eigen::Index>(t.in.size());
+  const Eigen::MatrixXd KinvY = r.matrix("Kinv_Y", n, n);
+  const Eigen::MatrixXd KinvYposes = r.matrix("Kinv_Y_poses", n, D);
+  const Eigen::MatrixXd KinvX = r.matrix("Kinv_X", np, np);
+  const Eigen::MatrixXd KinvXout = r.matrix("Kinv_X_out", np, d);
+  try {
+    m.pose_ = PosePrior::from_precomputed(m.X_, m.data_.Y, m.data_.mean, W, RbfKernel{beta[0], beta[1], beta[2]}, KinvY,
+                                          KinvYposes, r.number("jitter_Y"));
+    m.dynamics_ = DynamicsPrior::from_precomputed(detail::gather_rows(m.X_, t.in), detail::gather_rows(m.X_, t.out),
+                                                  LinearRbfKernel{alpha[0], alpha[1], alpha[2], alpha[3]}, KinvX,
+                                                  KinvXout, r.number("jitter_X"));
+  } catch (const InvalidArgument& e) {
+    r.fail("a consistent GPDM model", e.what());
+  }
+  if (metadata) *metadata = envelope.metadata;
+  return m;
+}
+
+}  // namespace priortrack::gp
