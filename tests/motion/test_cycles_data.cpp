@@ -26,6 +26,7 @@
 #include <random>
 #include <sstream>
 
+#include "priortrack/body/joint_sets.h"
 #include "priortrack/body/kinematics.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/io/convert.h"
@@ -194,6 +195,28 @@ TEST(CyclesData, LegLengthsOfTheBundledSubjects) {
   const double h07 = hip_height(s07.skeleton, s07.frame(0), detect_up_axis(s07));
   EXPECT_GT(h07, 0.85 * l07.mean_mm);
   EXPECT_LT(h07, 1.1 * l07.mean_mm);
+}
+
+TEST(CyclesData, JointSetsOnTheBundledSkeletons) {
+  // The skeletons as the io readers build them: naming detected, every thesis9 point found.
+  const std::vector<std::string> asf9 = {"lfoot", "rfoot", "ltibia", "rtibia", "thorax", "head_end", "lhumerus", "lradius", "lwrist"};
+  const std::vector<std::string> cc9 = {"CC_Base_L_Foot", "CC_Base_R_Foot", "CC_Base_L_Calf",     "CC_Base_R_Calf",
+                                        "CC_Base_Spine02", "CC_Base_Head", "CC_Base_L_Upperarm", "CC_Base_L_Forearm",
+                                        "CC_Base_L_Hand"};
+  const std::vector<std::pair<const char*, SkeletonNaming>> files = {
+      {"cmu/07/07_01.amc", SkeletonNaming::CmuAsf},           {"cmu/35/35_01.amc", SkeletonNaming::CmuAsf},
+      {"cmu/49/49_18.amc", SkeletonNaming::CmuAsf},           {"cmu-bvh-iclone/02/002_01.bvh", SkeletonNaming::ICloneCC},
+      {"cmu-bvh-iclone/03/003_01.bvh", SkeletonNaming::ICloneCC}};
+  for (const auto& [file, naming] : files) {
+    LOAD_OR_SKIP(m, file);
+    EXPECT_EQ(detect_naming(m.skeleton), naming) << file;
+    const std::vector<int> t9 = map_keypoints_to_joints(m.skeleton, thesis9());
+    const std::vector<std::string>& want = naming == SkeletonNaming::CmuAsf ? asf9 : cc9;
+    for (size_t i = 0; i < want.size(); ++i)
+      EXPECT_EQ(t9[i] < 0 ? std::string("<absent>") : m.skeleton.joint(t9[i]).name, want[i]) << file << " thesis9 " << i;
+    const std::vector<int> coco = map_keypoints_to_joints(m.skeleton, coco17());
+    for (int i = 5; i < 17; ++i) EXPECT_GE(coco[static_cast<size_t>(i)], 0) << file << " COCO " << coco17().keypoint_names[static_cast<size_t>(i)];
+  }
 }
 
 TEST(CyclesData, AcyclicMotionsHaveNoCycles) {
