@@ -324,12 +324,15 @@ class AsfParser {
       fail_at(b.limits_line, std::to_string(b.dofs.size()) + " limits pairs for bone '" + b.name + "' (one per DOF)",
               std::to_string(b.limits.size()));
     }
-    if (iequals(b.name, "root")) fail_at(b.name_line, "a bone name other than 'root'", "'" + b.name + "'");
+    if (!io_detail::is_asf_bone_name(b.name)) {
+      fail_at(b.name_line, "a bone name that is not 'root', 'begin', 'end', a number, a comment or a keyword",
+              "'" + b.name + "'");
+    }
     if (const auto it = bone_index_.find(b.name); it != bone_index_.end()) {
       fail_at(b.name_line, "a unique bone name", "'" + b.name + "' again (first at line " +
                                                      std::to_string(bones_[static_cast<size_t>(it->second)].name_line) + ")");
     }
-    const double norm = b.direction.norm();
+    const double norm = b.direction.stableNorm();
     if (b.length > 0 && !(norm > 0)) fail_at(line, "a non-zero direction for bone '" + b.name + "'", "0 0 0");
     if (norm > 0) b.direction /= norm;
     bone_index_.emplace(b.name, static_cast<int>(bones_.size() - 1));
@@ -395,6 +398,11 @@ class AsfParser {
     s.source_angles_in_degrees = degrees_;
     const double mm = s.source_length_unit_mm;
 
+    for (const AsfBone& b : bones_) {
+      if (!(b.direction * b.length * mm).allFinite())
+        fail_at(b.begin_line, "a bone length that is finite in mm (bone '" + b.name + "')", "an overflow");
+    }
+    if (!(root_position_ * mm).allFinite()) fail_at(reader_.last_line_number(), "a finite root position in mm", "an overflow");
     Joint r;
     r.name = "root";
     r.offset = root_position_ * mm;
@@ -637,6 +645,9 @@ Motion parse_amc(std::string_view text, const Skeleton& skeleton, const std::str
              quoted(std::string(tok[v + 1])));
       }
       row[target.dof[v]] = value * target.scale[v];
+      if (!std::isfinite(row[target.dof[v]])) {
+        fail("a value of " + skeleton.dof_name(target.dof[v]) + " that fits a double in mm/radians", quoted(std::string(tok[v + 1])));
+      }
     }
   }
   if (!in_frame) throw ParseError(source, reader.last_line_number(), "at least one frame", "<end of input> without one");
@@ -666,8 +677,8 @@ bool is_asf_compatible(const Skeleton& s, std::string* why) {
   for (int j = 0; j < s.num_joints(); ++j) {
     const Joint& jt = s.joint(j);
     if (j > 0 && jt.name == "root") return no("joint " + std::to_string(j) + " is named 'root', which ASF reserves for joint 0");
-    if (!jt.is_end_site && j > 0 && !io_detail::is_plain_name(jt.name))
-      return no("joint name '" + jt.name + "' contains whitespace, braces or parentheses");
+    if (!jt.is_end_site && j > 0 && !io_detail::is_asf_bone_name(jt.name))
+      return no("joint name '" + jt.name + "' cannot be an ASF bone name (whitespace, a leading ':' or '#', begin/end, a number)");
     if (jt.is_end_site) {
       if (jt.num_dofs() > 0) return no("end site '" + jt.name + "' has channels");
       if (!s.children(j).empty()) return no("end site '" + jt.name + "' has children");
@@ -706,7 +717,7 @@ std::string format_asf(const Skeleton& s) {
   out += "# ASF written by priortrack\n:version 1.10\n:name ";
   out += io_detail::is_plain_name(s.name) ? s.name : std::string("skeleton");
   out += "\n:units\n  mass 1.0\n  length ";
-  append(&out, 25.4 / mm);
+  io_detail::append_scale(&out, 25.4 / mm, kDigits);
   out += "\n  angle deg\n:documentation\n  lengths in units of ";
   append(&out, mm);
   out += " mm, angles in degrees\n:root\n  order";

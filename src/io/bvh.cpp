@@ -256,6 +256,8 @@ class BvhParser {
       n.name = name;
     }
     for (const Node& n : nodes_) {
+      if (!(n.offset * unit_).allFinite())
+        fail(n.line, "an OFFSET whose size in mm is finite (unit " + io_detail::format_number(unit_, 9) + " mm)", "an overflow");
       Joint j;
       j.name = n.name;
       j.parent = n.parent;
@@ -327,6 +329,8 @@ class BvhParser {
                quoted(str(tok[d])));
         }
         data[base + d] = v * scale[d];
+        if (!std::isfinite(data[base + d]))
+          fail(reader_.line_number(), "a value of " + s.dof_name(static_cast<int>(d)) + " that fits a double in mm/radians", quoted(str(tok[d])));
       }
       ++frames;
     }
@@ -348,12 +352,14 @@ class BvhParser {
   double unit_ = 1.0;
 };
 
+// What read_name can return: tokens joined by single spaces, none of them a lone "{".
 bool is_bvh_name(const std::string& name) {
   if (name.empty() || name.front() == ' ' || name.back() == ' ') return false;
   for (size_t i = 0; i < name.size(); ++i) {
     const char c = name[i];
-    if (c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v' || c == '{' || c == '}') return false;
+    if (c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v') return false;
     if (c == ' ' && i + 1 < name.size() && name[i + 1] == ' ') return false;
+    if (c == '{' && (i == 0 || name[i - 1] == ' ') && (i + 1 == name.size() || name[i + 1] == ' ')) return false;
   }
   return true;
 }
@@ -413,7 +419,7 @@ bool is_bvh_compatible(const Skeleton& s, std::string* why) {
       if (!s.children(j).empty()) return no("end site '" + jt.name + "' has children");
       continue;
     }
-    if (!is_bvh_name(jt.name)) return no("joint name '" + jt.name + "' contains tabs, line breaks, braces or double spaces");
+    if (!is_bvh_name(jt.name)) return no("joint name '" + jt.name + "' contains tabs, line breaks, double spaces or a lone '{'");
     if (!jt.dof_frame.isIdentity(1e-12))
       return no("joint '" + jt.name + "' rotates in a non-identity dof frame (use to_bvh_form from io/convert.h)");
     std::vector<int> file_order;
@@ -490,7 +496,7 @@ std::string format_bvh(const Motion& motion, const BvhWriteOptions& options) {
   std::vector<double> scale(dof_order.size());
   for (size_t k = 0; k < dof_order.size(); ++k) scale[k] = dof_scale[static_cast<size_t>(dof_order[k])];
   out += "MOTION\nFrames: " + std::to_string(motion.num_frames()) + "\nFrame Time: ";
-  io_detail::append_number(&out, motion.frame_time, std::max(digits, 9));
+  io_detail::append_scale(&out, motion.frame_time, std::max(digits, 9));
   out += '\n';
   for (int f = 0; f < motion.num_frames(); ++f) {
     for (size_t k = 0; k < dof_order.size(); ++k) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "io/text_scan.h"
+
 namespace priortrack::io_detail {
 
 std::vector<int> asf_dof_order(const Joint& joint) {
@@ -40,6 +42,15 @@ bool is_plain_name(const std::string& name) {
       return false;
   }
   return true;
+}
+
+bool is_asf_bone_name(const std::string& name) {
+  if (name.empty() || name[0] == ':' || name[0] == '#') return false;
+  for (char c : name)
+    if (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v') return false;
+  if (iequals(name, "begin") || iequals(name, "end") || iequals(name, "root")) return false;
+  long long ignored = 0;
+  return !parse_int(name, &ignored);
 }
 
 }  // namespace priortrack::io_detail

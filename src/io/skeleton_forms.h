@@ -24,4 +24,9 @@ bool is_rotation_matrix(const Eigen::Matrix3d& m, double tolerance = 1e-9);
 /// True if `name` can be written as one token (no whitespace, braces or parentheses).
 bool is_plain_name(const std::string& name);
 
+/// True if `name` survives as an ASF bone name and an AMC line label: one token, not starting
+/// with ':' (section keyword) or '#' (comment), not begin/end/root, not an integer (an AMC
+/// frame number).
+bool is_asf_bone_name(const std::string& name);
+
 }  // namespace priortrack::io_detail

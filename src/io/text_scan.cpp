@@ -128,6 +128,19 @@ void append_number(std::string* out, double value, int significant, int min_deci
   out->append(s);
 }
 
+void append_scale(std::string* out, double value, int significant) {
+  std::string s;
+  append_number(&s, value, significant);
+  double back = 0;
+  if (parse_double(s, &back) && std::abs(back - value) <= 1e-9 * std::abs(value)) {
+    out->append(s);
+    return;
+  }
+  std::array<char, 64> buf{};
+  const auto [ptr, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), value);
+  out->append(buf.data(), ec == std::errc() ? static_cast<size_t>(ptr - buf.data()) : 0);
+}
+
 std::string format_number(double value, int significant, int min_decimals) {
   std::string s;
   append_number(&s, value, significant, min_decimals);

@@ -53,4 +53,9 @@ bool parse_int(std::string_view token, long long* out) noexcept;
 void append_number(std::string* out, double value, int significant, int min_decimals = 6);
 std::string format_number(double value, int significant, int min_decimals = 6);
 
+/// Like append_number, but falls back to the shortest exact representation (possibly with an
+/// exponent) when that would lose more than a relative 1e-9: for scale factors such as a unit or
+/// a frame time, which must survive however small or large they are.
+void append_scale(std::string* out, double value, int significant);
+
 }  // namespace priortrack::io_detail

@@ -170,7 +170,25 @@ TEST(MalformedInput, AsfMissingBracketInLimits) {
   expect_parse_error([&] { parse_asf(text, "bracket.asf"); }, "bracket.asf", 20, "')' closing a limits pair");
 }
 
+TEST(MalformedInput, AsfBoneNameThatCannotRoundTrip) {
+  // An AMC line "123" would be a frame number, a hierarchy line "end ..." would close the block.
+  for (const char* name : {"    name 123", "    name end", "    name :shin", "    name root"}) {
+    const std::string text = with_line(kAsf, 25, name);
+    expect_parse_error([&] { parse_asf(text, "name.asf"); }, "name.asf", 25, "a bone name that is not 'root', 'begin', 'end'");
+  }
+}
+
+TEST(MalformedInput, AsfBoneLengthOverflowsInMm) {
+  const std::string text = with_line(kAsf, 27, "    length 1e307");
+  expect_parse_error([&] { parse_asf(text, "huge.asf"); }, "huge.asf", 23, "a bone length that is finite in mm (bone 'shin')");
+}
+
 // ---- AMC ---------------------------------------------------------------------------------
+
+TEST(MalformedInput, AmcValueOverflowsInMm) {
+  const std::string text = with_line(kAmc, 8, "root 1e307 17 0 0 0 0");
+  expect_parse_error([&] { parse_amc(text, base_skeleton(), "huge.amc"); }, "huge.amc", 8, "a value of root.Xposition that fits a double");
+}
 
 TEST(MalformedInput, AmcUnknownBone) {
   const std::string text = with_line(kAmc, 9, "tibia 11 21 31");
@@ -273,6 +291,11 @@ TEST(MalformedInput, BvhBadOffsetNumber) {
 TEST(MalformedInput, BvhTruncatedMidFrame) {
   std::string text = kBvh.substr(0, kBvh.size() - 8);  // cut inside the last frame line
   expect_parse_error([&] { parse_bvh(text, "cut.bvh"); }, "cut.bvh", 20, "9 values in frame 1");
+}
+
+TEST(MalformedInput, BvhOffsetOverflowsInMm) {
+  const std::string text = with_line(kBvh, 8, "    OFFSET 1e308 0 0");
+  expect_parse_error([&] { parse_bvh(text, "huge.bvh", {.length_unit_mm = 10.0}); }, "huge.bvh", 6, "an OFFSET whose size in mm is finite");
 }
 
 TEST(MalformedInput, BvhMissingFramesHeader) {

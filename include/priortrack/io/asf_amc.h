@@ -58,7 +58,8 @@ Motion read_amc(const std::filesystem::path& path, const Skeleton& skeleton, dou
 /// True if the skeleton can be written as ASF: it came from ASF, or has the same structure (all
 /// children of a joint at one offset — the parent bone's end —, children of the root at the
 /// root, orthonormal dof frames, each rotation channel used once in the composition, no joint
-/// other than joint 0 named "root", names without whitespace). Otherwise `why` says which joint
+/// other than joint 0 named "root", bone names that are one token, not begin/end, not a number
+/// and not starting with ':' or '#'). Otherwise `why` says which joint
 /// breaks which rule (a BVH skeleton usually fails the first: siblings at different offsets).
 bool is_asf_compatible(const Skeleton& skeleton, std::string* why = nullptr);
 

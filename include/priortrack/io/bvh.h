@@ -63,7 +63,7 @@ Motion read_bvh(const std::filesystem::path& path, const BvhReadOptions& options
 
 /// True if the skeleton can be written as BVH: identity dof_frame on every joint, rotation
 /// composition equal to file order, end sites without channels or children, joint names that
-/// survive tokenising (no tabs, line breaks or braces, single inner spaces).
+/// survive tokenising (no tabs or line breaks, single inner spaces, no lone "{" word).
 bool is_bvh_compatible(const Skeleton& skeleton, std::string* why = nullptr);
 
 /// The motion must be BVH-compatible; use to_bvh_form() (io/convert.h) first for ASF skeletons.
