@@ -3,8 +3,14 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace priortrack::gp::testdata {
 
@@ -34,6 +40,28 @@ inline Eigen::MatrixXd periodic_motion(int n, int dim, unsigned seed, double per
     for (int j = 0; j < dim; ++j) Y(t, j) += g(rng) + 0.1 * j;
   }
   return Y;
+}
+
+/// Whitespace-separated numbers, one matrix row per line (the format of shared/data/bench).
+inline Eigen::MatrixXd read_matrix_text(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open " + path.string());
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ss(line);
+    std::vector<double> row;
+    double v;
+    while (ss >> v) row.push_back(v);
+    if (!row.empty()) rows.push_back(std::move(row));
+  }
+  if (rows.empty()) throw std::runtime_error(path.string() + ": no numbers");
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(rows[0].size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].size() != rows[0].size()) throw std::runtime_error(path.string() + ": ragged rows");
+    for (std::size_t j = 0; j < rows[i].size(); ++j) m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = rows[i][j];
+  }
+  return m;
 }
 
 }  // namespace priortrack::gp::testdata
