@@ -29,31 +29,58 @@ void require_size(std::span<const double> s, size_t n, const char* what) {
                           " values, expected " + std::to_string(n));
 }
 
-// Angles about `axes` reproducing r (body/rotation.h fit_axis_angles), with the two-axis case
-// done here: fit_axis_angles decomposes into three Tait-Bryan angles and keeps the first two,
-// choosing between the two equivalent decompositions by nearness to the reference (or the
-// principal range), which can pick the one whose dropped third angle is pi, so that even a
-// rotation inside the two-axis family comes back wrong (e.g. R_x(a) R_z(b) with |b| > pi/2).
-// Here the decomposition whose third angle is nearest 0 is kept, then the two angles are
-// unwrapped towards the reference.
-void fit_rotation(const Eigen::Matrix3d& r, const std::vector<int>& axes, std::span<double> angles,
-                  std::span<const double> reference, double* residual) {
-  if (axes.size() != 2) {
-    fit_axis_angles(r, axes, angles, reference, residual);
-    return;
+// Projection of a rotation onto a 1- or 2-DOF joint's family (Quaternion / ExpMap decoding).
+//
+// One axis a (b, c the next axes): the rotation about a nearest r in the Frobenius norm, i.e.
+// the twist of r about a, theta = atan2(y, x) with y = r(c,b) - r(b,c), x = r(b,b) + r(c,c).
+// Under dr = [w]x r, dy = w . (r_b x e_c - r_c x e_b) and dx = w . (r_b x e_b + r_c x e_c)
+// (r_b = column b), so d theta = g . w with g = (x dy/dw - y dx/dw) / (x^2 + y^2).
+//
+// Two axes (a, b; c completes a Tait-Bryan order): the decomposition r = R_a R_b R_c whose
+// third angle is nearest 0, dropping it. (body/rotation.h fit_axis_angles keeps whichever of
+// the two equivalent decompositions is nearer the reference or the principal range, which can
+// be the one whose dropped third angle is pi, so that even R_x(a) R_z(b) with |b| > pi/2 comes
+// back wrong; hence this local version.) Derivative: with E = [e_a, R_a e_b, R_a R_b e_c],
+// d(t_a, t_b, t_c) = E^-1 w.
+struct Projection {
+  std::array<double, 2> angles{};  // wrapped to (-pi, pi]
+  std::array<Eigen::Vector3d, 2> gradient;  // d angle_k / d w (DOF-frame angular velocity of r)
+};
+
+Projection project_onto_axes(const Eigen::Matrix3d& r, const std::vector<int>& axes, bool with_gradient) {
+  Projection out;
+  if (axes.size() == 1) {
+    const int a = axes[0], b = (a + 1) % 3, c = (a + 2) % 3;
+    const double y = r(c, b) - r(b, c), x = r(b, b) + r(c, c);
+    out.angles[0] = std::atan2(y, x);
+    if (with_gradient) {
+      const double n2 = x * x + y * y;
+      const Eigen::Vector3d rb = r.col(b), rc = r.col(c);
+      const Eigen::Vector3d eb = Eigen::Vector3d::Unit(b), ec = Eigen::Vector3d::Unit(c);
+      const Eigen::Vector3d dy = rb.cross(ec) - rc.cross(eb), dx = rb.cross(eb) + rc.cross(ec);
+      out.gradient[0] = n2 > 0 ? Eigen::Vector3d((x * dy - y * dx) / n2) : Eigen::Vector3d::Zero();
+    }
+    return out;
   }
   const AxisOrder order = {axes[0], axes[1], 3 - axes[0] - axes[1]};
   const Eigen::Vector3d t = matrix_to_euler(r, order);
   const Eigen::Vector3d alt(t[0] + kPi, kPi - t[1], t[2] + kPi);
   const Eigen::Vector3d& best = std::abs(wrap_angle(t[2])) <= std::abs(wrap_angle(alt[2])) ? t : alt;
-  for (size_t k = 0; k < 2; ++k) {
-    const double a = wrap_angle(best[static_cast<Eigen::Index>(k)]);
-    angles[k] = reference.empty() ? a : unwrap_near(a, reference[k]);
+  out.angles = {wrap_angle(best[0]), wrap_angle(best[1])};
+  if (with_gradient) {
+    const Eigen::Matrix3d ra = axis_rotation(order[0], out.angles[0]);
+    Eigen::Matrix3d e;
+    e.col(0) = Eigen::Vector3d::Unit(order[0]);
+    e.col(1) = ra.col(order[1]);
+    e.col(2) = (ra * axis_rotation(order[1], out.angles[1])).col(order[2]);
+    // Singular where the completion's middle angle is +-pi/2: the projection is ill-defined
+    // there; the pseudo-inverse keeps the result finite.
+    const Eigen::Matrix3d e_inv = std::abs(e.determinant()) > 1e-12 ? Eigen::Matrix3d(e.inverse())
+                                                                     : Eigen::Matrix3d(e.completeOrthogonalDecomposition().pseudoInverse());
+    out.gradient[0] = e_inv.row(0).transpose();
+    out.gradient[1] = e_inv.row(1).transpose();
   }
-  if (residual) {
-    const Eigen::Matrix3d fitted = axis_rotation(axes[0], angles[0]) * axis_rotation(axes[1], angles[1]);
-    *residual = so3_log(fitted.transpose() * r).norm();
-  }
+  return out;
 }
 
 Eigen::Vector4d canonical(Eigen::Vector4d q) {
@@ -297,9 +324,21 @@ void JointRotationCodec::decode(std::span<const double> params, std::span<double
       }
       return;
     case Parameterization::Quaternion:
-    case Parameterization::ExpMap:
-      fit_rotation(rotation(params), axes_, angles, reference, residual);
+    case Parameterization::ExpMap: {
+      const Eigen::Matrix3d r = rotation(params);
+      if (axes_.size() == 3) {
+        fit_axis_angles(r, axes_, angles, reference, residual);
+        return;
+      }
+      const Projection proj = project_onto_axes(r, axes_, false);
+      Eigen::Matrix3d fitted = Eigen::Matrix3d::Identity();
+      for (size_t k = 0; k < axes_.size(); ++k) {
+        angles[k] = reference.empty() ? proj.angles[k] : unwrap_near(proj.angles[k], reference[k]);
+        fitted = fitted * axis_rotation(axes_[k], proj.angles[k]);
+      }
+      if (residual) *residual = so3_log(fitted.transpose() * r).norm();
       return;
+    }
     case Parameterization::Positions: break;
   }
   throw InternalError("joint rotation codec: unhandled parameterization");
@@ -310,32 +349,17 @@ Eigen::Matrix3d JointRotationCodec::projected_rotation(std::span<const double> p
   const bool projects = (parameterization_ == Parameterization::Quaternion || parameterization_ == Parameterization::ExpMap) &&
                         axes_.size() < 3;
   if (!projects) return rotation(params, J);
+  if (!reference.empty()) require_size(reference, axes_.size(), "reference");
   JointAngularJacobian omega;
   const Eigen::Matrix3d full = rotation(params, J ? &omega : nullptr);
-  std::array<double, 3> t{};
-  const std::span<double> angles(t.data(), axes_.size());
-  decode(params, angles, reference);
-  // Completion of the joint's axes to a Tait-Bryan order, and the completed decomposition of
-  // `full` on the branch whose leading angles are t (same branch as decode()).
-  AxisOrder order{};
-  if (axes_.size() == 2) order = {axes_[0], axes_[1], 3 - axes_[0] - axes_[1]};
-  else order = {axes_[0], (axes_[0] + 1) % 3, (axes_[0] + 2) % 3};
-  if (axes_.size() == 1) {
-    const Eigen::Vector3d ref(t[0], 0.0, 0.0);
-    t[1] = matrix_to_euler(full, order, &ref)[1];
+  const Projection proj = project_onto_axes(full, axes_, J != nullptr);
+  // The projected rotation R_a(t_a) [R_b(t_b)] turns by e_a dt_a [+ R_a e_b dt_b].
+  Eigen::Matrix3d projected = axis_rotation(axes_[0], proj.angles[0]);
+  if (J) J->noalias() = Eigen::Vector3d::Unit(axes_[0]) * (proj.gradient[0].transpose() * omega);
+  if (axes_.size() == 2) {
+    if (J) J->noalias() += projected.col(axes_[1]) * (proj.gradient[1].transpose() * omega);
+    projected = projected * axis_rotation(axes_[1], proj.angles[1]);
   }
-  const Eigen::Matrix3d ra = axis_rotation(order[0], t[0]);
-  Eigen::Matrix3d projected = ra;
-  if (axes_.size() == 2) projected = ra * axis_rotation(order[1], t[1]);
-  if (!J) return projected;
-  Eigen::Matrix3d e;
-  e.col(0) = Eigen::Vector3d::Unit(order[0]);
-  e.col(1) = ra.col(order[1]);
-  e.col(2) = (ra * axis_rotation(order[1], t[1])).col(order[2]);
-  const Eigen::Matrix3d e_inv = std::abs(e.determinant()) > 1e-12 ? Eigen::Matrix3d(e.inverse())
-                                                                   : Eigen::Matrix3d(e.completeOrthogonalDecomposition().pseudoInverse());
-  const Eigen::Index n = static_cast<Eigen::Index>(axes_.size());
-  *J = e.leftCols(n) * (e_inv.topRows(n) * omega);
   return projected;
 }
 

@@ -289,8 +289,30 @@ TEST(Parameterization, FewerDofsFitAndReportResidual) {
     std::vector<double> back(2);
     double residual = 0;
     codec.decode(params, back, {}, &residual);
-    EXPECT_GT(residual, 0.1) << parameterization_name(p);
-    EXPECT_LT(residual, 0.25) << parameterization_name(p);
+    // The Tait-Bryan truncation drops exactly the third angle of the decomposition X Z Y.
+    EXPECT_NEAR(back[0], 0.5, 1e-9) << parameterization_name(p);
+    EXPECT_NEAR(back[1], -0.3, 1e-9) << parameterization_name(p);
+    EXPECT_NEAR(residual, 0.2, 1e-9) << parameterization_name(p);
+  }
+  // 1-DOF: the twist about the axis is the best rotation about it.
+  for (Parameterization p : {Parameterization::Quaternion, Parameterization::ExpMap}) {
+    const JointRotationCodec codec(p, {0});
+    const Eigen::Matrix3d off = axis_rotation(0, 2.5) * axis_rotation(1, 0.2);
+    std::vector<double> params(static_cast<size_t>(codec.size()));
+    if (p == Parameterization::Quaternion) {
+      const Eigen::Quaterniond q(off);
+      params = {q.w(), q.x(), q.y(), q.z()};
+    } else {
+      const Eigen::Vector3d r = so3_log(off);
+      params = {r[0], r[1], r[2]};
+    }
+    std::vector<double> back(1);
+    double residual = 0;
+    codec.decode(params, back, {}, &residual);
+    EXPECT_NEAR(back[0], 2.5, 0.02) << parameterization_name(p);
+    EXPECT_NEAR(residual, 0.2, 0.01) << parameterization_name(p);
+    for (double d : {-0.02, -0.005, 0.005, 0.02})
+      EXPECT_GT(so3_log(axis_rotation(0, back[0] + d).transpose() * off).norm(), residual) << parameterization_name(p);
   }
 }
 

@@ -85,21 +85,22 @@ class JointRotationCodec {
   /// stay near (e.g. the previous frame) — used by CosSin (2 pi unwrap) and by Quaternion and
   /// ExpMap (nearest Euler solution, keeping the reference third angle at gimbal lock). Euler
   /// parameters are returned unchanged. For Quaternion / ExpMap on a 1- or 2-DOF joint the
-  /// rotation may lie outside what the channels can express: the angles are then the best fit
-  /// and `residual` (optional) receives the angle of the unexplained rotation (radians).
+  /// rotation may lie outside what the channels can express; it is then projected: one axis a,
+  /// the rotation about a nearest R (the twist of R about a); two axes a, b, the Tait-Bryan
+  /// decomposition R = R_a R_b R_c whose third angle is nearest 0, without R_c. `residual`
+  /// (optional) receives the angle of the unexplained rotation (radians).
   void decode(std::span<const double> params, std::span<double> angles, std::span<const double> reference = {},
               double* residual = nullptr) const;
 
   /// The rotation the joint's own channels give for these parameters — R_{a_1}(t_1) ... with
   /// t = decode(params, reference) — and, with J_omega_params, its DOF-frame angular velocity
   /// per parameter. It equals rotation() except for Quaternion / ExpMap on a 1- or 2-DOF joint,
-  /// where a parameter vector off the joint's family (e.g. a GP mean) is projected onto it:
-  /// with t completed to a Tait-Bryan decomposition R = R_a(t_1) R_b(t_2) R_c(t_3) (the first
-  /// one or two angles being the joint's), dt = E^-1 omega for
-  /// E = [e_a, R_a e_b, R_a R_b e_c], and the projected rotation moves with
-  /// [e_a, R_a e_b](first rows of dt). Pose layouts use it so that their decode Jacobian is
-  /// that of decode(). E is singular where the completion's middle angle is +-pi/2 (the
-  /// projection itself is ill-defined there); the pseudo-inverse is used.
+  /// where a parameter vector off the joint's family (e.g. a GP mean) is projected onto it as
+  /// in decode(). Derivatives of the projection: one axis, theta = atan2(y, x) with
+  /// y = R(c,b) - R(b,c), x = R(b,b) + R(c,c) differentiated under dR = [w]x R; two axes,
+  /// d(t_a, t_b, t_c) = E^-1 w with E = [e_a, R_a e_b, R_a R_b e_c] (pseudo-inverse where E is
+  /// singular, i.e. where the projection itself is ill-defined). Pose layouts use it so that
+  /// their decode Jacobian is that of decode().
   Eigen::Matrix3d projected_rotation(std::span<const double> params, std::span<const double> reference,
                                      JointAngularJacobian* J_omega_params = nullptr) const;
 
