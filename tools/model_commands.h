@@ -1,0 +1,70 @@
+// tools/model_commands.h — options of the subcommands that several model families share
+// (learn, sample, eval-prior, track), and the entry points each family implements.
+//
+// cmd_learn.cpp / cmd_sample.cpp / cmd_eval_prior.cpp (GP priors) parse these options and
+// dispatch on the model type; the PCA motion model's implementations live in
+// tools/cmd_pca_*.cpp; cmd_track.cpp dispatches pca-motion models to track_pca_motion().
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace priortrack::cli {
+
+struct LearnArgs {
+  std::string model;                 ///< sgplvm | gpdm | bgpdm | pca-motion
+  std::vector<std::string> files;    ///< motion files (FILE[:START:END])
+  std::string asf;                   ///< skeleton for AMC files (else discovered)
+  double bvh_unit_mm = 0.0;
+  std::string out;                   ///< model file to write
+  std::string report;                ///< LEARN.json (seconds, iterations, objective, converged)
+  std::string param = "expmap";      ///< expmap | quat | euler | cossin | position
+  // GP models
+  int latent_dim = 3;
+  int active_set = 0;                ///< 0 = all points
+  std::string init = "pca";          ///< pca | isomap | lle | laplacian | circle
+  int subsample = 1;
+  int iters = 1000;
+  std::string matrix;                ///< plain numeric matrix instead of motion files
+  std::string sequence_lengths;      ///< "n1,n2,..." for --matrix
+  bool replicate_first = false;      ///< cyclic sequences: first pose appended at the end (ch. 6.1.3)
+  bool cycles_only = false;          ///< learn from the detected gait cycles only
+  std::string optimizer = "lbfgs";   ///< lbfgs | scg
+  // PCA motion models
+  int samples = 33;                  ///< M
+  double variance = 0.9;             ///< Q(d) target
+  int dims = 0;                      ///< 0 = from variance
+  std::string labels;                ///< CSV file,label
+  std::string speeds;                ///< CSV file,speed (motion parameter) overrides
+};
+
+struct SampleArgs {
+  std::string model, out;
+  int frames = 300;
+  unsigned long long seed = 1;
+  std::string mode = "fair";         ///< fair | mean (GPDM dynamics)
+  double sigma = 1.0;                ///< PCA: distance from the origin in standard deviations (0 = mean motion)
+};
+
+struct EvalPriorArgs {
+  std::string model;
+  std::vector<std::string> files;
+  std::string asf;
+  double bvh_unit_mm = 0.0;
+  bool json = false;
+};
+
+struct TrackArgs {
+  std::string prior, skeleton, obs, out, report, mode = "full", robust = "none", asf;
+  double sigma_e = 10.0;
+  int window = 3;
+  double bvh_unit_mm = 0.0;
+};
+
+/// PCA motion model entry points (tools/cmd_pca_*.cpp).
+void learn_pca_motion(const LearnArgs& args);
+void sample_pca_motion(const SampleArgs& args);
+void eval_prior_pca_motion(const EvalPriorArgs& args);
+void track_pca_motion(const TrackArgs& args);
+
+}  // namespace priortrack::cli
