@@ -178,5 +178,19 @@ TEST(TransferToSkeleton, CmuStyleBvhOntoItsAsfLayout) {
   EXPECT_LT(max_position_error(bvh, again), 1e-6);
 }
 
+TEST(ToBvhForm, BvhFormOfAnAsfLayoutIsWritableAsAsf) {
+  // ZXY channels compose as Rz Rx Ry, so the ASF writer lists them "dof ry rx rz" and the AMC
+  // values in that order; reading both back must give the same poses.
+  const Motion m = random_tiny_motion(50, 12);
+  const Motion b = to_bvh_form(m, "ZXY");
+  std::string why;
+  ASSERT_TRUE(is_asf_compatible(b.skeleton, &why)) << why;
+  const std::string asf = format_asf(b.skeleton);
+  EXPECT_NE(asf.find("dof ry rx rz"), std::string::npos) << asf;
+  const Skeleton s = parse_asf(asf, "bvh_form.asf");
+  const Motion back = parse_amc(format_amc(b), s, "bvh_form.amc");
+  EXPECT_LT(max_position_error(m, back), 1e-6);
+}
+
 }  // namespace
 }  // namespace priortrack

@@ -1,5 +1,9 @@
 // priortrack/io/asf_amc.h — Acclaim ASF skeletons and AMC motions, CMU dialect.
 //
+// Thesis 4.1.3 and 5.1.2: training poses are joint-angle vectors taken "as provided in the
+// motion capture databases" (the CMU database, ref. [29]); this reader delivers them exactly,
+// in radians and mm, on the body/skeleton.h joint model.
+//
 // ASF: `:units` (length = file units per inch, so mm per unit = 25.4 / length; CMU's
 // `length 0.45` gives 56.444 mm per unit; angle deg|rad), `:root` (order, axis, position,
 // orientation), `:bonedata` (id, name, direction, length, axis + rotation order, dof, limits;
@@ -64,7 +68,10 @@ Motion read_amc(const std::filesystem::path& path, const Skeleton& skeleton, dou
 bool is_asf_compatible(const Skeleton& skeleton, std::string* why = nullptr);
 
 /// ASF text in the CMU layout, lengths in the skeleton's source unit (mm per unit =
-/// source_length_unit_mm), angles in degrees, 12 significant digits.
+/// source_length_unit_mm), angles in degrees, 12 significant digits, axes as "a b c XYZ".
+/// Joint 0 is written as "root" whatever its name; end sites are implied by the leaf bones;
+/// each bone's dof line lists the rotations in reversed composition order (so a BVH-form
+/// "Zrotation Xrotation Yrotation" joint becomes "dof ry rx rz").
 std::string format_asf(const Skeleton& skeleton);
 /// AMC text (:FULLY-SPECIFIED, :DEGREES, frames numbered from 1), same units as format_asf.
 std::string format_amc(const Motion& motion);

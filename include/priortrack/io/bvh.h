@@ -1,5 +1,8 @@
 // priortrack/io/bvh.h — Biovision BVH motions.
 //
+// The second source of training data (thesis 5.1.2: poses as provided by the mocap files):
+// CMU motions in BVH releases and retargets, read onto the body/skeleton.h joint model.
+//
 // A BVH joint is placed at OFFSET in its parent's frame and moved by its channels, listed in
 // CHANNELS order; rotation channels compose in that order (the convention of every common
 // exporter): "Zrotation Yrotation Xrotation" means local_R = Rz * Ry * Rx, so
