@@ -116,19 +116,7 @@ Motion load_motion(const std::string& argument, const std::optional<std::filesys
 void save_motion(const std::filesystem::path& path, const Motion& motion, bool write_skeleton) {
   const std::string ext = lower_extension(path);
   if (ext == ".bvh") {
-    std::string why;
-    const bool is_bvh_form = [&] {
-      for (const Joint& j : motion.skeleton.joints()) {
-        if (!j.dof_frame.isIdentity(1e-12)) return false;
-        int expected = 0;
-        for (int c = 0; c < j.num_dofs(); ++c) {
-          if (!is_rotation(j.channels[static_cast<size_t>(c)])) continue;
-          if (static_cast<int>(j.composition.size()) <= expected || j.composition[static_cast<size_t>(expected)] != c) return false;
-          ++expected;
-        }
-      }
-      return true;
-    }();
+    const bool is_bvh_form = is_bvh_compatible(motion.skeleton, nullptr);
     if (is_bvh_form) write_bvh(path, motion);
     else write_bvh(path, to_bvh_form(motion));
     return;
