@@ -208,3 +208,84 @@ Motion transfer_to_skeleton(const Motion& motion, const Skeleton& target, double
 }
 
 }  // namespace priortrack
+
+namespace priortrack {
+
+int body_root(const Skeleton& skeleton) {
+  int j = 0;
+  for (;;) {
+    const std::vector<int> kids = skeleton.children(j);
+    if (kids.size() != 1 || skeleton.children(kids.front()).empty()) return j;
+    j = kids.front();
+  }
+}
+
+Motion canonicalize_root(const Motion& motion) {
+  const Skeleton& src = motion.skeleton;
+  const int body = body_root(src);
+  if (body == 0) return motion;
+  motion.validate();
+  const Joint& b = src.joint(body);
+  std::vector<int> rot_axes = composition_axes(b);
+  if (rot_axes.size() != 3 || rot_axes[0] == rot_axes[2]) rot_axes = {2, 1, 0};
+  const AxisOrder order{rot_axes[0], rot_axes[1], rot_axes[2]};
+
+  Skeleton out;
+  out.name = src.name;
+  out.source = src.source;
+  out.source_length_unit_mm = src.source_length_unit_mm;
+  out.source_angles_in_degrees = src.source_angles_in_degrees;
+  std::vector<int> new_index(static_cast<size_t>(src.num_joints()), -1);
+  {
+    Joint root;
+    root.name = b.name;
+    root.parent = -1;
+    root.channels = {Channel::Xposition, Channel::Yposition, Channel::Zposition};
+    static constexpr Channel kRot[3] = {Channel::Xrotation, Channel::Yrotation, Channel::Zrotation};
+    for (int a : rot_axes) root.channels.push_back(kRot[a]);
+    new_index[static_cast<size_t>(body)] = out.add_joint(std::move(root));
+  }
+  for (int j = body + 1; j < src.num_joints(); ++j) {
+    const Joint& s = src.joint(j);
+    if (s.parent < 0 || new_index[static_cast<size_t>(s.parent)] < 0) continue;  // not below the body root
+    Joint t = s;
+    t.parent = new_index[static_cast<size_t>(s.parent)];
+    new_index[static_cast<size_t>(j)] = out.add_joint(std::move(t));
+  }
+
+  Motion result;
+  result.skeleton = std::move(out);
+  result.frame_time = motion.frame_time;
+  result.source = motion.source;
+  result.frames.resize(motion.num_frames(), result.skeleton.num_dofs());
+  // World transform of the body root per frame: the product of the collapsed chain.
+  std::vector<int> chain;
+  for (int j = body; j >= 0; j = src.joint(j).parent) chain.push_back(j);
+  std::reverse(chain.begin(), chain.end());
+  Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+  for (int f = 0; f < motion.num_frames(); ++f) {
+    const double* q = motion.frames.row(f).data();
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int j : chain) {
+      const Joint& jt = src.joint(j);
+      p += R * (jt.offset + joint_translation(jt, q + jt.first_dof));
+      R = R * local_rotation(jt, q + jt.first_dof);
+    }
+    const Eigen::Vector3d angles = matrix_to_euler(R, order, f > 0 ? &previous : nullptr);
+    previous = angles;
+    auto row = result.frames.row(f);
+    row.head<3>() = p;
+    row.segment<3>(3) = angles;
+    for (int j = body + 1; j < src.num_joints(); ++j) {
+      const int nj = new_index[static_cast<size_t>(j)];
+      if (nj < 0) continue;
+      const Joint& s = src.joint(j);
+      const Joint& t = result.skeleton.joint(nj);
+      for (int c = 0; c < s.num_dofs(); ++c) row[t.first_dof + c] = q[s.first_dof + c];
+    }
+  }
+  return result;
+}
+
+}  // namespace priortrack

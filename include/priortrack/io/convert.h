@@ -47,3 +47,20 @@ Motion to_bvh_form(const Motion& motion, std::string_view order = "ZXY");
 Motion transfer_to_skeleton(const Motion& motion, const Skeleton& target, double* max_residual_rad = nullptr);
 
 }  // namespace priortrack
+
+namespace priortrack {
+
+/// The joint that the body hangs from: starting at the root, while a joint has exactly one
+/// child and that child has children, descend (e.g. iClone `RL_BoneRoot` -> `CC_Base_Hip`).
+int body_root(const Skeleton& skeleton);
+
+/// The motion with the chain above body_root() collapsed: the body root becomes joint 0 with
+/// world translation channels (X/Y/Z position, mm) and three world rotation channels (its own
+/// rotation order when it has three rotation channels, else ZYX), identity dof_frame and zero
+/// offset; every other joint keeps its channels and values. World positions of all remaining
+/// joints are unchanged. Motions whose root already is the body root are returned as they are.
+/// Used so that files of one skeleton family with different root layouts (the bundled iClone
+/// files) share one pose vector.
+Motion canonicalize_root(const Motion& motion);
+
+}  // namespace priortrack
