@@ -179,19 +179,26 @@ namespace {
 constexpr double kSmallAngle = 1e-4;
 }  // namespace
 
-Eigen::Matrix3d so3_exp(const Eigen::Vector3d& r) {
+Eigen::Matrix3d so3_exp(const Eigen::Vector3d& r) { return so3_exp(r, nullptr); }
+
+Eigen::Matrix3d so3_exp(const Eigen::Vector3d& r, Eigen::Matrix3d* left_jacobian) {
   const double theta2 = r.squaredNorm();
   const double theta = std::sqrt(theta2);
-  double a, b;  // sin(t)/t and (1 - cos(t))/t^2
+  double a, b, c;  // sin(t)/t, (1 - cos(t))/t^2, (t - sin(t))/t^3
   if (theta < kSmallAngle) {
     a = 1.0 - theta2 / 6.0 + theta2 * theta2 / 120.0;
     b = 0.5 - theta2 / 24.0 + theta2 * theta2 / 720.0;
+    c = 1.0 / 6.0 - theta2 / 120.0 + theta2 * theta2 / 5040.0;
   } else {
-    a = std::sin(theta) / theta;
+    const double s = std::sin(theta);
+    a = s / theta;
     b = (1.0 - std::cos(theta)) / theta2;
+    c = (theta - s) / (theta2 * theta);
   }
   const Eigen::Matrix3d k = skew(r);
-  return Eigen::Matrix3d::Identity() + a * k + b * (k * k);
+  const Eigen::Matrix3d k2 = k * k;
+  if (left_jacobian) *left_jacobian = Eigen::Matrix3d::Identity() + b * k + c * k2;
+  return Eigen::Matrix3d::Identity() + a * k + b * k2;
 }
 
 Eigen::Vector3d so3_log(const Eigen::Matrix3d& m) {

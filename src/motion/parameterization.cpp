@@ -295,8 +295,11 @@ Eigen::Matrix3d JointRotationCodec::rotation(std::span<const double> params, Joi
     }
     case Parameterization::ExpMap: {
       const Eigen::Vector3d r(params[0], params[1], params[2]);
-      if (J) *J = so3_left_jacobian(r);
-      return so3_exp(r);
+      if (!J) return so3_exp(r);
+      Eigen::Matrix3d left;
+      const Eigen::Matrix3d rot = so3_exp(r, &left);
+      *J = left;
+      return rot;
     }
     case Parameterization::Positions: break;
   }

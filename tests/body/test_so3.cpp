@@ -69,6 +69,17 @@ TEST(So3, LeftJacobianMatchesCentralDifferences) {
   }
 }
 
+TEST(So3, FusedExpAndLeftJacobianAgree) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double radius : {0.0, 1e-5, 0.9, 3.0, 7.0}) {
+    const Eigen::Vector3d r = radius * Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    Eigen::Matrix3d jl;
+    EXPECT_EQ(so3_exp(r, &jl), so3_exp(r)) << "radius " << radius;
+    EXPECT_LT((jl - so3_left_jacobian(r)).norm(), 1e-15) << "radius " << radius;
+  }
+}
+
 TEST(So3, LeftJacobianInverse) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

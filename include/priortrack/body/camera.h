@@ -93,10 +93,11 @@ void write_camera(const std::filesystem::path& path, const PinholeCamera& camera
 
 /// The world axis (+-X, +-Y or +-Z, unit) nearest to the direction from the feet (mean of the
 /// ankle and toe keypoints, body/joint_sets.h) to the head, in the given pose — the rest pose
-/// (all DOFs zero) when `pose` is null. CMU ASF gives +Y; iClone BVH files give +Z
-/// (RL_BoneRoot layout) or +Y (CC_Base_Hip layout) but only in a standing pose: their
-/// all-zero rest pose is not upright, so pass their T-pose frame 0. Throws InvalidArgument
-/// when the skeleton has no head or foot keypoints, or they coincide.
+/// (all DOFs zero) when `pose` is null. CMU ASF skeletons give +Y at rest. BVH skeletons need
+/// not be upright at rest: the bundled iClone files (RL_BoneRoot layouts store Z-up offsets
+/// under a root turned by -90 deg about X; CC_Base_Hip layouts) give -Y at rest but +Y in
+/// every frame of their motions, so pass a frame of the motion. Throws InvalidArgument when
+/// the skeleton has no head or foot keypoints, or they coincide.
 Eigen::Vector3d estimate_up_axis(const Skeleton& skeleton, const Eigen::VectorXd* pose = nullptr);
 
 /// The horizontal unit direction the body faces in the given joint positions (3 x
@@ -112,7 +113,7 @@ struct SyntheticCameraOptions {
   int width = 640;                                  ///< thesis 7.2.1
   int height = 480;                                 ///< thesis 7.2.1
   double margin_px = 20.0;                          ///< every joint at least this far inside the border
-  Eigen::Vector3d up = Eigen::Vector3d::UnitY();    ///< world up: +Y for CMU ASF, see estimate_up_axis()
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();    ///< world up (+Y for the bundled CMU data), see estimate_up_axis()
   /// Distance (mm) from the optical centre to the frame-0 root along the viewing direction;
   /// 0 = automatic: max(min_distance_mm, 2.5 * the largest distance of any joint of any frame
   /// from the frame-0 root), so every joint is at least 0.6 of that distance in front.

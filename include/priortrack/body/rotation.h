@@ -55,6 +55,8 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v);
 /// exp([r]x) by Rodrigues' formula, with Taylor series below |r| = 1e-4 so that it is accurate
 /// to machine precision near the identity.
 Eigen::Matrix3d so3_exp(const Eigen::Vector3d& r);
+/// so3_exp(r) and, when not null, so3_left_jacobian(r) from one evaluation of sin and cos.
+Eigen::Matrix3d so3_exp(const Eigen::Vector3d& r, Eigen::Matrix3d* left_jacobian);
 
 /// Principal logarithm: r with |r| in [0, pi] and so3_exp(r) == m (m orthonormal, det +1).
 /// Computed through the unit quaternion, so it is accurate near 0 and near pi; at exactly pi
