@@ -18,7 +18,8 @@ struct DynamicsPrior::Window {
   Eigen::Index T = 0;
   Eigen::MatrixXd X_in_new, X_out_new;  // T x d
   Eigen::MatrixXd Ks;                   // N' x T
-  Eigen::MatrixXd Kss, Ess;             // T x T (with noise), unit RBF
+  Eigen::MatrixXd Kss;                  // T x T (with noise)
+  KernelTerms terms_ss;                 // of Kss
   Eigen::MatrixXd Q;                    // K_X^-1 Ks, N' x T
   Eigen::MatrixXd M, E;                 // T x d
   Eigen::MatrixXd C, LC, Cinv;          // T x T
@@ -121,7 +122,7 @@ void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& prev
   w.X_in_new.row(0) = previous.transpose();
   if (T > 1) w.X_in_new.bottomRows(T - 1) = window.topRows(T - 1);
   kernel_.cross_covariance(X_in_, w.X_in_new, w.Ks);
-  kernel_.matrix(w.X_in_new, w.Kss, &w.Ess);
+  kernel_.matrix(w.X_in_new, w.Kss, &w.terms_ss);
   w.Q.noalias() = Kinv_ * w.Ks;
   w.M.noalias() = w.Ks.transpose() * Kinv_X_out_;
   w.E = w.X_out_new - w.M;
@@ -162,7 +163,8 @@ void DynamicsPrior::window_gradient(const Window& w, double lambda, bool trace_p
     J_in.row(t) += H.col(t).transpose() * Jk;
   }
   Eigen::VectorXd unused = Eigen::VectorXd::Zero(LinearRbfKernel::kNumParameters);
-  kernel_.accumulate_gradient(w.X_in_new, G_C, w.Ess, unused, &J_in);
+  KernelTerms terms = w.terms_ss;
+  kernel_.accumulate_gradient(w.X_in_new, G_C, terms, unused, &J_in);
   J = J_out;
   // Row t+1 of X'_in is window row t; row 0 is the fixed previous point.
   if (T > 1) J.topRows(T - 1) += J_in.bottomRows(T - 1);

@@ -11,7 +11,7 @@ bool ReconstructionTerm::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& X, co
                                   double w_prior_variance, bool want_gradient, double* value, Eigen::MatrixXd* J_X,
                                   Eigen::Ref<Eigen::VectorXd> J_log_beta, Eigen::Ref<Eigen::VectorXd> J_log_w) {
   const Eigen::Index n = X.rows(), D = Y.cols();
-  kernel.matrix(X, K_, &E_);
+  kernel.matrix(X, K_, &terms_);
   if (!cholesky_with_jitter(K_, L_).ok) return false;
   Z_.resize(n, D);
   Z_.noalias() = Y * w.asDiagonal();
@@ -34,7 +34,8 @@ bool ReconstructionTerm::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& X, co
   G_.resize(n, n);
   G_.triangularView<Eigen::Lower>() = (0.5 * static_cast<double>(D)) * Kinv_;
   G_.selfadjointView<Eigen::Lower>().rankUpdate(B_, -0.5);
-  kernel.accumulate_gradient(X, G_, E_, J_log_beta, J_X);
+  G_.triangularView<Eigen::StrictlyUpper>() = G_.transpose();
+  kernel.accumulate_gradient(X, G_, terms_, J_log_beta, J_X);
   return true;
 }
 
@@ -50,7 +51,7 @@ bool DynamicsTerm::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& X, const st
     X_in_.row(t) = X.row(in[static_cast<std::size_t>(t)]);
     X_out_.row(t) = X.row(out[static_cast<std::size_t>(t)]);
   }
-  kernel.matrix(X_in_, K_, &E_);
+  kernel.matrix(X_in_, K_, &terms_);
   if (!cholesky_with_jitter(K_, L_).ok) return false;
   Z_ = X_out_;
   L_.triangularView<Eigen::Lower>().solveInPlace(Z_);
@@ -65,12 +66,13 @@ bool DynamicsTerm::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& X, const st
   G_.resize(np, np);
   G_.triangularView<Eigen::Lower>() = (0.5 * lambda * static_cast<double>(d)) * Kinv_;
   G_.selfadjointView<Eigen::Lower>().rankUpdate(B_, -0.5 * lambda);
+  G_.triangularView<Eigen::StrictlyUpper>() = G_.transpose();
   Eigen::MatrixXd* J_in = nullptr;
   if (J_X) {
     J_in_.setZero(np, d);
     J_in = &J_in_;
   }
-  kernel.accumulate_gradient(X_in_, G_, E_, J_log_alpha, J_in);
+  kernel.accumulate_gradient(X_in_, G_, terms_, J_log_alpha, J_in);
   if (J_X) {
     for (Eigen::Index t = 0; t < np; ++t) {
       J_X->row(in[static_cast<std::size_t>(t)]) += J_in_.row(t);

@@ -10,7 +10,7 @@
 // Both use one Cholesky factor L of K: Z = L^-1 (targets) gives the trace term as |Z|_F^2 and
 // B = L^-T Z = K^-1 targets; K^-1 comes from L^-1 (triangular inverse, n^3/3) and a
 // symmetric rank update (n^3/3), and dT/dK = 1/2 (c K^-1 - B B^T) (c = D or d) is formed in
-// its lower triangle only, which is all the kernels' gradient contractions read.
+// in its lower triangle by a symmetric rank update and then mirrored.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,7 +30,8 @@ class ReconstructionTerm {
                 Eigen::Ref<Eigen::VectorXd> J_log_w);
 
  private:
-  Eigen::MatrixXd K_, E_, L_, Z_, B_, Kinv_, G_, work_;
+  Eigen::MatrixXd K_, L_, Z_, B_, Kinv_, G_, work_;
+  KernelTerms terms_;
 };
 
 class DynamicsTerm {
@@ -42,7 +43,8 @@ class DynamicsTerm {
                 Eigen::Ref<Eigen::VectorXd> J_log_alpha);
 
  private:
-  Eigen::MatrixXd X_in_, X_out_, K_, E_, L_, Z_, B_, Kinv_, G_, work_, J_in_;
+  Eigen::MatrixXd X_in_, X_out_, K_, L_, Z_, B_, Kinv_, G_, work_, J_in_;
+  KernelTerms terms_;
 };
 
 }  // namespace priortrack::gp::detail

@@ -29,15 +29,18 @@ inline double row_dot(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Index i
   return s;
 }
 
-// Fills the lower triangle of E with exp(-gamma/2 |x_i - x_j|^2) and mirrors it.
-void unit_rbf_matrix(const Eigen::Ref<const Eigen::MatrixXd>& X, double gamma, Eigen::MatrixXd& E) {
+// Squared distances (lower triangle by scalar loops — d is small — then mirrored) and the unit
+// RBF E = exp(-gamma/2 R2), evaluated with Eigen's vectorised exp.
+void fill_terms(const Eigen::Ref<const Eigen::MatrixXd>& X, double gamma, KernelTerms& t) {
   const Eigen::Index n = X.rows();
-  E.resize(n, n);
+  t.sq_dist.resize(n, n);
   for (Eigen::Index j = 0; j < n; ++j) {
-    E(j, j) = 1.0;
-    for (Eigen::Index i = j + 1; i < n; ++i) E(i, j) = std::exp(-0.5 * gamma * row_sq_dist(X, i, X, j));
+    t.sq_dist(j, j) = 0.0;
+    for (Eigen::Index i = j + 1; i < n; ++i) t.sq_dist(i, j) = row_sq_dist(X, i, X, j);
   }
-  E.triangularView<Eigen::StrictlyUpper>() = E.transpose();
+  t.sq_dist.triangularView<Eigen::StrictlyUpper>() = t.sq_dist.transpose();
+  t.unit_rbf.resize(n, n);
+  t.unit_rbf.array() = (-0.5 * gamma * t.sq_dist.array()).exp();
 }
 
 void check_same_dim(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B) {
@@ -73,12 +76,12 @@ double RbfKernel::covariance(const Eigen::Ref<const Eigen::VectorXd>& a, const E
   return beta1 * std::exp(-0.5 * beta2 * (a - b).squaredNorm());
 }
 
-void RbfKernel::matrix(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& K, Eigen::MatrixXd* unit_rbf) const {
-  Eigen::MatrixXd local;
-  Eigen::MatrixXd& E = unit_rbf ? *unit_rbf : local;
-  unit_rbf_matrix(X, beta2, E);
+void RbfKernel::matrix(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& K, KernelTerms* terms) const {
+  KernelTerms local;
+  KernelTerms& t = terms ? *terms : local;
+  fill_terms(X, beta2, t);
   K.resize(X.rows(), X.rows());
-  K = beta1 * E;
+  K = beta1 * t.unit_rbf;
   K.diagonal().array() += 1.0 / beta3;
 }
 
@@ -110,36 +113,22 @@ void RbfKernel::cross_covariance_jacobian(const Eigen::Ref<const Eigen::MatrixXd
 }
 
 void RbfKernel::accumulate_gradient(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& G,
-                                    const Eigen::Ref<const Eigen::MatrixXd>& E, Eigen::Ref<Eigen::VectorXd> J_L_log_params,
+                                    KernelTerms& t, Eigen::Ref<Eigen::VectorXd> J_L_log_params,
                                     Eigen::MatrixXd* J_L_X) const {
-  const Eigen::Index n = X.rows(), d = X.cols();
-  // Off-diagonal pairs count twice (G and K symmetric); the diagonal of E is 1 with r = 0.
-  double sum_ge = G.diagonal().sum();  // sum_ij G_ij E_ij
-  double sum_ger = 0.0;                // sum_ij G_ij E_ij r_ij^2
-  const double c_x = -2.0 * beta1 * beta2;  // d/dx_i of 2 G_ij beta1 E_ij is c_x G_ij E_ij (x_i - x_j)
-  for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = j + 1; i < n; ++i) {
-      const double ge = G(i, j) * E(i, j);
-      double r2 = 0.0;
-      for (Eigen::Index c = 0; c < d; ++c) {
-        const double t = X(i, c) - X(j, c);
-        r2 += t * t;
-      }
-      sum_ge += 2.0 * ge;
-      sum_ger += 2.0 * ge * r2;
-      if (J_L_X) {
-        const double s = c_x * ge;
-        for (Eigen::Index c = 0; c < d; ++c) {
-          const double t = s * (X(i, c) - X(j, c));
-          (*J_L_X)(i, c) += t;
-          (*J_L_X)(j, c) -= t;
-        }
-      }
-    }
-  }
-  J_L_log_params[0] += beta1 * sum_ge;
-  J_L_log_params[1] += -0.5 * beta1 * beta2 * sum_ger;
+  // P = G o E. dL/dln b1 = b1 sum P, dL/dln b2 = -b1 b2/2 sum P o R2, dL/dln b3 = -tr(G)/b3,
+  // dL/dx_i = -2 b1 b2 sum_j P_ij (x_i - x_j) = -2 b1 b2 (rowsum(P)_i x_i - (P X)_i).
+  t.scratch.resize(G.rows(), G.cols());
+  t.scratch.array() = G.array() * t.unit_rbf.array();
+  J_L_log_params[0] += beta1 * t.scratch.sum();
+  J_L_log_params[1] += -0.5 * beta1 * beta2 * (t.scratch.array() * t.sq_dist.array()).sum();
   J_L_log_params[2] += -G.diagonal().sum() / beta3;
+  if (J_L_X) {
+    const double c = -2.0 * beta1 * beta2;
+    t.scratch_n = t.scratch.rowwise().sum();
+    t.scratch_x.noalias() = t.scratch * X;
+    J_L_X->noalias() += c * (t.scratch_n.asDiagonal() * X);
+    J_L_X->noalias() -= c * t.scratch_x;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -167,13 +156,13 @@ double LinearRbfKernel::covariance(const Eigen::Ref<const Eigen::VectorXd>& a, c
   return alpha1 * std::exp(-0.5 * alpha2 * (a - b).squaredNorm()) + alpha3 * a.dot(b);
 }
 
-void LinearRbfKernel::matrix(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& K, Eigen::MatrixXd* unit_rbf) const {
-  Eigen::MatrixXd local;
-  Eigen::MatrixXd& E = unit_rbf ? *unit_rbf : local;
-  unit_rbf_matrix(X, alpha2, E);
+void LinearRbfKernel::matrix(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& K, KernelTerms* terms) const {
+  KernelTerms local;
+  KernelTerms& t = terms ? *terms : local;
+  fill_terms(X, alpha2, t);
   const Eigen::Index n = X.rows();
   K.resize(n, n);
-  K = alpha1 * E;
+  K = alpha1 * t.unit_rbf;
   K.noalias() += alpha3 * X * X.transpose();
   K.diagonal().array() += 1.0 / alpha4;
 }
@@ -217,46 +206,25 @@ void LinearRbfKernel::cross_covariance_jacobian(const Eigen::Ref<const Eigen::Ma
 }
 
 void LinearRbfKernel::accumulate_gradient(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& G,
-                                          const Eigen::Ref<const Eigen::MatrixXd>& E,
-                                          Eigen::Ref<Eigen::VectorXd> J_L_log_params, Eigen::MatrixXd* J_L_X) const {
-  const Eigen::Index n = X.rows(), d = X.cols();
-  double sum_ge = 0.0, sum_ger = 0.0, sum_gdot = 0.0;
-  const double c_rbf = -2.0 * alpha1 * alpha2;
-  const double c_lin = 2.0 * alpha3;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    // Diagonal: E_jj = 1 and r = 0; the linear part alpha3 |x_j|^2 has gradient 2 alpha3 x_j.
-    const double gjj = G(j, j);
-    sum_ge += gjj;
-    sum_gdot += gjj * row_dot(X, j, X, j);
-    if (J_L_X)
-      for (Eigen::Index c = 0; c < d; ++c) (*J_L_X)(j, c) += c_lin * gjj * X(j, c);
-    for (Eigen::Index i = j + 1; i < n; ++i) {
-      const double g = G(i, j);
-      const double ge = g * E(i, j);
-      double r2 = 0.0, dot = 0.0;
-      for (Eigen::Index c = 0; c < d; ++c) {
-        const double t = X(i, c) - X(j, c);
-        r2 += t * t;
-        dot += X(i, c) * X(j, c);
-      }
-      sum_ge += 2.0 * ge;
-      sum_ger += 2.0 * ge * r2;
-      sum_gdot += 2.0 * g * dot;
-      if (J_L_X) {
-        const double s = c_rbf * ge;
-        const double l = c_lin * g;
-        for (Eigen::Index c = 0; c < d; ++c) {
-          const double t = s * (X(i, c) - X(j, c));
-          (*J_L_X)(i, c) += t + l * X(j, c);
-          (*J_L_X)(j, c) += -t + l * X(i, c);
-        }
-      }
-    }
-  }
-  J_L_log_params[0] += alpha1 * sum_ge;
-  J_L_log_params[1] += -0.5 * alpha1 * alpha2 * sum_ger;
-  J_L_log_params[2] += alpha3 * sum_gdot;
+                                          KernelTerms& t, Eigen::Ref<Eigen::VectorXd> J_L_log_params,
+                                          Eigen::MatrixXd* J_L_X) const {
+  // RBF part as for RbfKernel with (alpha1, alpha2); linear part alpha3 X X^T:
+  // dL/dln a3 = a3 sum_ij G_ij x_i.x_j = a3 sum(X o G X), dL/dX += 2 a3 G X.
+  t.scratch.resize(G.rows(), G.cols());
+  t.scratch.array() = G.array() * t.unit_rbf.array();
+  J_L_log_params[0] += alpha1 * t.scratch.sum();
+  J_L_log_params[1] += -0.5 * alpha1 * alpha2 * (t.scratch.array() * t.sq_dist.array()).sum();
+  t.scratch_x.noalias() = G * X;
+  J_L_log_params[2] += alpha3 * (X.array() * t.scratch_x.array()).sum();
   J_L_log_params[3] += -G.diagonal().sum() / alpha4;
+  if (J_L_X) {
+    J_L_X->noalias() += (2.0 * alpha3) * t.scratch_x;
+    const double c = -2.0 * alpha1 * alpha2;
+    t.scratch_n = t.scratch.rowwise().sum();
+    t.scratch_x.noalias() = t.scratch * X;
+    J_L_X->noalias() += c * (t.scratch_n.asDiagonal() * X);
+    J_L_X->noalias() -= c * t.scratch_x;
+  }
 }
 
 }  // namespace priortrack::gp

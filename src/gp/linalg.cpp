@@ -52,9 +52,16 @@ void lower_triangular_inverse(const Eigen::Ref<const Eigen::MatrixXd>& L, Eigen:
 void inverse_from_factor(const Eigen::Ref<const Eigen::MatrixXd>& L, Eigen::MatrixXd& Kinv, Eigen::MatrixXd& work) {
   const Eigen::Index n = L.rows();
   lower_triangular_inverse(L, work);
-  Kinv.setZero(n, n);
-  // K^-1 = L^-T L^-1: a symmetric rank-n update computes only the lower half.
-  Kinv.selfadjointView<Eigen::Lower>().rankUpdate(work.transpose());
+  // K^-1 = L^-T L^-1. Its column block J (rows >= J) is (L^-1[J:, J:])^T L^-1[J:, J], a
+  // triangular-times-general product: about n^3/3 flops over all blocks, a third of a
+  // symmetric rank-n update that ignores the zeros of L^-1.
+  Kinv.resize(n, n);
+  constexpr Eigen::Index kBlock = 32;
+  for (Eigen::Index j = 0; j < n; j += kBlock) {
+    const Eigen::Index b = std::min(kBlock, n - j);
+    Kinv.block(j, j, n - j, b).noalias() =
+        work.block(j, j, n - j, n - j).triangularView<Eigen::Lower>().transpose() * work.block(j, j, n - j, b);
+  }
   Kinv.triangularView<Eigen::StrictlyUpper>() = Kinv.transpose();
 }
 

@@ -200,9 +200,10 @@ TEST(DynamicsPrior, WindowEnergyIsTheConditionalOfTheJointDensity) {
 TEST(DynamicsPrior, WindowGradientsAndResidualsMatchCentralDifferences) {
   const Gpdm model = assembled_model();
   const DynamicsPrior& dyn = model.dynamics();
-  const Eigen::Vector2d x0(0.9, -0.3);
+  const Eigen::Vector2d x0 = dyn.inputs().row(0).transpose() + Eigen::Vector2d(0.05, -0.1);
   for (int T : {1, 2, 3}) {
-    const Eigen::MatrixXd window = testdata::uniform(T, 2, 50 + T, -1.0, 1.0);
+    // A window near the training trajectory (as when tracking), perturbed.
+    const Eigen::MatrixXd window = dyn.outputs().topRows(T) + testdata::uniform(T, 2, 50 + T, -0.2, 0.2);
     const Eigen::VectorXd flat = Eigen::Map<const Eigen::VectorXd>(Eigen::MatrixXd(window.transpose()).data(), 2 * T);
     auto unflat = [T](const Eigen::VectorXd& v) {
       return Eigen::MatrixXd(Eigen::Map<const Eigen::MatrixXd>(v.data(), 2, T).transpose());
@@ -222,8 +223,10 @@ TEST(DynamicsPrior, WindowGradientsAndResidualsMatchCentralDifferences) {
       const Eigen::VectorXd g_energy = numeric_gradient(
           [&](const Eigen::VectorXd& v) { return dyn.window_energy(x0, unflat(v), lambda); }, flat);
       EXPECT_TRUE(jacobians_match(flatten(J_energy), g_energy, 1e-6, "dE_dyn/dwindow " + name));
+      // C is a difference of O(1) terms that ends near the noise floor, so ln|C| carries
+      // rounding noise of ~1e-12: a larger step keeps that out of the central difference.
       const Eigen::VectorXd g_logdet = numeric_gradient(
-          [&](const Eigen::VectorXd& v) { return dyn.window_log_det(x0, unflat(v), lambda); }, flat);
+          [&](const Eigen::VectorXd& v) { return dyn.window_log_det(x0, unflat(v), lambda); }, flat, 1e-5);
       EXPECT_TRUE(jacobians_match(flatten(J_logdet), g_logdet, 1e-6, "d logdet/dwindow " + name));
       const Eigen::MatrixXd num_J_r = numeric_jacobian(
           [&](const Eigen::VectorXd& v) {

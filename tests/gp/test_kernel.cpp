@@ -32,11 +32,12 @@ void check_matrix_gradient(const Kernel& kernel, const char* name) {
   const Eigen::Index n = 7, d = 3;
   const Eigen::MatrixXd X = testdata::uniform(n, d, 11, -1.5, 1.5);
   const Eigen::MatrixXd G = symmetric(n, 12);
-  Eigen::MatrixXd K, E;
-  kernel.matrix(X, K, &E);
+  Eigen::MatrixXd K;
+  KernelTerms terms;
+  kernel.matrix(X, K, &terms);
   Eigen::VectorXd J_theta = Eigen::VectorXd::Zero(Kernel::kNumParameters);
   Eigen::MatrixXd J_X = Eigen::MatrixXd::Zero(n, d);
-  kernel.accumulate_gradient(X, G, E, J_theta, &J_X);
+  kernel.accumulate_gradient(X, G, terms, J_theta, &J_X);
   Eigen::VectorXd v(n * d + Kernel::kNumParameters);
   v.head(n * d) = Eigen::Map<const Eigen::VectorXd>(X.data(), n * d);
   v.tail(Kernel::kNumParameters) = kernel.log_parameters();
@@ -50,15 +51,17 @@ void check_matrix_gradient(const Kernel& kernel, const char* name) {
                               std::string(name) + " dL/dlog(theta)"));
   // Without the X output only the parameter gradient is accumulated, identically.
   Eigen::VectorXd J_theta2 = Eigen::VectorXd::Zero(Kernel::kNumParameters);
-  kernel.accumulate_gradient(X, G, E, J_theta2, nullptr);
+  kernel.accumulate_gradient(X, G, terms, J_theta2, nullptr);
   EXPECT_LT((J_theta2 - J_theta).norm(), 1e-12) << name;
 }
 
 TEST(Kernel, RbfMatrixEntriesMatchCovariance) {
   const RbfKernel k{1.7, 0.8, 40.0};
   const Eigen::MatrixXd X = testdata::uniform(6, 2, 3);
-  Eigen::MatrixXd K, E, C;
-  k.matrix(X, K, &E);
+  Eigen::MatrixXd K, C;
+  KernelTerms terms;
+  k.matrix(X, K, &terms);
+  const Eigen::MatrixXd& E = terms.unit_rbf;
   EXPECT_LT((K - K.transpose()).norm(), 1e-15);
   for (int i = 0; i < 6; ++i) {
     EXPECT_NEAR(K(i, i), 1.7 + 1.0 / 40.0, 1e-14) << "diagonal " << i;

@@ -187,17 +187,32 @@ TEST(Sgplvm, ActiveSetLearning) {
   EXPECT_NE(summary.message.find("active-set round"), std::string::npos) << summary.message;
   EXPECT_GT(reports, 0);
   EXPECT_TRUE(increasing) << "iteration numbers continue across rounds";
-  // Inactive points were moved to their most likely latent positions: their reconstructions
-  // are good too.
-  PosePrior::Workspace ws(model.pose_prior());
+  // Step 3 ran last: every inactive latent position is a stationary point of L(x, y_i) under
+  // the final active-set GP, no worse than the start at the nearest active pose's latent
+  // position, and the typical inactive pose is reconstructed well. (SoD learning may leave an
+  // odd point in the far-field valley of L, fig. 5.6, so quality is judged by the median.)
+  const PosePrior& prior = model.pose_prior();
+  PosePrior::Workspace ws(prior);
   Eigen::VectorXd y(5);
   std::vector<bool> is_active(36, false);
   for (int i : model.active_set()) is_active[static_cast<std::size_t>(i)] = true;
+  std::vector<double> errors;
   for (int i = 0; i < 36; ++i) {
     if (is_active[static_cast<std::size_t>(i)]) continue;
-    model.pose_prior().mean(model.latent_positions().row(i).transpose(), ws, y);
-    EXPECT_LT((y - Y.row(i).transpose()).norm(), 0.2 * Y.row(i).norm()) << "inactive pose " << i;
+    const Eigen::VectorXd yi = Y.row(i).transpose();
+    const Eigen::VectorXd xi = model.latent_positions().row(i).transpose();
+    const double L = prior.neg_log_likelihood(xi, yi, ws);
+    const Eigen::VectorXd x_nearest = prior.latent_positions().row(prior.nearest_training_pose(yi)).transpose();
+    EXPECT_LE(L, prior.neg_log_likelihood(x_nearest, yi, ws) + 1e-9) << "inactive pose " << i;
+    // (SCG may stop a little early in a slow valley: allow a tiny further decrease.)
+    EXPECT_GT(prior.fit_latent(yi, xi).objective, L - 1e-5 * (1.0 + std::abs(L)))
+        << "inactive pose " << i << " is not at a local minimum of L";
+    prior.mean(xi, ws, y);
+    errors.push_back((y - yi).norm() / yi.norm());
   }
+  ASSERT_EQ(errors.size(), 24u);
+  std::nth_element(errors.begin(), errors.begin() + 12, errors.end());
+  EXPECT_LT(errors[12], 0.1) << "median relative reconstruction error of inactive poses";
 }
 
 TEST(Sgplvm, ConstantColumnsNeedRemovalOrAPriorOnW) {

@@ -23,11 +23,12 @@
 // and dK/dX:  dL/dtheta = sum_ij G_ij dK_ij/dtheta.
 //
 //   gp::RbfKernel k{1.0, 2.0, 100.0};
-//   Eigen::MatrixXd K, E;
-//   k.matrix(X, K, &E);                 // K = beta1 E + I / beta3
+//   Eigen::MatrixXd K;
+//   gp::KernelTerms terms;
+//   k.matrix(X, K, &terms);             // K = beta1 E + I / beta3, E kept in terms
 //   Eigen::Vector3d J_L_logbeta = Eigen::Vector3d::Zero();
 //   Eigen::MatrixXd J_L_X = Eigen::MatrixXd::Zero(X.rows(), X.cols());
-//   k.accumulate_gradient(X, G, E, J_L_logbeta, &J_L_X);
+//   k.accumulate_gradient(X, G, terms, J_L_logbeta, &J_L_X);
 //
 // Matrices hold one point per row (X: N x d). Functions taking output references resize them
 // when their size differs and otherwise never allocate.
@@ -36,6 +37,16 @@
 #include <Eigen/Core>
 
 namespace priortrack::gp {
+
+/// What a kernel matrix's gradient reuses from its evaluation, plus scratch space (so that
+/// repeated evaluations of one size never allocate).
+struct KernelTerms {
+  Eigen::MatrixXd sq_dist;   ///< |x_i - x_j|^2
+  Eigen::MatrixXd unit_rbf;  ///< E_ij = exp(-gamma/2 |x_i - x_j|^2), gamma = beta2 or alpha2
+  Eigen::MatrixXd scratch;   ///< N x N
+  Eigen::MatrixXd scratch_x; ///< N x d
+  Eigen::VectorXd scratch_n; ///< N
+};
 
 /// RBF + white-noise kernel of eq. 5.4 / 6.6, parameters beta1..beta3 (all > 0).
 struct RbfKernel {
@@ -60,8 +71,8 @@ struct RbfKernel {
   double covariance(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& b) const;
 
   /// Kernel matrix K_ij = k(x_i, x_j) with noise on the diagonal (symmetric, N x N). When
-  /// `unit_rbf` is given it receives E_ij = exp(-beta2/2 |x_i - x_j|^2), reused by the gradients.
-  void matrix(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& K, Eigen::MatrixXd* unit_rbf = nullptr) const;
+  /// `terms` is given it keeps the squared distances and E for accumulate_gradient().
+  void matrix(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& K, KernelTerms* terms = nullptr) const;
 
   /// Cross-covariance C_ij = k(a_i, b_j) between two point sets (no noise term), |A| x |B|.
   void cross_covariance(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
@@ -77,11 +88,10 @@ struct RbfKernel {
                                  const Eigen::Ref<const Eigen::VectorXd>& k, Eigen::Ref<Eigen::MatrixXd> J_k_x) const;
 
   /// Adds sum_ij G_ij dK_ij/dln(beta) to J_L_log_params (3) and, when J_L_X is given (N x d,
-  /// accumulated), sum_ij G_ij dK_ij/dX. Only the lower triangles of the symmetric G and of
-  /// unit_rbf (from matrix()) are read.
+  /// accumulated), sum_ij G_ij dK_ij/dX, for a symmetric G (full matrix) and the `terms` that
+  /// matrix(X, ...) filled (their scratch members are overwritten).
   void accumulate_gradient(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& G,
-                           const Eigen::Ref<const Eigen::MatrixXd>& unit_rbf, Eigen::Ref<Eigen::VectorXd> J_L_log_params,
-                           Eigen::MatrixXd* J_L_X) const;
+                           KernelTerms& terms, Eigen::Ref<Eigen::VectorXd> J_L_log_params, Eigen::MatrixXd* J_L_X) const;
 };
 
 /// Linear + RBF + white-noise dynamics kernel of ch. 6.1, parameters alpha1..alpha4 (all > 0).
@@ -106,8 +116,8 @@ struct LinearRbfKernel {
   /// k(a, b) for two different points (no noise term).
   double covariance(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& b) const;
 
-  /// Kernel matrix with noise on the diagonal; `unit_rbf` as for RbfKernel::matrix (alpha2).
-  void matrix(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& K, Eigen::MatrixXd* unit_rbf = nullptr) const;
+  /// Kernel matrix with noise on the diagonal; `terms` as for RbfKernel::matrix (alpha2).
+  void matrix(const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::MatrixXd& K, KernelTerms* terms = nullptr) const;
 
   void cross_covariance(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                         Eigen::MatrixXd& C) const;
@@ -119,8 +129,7 @@ struct LinearRbfKernel {
 
   /// As RbfKernel::accumulate_gradient, for (ln alpha1..ln alpha4).
   void accumulate_gradient(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& G,
-                           const Eigen::Ref<const Eigen::MatrixXd>& unit_rbf, Eigen::Ref<Eigen::VectorXd> J_L_log_params,
-                           Eigen::MatrixXd* J_L_X) const;
+                           KernelTerms& terms, Eigen::Ref<Eigen::VectorXd> J_L_log_params, Eigen::MatrixXd* J_L_X) const;
 };
 
 /// Squared Euclidean distances between the rows of A and of B (|A| x |B|), clamped at 0.

@@ -1,0 +1,206 @@
+// bench/bench_gp.cpp — cost of GPDM learning (ch. 6.1).
+//
+// * BM_GpdmObjective/N: one objective + gradient evaluation of eq. 6.12 for N poses, D = 50,
+//   d = 3 (synthetic smooth motion, PCA latent start). Counters: flop estimate and GFLOP/s.
+// * BM_DenseBaseline/N: the same binary's dense rate — one Eigen LLT of an N x N SPD matrix
+//   plus the N x N x D GEMM K^-1 Y — for comparing the objective's cost with plain blocked
+//   linear algebra of the same size.
+// * BM_LearnWalk*: learns a GPDM (d = 3, linear + RBF dynamics, unbalanced, PCA start) on
+//   shared/data/bench/walk0701_Y.txt (130 x 50, J. Wang's example matrix; see the README there),
+//   once with the 4 constant columns removed (the thesis's ch. 5.1.2; objective not comparable
+//   with the reference) and once keeping all 50 columns with the reference code's Gaussian
+//   prior on W (kappa^2 = 1e6) and its initial hyperparameters, reporting the objective with
+//   that code's normalisation constants so it can be compared with its -3616.5.
+//
+// Run: build-*/bench/bench_gp [--benchmark_filter=...]
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "gp/gp_test_data.h"
+#include "gp/linalg.h"
+#include "priortrack/core/data_path.h"
+#include "priortrack/core/error.h"
+#include "priortrack/gp/gpdm.h"
+
+namespace {
+
+using namespace priortrack;
+using namespace priortrack::gp;
+
+constexpr int kD = 50, kLatent = 3;
+
+// Dominant flops of one evaluation: Cholesky n^3/3, triangular inverse n^3/3, K^-1 = L^-T L^-1
+// n^3/3 (as a symmetric rank-n update Eigen does n^3), two triangular solves with D columns
+// 2 n^2 D, and the D-column rank update n^2 D — for K_Y; the same for K_X with d columns.
+double objective_flops(double n) {
+  const double y = n * n * n / 3.0 + n * n * n / 3.0 + n * n * n + 2 * n * n * kD + n * n * kD;
+  const double x = n * n * n / 3.0 + n * n * n / 3.0 + n * n * n + 3 * n * n * kLatent;
+  return y + x;
+}
+
+struct Setup {
+  Eigen::MatrixXd Y;
+  std::vector<int> lengths;
+  Eigen::VectorXd params;
+};
+
+Setup make_setup(int n) {
+  Setup s;
+  s.Y = testdata::periodic_motion(n, kD, 5, 65.0, 0.05);
+  s.Y.rowwise() -= s.Y.colwise().mean();
+  s.lengths = {n};
+  GpdmObjective f(s.Y, s.lengths, kLatent, 1.0, 0.0);
+  const Eigen::MatrixXd X = initial_latent_positions(s.Y, kLatent, LatentInit::kPca);
+  s.params = f.pack(X, RbfKernel{1.0, 1.0, 100.0}, LinearRbfKernel{0.1, 1.0, 0.9, 100.0}, Eigen::VectorXd::Ones(kD));
+  return s;
+}
+
+void BM_GpdmObjective(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Setup s = make_setup(n);
+  GpdmObjective f(s.Y, s.lengths, kLatent, 1.0, 0.0);
+  Eigen::VectorXd g(f.num_parameters());
+  double value = 0;
+  for (auto _ : state) {
+    if (!f.evaluate(s.params.data(), &value, g.data())) state.SkipWithError("objective undefined");
+    benchmark::DoNotOptimize(value);
+    benchmark::DoNotOptimize(g.data());
+  }
+  state.counters["GFLOPs"] = benchmark::Counter(objective_flops(n) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_GpdmObjective)->Arg(50)->Arg(100)->Arg(130)->Arg(200)->Arg(300)->Arg(500)->Unit(benchmark::kMicrosecond);
+
+void BM_DenseBaseline(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Eigen::MatrixXd A = testdata::uniform(n, n, 3);
+  Eigen::MatrixXd K = A * A.transpose();
+  K.diagonal().array() += n;
+  const Eigen::MatrixXd Y = testdata::uniform(n, kD, 4);
+  Eigen::MatrixXd L(n, n), KinvY(n, kD), G(n, kD);
+  for (auto _ : state) {
+    L = K;
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(L);
+    KinvY = Y;
+    llt.solveInPlace(KinvY);
+    G.noalias() = K * KinvY;  // an N x N x D GEMM
+    benchmark::DoNotOptimize(G.data());
+  }
+  const double flops = n * (double)n * n / 3.0 + 2.0 * n * (double)n * kD + 2.0 * n * (double)n * kD;
+  state.counters["GFLOPs"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_DenseBaseline)->Arg(50)->Arg(100)->Arg(130)->Arg(200)->Arg(300)->Arg(500)->Unit(benchmark::kMicrosecond);
+
+// The same operations as the objective's K^-1 step, for the breakdown.
+void BM_CholeskyInverse(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Eigen::MatrixXd A = testdata::uniform(n, n, 3);
+  Eigen::MatrixXd K = A * A.transpose();
+  K.diagonal().array() += n;
+  Eigen::MatrixXd L, Kinv, work;
+  for (auto _ : state) {
+    detail::cholesky_with_jitter(K, L);
+    detail::inverse_from_factor(L, Kinv, work);
+    benchmark::DoNotOptimize(Kinv.data());
+  }
+  state.counters["GFLOPs"] =
+      benchmark::Counter(n * (double)n * n * (1.0 / 3 + 1.0 / 3 + 1.0) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_CholeskyInverse)->Arg(130)->Arg(300)->Arg(500)->Unit(benchmark::kMicrosecond);
+
+// ---------------------------------------------------------------------------------------------
+// Learning on the walk matrix
+
+struct WalkRun {
+  LearnSummary summary;
+  GpdmObjective::Terms terms;
+  int jumps = 0;
+};
+
+WalkRun learn_walk(bool keep_constant_columns, OptimizerMethod method, int max_iterations) {
+  const auto path = find_data("bench/walk0701_Y.txt");
+  if (!path) throw Error("bench/walk0701_Y.txt not found: set PRIORTRACK_DATA");
+  Eigen::MatrixXd Y = testdata::read_matrix_text(*path);
+  GpdmOptions o;
+  o.latent_dim = kLatent;
+  o.init = LatentInit::kPca;
+  // The reference code's initial hyperparameters: theta = [1 1 e] (inverse width, RBF variance,
+  // noise precision) and thetad = [0.9 1 0.1 e] (linear variance, inverse width, RBF variance,
+  // noise precision), in the thesis's order here.
+  o.initial_pose_kernel = RbfKernel{1.0, 1.0, std::exp(1.0)};
+  o.initial_dynamics_kernel = LinearRbfKernel{0.1, 1.0, 0.9, std::exp(1.0)};
+  if (keep_constant_columns)
+    o.w_prior_variance = 1e6;
+  else
+    Y = remove_columns(Y, constant_columns(Y));
+  o.optimizer.method = method;
+  o.optimizer.max_iterations = max_iterations;
+  o.optimizer.function_tolerance = 1e-10;
+  o.optimizer.gradient_tolerance = 1e-6;
+  WalkRun run;
+  const Gpdm model = Gpdm::learn(Y, {}, o, &run.summary);
+  run.terms = model.learning_terms();
+  run.jumps = count_jumps(model.latent_positions(), model.sequence_lengths());
+  return run;
+}
+
+// Normalisation constants the reference objective includes and ours drops (eq. 6.12 is "up to
+// an additive constant"): Gaussian 2 pi terms of both GPs and the x_1 prior, and the
+// half-normal normalisation of the W prior (D ln 2 - D/2 ln(2 pi kappa^2)).
+double reference_constant(int N, int D, int d, int sequences, double kappa2) {
+  const double log2pi = std::log(2.0 * std::numbers::pi);
+  const double np = N - sequences;
+  double c = 0.5 * D * N * log2pi + 0.5 * d * np * log2pi + 0.5 * sequences * d * log2pi;
+  if (kappa2 > 0) c += -D * std::log(2.0) + 0.5 * D * std::log(2.0 * std::numbers::pi * kappa2);
+  return c;
+}
+
+void report(benchmark::State& state, const WalkRun& r, bool comparable) {
+  state.counters["iterations"] = r.summary.iterations;
+  state.counters["evaluations"] = r.summary.evaluations;
+  state.counters["ms_per_iteration"] = 1e3 * r.summary.seconds / std::max(1, r.summary.iterations);
+  state.counters["ms_per_evaluation"] = 1e3 * r.summary.seconds / std::max(1, r.summary.evaluations);
+  state.counters["total_s"] = r.summary.seconds;
+  state.counters["objective"] = r.summary.final_objective;
+  state.counters["jumps"] = r.jumps;
+  if (comparable) state.counters["reference_objective"] = r.summary.final_objective + reference_constant(130, 50, 3, 1, 1e6);
+  std::fprintf(stderr, "  %s\n  terms: reconstruction %.3f dynamics %.3f x1-prior %.3f hyperprior %.3f\n",
+               r.summary.brief().c_str(), r.terms.reconstruction, r.terms.dynamics, r.terms.start_prior,
+               r.terms.hyper_prior);
+  if (comparable)
+    std::fprintf(stderr, "  with the reference code's constants: %.2f (reference after 1000 SCG iterations: -3616.5)\n",
+                 r.summary.final_objective + reference_constant(130, 50, 3, 1, 1e6));
+}
+
+void BM_LearnWalkRemovedColumns(benchmark::State& state) {
+  const auto method = static_cast<OptimizerMethod>(state.range(0));
+  for (auto _ : state) {
+    const WalkRun r = learn_walk(false, method, 1000);
+    report(state, r, false);
+  }
+}
+BENCHMARK(BM_LearnWalkRemovedColumns)
+    ->Arg(static_cast<int>(OptimizerMethod::kLbfgs))
+    ->Arg(static_cast<int>(OptimizerMethod::kScaledConjugateGradient))
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+void BM_LearnWalkReferenceObjective(benchmark::State& state) {
+  const auto method = static_cast<OptimizerMethod>(state.range(0));
+  for (auto _ : state) {
+    const WalkRun r = learn_walk(true, method, 1000);
+    report(state, r, true);
+  }
+}
+BENCHMARK(BM_LearnWalkReferenceObjective)
+    ->Arg(static_cast<int>(OptimizerMethod::kLbfgs))
+    ->Arg(static_cast<int>(OptimizerMethod::kScaledConjugateGradient))
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
