@@ -147,7 +147,25 @@ void fit_axis_angles(const Eigen::Matrix3d& r, std::span<const int> axes, std::s
   } else if (axes[0] == axes[1] || axes[1] == axes[2]) {
     throw InvalidArgument("fit_axis_angles: consecutive axes must differ");
   }
-  const Eigen::Vector3d t = matrix_to_euler(r, order, reference.empty() ? nullptr : &ref);
+  Eigen::Vector3d t = matrix_to_euler(r, order, reference.empty() ? nullptr : &ref);
+  if (n < 3) {
+    // Of the two equivalent decompositions, the one whose dropped angles are smallest fits
+    // best (the other leaves a rotation of ~pi unexplained); among the 2 pi shifts of the
+    // kept angles, the one nearest the reference.
+    Eigen::Vector3d alt;
+    if (order[2] != order[0]) alt << t[0] + kPi, kPi - t[1], t[2] + kPi;
+    else alt << t[0] + kPi, -t[1], t[2] + kPi;
+    auto dropped = [&](const Eigen::Vector3d& c) {
+      double m = 0;
+      for (size_t a = n; a < 3; ++a) m += std::abs(wrap_angle(c[static_cast<Eigen::Index>(a)]));
+      return m;
+    };
+    if (dropped(alt) < dropped(t) - 1e-12) t = alt;
+    for (size_t a = 0; a < n; ++a) {
+      const auto i = static_cast<Eigen::Index>(a);
+      t[i] = reference.empty() ? wrap_angle(t[i]) : unwrap_near(t[i], ref[i]);
+    }
+  }
   for (size_t a = 0; a < n; ++a) angles[a] = t[static_cast<Eigen::Index>(a)];
   if (residual) {
     Eigen::Matrix3d fitted = Eigen::Matrix3d::Identity();

@@ -67,3 +67,26 @@ TEST(Rotation, RejectsBadOrders) {
 
 }  // namespace
 }  // namespace priortrack
+
+namespace priortrack {
+namespace {
+
+TEST(Rotation, FitTwoAxesBeyondHalfPi) {
+  // R_x(a) R_z(b) with |b| > pi/2: the canonical Tait-Bryan solution has |middle| <= pi/2, so
+  // the fit must switch to the equivalent solution whose dropped third angle is 0, not pi.
+  const int axes[] = {0, 2};
+  for (double a : {-2.5, -0.3, 0.4, 2.9})
+    for (double b : {-2.8, -1.9, 1.7, 3.0}) {
+      const Eigen::Matrix3d r = axis_rotation(0, a) * axis_rotation(2, b);
+      double angles[2], residual = 1;
+      fit_axis_angles(r, axes, angles, {}, &residual);
+      EXPECT_LT(residual, 1e-9) << "a=" << a << " b=" << b;
+      EXPECT_LT((axis_rotation(0, angles[0]) * axis_rotation(2, angles[1]) - r).norm(), 1e-9) << "a=" << a << " b=" << b;
+      const double far_ref[] = {a + 6.0, b - 6.0};
+      fit_axis_angles(r, axes, angles, far_ref, &residual);
+      EXPECT_LT(residual, 1e-9) << "far reference, a=" << a << " b=" << b;
+    }
+}
+
+}  // namespace
+}  // namespace priortrack

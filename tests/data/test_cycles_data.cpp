@@ -2,10 +2,8 @@
 // iClone / CC BVH retargets at 60 Hz), and robustness of the segmentation to treadmill data,
 // a z-up world, joint-angle noise, other joint names and the BVH form of the same motion.
 //
-// These tests read mocap files, so they need the io library, which test_motion does not link
-// by the area layering (motion <- io). They are compiled in when the build defines
-// PRIORTRACK_TEST_LINKS_IO and links priortrack_io into test_motion (see the motion report);
-// otherwise a single test reports the skip.
+// These tests read mocap files, so they live in tests/data (test_data links every library;
+// the per-area test executables link only their area and what it depends on).
 //
 // Reference heel strikes. For every file the separation s (left ankle ahead along the facing,
 // mm) and the heights of both ankles and toes were printed frame by frame and read by hand. A
@@ -17,7 +15,6 @@
 // at 60 Hz.
 #include <gtest/gtest.h>
 
-#ifdef PRIORTRACK_TEST_LINKS_IO
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -359,12 +356,3 @@ TEST(CyclesData, ResampledCycleRoundTrip) {
 
 }  // namespace
 }  // namespace priortrack
-
-#else  // !PRIORTRACK_TEST_LINKS_IO
-
-TEST(CyclesData, NeedsTheIoLibrary) {
-  GTEST_SKIP() << "test_cycles_data.cpp reads the bundled mocap with priortrack_io, which test_motion does not "
-                  "link; define PRIORTRACK_TEST_LINKS_IO and link priortrack_io to run it";
-}
-
-#endif

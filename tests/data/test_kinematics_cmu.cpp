@@ -2,13 +2,8 @@
 // iClone BVH retargets (RL_BoneRoot and CC_Base_Hip layouts), read through io/asf_amc.h and
 // io/bvh.h from PRIORTRACK_DATA.
 //
-// These need the io readers, which live in priortrack_io, above priortrack_body in the
-// dependency order; test_body links priortrack_body only (tests/CMakeLists.txt). The tests are
-// compiled when the build defines PRIORTRACK_TEST_HAS_IO and links priortrack_io into this
-// test executable; otherwise one skipped test says so.
 #include <gtest/gtest.h>
 
-#if defined(PRIORTRACK_TEST_HAS_IO)
 
 #include <random>
 
@@ -124,12 +119,3 @@ TEST(CameraCmu, SyntheticCameraOnWalks) {
 
 }  // namespace
 }  // namespace priortrack
-
-#else
-
-TEST(KinematicsCmu, NeedsIoReaders) {
-  GTEST_SKIP() << "real-skeleton kinematics/camera tests are compiled only when test_body links priortrack_io "
-                  "and defines PRIORTRACK_TEST_HAS_IO (see the top of tests/body/test_kinematics_cmu.cpp)";
-}
-
-#endif

@@ -2,12 +2,8 @@
 // constant channels found, every angular parameterization round-trips the poses, encodings are
 // continuous, and the decode Jacobian chains to the thesis9 joint positions.
 //
-// These need the io readers (priortrack_io sits above priortrack_motion; test_motion links
-// priortrack_motion only). They are compiled when the build defines PRIORTRACK_TEST_HAS_IO
-// and links priortrack_io into this test executable; otherwise one skipped test says so.
 #include <gtest/gtest.h>
 
-#if defined(PRIORTRACK_TEST_HAS_IO)
 
 #include "priortrack/body/joint_sets.h"
 #include "priortrack/body/kinematics.h"
@@ -97,12 +93,3 @@ TEST(PoseLayoutCmu, IcloneBvhWalk) {
 
 }  // namespace
 }  // namespace priortrack
-
-#else
-
-TEST(PoseLayoutCmu, NeedsIoReaders) {
-  GTEST_SKIP() << "real-motion pose-layout tests are compiled only when test_motion links priortrack_io "
-                  "and defines PRIORTRACK_TEST_HAS_IO (see the top of tests/motion/test_pose_layout_cmu.cpp)";
-}
-
-#endif

@@ -1,0 +1,61 @@
+// priortrack/track/evaluation.h — tracking errors as in thesis ch. 7.2 (figs. 7.16, 7.22, 7.30):
+// the 3D location of the joints (mm), their 2D projections (pixels) and the joint angles
+// (radians).
+//
+// * 3D: per frame, both skeletons' common keypoints (body/joint_sets.h) are taken relative to
+//   their pelvis (root-aligned, as for the synthetic sequences of ch. 7.2.1, which have no
+//   global motion); the error of a joint is the Euclidean distance. Truth and result may be
+//   different skeletons: only keypoints both have are compared.
+// * 2D: the result's joints projected with the observation camera against the noise-free
+//   projections of the observation file when it has them ("clean"), else against the
+//   observed points; only joints both the observations and the result skeleton have.
+// * Angles: mean absolute (wrapped) difference of the native rotation channels that both
+//   skeletons have under the same DOF name, root excluded; absent when they share none.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "priortrack/motion/motion.h"
+#include "priortrack/track/observations.h"
+
+namespace priortrack {
+
+struct FrameError {
+  double mpjpe_mm = 0.0;                 ///< mean over the frame's common joints
+  double max_mm = 0.0;
+  std::optional<double> reproj_px;
+  std::optional<double> angle_rad;
+};
+
+struct Evaluation {
+  double mpjpe_mm = 0.0;   ///< mean over all frames and common joints
+  double median_mm = 0.0;  ///< median over all (frame, joint) errors
+  double min_mm = 0.0;
+  double max_mm = 0.0;
+  std::optional<double> reproj_px;
+  std::optional<double> angle_rad;
+  int frames = 0;
+  std::vector<std::string> joints;           ///< common keypoints compared (3D)
+  std::vector<double> per_joint_mm;          ///< mean error per joint in `joints`
+  std::vector<FrameError> per_frame;
+  int angle_dofs = 0;                        ///< DOFs compared for the angle error
+};
+
+struct EvaluationOptions {
+  const ObservationSequence* observations = nullptr;  ///< for the 2D error (camera, points)
+  int first_frame = 0;  ///< evaluate frames [first_frame, last_frame) of the result
+  int last_frame = -1;  ///< -1 = to the end
+};
+
+/// Compares `result` with `truth` frame by frame (frame i of both). Throws InvalidArgument if
+/// the result has more frames than the truth or the skeletons share no keypoint.
+Evaluation evaluate_motion(const Motion& truth, const Motion& result, const EvaluationOptions& options = {});
+
+/// Per-frame CSV (frame, mpjpe_mm, max_mm, reproj_px, angle_rad) and JSON with the keys
+/// mpjpe_mm, median_mm, min_mm, max_mm, reproj_px, angle_rad, frames, joints, per_joint_mm.
+std::string evaluation_csv(const Evaluation& e);
+std::string evaluation_json(const Evaluation& e);
+
+}  // namespace priortrack

@@ -1,0 +1,104 @@
+// priortrack/track/tracker.h — sliding-window MAP tracking from 2D joint observations.
+//
+// State of frame t (thesis ch. 5.2, 6.2): global translation z_t (mm, world position of the
+// root joint), global orientation o_t (a rotation: stored as a reference rotation Q_t and a
+// rotation-vector increment phi_t, o_t = exp(phi_t) Q_t, re-centred after every solve — no
+// Euler angles), pose y_t (the prior's reduced pose vector, PoseLayout) and latent x_t.
+// At time t the window t..t+tau (tau + 1 = `window` frames) is optimised with the estimates
+// at t-1 and t-2 held fixed (eqs. 5.20, 6.23), minimising (eq. 6.26; eq. 5.18 for SGPLVM)
+//
+//   F_t = sum_j sum_k c_jk rho(|P(p_k(phi_j)) - m_jk|^2 / sigma_e^2) / 2      (6.21, 5.17)
+//       + sum_j |z_j - 2z_j-1 + z_j-2|^2 / (2 sigma_z^2)
+//               + |log(o_j  (o_j-1 o_j-2^-1 o_j-1)^-1)|^2 / (2 sigma_o^2)      (6.23)
+//       + [sgplvm, none] sum_j |y_j - 2y_j-1 + y_j-2|^2 / (2 sigma_y^2)        (5.22)
+//       + [gp]  sum_j L(x_j, y_j)                                             (5.11, 6.24-6.25)
+//       + [gpdm] lambda E_dyn(x_t..x_t+tau | x_t-1)                            (6.14-6.17)
+//
+// with c_jk the observation confidence, rho a robust loss (identity by default), lambda = 0.5
+// (ch. 6.2). Least squares (Ceres Levenberg–Marquardt, analytic Jacobians): the non-square
+// parts D/2 ln sigma^2(x) and lambda d/2 ln|C| are written as residuals sqrt(2 (v - v_min))
+// with v_min their lower bound (sigma^2 >= 1/beta3; C >= I/alpha4), which changes F only by a
+// constant. MeanPose mode (perfect reconstruction, end of ch. 6.2) drops y and uses
+// y = mu_Y(x), so L reduces to D/2 ln sigma^2(x) + |x|^2/2.
+//
+// Algorithm 1 (ch. 6.2) initialises each new frame t+tau with the mean predictions
+// x = mu_X(x_t+tau-1), y = mu_Y(x) (GPDM; SGPLVM: y = 2y_-1 - y_-2, x = arg min L(x, y),
+// ch. 5.2.3), g = 2g_-1 - g_-2, then alternates "latents only" and "all" solves. Frames with
+// no observation are predicted by the prior (fig. 6.9). The first window is initialised from
+// a given motion or automatically: per training pose, the global pose that best reprojects
+// onto the first frame's joints (scale from the 2D spread, facing by a yaw search), keeping
+// the training poses that best project onto the first tau + 1 frames (ch. 5.2.3).
+// When the observations are faster than the prior's training rate, only every k-th frame is
+// tracked (k = round(obs fps / prior fps)) and the frames between are interpolated (slerp).
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "priortrack/motion/motion.h"
+#include "priortrack/track/observations.h"
+#include "priortrack/track/tracking_prior.h"
+
+namespace priortrack {
+
+enum class TrackMode : unsigned char { Full, MeanPose };
+enum class RobustLoss : unsigned char { None, Huber, Cauchy };
+
+struct TrackerOptions {
+  double sigma_e = 10.0;     ///< px, image noise (eq. 6.21: 10; ch. 5: 3; synthetic 7.2.1: 1 and 10)
+  int window = 3;            ///< tau + 1 (the thesis uses tau = 2)
+  TrackMode mode = TrackMode::Full;
+  RobustLoss robust = RobustLoss::None;
+  double robust_scale_px = 0.0;   ///< 0: 3 sigma_e
+  double dynamics_lambda = 0.5;   ///< annealing exponent of the dynamics (ch. 6.2)
+  double sigma_z = 20.0;     ///< mm per frame^2, global translation acceleration (eq. 6.23)
+  double sigma_o = 0.05;     ///< rad per frame^2, global rotation acceleration
+  double sigma_y = 0.2;      ///< rad per frame^2, pose acceleration (none, sgplvm; eq. 5.22)
+  int alternations = 1;      ///< `iter` of Algorithm 1
+  int max_solver_iterations = 30;  ///< Levenberg–Marquardt iterations per solve
+  bool joint_limits = true;  ///< `none` prior: bound native angles by the skeleton's limits
+  int frame_step = 0;        ///< track every k-th frame; 0 = from the frame rates
+  /// Initial frames: the truth (its first `window` frames' root pose and joint angles), else
+  /// the automatic initialisation.
+  std::optional<Motion> initial_motion;
+  int init_candidates = 120; ///< training poses tried by the automatic initialisation
+  bool IsValid(std::string* error) const;
+};
+
+struct FrameReport {
+  int iterations = 0;          ///< solver iterations of the window that starts at this frame
+  double seconds = 0.0;
+  double cost = 0.0;           ///< F_t at the final solve of the window starting at this frame
+  double reprojection_px = 0;  ///< mean distance of the observed joints (0 when none observed)
+  int observed = 0;            ///< observed joints in the frame
+  bool tracked = true;         ///< false: interpolated between tracked frames
+  bool failed = false;         ///< a solve failed or gave a non-finite state (prediction kept)
+  std::string message;
+};
+
+struct TrackResult {
+  Motion motion;                  ///< on the prior's skeleton, one frame per observation frame
+  Eigen::MatrixXd latent;         ///< frames x d (empty for `none`)
+  std::vector<FrameReport> frames;
+  double seconds = 0.0;           ///< wall time of tracking (initialisation included)
+  double init_seconds = 0.0;
+  int failed_frames = 0;
+  int frame_step = 1;
+  double fps() const { return seconds > 0 ? frames.size() / seconds : 0.0; }
+  double mean_iterations() const;
+};
+
+/// Called after every tracked frame: (frame, frames in total, report).
+using TrackProgress = std::function<void(int, int, const FrameReport&)>;
+
+TrackResult track(const TrackingPrior& prior, const ObservationSequence& observations, const TrackerOptions& options,
+                  const TrackProgress& progress = {});
+
+/// REPORT.json: fps, seconds, frames, failed_frames, iterations per frame, time per frame,
+/// cost per frame (and per-frame arrays).
+std::string track_report_json(const TrackResult& result, const TrackingPrior& prior, const TrackerOptions& options);
+
+}  // namespace priortrack

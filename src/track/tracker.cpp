@@ -1,0 +1,693 @@
+#include "priortrack/track/tracker.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <numeric>
+
+#include "priortrack/body/joint_sets.h"
+#include "priortrack/body/rotation.h"
+#include "priortrack/core/error.h"
+#include "priortrack/io/convert.h"
+#include "priortrack/motion/resample.h"
+#include "tracker_costs.h"
+
+namespace priortrack {
+
+bool TrackerOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(sigma_e > 0) || !std::isfinite(sigma_e)) return fail("sigma_e must be positive (px)");
+  if (window < 1 || window > 50) return fail("window must be 1..50 frames");
+  if (!(dynamics_lambda > 0)) return fail("dynamics_lambda must be positive");
+  if (!(sigma_z > 0) || !(sigma_o > 0) || !(sigma_y > 0)) return fail("smoothness sigmas must be positive");
+  if (alternations < 0 || alternations > 20) return fail("alternations must be 0..20");
+  if (max_solver_iterations < 1) return fail("max_solver_iterations must be >= 1");
+  if (frame_step < 0) return fail("frame_step must be >= 0 (0: automatic)");
+  if (robust_scale_px < 0) return fail("robust_scale_px must be >= 0");
+  if (init_candidates < 1) return fail("init_candidates must be >= 1");
+  return true;
+}
+
+double TrackResult::mean_iterations() const {
+  double sum = 0;
+  int n = 0;
+  for (const auto& f : frames)
+    if (f.tracked) {
+      sum += f.iterations;
+      ++n;
+    }
+  return n ? sum / n : 0.0;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct FrameVars {
+  double z[3] = {0, 0, 0};
+  double phi[3] = {0, 0, 0};
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+  Eigen::VectorXd y;  // reduced pose (Full); mu_Y(x) kept up to date in MeanPose
+  Eigen::VectorXd x;  // latent
+  bool initialized = false;
+};
+
+struct FrameObservations {
+  std::vector<int> joints;
+  std::vector<Eigen::Vector2d> m;
+  std::vector<double> confidence;
+  int size() const { return static_cast<int>(joints.size()); }
+};
+
+class Engine {
+ public:
+  Engine(const TrackingPrior& prior, const ObservationSequence& obs, const TrackerOptions& options)
+      : prior_(prior),
+        obs_(obs),
+        opt_(options),
+        mean_pose_(options.mode == TrackMode::MeanPose),
+        body_(*prior.layout, prior.template_dofs, obs.camera, mean_pose_ ? &*prior.pose : nullptr),
+        D_(prior.pose_dim()),
+        d_(prior.latent_dim()) {
+    if (mean_pose_ && prior.kind == PriorKind::None)
+      throw InvalidArgument("track: mean-pose mode needs a GP prior (y = mu_Y(x)); the 'none' prior has none");
+    map_observations();
+    step_ = opt_.frame_step > 0 ? opt_.frame_step
+                                : (prior_.fps > 0 ? std::max(1, static_cast<int>(std::lround(obs_.fps / prior_.fps))) : 1);
+    for (int f = 0; f < obs_.num_frames(); f += step_) tracked_.push_back(f);
+    vars_.resize(tracked_.size());
+    for (auto& v : vars_) {
+      v.y = Eigen::VectorXd::Zero(D_);
+      v.x = Eigen::VectorXd::Zero(d_);
+    }
+    if (prior_.pose) pose_ws_ = std::make_unique<gp::PosePrior::Workspace>(*prior_.pose);
+    if (prior_.dynamics) dyn_ws_ = std::make_unique<gp::DynamicsPrior::Workspace>(*prior_.dynamics);
+    // Joint limits of the reduced entries that are native angles (the `none` prior's Euler layout).
+    lower_.assign(static_cast<size_t>(D_), -std::numeric_limits<double>::infinity());
+    upper_.assign(static_cast<size_t>(D_), std::numeric_limits<double>::infinity());
+    if (opt_.joint_limits && prior_.kind == PriorKind::None) {
+      const auto limits = prior_.skeleton().dof_limits();
+      for (int i = 0; i < D_; ++i) {
+        const PoseEntry& e = prior_.layout->entry(i);
+        if (e.dof >= 0 && e.kind == EntryKind::Rotation) {
+          lower_[static_cast<size_t>(i)] = limits[static_cast<size_t>(e.dof)].lower;
+          upper_[static_cast<size_t>(i)] = limits[static_cast<size_t>(e.dof)].upper;
+        }
+      }
+    }
+  }
+
+  TrackResult run(const TrackProgress& progress) {
+    const auto t0 = Clock::now();
+    TrackResult result;
+    result.frame_step = step_;
+    result.frames.assign(static_cast<size_t>(obs_.num_frames()), FrameReport{});
+    const int S = static_cast<int>(tracked_.size());
+    const int W = std::min(opt_.window, S);
+    initialise_first_window(W);
+    result.init_seconds = seconds_since(t0);
+    for (int s = 0; s < S; ++s) {
+      const auto tf = Clock::now();
+      const int end = std::min(s + W, S);
+      for (int j = s; j < end; ++j)
+        if (!vars_[static_cast<size_t>(j)].initialized) predict(j);
+      FrameReport& rep = result.frames[static_cast<size_t>(tracked_[static_cast<size_t>(s)])];
+      solve_window(s, end, &rep);
+      rep.seconds = seconds_since(tf);
+      rep.observed = obs_of(s).size();
+      rep.reprojection_px = reprojection(s);
+      if (progress) progress(tracked_[static_cast<size_t>(s)], obs_.num_frames(), rep);
+    }
+    result.motion = build_motion(&result);
+    if (d_ > 0) {
+      result.latent.resize(obs_.num_frames(), d_);
+      for (int f = 0; f < obs_.num_frames(); ++f) {
+        const double pos = std::min(static_cast<double>(f) / step_, static_cast<double>(S - 1));
+        const int a = static_cast<int>(std::floor(pos)), b = std::min(a + 1, S - 1);
+        const double w = pos - a;
+        result.latent.row(f) = ((1 - w) * vars_[static_cast<size_t>(a)].x + w * vars_[static_cast<size_t>(b)].x).transpose();
+      }
+    }
+    for (const auto& r : result.frames) result.failed_frames += r.failed;
+    result.seconds = seconds_since(t0);
+    return result;
+  }
+
+ private:
+  // ---- observations -------------------------------------------------------------------------
+  void map_observations() {
+    const SkeletonKeypoints kp = resolve_keypoints(prior_.skeleton());
+    const auto keys = obs_.keypoints();
+    std::vector<int> joint_of_column(keys.size(), -1);
+    int matched = 0;
+    for (size_t c = 0; c < keys.size(); ++c) {
+      if (keys[c] && kp.has(*keys[c])) {
+        joint_of_column[c] = kp[*keys[c]];
+        ++matched;
+      }
+    }
+    if (matched == 0)
+      throw InvalidArgument("track: none of the observed joints (" + obs_.joint_set + " set) exists in skeleton '" +
+                            prior_.skeleton().name + "'");
+    column_joint_ = joint_of_column;
+    all_frame_obs_.resize(static_cast<size_t>(obs_.num_frames()));
+    for (int f = 0; f < obs_.num_frames(); ++f) {
+      FrameObservations& fo = all_frame_obs_[static_cast<size_t>(f)];
+      for (size_t c = 0; c < keys.size(); ++c) {
+        if (joint_of_column[c] < 0 || !obs_.observed(f, static_cast<int>(c))) continue;
+        fo.joints.push_back(joint_of_column[c]);
+        fo.m.emplace_back(obs_.u(f, static_cast<int>(c)), obs_.v(f, static_cast<int>(c)));
+        fo.confidence.push_back(obs_.confidence(f, static_cast<int>(c)));
+      }
+    }
+  }
+
+  const FrameObservations& obs_of(int s) const { return all_frame_obs_[static_cast<size_t>(tracked_[static_cast<size_t>(s)])]; }
+
+  // ---- state helpers --------------------------------------------------------------------------
+  Eigen::VectorXd pose_of(const FrameVars& v) {
+    if (!mean_pose_) return v.y;
+    Eigen::VectorXd y(D_);
+    prior_.pose->mean(v.x, *pose_ws_, y);
+    return y;
+  }
+
+  void recentre(FrameVars& v) {
+    v.Q = so3_exp(Eigen::Vector3d(v.phi[0], v.phi[1], v.phi[2])) * v.Q;
+    // Keep Q orthonormal against drift.
+    const Eigen::Quaterniond q(v.Q);
+    v.Q = q.normalized().toRotationMatrix();
+    v.phi[0] = v.phi[1] = v.phi[2] = 0.0;
+  }
+
+  void clamp_to_limits(Eigen::VectorXd& y) const {
+    for (int i = 0; i < D_; ++i) y[i] = std::clamp(y[i], lower_[static_cast<size_t>(i)], upper_[static_cast<size_t>(i)]);
+  }
+
+  /// Mean prediction of a new frame from the two before it (Algorithm 1).
+  void predict(int s) {
+    FrameVars& v = vars_[static_cast<size_t>(s)];
+    const FrameVars& a = vars_[static_cast<size_t>(s - 1)];
+    const FrameVars* b = s >= 2 ? &vars_[static_cast<size_t>(s - 2)] : nullptr;
+    for (int i = 0; i < 3; ++i) v.z[i] = b ? 2 * a.z[i] - b->z[i] : a.z[i];
+    v.Q = b ? Eigen::Matrix3d(a.Q * b->Q.transpose() * a.Q) : a.Q;
+    v.phi[0] = v.phi[1] = v.phi[2] = 0;
+    recentre(v);
+    switch (prior_.kind) {
+      case PriorKind::Gpdm: {
+        Eigen::VectorXd next(d_);
+        prior_.dynamics->mean(a.x, *dyn_ws_, next);
+        v.x = next;
+        prior_.pose->mean(v.x, *pose_ws_, v.y);
+        break;
+      }
+      case PriorKind::Sgplvm: {
+        const Eigen::VectorXd ya = pose_of(a);
+        const Eigen::VectorXd y_hat = b ? Eigen::VectorXd(2 * ya - pose_of(*b)) : ya;
+        v.x = prior_.pose->fit_latent(y_hat, a.x).x;  // ch. 5.2.3: x = arg min L(x, y_hat)
+        v.y = mean_pose_ ? pose_of(v) : y_hat;
+        break;
+      }
+      case PriorKind::None:
+        v.y = b ? Eigen::VectorXd(2 * a.y - b->y) : a.y;
+        clamp_to_limits(v.y);
+        break;
+    }
+    if (!all_state_finite(v)) {
+      v = a;  // never propagate NaN: hold the previous frame
+    }
+    v.initialized = true;
+  }
+
+  bool all_state_finite(const FrameVars& v) const {
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(v.z[i]) || !std::isfinite(v.phi[i])) return false;
+    return v.Q.allFinite() && v.y.allFinite() && v.x.allFinite();
+  }
+
+  // ---- initialisation ---------------------------------------------------------------------------
+  struct GlobalFit {
+    Eigen::Vector3d z = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+    double cost = std::numeric_limits<double>::infinity();
+  };
+
+  /// Observation-only problem over (z, phi) of one frame with the pose held fixed.
+  double fit_global(const Eigen::VectorXd& pose_block, const FrameObservations& fo, GlobalFit* fit, int max_iterations) {
+    FrameVars v;
+    for (int i = 0; i < 3; ++i) v.z[i] = fit->z[i];
+    v.Q = fit->Q;
+    Eigen::VectorXd pose = pose_block;
+    detail::FrameKinematics kin(body_, fo.joints, &v.Q);
+    ceres::Problem::Options po;
+    ceres::Problem problem(po);
+    for (int k = 0; k < fo.size(); ++k) {
+      auto* cost = new detail::JointObservationCost(&kin, k, fo.m[static_cast<size_t>(k)],
+                                                    std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e);
+      problem.AddResidualBlock(cost, new ceres::CauchyLoss(3.0), v.z, v.phi, pose.data());
+    }
+    problem.SetParameterBlockConstant(pose.data());
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = max_iterations;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    recentre(v);
+    if (!std::isfinite(summary.final_cost) || !all_state_finite(v)) return fit->cost;
+    fit->z = Eigen::Vector3d(v.z[0], v.z[1], v.z[2]);
+    fit->Q = v.Q;
+    fit->cost = summary.final_cost;
+    return fit->cost;
+  }
+
+  /// Scale/translation start for a rotation Q: the 3D joints' spread against the 2D spread.
+  GlobalFit start_for_rotation(const Eigen::VectorXd& pose_block, const FrameObservations& fo, const Eigen::Matrix3d& Q) {
+    FrameVars v;
+    v.Q = Q;
+    detail::FrameKinematics kin(body_, fo.joints, &v.Q);
+    kin.update(v.z, v.phi, pose_block.data(), false);
+    const Eigen::Matrix3Xd& P = kin.positions();  // root at the origin, rotated by Q
+    Eigen::Vector2d c2 = Eigen::Vector2d::Zero();
+    Eigen::Vector3d c3 = Eigen::Vector3d::Zero();
+    for (int k = 0; k < fo.size(); ++k) {
+      c2 += fo.m[static_cast<size_t>(k)];
+      c3 += P.col(k);
+    }
+    c2 /= fo.size();
+    c3 /= fo.size();
+    const PinholeCamera& cam = obs_.camera;
+    const Eigen::Matrix3d Rc = cam.camera_R_world;
+    double s2 = 0, s3 = 0;
+    for (int k = 0; k < fo.size(); ++k) {
+      s2 += (fo.m[static_cast<size_t>(k)] - c2).squaredNorm();
+      Eigen::Vector3d q = Rc * (P.col(k) - c3);
+      s3 += q.head<2>().squaredNorm();  // spread across the viewing direction
+    }
+    const double focal = 0.5 * (cam.fx + cam.fy);
+    const double depth = s2 > 1e-9 ? focal * std::sqrt(s3 / s2) : 4000.0;
+    const Eigen::Vector3d ray((c2.x() - cam.cx) / cam.fx, (c2.y() - cam.cy) / cam.fy, 1.0);
+    const Eigen::Vector3d centre_world = Rc.transpose() * (depth * ray - cam.camera_t_world);
+    GlobalFit g;
+    g.Q = Q;
+    g.z = centre_world - c3;
+    return g;
+  }
+
+  Eigen::Vector3d body_up(const Eigen::VectorXd& pose_block) {
+    const SkeletonKeypoints kp = resolve_keypoints(prior_.skeleton());
+    FrameVars v;
+    std::vector<int> joints(static_cast<size_t>(prior_.skeleton().num_joints()));
+    std::iota(joints.begin(), joints.end(), 0);
+    detail::FrameKinematics kin(body_, joints, &v.Q);
+    kin.update(v.z, v.phi, pose_block.data(), false);
+    const Eigen::Matrix3Xd& P = kin.positions();
+    Eigen::Vector3d top = Eigen::Vector3d::Zero(), bottom = Eigen::Vector3d::Zero();
+    int nt = 0, nb = 0;
+    for (Keypoint k : {Keypoint::Head, Keypoint::Neck})
+      if (kp.has(k)) top += P.col(kp[k]), ++nt;
+    for (Keypoint k : {Keypoint::LeftAnkle, Keypoint::RightAnkle, Keypoint::LeftToe, Keypoint::RightToe})
+      if (kp.has(k)) bottom += P.col(kp[k]), ++nb;
+    if (nt == 0 || nb == 0) return Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d up = top / nt - bottom / nb;
+    return up.norm() > 1e-6 ? Eigen::Vector3d(up.normalized()) : Eigen::Vector3d::UnitY();
+  }
+
+  void initialise_first_window(int W) {
+    if (opt_.initial_motion) {
+      initialise_from_motion(*opt_.initial_motion, W);
+      return;
+    }
+    const FrameObservations& f0 = obs_of(0);
+    if (f0.size() < 3)
+      throw InvalidArgument("track: the first frame has " + std::to_string(f0.size()) +
+                            " observed joints of the tracked skeleton; the automatic initialisation needs at least 3");
+    const Eigen::MatrixXd& poses = prior_.init_poses;
+    const int N = static_cast<int>(poses.rows());
+    std::vector<int> candidates;
+    const int n_cand = std::min(N, opt_.init_candidates);
+    for (int i = 0; i < n_cand; ++i) candidates.push_back(static_cast<int>(std::lround(i * (N - 1.0) / std::max(1, n_cand - 1))));
+    auto block_of = [&](int c) -> Eigen::VectorXd {
+      if (mean_pose_) return prior_.init_latents.row(c).transpose();
+      return poses.row(c).transpose();
+    };
+    // Stage 1: full facing search on a dozen candidates.
+    const Eigen::Vector3d world_up = -obs_.camera.camera_R_world.row(1).transpose();
+    GlobalFit best;
+    int best_c = candidates.front();
+    const int stride = std::max(1, static_cast<int>(candidates.size()) / 12);
+    for (size_t ci = 0; ci < candidates.size(); ci += static_cast<size_t>(stride)) {
+      const Eigen::VectorXd pb = block_of(candidates[ci]);
+      const Eigen::Matrix3d align = Eigen::Quaterniond::FromTwoVectors(body_up(pb), world_up).toRotationMatrix();
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Matrix3d Q = Eigen::AngleAxisd(k * M_PI / 4, world_up).toRotationMatrix() * align;
+        GlobalFit g = start_for_rotation(pb, f0, Q);
+        fit_global(pb, f0, &g, 25);
+        if (g.cost < best.cost) {
+          best = g;
+          best_c = candidates[ci];
+        }
+      }
+    }
+    // Stage 2: every candidate from the best global pose.
+    std::vector<GlobalFit> fits(candidates.size());
+    for (size_t ci = 0; ci < candidates.size(); ++ci) {
+      GlobalFit g = best;
+      g.cost = std::numeric_limits<double>::infinity();
+      fit_global(block_of(candidates[ci]), f0, &g, 15);
+      fits[ci] = g;
+      if (g.cost < best.cost) {
+        best = g;
+        best_c = candidates[ci];
+      }
+    }
+    // Frames 0..W-1: the candidate that best projects with the frame-0 global pose (ch. 5.2.3).
+    for (int s = 0; s < W; ++s) {
+      FrameVars& v = vars_[static_cast<size_t>(s)];
+      int chosen = best_c;
+      if (s > 0 && obs_of(s).size() > 0) {
+        double best_err = std::numeric_limits<double>::infinity();
+        for (int c : candidates) {
+          const double e = projection_cost(block_of(c), obs_of(s), best);
+          if (e < best_err) {
+            best_err = e;
+            chosen = c;
+          }
+        }
+      }
+      for (int i = 0; i < 3; ++i) v.z[i] = best.z[i];
+      v.Q = best.Q;
+      v.y = poses.row(chosen).transpose();
+      if (d_ > 0) v.x = prior_.init_latents.row(chosen).transpose();
+      if (mean_pose_) v.y = pose_of(v);
+      v.initialized = true;
+    }
+  }
+
+  double projection_cost(const Eigen::VectorXd& pose_block, const FrameObservations& fo, const GlobalFit& g) {
+    FrameVars v;
+    for (int i = 0; i < 3; ++i) v.z[i] = g.z[i];
+    v.Q = g.Q;
+    detail::FrameKinematics kin(body_, fo.joints, &v.Q);
+    if (!kin.update(v.z, v.phi, pose_block.data(), false)) return std::numeric_limits<double>::infinity();
+    double sum = 0;
+    for (int k = 0; k < fo.size(); ++k)
+      sum += (obs_.camera.project(kin.positions().col(k)) - fo.m[static_cast<size_t>(k)]).squaredNorm();
+    return sum;
+  }
+
+  void initialise_from_motion(const Motion& truth_in, int W) {
+    const Skeleton& target = prior_.skeleton();
+    Motion truth = canonicalize_root(truth_in);
+    if (truth.skeleton.num_dofs() != target.num_dofs() || truth.skeleton.num_joints() != target.num_joints())
+      truth = transfer_to_skeleton(truth, target);
+    const Kinematics fk(target);
+    std::vector<Eigen::Isometry3d> T;
+    for (int s = 0; s < W; ++s) {
+      const int f = tracked_[static_cast<size_t>(s)];
+      if (f >= truth.num_frames()) throw InvalidArgument("track: the initial motion has fewer frames than the window");
+      const Eigen::VectorXd dofs = truth.frame(f);
+      fk.forward(dofs, &T);
+      FrameVars& v = vars_[static_cast<size_t>(s)];
+      for (int i = 0; i < 3; ++i) v.z[i] = T[0].translation()[i];
+      v.Q = T[0].linear();
+      const Eigen::VectorXd* prev = s > 0 ? &vars_[static_cast<size_t>(s - 1)].y : nullptr;
+      v.y = prior_.layout->encode(dofs, prev);
+      if (prior_.pose) {
+        const int nearest = prior_.pose->nearest_training_pose(v.y);
+        const Eigen::VectorXd x0 = prior_.pose->latent_positions().row(nearest).transpose();
+        v.x = prior_.pose->fit_latent(v.y, x0).x;
+        if (mean_pose_) v.y = pose_of(v);
+      }
+      v.initialized = true;
+    }
+  }
+
+  // ---- the window problem -------------------------------------------------------------------------
+  void solve_window(int s, int end, FrameReport* rep) {
+    const int first = std::max(0, s - 2);
+    std::vector<FrameVars> backup(vars_.begin() + first, vars_.begin() + end);
+    ceres::Problem::Options po;
+    ceres::Problem problem(po);
+    std::vector<std::unique_ptr<detail::FrameKinematics>> kinematics;
+    const double robust_scale = (opt_.robust_scale_px > 0 ? opt_.robust_scale_px : 3.0 * opt_.sigma_e) / opt_.sigma_e;
+    auto pose_param = [&](FrameVars& v) { return mean_pose_ ? v.x.data() : v.y.data(); };
+
+    for (int j = first; j < end; ++j) {
+      FrameVars& v = vars_[static_cast<size_t>(j)];
+      problem.AddParameterBlock(v.z, 3);
+      problem.AddParameterBlock(v.phi, 3);
+      if (!mean_pose_) problem.AddParameterBlock(v.y.data(), D_);
+      if (d_ > 0) problem.AddParameterBlock(v.x.data(), d_);
+    }
+    for (int j = s; j < end; ++j) {
+      FrameVars& v = vars_[static_cast<size_t>(j)];
+      const FrameObservations& fo = obs_of(j);
+      if (fo.size() > 0) {
+        kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, fo.joints, &v.Q));
+        for (int k = 0; k < fo.size(); ++k) {
+          auto* cost = new detail::JointObservationCost(kinematics.back().get(), k, fo.m[static_cast<size_t>(k)],
+                                                        std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e);
+          ceres::LossFunction* loss = nullptr;
+          if (opt_.robust == RobustLoss::Huber) loss = new ceres::HuberLoss(robust_scale);
+          if (opt_.robust == RobustLoss::Cauchy) loss = new ceres::CauchyLoss(robust_scale);
+          problem.AddResidualBlock(cost, loss, v.z, v.phi, pose_param(v));
+        }
+      }
+      if (j >= 2) {
+        FrameVars& a = vars_[static_cast<size_t>(j - 2)];
+        FrameVars& b = vars_[static_cast<size_t>(j - 1)];
+        problem.AddResidualBlock(new detail::SecondDifferenceCost(3, opt_.sigma_z), nullptr, a.z, b.z, v.z);
+        problem.AddResidualBlock(detail::make_orientation_smoothness(&a.Q, &b.Q, &v.Q, opt_.sigma_o), nullptr, a.phi, b.phi,
+                                 v.phi);
+        if (!mean_pose_ && prior_.kind != PriorKind::Gpdm)
+          problem.AddResidualBlock(new detail::SecondDifferenceCost(D_, opt_.sigma_y), nullptr, a.y.data(), b.y.data(),
+                                   v.y.data());
+      }
+      if (prior_.pose) {
+        if (!mean_pose_)
+          problem.AddResidualBlock(new detail::PoseReconstructionCost(*prior_.pose), nullptr, v.x.data(), v.y.data());
+        problem.AddResidualBlock(new detail::LatentTermCost(*prior_.pose), nullptr, v.x.data());
+      }
+      if (!mean_pose_)
+        for (int i = 0; i < D_; ++i) {
+          if (std::isfinite(lower_[static_cast<size_t>(i)])) problem.SetParameterLowerBound(v.y.data(), i, lower_[static_cast<size_t>(i)]);
+          if (std::isfinite(upper_[static_cast<size_t>(i)])) problem.SetParameterUpperBound(v.y.data(), i, upper_[static_cast<size_t>(i)]);
+        }
+    }
+    if (prior_.dynamics) {
+      std::vector<double*> blocks;
+      const double* previous = nullptr;
+      int first_new = s;
+      if (s > 0) {
+        previous = vars_[static_cast<size_t>(s - 1)].x.data();
+      } else {
+        blocks.push_back(vars_[0].x.data());
+        first_new = 1;
+      }
+      for (int j = first_new; j < end; ++j) blocks.push_back(vars_[static_cast<size_t>(j)].x.data());
+      const int T = end - first_new;
+      if (T > 0)
+        problem.AddResidualBlock(new detail::DynamicsWindowCost(*prior_.dynamics, T, opt_.dynamics_lambda, previous), nullptr,
+                                 blocks);
+    }
+    // History frames are fixed (eqs. 5.20, 6.23).
+    for (int j = first; j < s; ++j) {
+      FrameVars& v = vars_[static_cast<size_t>(j)];
+      for (double* p : {v.z, v.phi}) problem.SetParameterBlockConstant(p);
+      if (!mean_pose_) problem.SetParameterBlockConstant(v.y.data());
+      if (d_ > 0) problem.SetParameterBlockConstant(v.x.data());
+    }
+
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    so.max_num_iterations = opt_.max_solver_iterations;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    so.function_tolerance = 1e-7;
+    so.parameter_tolerance = 1e-9;
+    int iterations = 0;
+    double final_cost = 0;
+    bool failed = false;
+    auto run = [&](bool latents_only) {
+      for (int j = s; j < end; ++j) {
+        FrameVars& v = vars_[static_cast<size_t>(j)];
+        std::vector<double*> non_latent = {v.z, v.phi};
+        if (!mean_pose_) non_latent.push_back(v.y.data());
+        for (double* p : non_latent) {
+          if (latents_only) problem.SetParameterBlockConstant(p);
+          else problem.SetParameterBlockVariable(p);
+        }
+      }
+      ceres::Solver::Summary summary;
+      ceres::Solve(so, &problem, &summary);
+      iterations += static_cast<int>(summary.iterations.size());
+      final_cost = summary.final_cost;
+      if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost)) failed = true;
+      for (int j = s; j < end; ++j) recentre(vars_[static_cast<size_t>(j)]);
+    };
+    const bool alternate = d_ > 0;  // Algorithm 1 needs latents
+    if (alternate) {
+      for (int n = 0; n < opt_.alternations; ++n) {
+        run(true);
+        run(false);
+      }
+      if (opt_.alternations == 0) run(false);
+      run(true);
+    } else {
+      run(false);
+    }
+    for (int j = s; j < end; ++j)
+      if (!all_state_finite(vars_[static_cast<size_t>(j)])) failed = true;
+    if (failed) {
+      std::copy(backup.begin(), backup.end(), vars_.begin() + first);
+      rep->failed = true;
+      rep->message = "solver failed or produced a non-finite state; the prediction was kept";
+    }
+    if (mean_pose_)
+      for (int j = s; j < end; ++j) vars_[static_cast<size_t>(j)].y = pose_of(vars_[static_cast<size_t>(j)]);
+    rep->iterations = iterations;
+    rep->cost = final_cost;
+  }
+
+  double reprojection(int s) {
+    const FrameObservations& fo = obs_of(s);
+    if (fo.size() == 0) return 0.0;
+    FrameVars& v = vars_[static_cast<size_t>(s)];
+    detail::FrameKinematics kin(body_, fo.joints, &v.Q);
+    const Eigen::VectorXd block = mean_pose_ ? v.x : v.y;
+    if (!kin.update(v.z, v.phi, block.data(), false)) return std::numeric_limits<double>::quiet_NaN();
+    double sum = 0;
+    for (int k = 0; k < fo.size(); ++k) sum += (obs_.camera.project(kin.positions().col(k)) - fo.m[static_cast<size_t>(k)]).norm();
+    return sum / fo.size();
+  }
+
+  // ---- output -----------------------------------------------------------------------------------
+  Eigen::VectorXd dofs_of(const FrameVars& v, const Eigen::VectorXd& reference) const {
+    Eigen::VectorXd dofs = prior_.layout->decode(v.y, reference);
+    const Joint& root = prior_.skeleton().joint(0);
+    const Eigen::Matrix3d M = root.dof_frame.transpose() * v.Q * root.dof_frame;
+    std::vector<int> axes;
+    std::vector<double> ref;
+    for (int c : root.composition) {
+      axes.push_back(channel_axis(root.channels[static_cast<size_t>(c)]));
+      ref.push_back(reference[root.first_dof + c]);
+    }
+    if (!axes.empty()) {
+      std::vector<double> angles(axes.size());
+      fit_axis_angles(M, axes, angles, ref);
+      for (size_t i = 0; i < axes.size(); ++i) dofs[root.first_dof + root.composition[i]] = angles[i];
+    }
+    const Eigen::Vector3d t = Eigen::Vector3d(v.z[0], v.z[1], v.z[2]) - root.offset;
+    for (int c = 0; c < root.num_dofs(); ++c) {
+      const Channel ch = root.channels[static_cast<size_t>(c)];
+      if (!is_rotation(ch)) dofs[root.first_dof + c] = t[channel_axis(ch)];
+    }
+    return dofs;
+  }
+
+  Motion build_motion(TrackResult* result) {
+    const int S = static_cast<int>(tracked_.size());
+    Motion tracked;
+    tracked.skeleton = prior_.skeleton();
+    tracked.frame_time = step_ / obs_.fps;
+    tracked.frames.resize(S, tracked.skeleton.num_dofs());
+    Eigen::VectorXd reference = prior_.template_dofs;
+    for (int s = 0; s < S; ++s) {
+      const Eigen::VectorXd dofs = dofs_of(vars_[static_cast<size_t>(s)], reference);
+      tracked.frames.row(s) = dofs.transpose();
+      reference = dofs;
+    }
+    Motion out;
+    out.skeleton = prior_.skeleton();
+    out.frame_time = 1.0 / obs_.fps;
+    out.source = "priortrack track (" + prior_.model_type + ")";
+    out.frames.resize(obs_.num_frames(), out.skeleton.num_dofs());
+    for (int f = 0; f < obs_.num_frames(); ++f) {
+      if (f % step_ == 0 && f / step_ < S) {
+        out.frames.row(f) = tracked.frames.row(f / step_);
+      } else {
+        const double pos = std::min(static_cast<double>(f) / step_, static_cast<double>(S - 1));
+        out.frames.row(f) = interpolate_frame(tracked, pos).transpose();
+        result->frames[static_cast<size_t>(f)].tracked = false;
+      }
+    }
+    return out;
+  }
+
+  const TrackingPrior& prior_;
+  const ObservationSequence& obs_;
+  TrackerOptions opt_;
+  bool mean_pose_;
+  detail::BodyModel body_;
+  int D_, d_;
+  int step_ = 1;
+  std::vector<int> tracked_;
+  std::vector<FrameVars> vars_;
+  std::vector<int> column_joint_;
+  std::vector<FrameObservations> all_frame_obs_;
+  std::unique_ptr<gp::PosePrior::Workspace> pose_ws_;
+  std::unique_ptr<gp::DynamicsPrior::Workspace> dyn_ws_;
+  std::vector<double> lower_, upper_;
+};
+
+}  // namespace
+
+TrackResult track(const TrackingPrior& prior, const ObservationSequence& observations, const TrackerOptions& options,
+                  const TrackProgress& progress) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InvalidArgument("track: " + why);
+  prior.validate();
+  observations.validate();
+  if (observations.num_frames() == 0) throw InvalidArgument("track: the observations have no frame");
+  Engine engine(prior, observations, options);
+  return engine.run(progress);
+}
+
+std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, const TrackerOptions& options) {
+  nlohmann::json j;
+  int tracked = 0;
+  double cost = 0, time = 0;
+  std::vector<double> per_cost, per_time, per_reproj;
+  std::vector<int> per_iter, failed;
+  for (size_t f = 0; f < r.frames.size(); ++f) {
+    const FrameReport& fr = r.frames[f];
+    per_cost.push_back(fr.cost);
+    per_time.push_back(fr.seconds);
+    per_reproj.push_back(fr.reprojection_px);
+    per_iter.push_back(fr.iterations);
+    if (fr.failed) failed.push_back(static_cast<int>(f));
+    if (!fr.tracked) continue;
+    ++tracked;
+    cost += fr.cost;
+    time += fr.seconds;
+  }
+  j["prior"] = prior.model_type;
+  j["mode"] = options.mode == TrackMode::Full ? "full" : "mean-pose";
+  j["sigma_e"] = options.sigma_e;
+  j["window"] = options.window;
+  j["frames"] = static_cast<int>(r.frames.size());
+  j["tracked_frames"] = tracked;
+  j["frame_step"] = r.frame_step;
+  j["seconds"] = r.seconds;
+  j["init_seconds"] = r.init_seconds;
+  j["fps"] = r.fps();
+  j["tracked_fps"] = time > 0 ? tracked / time : 0.0;
+  j["seconds_per_frame"] = tracked ? time / tracked : 0.0;
+  j["iterations_per_frame"] = r.mean_iterations();
+  j["cost_per_frame"] = tracked ? cost / tracked : 0.0;
+  j["failed_frames"] = r.failed_frames;
+  j["failed_frame_indices"] = failed;
+  j["per_frame"] = {{"cost", per_cost}, {"seconds", per_time}, {"reprojection_px", per_reproj}, {"iterations", per_iter}};
+  return j.dump(2);
+}
+
+}  // namespace priortrack

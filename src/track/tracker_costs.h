@@ -1,0 +1,167 @@
+// src/track/tracker_costs.h — the residual blocks of the tracking objective (track/tracker.h).
+//
+// Each is a ceres::CostFunction with analytic Jacobians (row-major blocks, Ceres' layout),
+// checked against central differences in tests/track/test_tracker_costs.cpp:
+//
+//   JointObservationCost   2 residuals  sqrt(c)/sigma_e (P(p_k) - m)         [z, phi, y|x]
+//   PoseReconstructionCost D residuals  W (y - mu_Y(x)) / sigma(x)           [x, y]
+//   LatentTermCost         d+1          sqrt(D ln(sigma^2/sigma^2_min) + eps), x   [x]
+//   DynamicsWindowCost     T d + 1      sqrt(lambda) L_C^-1 (X'_out - M), log-det  [x_1..x_T] (+x_0)
+//   SecondDifferenceCost   n            (c - 2b + a) / sigma                 [a, b, c]
+//   OrientationSmoothnessCost 3 (autodiff) log(o_c (o_b o_a^-1 o_b)^-1) / sigma   [phi_a, phi_b, phi_c]
+//
+// The global orientation of a frame is o = exp(phi) Q_ref with Q_ref a per-frame reference
+// rotation that the tracker re-centres after each solve; the costs read Q_ref through a
+// pointer, so it must not change during a solve.
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "priortrack/body/camera.h"
+#include "priortrack/body/kinematics.h"
+#include "priortrack/gp/dynamics_prior.h"
+#include "priortrack/gp/pose_prior.h"
+#include "priortrack/motion/pose_layout.h"
+
+namespace priortrack::detail {
+
+/// What the observation costs of one tracking run share.
+struct BodyModel {
+  BodyModel(const PoseLayout& layout, const Eigen::VectorXd& template_dofs, const PinholeCamera& camera,
+            const gp::PosePrior* mean_pose_prior);
+  const PoseLayout* layout;
+  Eigen::VectorXd template_dofs;
+  const PinholeCamera* camera;
+  /// Non-null in MeanPose mode: the observation costs take x and use y = mu_Y(x).
+  const gp::PosePrior* mean_pose_prior;
+  Kinematics fk;
+  Eigen::Matrix3d root_C;        ///< dof_frame of the root
+  Eigen::Vector3d root_offset;   ///< rest offset of the root (world)
+  int pose_block_size() const;   ///< D (Full) or d (MeanPose)
+};
+
+/// Forward kinematics of one frame for a set of joints, cached on the parameter values so
+/// that the per-joint residual blocks of the frame share one evaluation.
+class FrameKinematics {
+ public:
+  FrameKinematics(const BodyModel& body, std::vector<int> joints, const Eigen::Matrix3d* Q_ref);
+  /// Recomputes when (z, phi, pose) differ from the cached ones or a Jacobian is needed and
+  /// missing. Returns false when the state is not finite.
+  bool update(const double* z, const double* phi, const double* pose, bool need_jacobian);
+  const Eigen::Matrix3Xd& positions() const { return P_; }
+  /// Rows 3i..3i+2: d p_i / d pose (3 x pose_block_size()).
+  const Eigen::MatrixXd& J_pose() const { return J_; }
+  /// d p_i / d phi (3 x 3) for joint i.
+  Eigen::Matrix3d J_phi(int i) const;
+  const std::vector<int>& joints() const { return joints_; }
+  const BodyModel& body() const { return *body_; }
+
+  /// Root JointState of (z, phi): rotation C^T exp(phi) Q_ref C, translation z - offset.
+  static void root_state(const BodyModel& body, const Eigen::Matrix3d& Q_ref, const double* z, const double* phi,
+                         JointState* state, Eigen::Matrix3d* world_R_root, Eigen::Matrix3d* J_left = nullptr);
+
+ private:
+  const BodyModel* body_;
+  std::vector<int> joints_;
+  const Eigen::Matrix3d* Q_ref_;
+  std::vector<double> cached_;
+  bool have_values_ = false, have_jacobian_ = false;
+  Eigen::Matrix3d cached_Q_ref_;
+  std::vector<JointState> states_;
+  std::vector<JointGenerator> generators_;
+  FkWorkspace ws_;
+  Eigen::Matrix3Xd P_;
+  Eigen::MatrixXd J_, J_y_;
+  Eigen::Matrix3d J_left_;
+  Eigen::Vector3d z_;
+  Eigen::VectorXd y_;
+  std::unique_ptr<gp::PosePrior::Workspace> gp_ws_;
+  Eigen::MatrixXd J_mean_x_;
+};
+
+class JointObservationCost final : public ceres::CostFunction {
+ public:
+  /// `index`: position of the joint in frame->joints(); weight = sqrt(confidence) / sigma_e.
+  JointObservationCost(FrameKinematics* frame, int index, Eigen::Vector2d measurement, double weight);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  FrameKinematics* frame_;
+  int index_;
+  Eigen::Vector2d m_;
+  double w_;
+};
+
+class PoseReconstructionCost final : public ceres::CostFunction {
+ public:
+  explicit PoseReconstructionCost(const gp::PosePrior& prior);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  const gp::PosePrior* prior_;
+  mutable gp::PosePrior::Workspace ws_;
+  mutable Eigen::VectorXd r_, J_r_y_;
+  mutable Eigen::MatrixXd J_r_x_;
+};
+
+/// D/2 ln sigma^2(x) + |x|^2 / 2 as residuals (see header of tracker.h); `weight` scales the
+/// variance part (1 for eq. 5.11).
+class LatentTermCost final : public ceres::CostFunction {
+ public:
+  explicit LatentTermCost(const gp::PosePrior& prior);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+  static constexpr double kEpsilon = 1e-8;
+
+ private:
+  const gp::PosePrior* prior_;
+  double log_var_min_;
+  mutable gp::PosePrior::Workspace ws_;
+  mutable Eigen::VectorXd J_var_;
+};
+
+/// lambda E_dyn of the window x_1..x_T after x_0 (eqs. 6.14-6.17). When `previous` is null,
+/// x_0 is the first parameter block (first window of a sequence), with its Jacobian by
+/// central differences; otherwise x_0 = *previous is held fixed.
+class DynamicsWindowCost final : public ceres::CostFunction {
+ public:
+  DynamicsWindowCost(const gp::DynamicsPrior& prior, int window, double lambda, const double* previous);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+  static constexpr double kEpsilon = 1e-8;
+
+ private:
+  void residuals_at(const Eigen::VectorXd& x0, const Eigen::MatrixXd& X, double* r, Eigen::MatrixXd* J_r_X,
+                    Eigen::MatrixXd* J_ld_X) const;
+  const gp::DynamicsPrior* prior_;
+  int T_, d_;
+  double lambda_;
+  const double* previous_;
+  double log_det_min_;
+};
+
+class SecondDifferenceCost final : public ceres::CostFunction {
+ public:
+  SecondDifferenceCost(int size, double sigma);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  int n_;
+  double inv_sigma_;
+};
+
+/// log(o_c (o_b o_a^T o_b)^T) / sigma with o_k = exp(phi_k) Q_k.
+struct OrientationSmoothnessFunctor {
+  const Eigen::Matrix3d* Q_a;
+  const Eigen::Matrix3d* Q_b;
+  const Eigen::Matrix3d* Q_c;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* phi_a, const T* phi_b, const T* phi_c, T* residual) const;
+};
+ceres::CostFunction* make_orientation_smoothness(const Eigen::Matrix3d* Q_a, const Eigen::Matrix3d* Q_b,
+                                                 const Eigen::Matrix3d* Q_c, double sigma);
+
+}  // namespace priortrack::detail
