@@ -1,0 +1,63 @@
+#include "priortrack/io/model_context.h"
+
+#include <nlohmann/json.hpp>
+
+#include "priortrack/core/error.h"
+#include "priortrack/io/skeleton_json.h"
+
+namespace priortrack {
+
+std::string model_context_skeleton_json(const ModelContext& c) {
+  if (c.skeleton.num_joints() == 0) return "";
+  return skeleton_to_json(c.skeleton);
+}
+
+std::string model_context_layout_json(const ModelContext& c) {
+  nlohmann::json j;
+  j["format"] = "priortrack-model-context";
+  j["version"] = 1;
+  j["layout"] = c.layout ? c.layout->to_json_string() : std::string();
+  j["template_dofs"] = std::vector<double>(c.template_dofs.data(), c.template_dofs.data() + c.template_dofs.size());
+  j["fps"] = c.fps;
+  j["training_files"] = c.training_files;
+  j["sequence_lengths"] = c.sequence_lengths;
+  j["learn_seconds"] = c.learn_seconds;
+  j["extra"] = nlohmann::json::parse(c.extra_json.empty() ? "{}" : c.extra_json);
+  return j.dump();
+}
+
+ModelContext decode_model_context(const std::string& layout_json, const std::string& skeleton_json, const std::string& source) {
+  ModelContext c;
+  if (!skeleton_json.empty()) c.skeleton = skeleton_from_json(skeleton_json, source + " (skeleton)");
+  if (layout_json.empty()) return c;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(layout_json);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ParseError(source, 0, "a model context JSON document", e.what());
+  }
+  if (j.value("format", std::string()) != "priortrack-model-context")
+    throw ParseError(source, 0, "a priortrack-model-context document", priortrack::quoted(j.value("format", std::string())));
+  try {
+    const std::string layout = j.value("layout", std::string());
+    if (!layout.empty()) {
+      if (c.skeleton.num_joints() == 0) throw ParseError(source, 0, "a skeleton for the pose layout", "none");
+      c.layout = PoseLayout::from_json_string(layout, c.skeleton, source + " (layout)");
+    }
+    const auto t = j.value("template_dofs", std::vector<double>());
+    c.template_dofs = Eigen::Map<const Eigen::VectorXd>(t.data(), static_cast<Eigen::Index>(t.size()));
+    if (c.skeleton.num_joints() > 0 && c.template_dofs.size() != c.skeleton.num_dofs())
+      throw ParseError(source, 0, std::to_string(c.skeleton.num_dofs()) + " template DOF values",
+                       std::to_string(c.template_dofs.size()));
+    c.fps = j.value("fps", 0.0);
+    c.training_files = j.value("training_files", std::vector<std::string>());
+    c.sequence_lengths = j.value("sequence_lengths", std::vector<int>());
+    c.learn_seconds = j.value("learn_seconds", 0.0);
+    c.extra_json = j.contains("extra") ? j["extra"].dump() : "{}";
+  } catch (const nlohmann::json::exception& e) {
+    throw ParseError(source, 0, "a valid model context", e.what());
+  }
+  return c;
+}
+
+}  // namespace priortrack

@@ -1,0 +1,202 @@
+// Every residual block of the tracking objective against central differences
+// (tests/support/test_support.h), on the 07 CMU skeleton when the data are there and on the
+// tiny ASF fixture otherwise, with a GP prior learned-shape but random (fixed seed).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "../../src/track/tracker_costs.h"
+#include "priortrack/body/rotation.h"
+#include "priortrack/io/asf_amc.h"
+#include "support/test_support.h"
+
+namespace priortrack {
+namespace {
+
+using testing::jacobians_match;
+using testing::numeric_jacobian;
+
+struct Fixture {
+  Skeleton skeleton;
+  std::unique_ptr<PoseLayout> layout;
+  Eigen::VectorXd template_dofs;
+  PinholeCamera camera;
+  std::unique_ptr<gp::PosePrior> pose;
+  std::unique_ptr<gp::DynamicsPrior> dynamics;
+  std::vector<int> joints;
+};
+
+Fixture make_fixture() {
+  Fixture f;
+  const auto asf = testing::data_file("cmu/07/07.asf");
+  f.skeleton = read_asf(asf ? *asf : testing::fixture("asf/tiny.asf"));
+  PoseLayoutOptions lo;
+  lo.parameterization = Parameterization::ExpMap;
+  f.layout = std::make_unique<PoseLayout>(f.skeleton, lo);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 0.3);
+  const int N = 25, d = 3;
+  Motion m;
+  m.skeleton = f.skeleton;
+  m.frames = FrameMatrix::Zero(N, f.skeleton.num_dofs());
+  for (int i = 0; i < N; ++i)
+    for (int k = 6; k < f.skeleton.num_dofs(); ++k) m.frames(i, k) = n(rng);
+  f.layout->fit(f.layout->encode_full(m));
+  const Eigen::MatrixXd Y = f.layout->encode(m);
+  const Eigen::VectorXd mean = Y.colwise().mean().transpose();
+  Eigen::MatrixXd X(N, d);
+  for (int i = 0; i < N; ++i)
+    for (int c = 0; c < d; ++c) X(i, c) = n(rng) * 3;
+  Eigen::VectorXd W = Eigen::VectorXd::Constant(Y.cols(), 1.3);
+  f.pose = std::make_unique<gp::PosePrior>(X, Y.rowwise() - mean.transpose(), mean, W, gp::RbfKernel{0.8, 0.7, 50.0});
+  f.dynamics = std::make_unique<gp::DynamicsPrior>(X.topRows(N - 1), X.bottomRows(N - 1), gp::LinearRbfKernel{0.9, 0.5, 0.1, 30.0});
+  f.template_dofs = Eigen::VectorXd::Zero(f.skeleton.num_dofs());
+  f.camera.camera_t_world = Eigen::Vector3d(0, 0, 5000);
+  f.camera.fx = f.camera.fy = 800;
+  for (int j = 0; j < f.skeleton.num_joints(); j += 3) f.joints.push_back(j);
+  return f;
+}
+
+// Evaluates a cost's residuals and Jacobians at `blocks`; checks each block's Jacobian.
+void check_cost(const ceres::CostFunction& cost, std::vector<Eigen::VectorXd> blocks, double tol, const std::string& what) {
+  const int nr = cost.num_residuals();
+  const auto& sizes = cost.parameter_block_sizes();
+  ASSERT_EQ(sizes.size(), blocks.size()) << what;
+  std::vector<const double*> ptrs;
+  for (auto& b : blocks) ptrs.push_back(b.data());
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(blocks.size());
+  std::vector<double*> jptr;
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    J[i].resize(nr, sizes[i]);
+    jptr.push_back(J[i].data());
+  }
+  Eigen::VectorXd r(nr);
+  ASSERT_TRUE(cost.Evaluate(ptrs.data(), r.data(), jptr.data())) << what;
+  // Evaluating without Jacobians gives the same residuals.
+  Eigen::VectorXd r2(nr);
+  ASSERT_TRUE(cost.Evaluate(ptrs.data(), r2.data(), nullptr)) << what;
+  EXPECT_LT((r - r2).cwiseAbs().maxCoeff(), 1e-12) << what;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    auto f = [&](const Eigen::VectorXd& v) {
+      std::vector<Eigen::VectorXd> copy = blocks;
+      copy[b] = v;
+      std::vector<const double*> p;
+      for (auto& c : copy) p.push_back(c.data());
+      Eigen::VectorXd out(nr);
+      EXPECT_TRUE(cost.Evaluate(p.data(), out.data(), nullptr));
+      return out;
+    };
+    EXPECT_TRUE(jacobians_match(J[b], numeric_jacobian(f, blocks[b], 1e-6), tol, what + " block " + std::to_string(b)));
+  }
+}
+
+Eigen::VectorXd random_vector(int n, std::mt19937& rng, double scale) {
+  std::normal_distribution<double> g(0.0, scale);
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v[i] = g(rng);
+  return v;
+}
+
+TEST(TrackerCosts, JointObservationFullMode) {
+  Fixture f = make_fixture();
+  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
+    detail::FrameKinematics kin(body, f.joints, &Q);
+    const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
+    const Eigen::VectorXd y = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
+    for (int k = 0; k < static_cast<int>(f.joints.size()); k += 2) {
+      detail::JointObservationCost cost(&kin, k, Eigen::Vector2d(300, 200), 0.7);
+      check_cost(cost, {z, phi, y}, 1e-6, "observation trial " + std::to_string(trial) + " joint " + std::to_string(k));
+    }
+  }
+}
+
+TEST(TrackerCosts, JointObservationMeanPoseMode) {
+  Fixture f = make_fixture();
+  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
+  std::mt19937 rng(12);
+  const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
+  detail::FrameKinematics kin(body, f.joints, &Q);
+  const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
+  const Eigen::VectorXd x = f.pose->latent_positions().row(4).transpose() + random_vector(3, rng, 0.3);
+  detail::JointObservationCost cost(&kin, 1, Eigen::Vector2d(310, 250), 1.0);
+  check_cost(cost, {z, phi, x}, 1e-6, "observation mean-pose");
+}
+
+TEST(TrackerCosts, PointBehindTheCameraIsPenalisedSmoothly) {
+  Fixture f = make_fixture();
+  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+  detail::FrameKinematics kin(body, f.joints, &Q);
+  Eigen::VectorXd z(3);
+  z << 0, 0, -9000;  // the whole body behind the camera
+  detail::JointObservationCost cost(&kin, 0, Eigen::Vector2d(320, 240), 1.0);
+  check_cost(cost, {z, Eigen::VectorXd::Zero(3), f.pose->pose_mean()}, 1e-6, "behind camera");
+}
+
+TEST(TrackerCosts, PoseReconstructionAndLatentTerm) {
+  Fixture f = make_fixture();
+  std::mt19937 rng(13);
+  const Eigen::VectorXd x = f.pose->latent_positions().row(7).transpose() + random_vector(3, rng, 0.5);
+  const Eigen::VectorXd y = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
+  detail::PoseReconstructionCost rec(*f.pose);
+  check_cost(rec, {x, y}, 1e-6, "reconstruction");
+  detail::LatentTermCost lat(*f.pose);
+  check_cost(lat, {x}, 1e-6, "latent term");
+  // 1/2 |r|^2 of the latent term is D/2 ln sigma^2 + |x|^2/2 up to a constant.
+  gp::PosePrior::Workspace ws(*f.pose);
+  Eigen::VectorXd r(4);
+  const double* p[] = {x.data()};
+  ASSERT_TRUE(lat.Evaluate(p, r.data(), nullptr));
+  const double v = f.pose->latent_term(x, ws);
+  const double constant = f.pose->pose_dim() / 2.0 * std::log(f.pose->kernel().noise_variance());
+  EXPECT_NEAR(0.5 * r.squaredNorm(), v - constant + detail::LatentTermCost::kEpsilon / 2, 1e-9);
+}
+
+TEST(TrackerCosts, DynamicsWindow) {
+  Fixture f = make_fixture();
+  std::mt19937 rng(14);
+  const Eigen::VectorXd x0 = f.pose->latent_positions().row(3).transpose();
+  std::vector<Eigen::VectorXd> window;
+  for (int t = 0; t < 3; ++t) window.push_back(f.pose->latent_positions().row(4 + t).transpose() + random_vector(3, rng, 0.2));
+  detail::DynamicsWindowCost fixed_prev(*f.dynamics, 3, 0.5, x0.data());
+  check_cost(fixed_prev, window, 1e-6, "dynamics, previous fixed");
+  std::vector<Eigen::VectorXd> with_prev = {x0};
+  with_prev.insert(with_prev.end(), window.begin(), window.end());
+  detail::DynamicsWindowCost free_prev(*f.dynamics, 3, 0.5, nullptr);
+  check_cost(free_prev, with_prev, 1e-5, "dynamics, previous free");
+  // 1/2 |r|^2 is the annealed window energy up to a constant.
+  Eigen::VectorXd r(10);
+  std::vector<const double*> p;
+  for (auto& w : window) p.push_back(w.data());
+  ASSERT_TRUE(fixed_prev.Evaluate(p.data(), r.data(), nullptr));
+  Eigen::MatrixXd Xw(3, 3);
+  for (int t = 0; t < 3; ++t) Xw.row(t) = window[static_cast<size_t>(t)].transpose();
+  const double e = f.dynamics->window_energy(x0, Xw, 0.5);
+  const double constant = 0.5 * 3 / 2.0 * 3 * std::log(f.dynamics->kernel().noise_variance());
+  EXPECT_NEAR(0.5 * r.squaredNorm(), e - constant + detail::DynamicsWindowCost::kEpsilon / 2, 1e-8);
+}
+
+TEST(TrackerCosts, Smoothness) {
+  std::mt19937 rng(15);
+  detail::SecondDifferenceCost sd(4, 2.5);
+  check_cost(sd, {random_vector(4, rng, 1), random_vector(4, rng, 1), random_vector(4, rng, 1)}, 1e-8, "second difference");
+  const Eigen::Matrix3d Qa = so3_exp(random_vector(3, rng, 1)), Qb = so3_exp(random_vector(3, rng, 1)),
+                        Qc = so3_exp(random_vector(3, rng, 1));
+  std::unique_ptr<ceres::CostFunction> os(detail::make_orientation_smoothness(&Qa, &Qb, &Qc, 0.1));
+  check_cost(*os, {random_vector(3, rng, 0.2), random_vector(3, rng, 0.2), random_vector(3, rng, 0.2)}, 1e-6, "orientation");
+  // Constant angular velocity costs nothing.
+  const Eigen::Matrix3d step = so3_exp(Eigen::Vector3d(0.1, -0.05, 0.2));
+  const Eigen::Matrix3d A = Qa, B = step * A, C = step * B;
+  std::unique_ptr<ceres::CostFunction> zero(detail::make_orientation_smoothness(&A, &B, &C, 0.1));
+  const Eigen::Vector3d z0 = Eigen::Vector3d::Zero();
+  const double* p[] = {z0.data(), z0.data(), z0.data()};
+  double r[3];
+  ASSERT_TRUE(zero->Evaluate(p, r, nullptr));
+  EXPECT_LT(Eigen::Map<Eigen::Vector3d>(r).norm(), 1e-9);
+}
+
+}  // namespace
+}  // namespace priortrack
