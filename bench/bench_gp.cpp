@@ -120,7 +120,7 @@ struct WalkRun {
   int jumps = 0;
 };
 
-WalkRun learn_walk(bool keep_constant_columns, OptimizerMethod method, int max_iterations) {
+WalkRun learn_walk(bool keep_constant_columns, OptimizerMethod method, int max_iterations, int scale_update_interval = 0) {
   const auto path = find_data("bench/walk0701_Y.txt");
   if (!path) throw Error("bench/walk0701_Y.txt not found: set PRIORTRACK_DATA");
   Eigen::MatrixXd Y = testdata::read_matrix_text(*path);
@@ -138,6 +138,7 @@ WalkRun learn_walk(bool keep_constant_columns, OptimizerMethod method, int max_i
     Y = remove_columns(Y, constant_columns(Y));
   o.optimizer.method = method;
   o.optimizer.max_iterations = max_iterations;
+  o.scale_update_interval = scale_update_interval;
   o.optimizer.function_tolerance = 1e-10;
   o.optimizer.gradient_tolerance = 1e-6;
   WalkRun run;
@@ -188,16 +189,20 @@ BENCHMARK(BM_LearnWalkRemovedColumns)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
+// Arguments: method, W schedule (0: joint; 10: closed form every 10 iterations, the
+// reference code's schedule).
 void BM_LearnWalkReferenceObjective(benchmark::State& state) {
   const auto method = static_cast<OptimizerMethod>(state.range(0));
   for (auto _ : state) {
-    const WalkRun r = learn_walk(true, method, 1000);
+    const WalkRun r = learn_walk(true, method, 1000, static_cast<int>(state.range(1)));
     report(state, r, true);
   }
 }
 BENCHMARK(BM_LearnWalkReferenceObjective)
-    ->Arg(static_cast<int>(OptimizerMethod::kLbfgs))
-    ->Arg(static_cast<int>(OptimizerMethod::kScaledConjugateGradient))
+    ->Args({static_cast<int>(OptimizerMethod::kScaledConjugateGradient), 10})
+    ->Args({static_cast<int>(OptimizerMethod::kScaledConjugateGradient), 0})
+    ->Args({static_cast<int>(OptimizerMethod::kLbfgs), 10})
+    ->Args({static_cast<int>(OptimizerMethod::kLbfgs), 0})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

@@ -1,5 +1,6 @@
 #include "priortrack/gp/gpdm.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "gp/gp_terms.h"
@@ -24,6 +25,7 @@ bool GpdmOptions::IsValid(std::string* error) const {
   if (!initial_dynamics_kernel.is_valid()) return fail("initial dynamics kernel parameters must be finite and positive");
   if (!(w_prior_variance >= 0.0)) return fail("w_prior_variance must be >= 0");
   if (!std::isfinite(dynamics_weight)) return fail("dynamics_weight must be finite");
+  if (scale_update_interval < 0) return fail("scale_update_interval must be >= 0");
   if (data.subsample < 1) return fail("subsample must be >= 1, found " + std::to_string(data.subsample));
   std::string why;
   if (!optimizer.IsValid(&why)) return fail("optimizer: " + why);
@@ -34,7 +36,8 @@ bool GpdmOptions::IsValid(std::string* error) const {
 // Objective
 
 GpdmObjective::GpdmObjective(Eigen::MatrixXd Y, std::vector<int> lengths, int latent_dim, double dynamics_weight,
-                             double w_prior_variance, const Eigen::MatrixXd* fixed_latent)
+                             double w_prior_variance, const Eigen::MatrixXd* fixed_latent,
+                             const LinearRbfKernel* fixed_dynamics_kernel, const Eigen::VectorXd* fixed_scales)
     : Y_(std::move(Y)),
       lengths_(resolve_sequence_lengths(lengths, static_cast<int>(Y_.rows()), "GPDM", 2)),
       transitions_(make_transitions(lengths_)),
@@ -42,6 +45,8 @@ GpdmObjective::GpdmObjective(Eigen::MatrixXd Y, std::vector<int> lengths, int la
       lambda_(dynamics_weight),
       w_prior_variance_(w_prior_variance),
       latent_free_(fixed_latent == nullptr),
+      alpha_free_(fixed_dynamics_kernel == nullptr),
+      w_free_(fixed_scales == nullptr),
       reconstruction_(std::make_unique<detail::ReconstructionTerm>()),
       dynamics_(std::make_unique<detail::DynamicsTerm>()) {
   if (d_ < 1) throw InvalidArgument("GPDM objective: expected latent_dim >= 1, found " + std::to_string(d_));
@@ -52,12 +57,23 @@ GpdmObjective::GpdmObjective(Eigen::MatrixXd Y, std::vector<int> lengths, int la
                             std::to_string(d_));
     fixed_X_ = *fixed_latent;
   }
+  if (fixed_dynamics_kernel) {
+    if (!fixed_dynamics_kernel->is_valid())
+      throw InvalidArgument("GPDM objective: fixed dynamics kernel parameters must be finite and positive");
+    fixed_alpha_ = *fixed_dynamics_kernel;
+  }
+  if (fixed_scales) {
+    if (fixed_scales->size() != Y_.cols() || !fixed_scales->allFinite() || (fixed_scales->array() <= 0).any())
+      throw InvalidArgument("GPDM objective: expected " + std::to_string(Y_.cols()) + " finite positive fixed scales");
+    fixed_w_ = *fixed_scales;
+  }
 }
 
 GpdmObjective::~GpdmObjective() = default;
 
 int GpdmObjective::num_parameters() const {
-  return (latent_free_ ? static_cast<int>(Y_.rows()) * d_ : 0) + kBeta + kAlpha + static_cast<int>(Y_.cols());
+  return (latent_free_ ? static_cast<int>(Y_.rows()) * d_ : 0) + kBeta + (alpha_free_ ? kAlpha : 0) +
+         (w_free_ ? static_cast<int>(Y_.cols()) : 0);
 }
 
 Eigen::VectorXd GpdmObjective::pack(const Eigen::Ref<const Eigen::MatrixXd>& X, const RbfKernel& pose_kernel,
@@ -70,8 +86,8 @@ Eigen::VectorXd GpdmObjective::pack(const Eigen::Ref<const Eigen::MatrixXd>& X, 
     o = X.size();
   }
   p.segment<kBeta>(o) = pose_kernel.log_parameters();
-  p.segment<kAlpha>(o + kBeta) = dynamics_kernel.log_parameters();
-  p.tail(Y_.cols()) = w.array().log().matrix();
+  if (alpha_free_) p.segment<kAlpha>(o + kBeta) = dynamics_kernel.log_parameters();
+  if (w_free_) p.tail(Y_.cols()) = w.array().log().matrix();
   return p;
 }
 
@@ -86,8 +102,9 @@ void GpdmObjective::unpack(const Eigen::Ref<const Eigen::VectorXd>& p, Eigen::Ma
     *X = fixed_X_;
   }
   if (pose_kernel) *pose_kernel = RbfKernel::from_log_parameters(p.segment<kBeta>(o));
-  if (dynamics_kernel) *dynamics_kernel = LinearRbfKernel::from_log_parameters(p.segment<kAlpha>(o + kBeta));
-  if (w) *w = p.tail(Y_.cols()).array().exp().matrix();
+  if (dynamics_kernel)
+    *dynamics_kernel = alpha_free_ ? LinearRbfKernel::from_log_parameters(p.segment<kAlpha>(o + kBeta)) : fixed_alpha_;
+  if (w) *w = w_free_ ? Eigen::VectorXd(p.tail(Y_.cols()).array().exp().matrix()) : fixed_w_;
 }
 
 bool GpdmObjective::evaluate(const double* parameters, double* value, double* gradient) const {
@@ -101,11 +118,13 @@ bool GpdmObjective::evaluate(const double* parameters, double* value, double* gr
     X_ = fixed_X_;
   }
   const RbfKernel beta = RbfKernel::from_log_parameters(p.segment<kBeta>(o));
-  const LinearRbfKernel alpha = LinearRbfKernel::from_log_parameters(p.segment<kAlpha>(o + kBeta));
-  const Eigen::VectorXd w = p.tail(D).array().exp().matrix();
+  const LinearRbfKernel alpha =
+      alpha_free_ ? LinearRbfKernel::from_log_parameters(p.segment<kAlpha>(o + kBeta)) : fixed_alpha_;
+  const Eigen::VectorXd w = w_free_ ? Eigen::VectorXd(p.tail(D).array().exp().matrix()) : fixed_w_;
   if (!beta.is_valid() || !alpha.is_valid() || !w.allFinite() || (w.array() <= 0.0).any()) return false;
 
-  double f = p.segment<kBeta + kAlpha>(o).sum();  // 1/alpha and 1/beta priors (eq. 6.10)
+  // 1/alpha and 1/beta priors (eq. 6.10); constant when alpha is fixed.
+  double f = p.segment<kBeta>(o).sum() + alpha.log_parameters().sum();
   Eigen::Matrix<double, kBeta, 1> J_beta = Eigen::Matrix<double, kBeta, 1>::Ones();
   Eigen::Matrix<double, kAlpha, 1> J_alpha = Eigen::Matrix<double, kAlpha, 1>::Ones();
   Eigen::VectorXd J_w = Eigen::VectorXd::Zero(D);
@@ -127,8 +146,8 @@ bool GpdmObjective::evaluate(const double* parameters, double* value, double* gr
     Eigen::Map<Eigen::VectorXd> g(gradient, num_parameters());
     if (latent_free_) g.head(n * d_) = Eigen::Map<const Eigen::VectorXd>(J_X_.data(), n * d_);
     g.segment<kBeta>(o) = J_beta;
-    g.segment<kAlpha>(o + kBeta) = J_alpha;
-    g.tail(D) = J_w;
+    if (alpha_free_) g.segment<kAlpha>(o + kBeta) = J_alpha;
+    if (w_free_) g.tail(D) = J_w;
   }
   return true;
 }
@@ -140,8 +159,7 @@ GpdmObjective::Terms GpdmObjective::terms(const Eigen::Ref<const Eigen::VectorXd
   LinearRbfKernel alpha;
   Eigen::VectorXd w;
   unpack(p, &X, &beta, &alpha, &w);
-  Eigen::Index o = latent_free_ ? Y_.rows() * d_ : 0;
-  t.hyper_prior = p.segment<kBeta + kAlpha>(o).sum();
+  t.hyper_prior = beta.log_parameters().sum() + alpha.log_parameters().sum();
   for (int s : transitions_.starts) t.start_prior += 0.5 * X.row(s).squaredNorm();
   Eigen::Matrix<double, kBeta, 1> jb;
   Eigen::Matrix<double, kAlpha, 1> ja;
@@ -223,6 +241,7 @@ Gpdm Gpdm::learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vect
   TrainingSet data = make_training_set(poses, lengths, options.data);
   (void)resolve_sequence_lengths(data.sequence_lengths, static_cast<int>(data.Y.rows()), "GPDM", 2);
   detail::require_no_constant_columns(data.Y, options.constant_column_tolerance, options.w_prior_variance, "GPDM");
+  detail::zero_constant_columns(data.Y, options.constant_column_tolerance);
   const int d = options.latent_dim;
   const double lambda = options.dynamics_weight > 0 ? options.dynamics_weight
                         : options.balanced          ? static_cast<double>(data.Y.cols()) / d
@@ -231,12 +250,50 @@ Gpdm Gpdm::learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vect
   RbfKernel beta = options.initial_pose_kernel;
   LinearRbfKernel alpha = options.initial_dynamics_kernel;
   Eigen::VectorXd w = Eigen::VectorXd::Ones(data.Y.cols());
-  GpdmObjective objective(data.Y, data.sequence_lengths, d, lambda, options.w_prior_variance,
-                          options.optimize_latent ? nullptr : &X);
-  Eigen::VectorXd p = objective.pack(X, beta, alpha, w);
-  const LearnSummary summary = minimize(objective, p, options.optimizer);
-  detail::require_usable(summary, p.allFinite(), "GPDM");
-  objective.unpack(p, &X, &beta, &alpha, &w);
+  const LinearRbfKernel* fixed_alpha = options.optimize_dynamics_hyperparameters ? nullptr : &options.initial_dynamics_kernel;
+  LearnSummary summary;
+  if (options.scale_update_interval <= 0) {
+    GpdmObjective objective(data.Y, data.sequence_lengths, d, lambda, options.w_prior_variance,
+                            options.optimize_latent ? nullptr : &X, fixed_alpha);
+    Eigen::VectorXd p = objective.pack(X, beta, alpha, w);
+    summary = minimize(objective, p, options.optimizer);
+    detail::require_usable(summary, p.allFinite(), "GPDM");
+    objective.unpack(p, &X, &beta, &alpha, &w);
+  } else {
+    // The reference code's schedule: closed-form W, then a block of optimiser iterations.
+    OptimizerOptions block = options.optimizer;
+    int done = 0;
+    bool first = true;
+    while (done < options.optimizer.max_iterations) {
+      const Eigen::VectorXd w_previous = w;
+      w = closed_form_scales(X, data.Y, beta, options.w_prior_variance);
+      const bool w_settled = !first && ((w - w_previous).array().abs() <= 1e-9 * w_previous.array().abs()).all();
+      block.max_iterations = std::min(options.scale_update_interval, options.optimizer.max_iterations - done);
+      if (options.optimizer.progress) {
+        block.progress = [&, offset = done](const IterationReport& r) {
+          IterationReport shifted = r;
+          shifted.iteration += offset;
+          options.optimizer.progress(shifted);
+        };
+      }
+      GpdmObjective objective(data.Y, data.sequence_lengths, d, lambda, options.w_prior_variance,
+                              options.optimize_latent ? nullptr : &X, fixed_alpha, &w);
+      Eigen::VectorXd p = objective.pack(X, beta, alpha, w);
+      const LearnSummary s = minimize(objective, p, block);
+      detail::require_usable(s, p.allFinite(), "GPDM");
+      objective.unpack(p, &X, &beta, &alpha, nullptr);
+      detail::accumulate_summary(summary, s, first);
+      first = false;
+      done += std::max(1, s.iterations);
+      // Stop early only when neither the block nor the W update moves anything any more.
+      if (s.converged && w_settled) break;
+    }
+    // Report the objective at the returned parameters, W included.
+    GpdmObjective objective(data.Y, data.sequence_lengths, d, lambda, options.w_prior_variance);
+    summary.final_objective = objective.terms(objective.pack(X, beta, alpha, w)).total;
+    summary.message = "W updated in closed form every " + std::to_string(options.scale_update_interval) +
+                      " iterations; last block: " + summary.message;
+  }
   if (summary_out) *summary_out = summary;
   return Gpdm(std::move(data), std::move(X), beta, alpha, std::move(w), lambda, options.w_prior_variance);
 }

@@ -21,6 +21,10 @@ void require_no_constant_columns(const Eigen::Ref<const Eigen::MatrixXd>& Y, dou
                         "prior on the scales (w_prior_variance > 0)");
 }
 
+void zero_constant_columns(Eigen::MatrixXd& Y, double tolerance) {
+  for (int c : constant_columns(Y, tolerance)) Y.col(c).setZero();
+}
+
 Eigen::MatrixXd gather_rows(const Eigen::Ref<const Eigen::MatrixXd>& M, const std::vector<int>& rows) {
   Eigen::MatrixXd out(static_cast<Eigen::Index>(rows.size()), M.cols());
   for (std::size_t i = 0; i < rows.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = M.row(rows[i]);

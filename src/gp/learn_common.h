@@ -14,6 +14,12 @@ namespace priortrack::gp::detail {
 void require_no_constant_columns(const Eigen::Ref<const Eigen::MatrixXd>& Y, double tolerance, double w_prior_variance,
                                  const char* who);
 
+/// Sets the (mean-subtracted) constant columns of Y exactly to zero. Mean subtraction leaves
+/// rounding residue (~1e-14) in them; with a W prior the optimiser could otherwise shrink the
+/// kernel scale far enough (beta1 -> 0, beta3 -> infinity, W -> 0: an exact symmetry of the
+/// likelihood) to model that residue as signal.
+void zero_constant_columns(Eigen::MatrixXd& Y, double tolerance);
+
 /// Rows `rows` of M.
 Eigen::MatrixXd gather_rows(const Eigen::Ref<const Eigen::MatrixXd>& M, const std::vector<int>& rows);
 

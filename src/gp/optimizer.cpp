@@ -166,10 +166,14 @@ LearnSummary minimize_scg(const DifferentiableFunction& f, Eigen::Ref<Eigen::Vec
       }
     }
     double delta = kappa + lambda * p2;
+    // A step dominated by the scale term (negative curvature, or lambda |p|^2 > p^T H p) is a
+    // cautious trust-region step: its small effect says nothing about convergence.
+    bool damped = lambda * p2 > kappa;
     if (delta <= 0.0) {
       // Make the local quadratic model positive definite (Moller step 4).
       lambda = 2.0 * (lambda - delta / p2);
       delta = kappa + lambda * p2;
+      damped = true;
     }
     const double mu = p.dot(r);
     const double alpha = mu / delta;
@@ -200,11 +204,11 @@ LearnSummary minimize_scg(const DifferentiableFunction& f, Eigen::Ref<Eigen::Vec
         why = "CONVERGENCE: gradient tolerance reached";
         summary.converged = true;
         stop = true;
-      } else if (std::abs(f_old - f_new) <= o.function_tolerance * std::abs(f_old)) {
+      } else if (!damped && std::abs(f_old - f_new) <= o.function_tolerance * std::abs(f_old)) {
         why = "CONVERGENCE: function tolerance reached";
         summary.converged = true;
         stop = true;
-      } else if (step_norm <= o.parameter_tolerance * (w.norm() + o.parameter_tolerance)) {
+      } else if (!damped && step_norm <= o.parameter_tolerance * (w.norm() + o.parameter_tolerance)) {
         why = "CONVERGENCE: parameter tolerance reached";
         summary.converged = true;
         stop = true;

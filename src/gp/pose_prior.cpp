@@ -54,6 +54,28 @@ class LatentFit final : public DifferentiableFunction {
 
 }  // namespace
 
+Eigen::VectorXd closed_form_scales(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& Y,
+                                   const RbfKernel& kernel, double w_prior_variance) {
+  if (X.rows() != Y.rows())
+    throw InvalidArgument("closed_form_scales: expected one latent position per pose, found " + std::to_string(X.rows()) +
+                          " and " + std::to_string(Y.rows()));
+  Eigen::MatrixXd K, L;
+  kernel.matrix(X, K);
+  if (!detail::cholesky_with_jitter(K, L).ok)
+    throw InvalidArgument("closed_form_scales: the kernel matrix is not positive definite even with jitter");
+  const Eigen::MatrixXd Z = L.triangularView<Eigen::Lower>().solve(Y);
+  const double inv_kappa2 = w_prior_variance > 0 ? 1.0 / w_prior_variance : 0.0;
+  Eigen::VectorXd w(Y.cols());
+  for (Eigen::Index j = 0; j < Y.cols(); ++j) {
+    const double denom = Z.col(j).squaredNorm() + inv_kappa2;
+    if (!(denom > 0))
+      throw InvalidArgument("closed_form_scales: column " + std::to_string(j) +
+                            " is zero and there is no prior on W: no finite optimum");
+    w[j] = std::sqrt(static_cast<double>(Y.rows()) / denom);
+  }
+  return w;
+}
+
 PosePrior::Workspace::Workspace(const PosePrior& prior)
     : k(prior.size()),
       Kinv_k(prior.size()),

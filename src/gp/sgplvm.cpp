@@ -189,6 +189,7 @@ Sgplvm Sgplvm::learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::
   data_options.replicate_first_pose = false;
   TrainingSet data = make_training_set(poses, lengths, data_options);
   detail::require_no_constant_columns(data.Y, options.constant_column_tolerance, options.w_prior_variance, "SGPLVM");
+  detail::zero_constant_columns(data.Y, options.constant_column_tolerance);
   const auto n = static_cast<int>(data.Y.rows());
   const int d = options.latent_dim;
   Eigen::MatrixXd X = initial_latent_positions(data.Y, d, options.init, data.sequence_lengths, options.init_options);

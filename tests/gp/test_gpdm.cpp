@@ -127,6 +127,45 @@ TEST(GpdmObjective, GradientMatchesCentralDifferences) {
   EXPECT_TRUE(jacobians_match(g, numeric_gradient(F, params), 1e-6, "fixed latent positions"));
 }
 
+TEST(GpdmObjective, FixedDynamicsHyperparameters) {
+  const Problem p = two_sequences();
+  GpdmObjective f(p.Y, p.lengths, 3, 1.0, 0.0, nullptr, &p.alpha);
+  EXPECT_EQ(f.num_parameters(), 13 * 3 + 3 + 4);
+  const Eigen::VectorXd params = f.pack(p.X, p.beta, LinearRbfKernel{9, 9, 9, 9}, p.w);
+  double value = 0;
+  Eigen::VectorXd g(f.num_parameters());
+  ASSERT_TRUE(f.evaluate(params.data(), &value, g.data()));
+  EXPECT_NEAR(value, direct_gpdm_objective(p.X, p.Y, p.lengths, p.beta, p.alpha, p.w, 1.0), 1e-9);
+  LinearRbfKernel alpha;
+  f.unpack(params, nullptr, nullptr, &alpha, nullptr);
+  EXPECT_EQ(alpha.alpha2, p.alpha.alpha2);
+  auto F = [&](const Eigen::VectorXd& q) {
+    double v = 0;
+    EXPECT_TRUE(f.evaluate(q.data(), &v, nullptr));
+    return v;
+  };
+  EXPECT_TRUE(jacobians_match(g, numeric_gradient(F, params), 1e-6, "gradient with fixed alpha"));
+}
+
+TEST(GpdmObjective, LatentScalingDirectionIsUnboundedBelow) {
+  // X -> sX with beta2/s^2, alpha1 s^2, alpha2/s^2, alpha4/s^2 changes L by exactly
+  // (lambda d N' - 4) ln s + (s^2 - 1) sum |x_1|^2 / 2 (documented in gpdm.h).
+  const Problem p = two_sequences();
+  for (double lambda : {1.0, 2.0}) {
+    GpdmObjective f(p.Y, p.lengths, 3, lambda, 0.0);
+    const auto base = f.terms(f.pack(p.X, p.beta, p.alpha, p.w));
+    const double x1 = 0.5 * (p.X.row(0).squaredNorm() + p.X.row(6).squaredNorm());
+    for (double s : {0.5, 0.1}) {
+      const RbfKernel beta{p.beta.beta1, p.beta.beta2 / (s * s), p.beta.beta3};
+      const LinearRbfKernel alpha{p.alpha.alpha1 * s * s, p.alpha.alpha2 / (s * s), p.alpha.alpha3,
+                                  p.alpha.alpha4 / (s * s)};
+      const auto scaled = f.terms(f.pack(s * p.X, beta, alpha, p.w));
+      const double expected = (lambda * 3 * 11 - 4) * std::log(s) + (s * s - 1) * x1;
+      EXPECT_NEAR(scaled.total - base.total, expected, 1e-8) << "lambda " << lambda << " s " << s;
+    }
+  }
+}
+
 // A GPDM assembled from parts (no learning) for the prediction tests.
 Gpdm assembled_model(double beta3 = 100.0) {
   const Eigen::MatrixXd poses = testdata::periodic_motion(24, 5, 31, 12.0);
@@ -329,6 +368,69 @@ TEST(Gpdm, LearnsASmoothEmbeddingOfTwoCycles) {
   for (int t = 0; t < samples.rows(); ++t)
     EXPECT_LT((model.latent_positions().rowwise() - samples.row(t)).rowwise().norm().minCoeff(), 0.5 * extent)
         << "fair samples stay near the training data (fig. 6.3f), step " << t;
+}
+
+TEST(GpdmObjective, ClosedFormScalesZeroTheScaleGradient) {
+  const Problem p = two_sequences();
+  for (double kappa2 : {0.0, 3.0}) {
+    const Eigen::VectorXd w = closed_form_scales(p.X, p.Y, p.beta, kappa2);
+    GpdmObjective f(p.Y, p.lengths, 3, 1.0, kappa2);
+    const Eigen::VectorXd params = f.pack(p.X, p.beta, p.alpha, w);
+    Eigen::VectorXd g(f.num_parameters());
+    double value = 0;
+    ASSERT_TRUE(f.evaluate(params.data(), &value, g.data()));
+    EXPECT_LT(g.tail(4).norm(), 1e-9) << "dL/dln w at the closed-form W, kappa2 " << kappa2;
+    // With W fixed it is not a parameter, and the rest of the gradient is unchanged.
+    GpdmObjective fixed(p.Y, p.lengths, 3, 1.0, kappa2, nullptr, nullptr, &w);
+    EXPECT_EQ(fixed.num_parameters(), f.num_parameters() - 4);
+    const Eigen::VectorXd q = fixed.pack(p.X, p.beta, p.alpha, w);
+    Eigen::VectorXd gq(fixed.num_parameters());
+    double vq = 0;
+    ASSERT_TRUE(fixed.evaluate(q.data(), &vq, gq.data()));
+    EXPECT_NEAR(vq, value, 1e-12);
+    EXPECT_LT((gq - g.head(fixed.num_parameters())).norm(), 1e-12);
+  }
+  Eigen::MatrixXd zero = p.Y;
+  zero.col(1).setZero();
+  EXPECT_THROW(closed_form_scales(p.X, zero, p.beta, 0.0), InvalidArgument);
+  EXPECT_TRUE(closed_form_scales(p.X, zero, p.beta, 1e6).allFinite());
+}
+
+TEST(Gpdm, ReferenceScaleSchedule) {
+  const Eigen::MatrixXd poses = testdata::periodic_motion(24, 5, 45, 12.0);
+  GpdmOptions options;
+  options.scale_update_interval = 10;
+  options.optimizer.method = OptimizerMethod::kScaledConjugateGradient;
+  options.optimizer.max_iterations = 50;
+  int reports = 0, last = 0;
+  bool increasing = true;
+  options.optimizer.progress = [&](const IterationReport& r) {
+    increasing = increasing && r.iteration > last;
+    last = r.iteration;
+    ++reports;
+  };
+  LearnSummary summary;
+  const Gpdm model = Gpdm::learn(poses, {}, options, &summary);
+  EXPECT_EQ(summary.iterations, 50) << summary.brief();
+  EXPECT_EQ(reports, 50);
+  EXPECT_TRUE(increasing);
+  EXPECT_NE(summary.message.find("closed form every 10"), std::string::npos) << summary.message;
+  EXPECT_NEAR(summary.final_objective, model.learning_objective(), 1e-9 * std::abs(summary.final_objective));
+  EXPECT_LT(summary.final_objective, summary.initial_objective);
+}
+
+TEST(Gpdm, FixedDynamicsHyperparametersStayFixed) {
+  const Eigen::MatrixXd poses = testdata::periodic_motion(30, 6, 44, 15.0);
+  GpdmOptions options;
+  options.optimize_dynamics_hyperparameters = false;
+  options.initial_dynamics_kernel = LinearRbfKernel{0.1, 1.0, 0.9, 100.0};
+  options.optimizer.max_iterations = 100;
+  LearnSummary summary;
+  const Gpdm model = Gpdm::learn(poses, {15, 15}, options, &summary);
+  EXPECT_LT(summary.final_objective, summary.initial_objective) << summary.brief();
+  EXPECT_EQ(model.dynamics_kernel().alpha1, 0.1);
+  EXPECT_EQ(model.dynamics_kernel().alpha4, 100.0);
+  EXPECT_NE(model.pose_kernel().beta1, 1.0) << "the pose kernel is still learned";
 }
 
 TEST(Gpdm, BalancedAndCyclicOptions) {

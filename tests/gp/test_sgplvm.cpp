@@ -231,6 +231,8 @@ TEST(Sgplvm, ConstantColumnsNeedRemovalOrAPriorOnW) {
   const Sgplvm model = Sgplvm::learn(Y, {}, options, &summary);
   EXPECT_TRUE(summary.usable);
   EXPECT_TRUE(model.scales().allFinite());
+  EXPECT_TRUE((model.training_poses().col(2).array() == 0.0).all()) << "rounding residue removed exactly";
+  EXPECT_NEAR(model.pose_mean()[2], 3.5, 1e-12);
   // The prior caps the constant column's scale near sqrt(N kappa^2).
   EXPECT_LT(model.scales()[2], 2.0 * std::sqrt(20.0 * 1e6));
   EXPECT_GT(model.scales()[2], 10.0 * model.scales()[0]);

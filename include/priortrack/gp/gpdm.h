@@ -18,6 +18,23 @@
 // replicate their first pose at the end (TrainingDataOptions::replicate_first_pose,
 // ch. 6.1.3).
 //
+// The objective has no minimum when every hyperparameter is free: scaling the latent space,
+// X -> s X, with beta2 -> beta2 / s^2 and (alpha1, alpha2, alpha4) -> (s^2 alpha1,
+// alpha2 / s^2, alpha4 / s^2) leaves the reconstruction term unchanged and multiplies K_X by
+// s^2, so L changes by (lambda d N' - 4) ln s + (s^2 - 1) sum |x_1|^2 / 2 (N' transitions;
+// the -4 ln s from the 1/alpha, 1/beta priors) and tends to -infinity as s -> 0: the latent
+// space slowly collapses. Learning is therefore stopped by the iteration limit, as in the
+// reference code (1000 SCG iterations; OptimizerOptions::max_iterations defaults to 1000) and
+// the summary reports NO_CONVERGENCE. Holding the dynamics hyperparameters fixed
+// (optimize_dynamics_hyperparameters = false; N. Lawrence's suggestion, quoted in J. Wang's
+// code) makes the objective bounded below, but then the noise level 1/alpha4 sets the latent
+// scale and the optimum is a small latent space: early stopping remains the practical rule.
+//
+// Constant pose columns kept with a W prior (w_prior_variance > 0) add 1/2 ln|K_Y| each
+// without a data term, which rewards shrinking the kernel's overall scale (beta1 -> 0,
+// beta3 -> infinity; an exact symmetry of the other columns' likelihood together with W):
+// another unbounded direction. Remove constant columns (ch. 5.1.2) whenever possible.
+//
 // After learning, pose_prior() gives mu_Y, sigma^2 and L(x, y) (eqs. 6.24-6.25, 5.11) and
 // dynamics() the dynamics GP (mean prediction of Algorithm 1, the window density of
 // eqs. 6.14-6.17 with tracking's annealing exponent lambda = 0.5, samples for fig. 6.3f).
@@ -71,19 +88,31 @@ struct GpdmOptions {
   double w_prior_variance = 0.0;  ///< kappa^2; 0: uniform prior on W
   double constant_column_tolerance = 1e-10;
   bool optimize_latent = true;
+  /// false: hold alpha at initial_dynamics_kernel (Lawrence's suggestion, see above; bounds the
+  /// objective below).
+  bool optimize_dynamics_hyperparameters = true;
+  /// 0: ln W is optimised jointly with everything else. k > 0: the reference code's schedule —
+  /// W is excluded from the gradient parameters and set to its closed-form optimum
+  /// (closed_form_scales(), pose_prior.h) before every k optimiser iterations; each block
+  /// restarts the optimiser, and optimizer.max_iterations counts all blocks together.
+  int scale_update_interval = 0;
   OptimizerOptions optimizer;
 
   bool IsValid(std::string* error) const;
 };
 
 /// The GPDM objective above as a DifferentiableFunction of
-///   p = [vec(X) (column-major, absent when fixed) | ln beta1..3 | ln alpha1..4 | ln w_1..D].
+///   p = [vec(X) (column-major, absent when fixed) | ln beta1..3 | ln alpha1..4 (absent when
+///        fixed) | ln w_1..D (absent when fixed)].
 /// evaluate() is const but uses internal workspaces: not thread-safe.
 class GpdmObjective final : public DifferentiableFunction {
  public:
-  /// `Y` mean-subtracted (N x D), `lengths` the stacked sequences (each >= 2 poses).
+  /// `Y` mean-subtracted (N x D), `lengths` the stacked sequences (each >= 2 poses). Non-null
+  /// `fixed_latent` / `fixed_dynamics_kernel` / `fixed_scales` hold X / alpha / W constant
+  /// (not parameters).
   GpdmObjective(Eigen::MatrixXd Y, std::vector<int> lengths, int latent_dim, double dynamics_weight,
-                double w_prior_variance, const Eigen::MatrixXd* fixed_latent = nullptr);
+                double w_prior_variance, const Eigen::MatrixXd* fixed_latent = nullptr,
+                const LinearRbfKernel* fixed_dynamics_kernel = nullptr, const Eigen::VectorXd* fixed_scales = nullptr);
   ~GpdmObjective() override;
   GpdmObjective(const GpdmObjective&) = delete;
   GpdmObjective& operator=(const GpdmObjective&) = delete;
@@ -115,8 +144,10 @@ class GpdmObjective final : public DifferentiableFunction {
   Transitions transitions_;
   int d_;
   double lambda_, w_prior_variance_;
-  bool latent_free_;
+  bool latent_free_, alpha_free_, w_free_;
   Eigen::MatrixXd fixed_X_;
+  LinearRbfKernel fixed_alpha_;
+  Eigen::VectorXd fixed_w_;
   std::unique_ptr<detail::ReconstructionTerm> reconstruction_;
   std::unique_ptr<detail::DynamicsTerm> dynamics_;
   mutable Eigen::MatrixXd X_, J_X_;

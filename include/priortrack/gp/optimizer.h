@@ -15,7 +15,9 @@
 //
 // Both stop on the same tests: relative objective change |f_k - f_k+1| <= function_tolerance
 // * |f_k| on an accepted step, max-norm of the gradient <= gradient_tolerance, relative step
-// size <= parameter_tolerance, or max_iterations / max_seconds. An evaluation that returns
+// size <= parameter_tolerance, or max_iterations / max_seconds. (SCG applies the first and
+// the third only to steps not dominated by its scale term: after negative curvature the first
+// steps are deliberately tiny and would otherwise look like convergence.) An evaluation that returns
 // false (objective undefined: NaN, failed Cholesky) is treated as an infinitely bad point:
 // the line search (L-BFGS) or the trust scale (SCG) backs off, and the parameters returned are
 // always the last point at which the objective was defined.

@@ -55,6 +55,13 @@ struct FitLatentResult {
   bool converged = false;
 };
 
+/// The scales W that minimise the reconstruction term of eqs. 5.7 / 6.12 for fixed X and
+/// kernel: w_j = sqrt(N / (y_j^T K_Y^-1 y_j + 1/kappa^2)) (kappa^2 = w_prior_variance; 0: no
+/// prior). Throws InvalidArgument when a column is zero without a prior (no finite optimum)
+/// or K_Y cannot be factorised.
+Eigen::VectorXd closed_form_scales(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& Y,
+                                   const RbfKernel& kernel, double w_prior_variance);
+
 class PosePrior {
  public:
   /// Scratch buffers for one thread's queries (sized for the prior it was made for).

@@ -18,7 +18,10 @@
 // refuses them with an InvalidArgument naming the columns unless `w_prior_variance` > 0
 // (kappa^2), which bounds w_j at about sqrt(N) kappa for a constant column; J. Wang's GPDM code
 // uses kappa^2 = 1e6. With kappa^2 that large the prior has negligible effect on varying
-// columns.
+// columns. The prior is meant for *nearly* constant columns: an exactly constant one (set to
+// zero after mean subtraction, see training_data.h) still adds 1/2 ln|K_Y| without a data
+// term, rewarding a shrinking kernel scale (beta1 -> 0, beta3 -> infinity), so the objective
+// is unbounded below and learning ends at the iteration limit.
 //
 // Active set (subset of data, ch. 5.1.3): the prior of eq. 5.11 is built from m points chosen
 // greedily, one at a time, as the point of largest reconstruction variance sigma^2 (eq. 5.13)

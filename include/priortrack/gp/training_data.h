@@ -11,7 +11,8 @@
 //   and the uniform prior on its scale w_j lets w_j grow without bound (the learning
 //   objective has no minimum). Remove such columns first (motion/pose_layout.h does this for
 //   joint angles) or give the scales a weak Gaussian prior (SgplvmOptions /
-//   GpdmOptions::w_prior_variance). constant_columns() finds them.
+//   GpdmOptions::w_prior_variance). constant_columns() finds them; with a W prior the learners
+//   set them exactly to zero after mean subtraction, so that rounding residue is not modelled.
 #pragma once
 
 #include <Eigen/Core>
