@@ -1,0 +1,576 @@
+#include "priortrack/pca/pca_tracker.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "pca/pca_costs.h"
+#include "pca/root_pose.h"
+#include "priortrack/body/joint_sets.h"
+#include "priortrack/body/rotation.h"
+#include "priortrack/core/error.h"
+#include "track/tracker_costs.h"
+
+namespace priortrack::pca {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Per-frame variables; addresses must stay fixed while a problem refers to them.
+struct FrameVars {
+  double mu = 0;
+  double z[3] = {0, 0, 0};
+  double phi[3] = {0, 0, 0};
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+};
+
+void recentre(FrameVars& v) {
+  v.Q = so3_exp(Eigen::Vector3d(v.phi[0], v.phi[1], v.phi[2])) * v.Q;
+  const Eigen::Quaterniond q(v.Q);  // keep Q orthonormal over thousands of updates
+  v.Q = q.normalized().toRotationMatrix();
+  v.phi[0] = v.phi[1] = v.phi[2] = 0;
+}
+
+bool finite(const FrameVars& v) {
+  return std::isfinite(v.mu) && std::isfinite(v.z[0]) && std::isfinite(v.z[1]) && std::isfinite(v.z[2]) &&
+         std::isfinite(v.phi[0]) && std::isfinite(v.phi[1]) && std::isfinite(v.phi[2]) && v.Q.allFinite();
+}
+
+// The observed joints of one frame, matched to skeleton joints.
+struct FrameObservations {
+  std::vector<int> joints;             // skeleton joint indices
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<double> weights;         // sqrt(c) / sigma_e
+};
+
+// Everything a tracking run shares: model, body, observations, per-frame variables.
+class Session {
+ public:
+  Session(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o)
+      : model_(model),
+        obs_(obs),
+        o_(o),
+        body_(model.layout(), Eigen::VectorXd::Zero(model.skeleton().num_dofs()), obs.camera, nullptr),
+        vars_(static_cast<size_t>(obs.num_frames())) {
+    const std::vector<int> joint_of_column = map_columns();
+    for (int t = 0; t < obs.num_frames(); ++t) {
+      FrameObservations f;
+      for (int k = 0; k < obs.num_joints(); ++k) {
+        const int j = joint_of_column[static_cast<size_t>(k)];
+        if (j < 0 || !obs.observed(t, k)) continue;
+        f.joints.push_back(j);
+        f.pixels.emplace_back(obs.u(t, k), obs.v(t, k));
+        f.weights.push_back(std::sqrt(obs.confidence(t, k)) / o.sigma_e);
+      }
+      frames_.push_back(std::move(f));
+    }
+    if (o.robust != RobustLoss::None) {
+      const double a = (o.robust_scale_px > 0 ? o.robust_scale_px : 3 * o.sigma_e) / o.sigma_e;
+      robust_scale_ = a;
+    }
+  }
+
+  const MotionPca& model() const { return model_; }
+  const PcaTrackerOptions& options() const { return o_; }
+  FrameVars& vars(int t) { return vars_[static_cast<size_t>(t)]; }
+  const FrameObservations& frame(int t) const { return frames_[static_cast<size_t>(t)]; }
+  int num_frames() const { return static_cast<int>(vars_.size()); }
+
+  // Owns the per-frame caches of one problem.
+  struct ProblemParts {
+    std::vector<std::unique_ptr<priortrack::detail::FrameKinematics>> kinematics;
+    std::vector<std::unique_ptr<detail::FramePose>> poses;
+  };
+
+  ceres::LossFunction* loss() const {
+    if (o_.robust == RobustLoss::Huber) return new ceres::HuberLoss(robust_scale_);
+    if (o_.robust == RobustLoss::Cauchy) return new ceres::CauchyLoss(robust_scale_);
+    return nullptr;
+  }
+
+  /// Observation terms of frame t with the given parameter blocks. Returns the number added.
+  int add_observations(ceres::Problem* problem, ProblemParts* parts, int t, double* x, double* mu, double* z, double* phi,
+                       const Eigen::Matrix3d* Q) {
+    const FrameObservations& f = frame(t);
+    if (f.joints.empty()) return 0;
+    parts->kinematics.push_back(std::make_unique<priortrack::detail::FrameKinematics>(body_, f.joints, Q));
+    parts->poses.push_back(std::make_unique<detail::FramePose>(model_));
+    for (size_t k = 0; k < f.joints.size(); ++k)
+      problem->AddResidualBlock(new detail::PcaJointObservationCost(parts->poses.back().get(), parts->kinematics.back().get(),
+                                                                    static_cast<int>(k), f.pixels[k], f.weights[k]),
+                                loss(), x, mu, z, phi);
+    return static_cast<int>(f.joints.size());
+  }
+
+  /// Smoothness of frame j (needs j >= 2) on its own and its two predecessors' blocks.
+  void add_smoothness(ceres::Problem* problem, int j) {
+    FrameVars &a = vars(j - 2), &b = vars(j - 1), &c = vars(j);
+    problem->AddResidualBlock(new priortrack::detail::SecondDifferenceCost(3, o_.sigma_z), nullptr, a.z, b.z, c.z);
+    problem->AddResidualBlock(priortrack::detail::make_orientation_smoothness(&a.Q, &b.Q, &c.Q, o_.sigma_o), nullptr, a.phi,
+                              b.phi, c.phi);
+    problem->AddResidualBlock(new priortrack::detail::SecondDifferenceCost(1, o_.sigma_mu), nullptr, &a.mu, &b.mu, &c.mu);
+  }
+
+  /// Phase-rate prior between frames j-1 and j (see pca_tracker.h); `rate` from the initial phases.
+  void add_phase_rate(ceres::Problem* problem, int j, double rate) {
+    if (o_.phase_rate_sigma <= 0 || !(std::abs(rate) > 0)) return;
+    problem->AddResidualBlock(new detail::PhaseRateCost(rate, o_.phase_rate_sigma * std::abs(rate)), nullptr, &vars(j - 1).mu,
+                              &vars(j).mu);
+  }
+
+  /// Mean image distance of frame t's observed joints at the current estimate.
+  double reprojection(int t, const Eigen::VectorXd& x) {
+    const FrameObservations& f = frame(t);
+    if (f.joints.empty()) return 0.0;
+    FrameVars& v = vars(t);
+    priortrack::detail::FrameKinematics fk(body_, f.joints, &v.Q);
+    Eigen::VectorXd pose;
+    model_.pose_at(v.mu, x, &pose);
+    if (!fk.update(v.z, v.phi, pose.data(), false)) return std::numeric_limits<double>::infinity();
+    double sum = 0;
+    for (size_t k = 0; k < f.joints.size(); ++k)
+      sum += (obs_.camera.project(fk.positions().col(static_cast<Eigen::Index>(k))) - f.pixels[k]).norm();
+    return sum / static_cast<double>(f.joints.size());
+  }
+
+  /// The motion of the current estimates (pose per frame from its own coefficients).
+  Motion motion(const Eigen::MatrixXd& coefficients) const {
+    const Skeleton& s = model_.skeleton();
+    Motion m;
+    m.skeleton = s;
+    m.frame_time = obs_.fps > 0 ? 1.0 / obs_.fps : model_.frame_time();
+    m.source = "pca-motion tracking of " + (obs_.source.empty() ? std::string("observations") : obs_.source);
+    m.frames.resize(num_frames(), s.num_dofs());
+    Eigen::VectorXd dofs = Eigen::VectorXd::Zero(s.num_dofs()), pose;
+    for (int t = 0; t < num_frames(); ++t) {
+      const FrameVars& v = vars_[static_cast<size_t>(t)];
+      model_.pose_at(v.mu, coefficients.row(t).transpose(), &pose);
+      dofs = model_.layout().decode(pose, dofs);
+      const Eigen::Matrix3d R = so3_exp(Eigen::Vector3d(v.phi[0], v.phi[1], v.phi[2])) * v.Q;
+      pca::detail::set_root_dofs(s, R, Eigen::Vector3d(v.z[0], v.z[1], v.z[2]), &dofs);
+      m.frames.row(t) = dofs.transpose();
+    }
+    return m;
+  }
+
+  const ObservationSequence& observations() const { return obs_; }
+  const priortrack::detail::BodyModel& body() const { return body_; }
+
+ private:
+  std::vector<int> map_columns() const {
+    const SkeletonKeypoints k = resolve_keypoints(model_.skeleton());
+    const auto keys = obs_.keypoints();
+    std::vector<int> out(keys.size(), -1);
+    int matched = 0;
+    for (size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] && k.has(*keys[i])) out[i] = k[*keys[i]], ++matched;
+    if (matched == 0)
+      throw InvalidArgument("PCA tracking: the observations of " + obs_.source + " (joint set " + obs_.joint_set +
+                            ") share no keypoint with skeleton '" + model_.skeleton().name + "'");
+    return out;
+  }
+
+  const MotionPca& model_;
+  const ObservationSequence& obs_;
+  PcaTrackerOptions o_;
+  priortrack::detail::BodyModel body_;
+  std::vector<FrameVars> vars_;
+  std::vector<FrameObservations> frames_;
+  double robust_scale_ = 1.0;
+};
+
+ceres::Solver::Options solver_options(int max_iterations, bool sparse) {
+  ceres::Solver::Options s;
+  s.minimizer_type = ceres::TRUST_REGION;
+  s.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  s.linear_solver_type = sparse ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
+  s.max_num_iterations = max_iterations;
+  s.num_threads = 1;
+  s.logging_type = ceres::SILENT;
+  s.minimizer_progress_to_stdout = false;
+  s.function_tolerance = 1e-8;
+  s.parameter_tolerance = 1e-10;
+  return s;
+}
+
+// Centroid and RMS spread (px) of frame t's observed joints.
+bool image_spread(const FrameObservations& f, Eigen::Vector2d* centroid, double* rms) {
+  if (f.pixels.size() < 2) return false;
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (const auto& p : f.pixels) c += p;
+  c /= static_cast<double>(f.pixels.size());
+  double s = 0;
+  for (const auto& p : f.pixels) s += (p - c).squaredNorm();
+  *centroid = c;
+  *rms = std::sqrt(s / static_cast<double>(f.pixels.size()));
+  return *rms > 1e-6;
+}
+
+struct InitialPose {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d z = Eigen::Vector3d::Zero();
+  double cost = std::numeric_limits<double>::infinity();
+};
+
+// Fits one global pose (z, o) shared by frames [0, n) with x and the phases held fixed.
+InitialPose fit_initial_pose(Session& session, const std::vector<double>& phases, const Eigen::VectorXd& x0,
+                             const Eigen::Matrix3d& R_start, const Eigen::Vector3d* z_given, int n) {
+  const MotionPca& model = session.model();
+  const ObservationSequence& obs = session.observations();
+  const PinholeCamera& cam = obs.camera;
+  InitialPose out;
+  out.R = R_start;
+  // Depth from the 3D / 2D spread of the first observed frame.
+  int first = -1;
+  for (int t = 0; t < n && first < 0; ++t)
+    if (session.frame(t).pixels.size() >= 2) first = t;
+  if (first < 0) return out;
+  if (z_given) {
+    out.z = *z_given;
+  } else {
+    Eigen::Vector2d c2;
+    double rms2 = 0;
+    image_spread(session.frame(first), &c2, &rms2);
+    FrameVars probe;
+    probe.Q = R_start;
+    priortrack::detail::FrameKinematics fk(session.body(), session.frame(first).joints, &probe.Q);
+    Eigen::VectorXd pose;
+    model.pose_at(phases[static_cast<size_t>(first)], x0, &pose);
+    if (!fk.update(probe.z, probe.phi, pose.data(), false)) return out;
+    const Eigen::Matrix3Xd& p = fk.positions();  // root at the origin
+    const Eigen::Vector3d c3 = p.rowwise().mean();
+    double rms3 = 0;
+    for (Eigen::Index k = 0; k < p.cols(); ++k) {
+      const Eigen::Vector3d q = cam.camera_R_world * (p.col(k) - c3);
+      rms3 += q.head<2>().squaredNorm();
+    }
+    rms3 = std::sqrt(rms3 / static_cast<double>(p.cols()));
+    const double depth = 0.5 * (cam.fx + cam.fy) * rms3 / rms2;
+    const Eigen::Vector3d pc((c2.x() - cam.cx) / cam.fx * depth, (c2.y() - cam.cy) / cam.fy * depth, depth);
+    const Eigen::Vector3d world_c = cam.camera_R_world.transpose() * (pc - cam.camera_t_world);
+    out.z = world_c - c3;
+  }
+  FrameVars g;
+  g.Q = R_start;
+  for (int i = 0; i < 3; ++i) g.z[i] = out.z[i];
+  std::vector<double> mus(phases.begin(), phases.begin() + n);
+  Eigen::VectorXd x = x0;
+  ceres::Problem::Options po;
+  ceres::Problem problem(po);
+  Session::ProblemParts parts;
+  int terms = 0;
+  for (int t = 0; t < n; ++t) terms += session.add_observations(&problem, &parts, t, x.data(), &mus[static_cast<size_t>(t)], g.z, g.phi, &g.Q);
+  if (terms == 0) return out;
+  problem.SetParameterBlockConstant(x.data());
+  for (int t = 0; t < n; ++t) problem.SetParameterBlockConstant(&mus[static_cast<size_t>(t)]);
+  if (z_given) problem.SetParameterBlockConstant(g.z);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options(30, false), &problem, &summary);
+  if (!finite(g) || !std::isfinite(summary.final_cost)) return out;
+  recentre(g);
+  out.R = g.Q;
+  out.z = Eigen::Vector3d(g.z[0], g.z[1], g.z[2]);
+  out.cost = summary.final_cost;
+  return out;
+}
+
+Eigen::Matrix3d upright_rotation(const MotionPca& model) {
+  const Eigen::RowVectorXd q = model.root_trajectory().rotation.row(0);
+  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+}
+
+// Chooses the initial phases and frame-0 global pose; fills vars of frames [0, window).
+std::vector<double> initialise(Session& session, const Eigen::VectorXd& x0) {
+  const MotionPca& model = session.model();
+  const PcaTrackerOptions& o = session.options();
+  const int T = session.num_frames();
+  const int n = std::min(T, o.window);
+  const auto candidates = phase_candidates(model, session.observations(), o.phase);
+  std::vector<Eigen::Matrix3d> rotations;
+  std::optional<Eigen::Vector3d> z_given;
+  if (o.initial_motion) {
+    Eigen::Matrix3d R;
+    Eigen::Vector3d p;
+    pca::detail::root_of_dofs(o.initial_motion->skeleton, o.initial_motion->frame(0), &R, &p);
+    rotations.push_back(R);
+    z_given = p;
+  } else {
+    const Eigen::Vector3d up = model.up().normalized();
+    const Eigen::Matrix3d base = upright_rotation(model);
+    for (int k = 0; k < o.yaw_candidates; ++k)
+      rotations.push_back(so3_exp(up * (2 * M_PI * k / o.yaw_candidates)) * base);
+  }
+  InitialPose best;
+  size_t best_candidate = 0;
+  for (size_t c = 0; c < candidates.size(); ++c) {
+    for (const Eigen::Matrix3d& R : rotations) {
+      const InitialPose p = fit_initial_pose(session, candidates[c], x0, R, z_given ? &*z_given : nullptr, n);
+      if (p.cost < best.cost) {
+        best = p;
+        best_candidate = c;
+      }
+    }
+  }
+  if (!std::isfinite(best.cost))
+    throw InvalidArgument("PCA tracking: no joint of the first " + std::to_string(n) + " frames of " +
+                          session.observations().source + " is observed; cannot place the body");
+  const std::vector<double>& phases = candidates[best_candidate];
+  for (int t = 0; t < T; ++t) {
+    FrameVars& v = session.vars(t);
+    v.mu = phases[static_cast<size_t>(t)];
+    v.Q = best.R;
+    for (int i = 0; i < 3; ++i) v.z[i] = best.z[i];
+  }
+  return phases;
+}
+
+// Zero-acceleration extrapolation of frame j from j-1, j-2 (phase: like the initial schedule).
+void extrapolate(Session& session, int j, const std::vector<double>& initial_phase) {
+  FrameVars& v = session.vars(j);
+  const FrameVars& a = session.vars(j - 1);
+  v.mu = a.mu + (initial_phase[static_cast<size_t>(j)] - initial_phase[static_cast<size_t>(j - 1)]);
+  if (j < 2) {
+    v.Q = a.Q;
+    for (int i = 0; i < 3; ++i) v.z[i] = a.z[i];
+    return;
+  }
+  const FrameVars& b = session.vars(j - 2);
+  for (int i = 0; i < 3; ++i) v.z[i] = 2 * a.z[i] - b.z[i];
+  v.Q = a.Q * b.Q.transpose() * a.Q;
+  const Eigen::Quaterniond q(v.Q);
+  v.Q = q.normalized().toRotationMatrix();
+  v.phi[0] = v.phi[1] = v.phi[2] = 0;
+}
+
+}  // namespace
+
+bool PcaTrackerOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (!(sigma_e > 0) || !(sigma_z > 0) || !(sigma_o > 0) || !(sigma_mu > 0) || !(sigma_x > 0))
+    return fail("sigma_e, sigma_z, sigma_o, sigma_mu and sigma_x must be > 0");
+  if (!(prior_sigma >= 0)) return fail("prior_sigma must be >= 0 (0 = no prior)");
+  if (!(phase_rate_sigma >= 0)) return fail("phase_rate_sigma must be >= 0 (0 = off)");
+  if (window < 1) return fail("window (tau + 1) must be >= 1, found " + std::to_string(window));
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(robust_scale_px >= 0)) return fail("robust_scale_px must be >= 0 (0 = 3 sigma_e)");
+  if (yaw_candidates < 1) return fail("yaw_candidates must be >= 1");
+  std::string why;
+  if (!phase.IsValid(&why)) return fail("phase: " + why);
+  return true;
+}
+
+double PcaTrackResult::mean_iterations() const {
+  if (frames.empty()) return 0;
+  double s = 0;
+  for (const auto& f : frames) s += f.iterations;
+  return s / static_cast<double>(frames.size());
+}
+
+double PcaTrackResult::mean_cost() const {
+  if (frames.empty()) return 0;
+  double s = 0;
+  for (const auto& f : frames) s += f.cost;
+  return s / static_cast<double>(frames.size());
+}
+
+MotionPca model_on_skeleton(const MotionPca& model, const Skeleton& skeleton) {
+  return MotionPca(layout_for_skeleton(model.layout(), skeleton), model.parts());
+}
+
+PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o,
+                         const PcaTrackProgress& progress) {
+  std::string why;
+  if (!o.IsValid(&why)) throw InvalidArgument("PCA tracking: " + why);
+  obs.validate();
+  if (obs.num_frames() == 0) throw InvalidArgument("PCA tracking: " + obs.source + " has no frames");
+  pca::detail::require_free_root(model.skeleton(), "PCA tracking");
+  const int d = model.dims();
+  Eigen::VectorXd x = o.initial_coefficients.value_or(Eigen::VectorXd::Zero(d));
+  if (x.size() != d)
+    throw InvalidArgument("PCA tracking: initial coefficients have " + std::to_string(x.size()) + " entries, expected " +
+                          std::to_string(d));
+  const auto t0 = Clock::now();
+  Session session(model, obs, o);
+  const int T = session.num_frames();
+  PcaTrackResult result;
+  result.initial_phase = initialise(session, x);
+  result.init_seconds = since(t0);
+  result.coefficients.resize(T, d);
+  result.frames.resize(static_cast<size_t>(T));
+  const Eigen::VectorXd lambda = model.retained_eigenvalues();
+  std::optional<Eigen::VectorXd> previous_x;
+
+  for (int t = 0; t < T; ++t) {
+    const auto tf = Clock::now();
+    const int end = std::min(T, t + o.window);
+    if (t > 0 && end == t + o.window) extrapolate(session, end - 1, result.initial_phase);  // the new last frame
+    std::vector<FrameVars> backup;
+    for (int j = t; j < end; ++j) backup.push_back(session.vars(j));
+    const Eigen::VectorXd x_backup = x;
+
+    ceres::Problem problem;
+    Session::ProblemParts parts;
+    int terms = 0;
+    for (int j = t; j < end; ++j) {
+      FrameVars& v = session.vars(j);
+      terms += session.add_observations(&problem, &parts, j, x.data(), &v.mu, v.z, v.phi, &v.Q);
+    }
+    PcaFrameReport& report = result.frames[static_cast<size_t>(t)];
+    report.observed = static_cast<int>(session.frame(t).joints.size());
+    if (terms > 0) {
+      for (int j = std::max(t, 2); j < end; ++j) session.add_smoothness(&problem, j);
+      for (int j = std::max(t, 1); j < end; ++j)
+        session.add_phase_rate(&problem, j, result.initial_phase[static_cast<size_t>(j)] - result.initial_phase[static_cast<size_t>(j - 1)]);
+      for (int j = std::max(0, t - 2); j < t; ++j) {
+        FrameVars& v = session.vars(j);
+        for (double* block : {&v.mu, v.z, v.phi})
+          if (problem.HasParameterBlock(block)) problem.SetParameterBlockConstant(block);
+      }
+      if (previous_x && !o.fix_coefficients)
+        problem.AddResidualBlock(new detail::CoefficientCost(*previous_x, lambda, o.sigma_x), nullptr, x.data());
+      if (o.prior_sigma > 0 && !o.fix_coefficients)
+        problem.AddResidualBlock(new detail::CoefficientCost(Eigen::VectorXd::Zero(d), lambda, o.prior_sigma), nullptr, x.data());
+      if (o.fix_coefficients) problem.SetParameterBlockConstant(x.data());
+      ceres::Solver::Summary summary;
+      ceres::Solve(solver_options(o.max_iterations, false), &problem, &summary);
+      bool ok = summary.termination_type != ceres::FAILURE && std::isfinite(summary.final_cost) && x.allFinite();
+      for (int j = t; j < end && ok; ++j) ok = finite(session.vars(j));
+      report.iterations = static_cast<int>(summary.iterations.size()) - 1;
+      if (ok) {
+        report.cost = summary.final_cost;
+        for (int j = t; j < end; ++j) recentre(session.vars(j));
+      } else {
+        report.failed = true;
+        report.message = summary.message;
+        for (int j = t; j < end; ++j) session.vars(j) = backup[static_cast<size_t>(j - t)];
+        x = x_backup;
+        ++result.failed_frames;
+      }
+    }
+    previous_x = x;
+    result.coefficients.row(t) = x.transpose();
+    report.reprojection_px = session.reprojection(t, x);
+    report.seconds = since(tf);
+    if (progress) progress(t, T, report);
+  }
+  result.phase.resize(static_cast<size_t>(T));
+  for (int t = 0; t < T; ++t) result.phase[static_cast<size_t>(t)] = session.vars(t).mu;
+  result.motion = session.motion(result.coefficients);
+  result.seconds = since(t0);
+  return result;
+}
+
+SequenceFit fit_sequence(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& options,
+                         int max_iterations) {
+  const auto t0 = Clock::now();
+  SequenceFit fit;
+  PcaTrackerOptions step1 = options;
+  step1.fix_coefficients = true;
+  fit.mean_track = track_pca(model, obs, step1);
+
+  // Step 2: one problem over all frames, a single x.
+  const int d = model.dims();
+  Session session(model, obs, options);
+  const int T = session.num_frames();
+  for (int t = 0; t < T; ++t) {
+    FrameVars& v = session.vars(t);
+    Eigen::Matrix3d R;
+    Eigen::Vector3d p;
+    pca::detail::root_of_dofs(fit.mean_track.motion.skeleton, fit.mean_track.motion.frame(t), &R, &p);
+    v.mu = fit.mean_track.phase[static_cast<size_t>(t)];
+    v.Q = R;
+    for (int i = 0; i < 3; ++i) v.z[i] = p[i];
+  }
+  Eigen::VectorXd x = options.initial_coefficients.value_or(Eigen::VectorXd::Zero(d));
+  ceres::Problem problem;
+  Session::ProblemParts parts;
+  int terms = 0;
+  for (int t = 0; t < T; ++t) {
+    FrameVars& v = session.vars(t);
+    terms += session.add_observations(&problem, &parts, t, x.data(), &v.mu, v.z, v.phi, &v.Q);
+  }
+  for (int t = 2; t < T; ++t) session.add_smoothness(&problem, t);
+  for (int t = 1; t < T; ++t)
+    session.add_phase_rate(&problem, t, fit.mean_track.initial_phase[static_cast<size_t>(t)] - fit.mean_track.initial_phase[static_cast<size_t>(t - 1)]);
+  if (options.prior_sigma > 0)
+    problem.AddResidualBlock(new detail::CoefficientCost(Eigen::VectorXd::Zero(d), model.retained_eigenvalues(), options.prior_sigma),
+                             nullptr, x.data());
+  ceres::Solver::Summary summary;
+  if (terms > 0) {
+    ceres::Solve(solver_options(max_iterations, true), &problem, &summary);
+    fit.iterations = static_cast<int>(summary.iterations.size()) - 1;
+    fit.cost = summary.final_cost;
+  }
+  bool ok = x.allFinite() && std::isfinite(fit.cost);
+  for (int t = 0; t < T && ok; ++t) ok = finite(session.vars(t));
+  if (!ok) {
+    fit.coefficients = Eigen::VectorXd::Zero(d);
+    fit.track = fit.mean_track;
+    fit.track.failed_frames = T;
+    fit.seconds = since(t0);
+    return fit;
+  }
+  for (int t = 0; t < T; ++t) recentre(session.vars(t));
+  fit.coefficients = x;
+  fit.track.coefficients = x.transpose().replicate(T, 1);
+  fit.track.phase.resize(static_cast<size_t>(T));
+  fit.track.frames.resize(static_cast<size_t>(T));
+  for (int t = 0; t < T; ++t) {
+    fit.track.phase[static_cast<size_t>(t)] = session.vars(t).mu;
+    fit.track.frames[static_cast<size_t>(t)].observed = static_cast<int>(session.frame(t).joints.size());
+    fit.track.frames[static_cast<size_t>(t)].reprojection_px = session.reprojection(t, x);
+  }
+  fit.track.initial_phase = fit.mean_track.phase;
+  fit.track.motion = session.motion(fit.track.coefficients);
+  fit.seconds = since(t0);
+  fit.track.seconds = fit.seconds;
+  return fit;
+}
+
+std::string pca_track_report_json(const PcaTrackResult& r, const PcaTrackerOptions& o) {
+  nlohmann::json j;
+  j["model_type"] = kPcaModelType;
+  j["window"] = o.window;
+  j["sigma_e"] = o.sigma_e;
+  j["frames"] = r.frames.size();
+  j["fps"] = r.fps();
+  j["seconds"] = r.seconds;
+  j["init_seconds"] = r.init_seconds;
+  j["seconds_per_frame"] = r.seconds_per_frame();
+  j["iterations_per_frame"] = r.mean_iterations();
+  j["cost_per_frame"] = r.mean_cost();
+  j["failed_frames"] = r.failed_frames;
+  nlohmann::json it = nlohmann::json::array(), cost = nlohmann::json::array(), sec = nlohmann::json::array(),
+                 re = nlohmann::json::array(), coeff = nlohmann::json::array();
+  for (const auto& f : r.frames) {
+    it.push_back(f.iterations);
+    cost.push_back(f.cost);
+    sec.push_back(f.seconds);
+    re.push_back(std::isfinite(f.reprojection_px) ? nlohmann::json(f.reprojection_px) : nlohmann::json(nullptr));
+  }
+  for (Eigen::Index t = 0; t < r.coefficients.rows(); ++t) {
+    std::vector<double> row(static_cast<size_t>(r.coefficients.cols()));
+    for (Eigen::Index i = 0; i < r.coefficients.cols(); ++i) row[static_cast<size_t>(i)] = r.coefficients(t, i);
+    coeff.push_back(row);
+  }
+  j["iterations"] = it;
+  j["cost"] = cost;
+  j["frame_seconds"] = sec;
+  j["phase"] = r.phase;
+  j["reprojection_px"] = re;
+  j["coefficients"] = coeff;
+  return j.dump(1);
+}
+
+}  // namespace priortrack::pca

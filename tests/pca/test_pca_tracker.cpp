@@ -1,0 +1,269 @@
+// Tracking with the PCA motion model (pca/pca_tracker.h): residual Jacobians by the chain rule
+// of eq. 4.9 against central differences, phase initialisation, sliding-window tracking and the
+// ch. 4.4.3 sequence fit on synthetic walkers (no bundled data needed).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "pca/pca_costs.h"
+#include "pca_test_data.h"
+#include "priortrack/body/rotation.h"
+#include "priortrack/core/error.h"
+#include "priortrack/pca/pca_tracker.h"
+#include "priortrack/pca/phase_init.h"
+#include "priortrack/track/evaluation.h"
+#include "priortrack/track/synth.h"
+
+namespace priortrack::pca {
+namespace {
+
+using namespace priortrack::testing;
+
+const MotionPca& synthetic_model() {
+  static const MotionPca m = [] {
+    MotionDatabaseOptions o;
+    o.samples = 33;
+    return MotionPca::learn(build_motion_database(synthetic_sources(), o), {});
+  }();
+  return m;
+}
+
+// A trial of subject B at 1100 mm/s (between the training speeds) on a treadmill, seen from the
+// side; its truth, observations with `noise` px.
+struct Scene {
+  Motion truth;
+  ObservationSequence obs;
+};
+Scene scene(double noise, const std::string& joints = "all", unsigned seed = 77) {
+  SyntheticSubject b = synthetic_subjects()[1];
+  WalkSpec w = synthetic_spec(b, 1100, seed);
+  w.duration_s = 1.6 * b.period;
+  w.phase0 = 1.0;
+  Scene s;
+  SynthOptions so;
+  so.noise_px = noise;
+  so.joints = joints;
+  so.no_global_motion = true;
+  so.seed = seed;
+  s.obs = synthesize_observations(synthetic_walk(w), so, &s.truth);
+  s.obs.source = "synthetic subject B";
+  return s;
+}
+
+// ---- residual Jacobians ----------------------------------------------------------------
+
+TEST(PcaCosts, JointObservationJacobianIsTheChainRuleOfEq49) {
+  const MotionPca& model = synthetic_model();
+  PinholeCamera cam;
+  cam.fx = cam.fy = 900;
+  cam.camera_R_world = axis_rotation(1, 0.4);
+  cam.camera_t_world = Eigen::Vector3d(100, -200, 5000);
+  const priortrack::detail::BodyModel body(model.layout(), Eigen::VectorXd::Zero(model.skeleton().num_dofs()), cam, nullptr);
+  const std::vector<int> joints = {3, 8, 12};  // left ankle, right ankle, neck of the walker
+  const Eigen::Matrix3d Q = axis_rotation(1, 0.7) * axis_rotation(0, 0.1);
+  priortrack::detail::FrameKinematics fk(body, joints, &Q);
+  detail::FramePose pose(model);
+  const int d = model.dims();
+  for (int k = 0; k < 3; ++k) {
+    detail::PcaJointObservationCost cost(&pose, &fk, k, Eigen::Vector2d(300, 200), 0.7);
+    Eigen::VectorXd x = 0.8 * model.training_coefficients().row(k).transpose();
+    double mu[1] = {0.37 + 0.2 * k};
+    double z[3] = {30, 950, -40};
+    double phi[3] = {0.05, -0.1, 0.02};
+    const std::vector<double*> blocks = {x.data(), mu, z, phi};
+    const std::vector<int> sizes = {d, 1, 3, 3};
+    Eigen::Vector2d r;
+    std::vector<Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>> J(4);
+    std::vector<double*> jac;
+    for (int b = 0; b < 4; ++b) {
+      J[b].resize(2, sizes[b]);
+      jac.push_back(J[b].data());
+    }
+    ASSERT_TRUE(cost.Evaluate(blocks.data(), r.data(), jac.data()));
+    for (int b = 0; b < 4; ++b) {
+      const auto f = [&](const Eigen::VectorXd& v) {
+        std::vector<double> copy(v.data(), v.data() + v.size());
+        std::vector<const double*> p(blocks.begin(), blocks.end());
+        p[b] = copy.data();
+        Eigen::Vector2d out;
+        EXPECT_TRUE(cost.Evaluate(p.data(), out.data(), nullptr));
+        return Eigen::VectorXd(out);
+      };
+      const Eigen::VectorXd at = Eigen::Map<const Eigen::VectorXd>(blocks[b], sizes[b]);
+      const char* names[] = {"x", "mu", "z", "phi"};
+      EXPECT_TRUE(jacobians_match(J[b], numeric_jacobian(f, at), 1e-6,
+                                  std::string("d r / d ") + names[b] + " of joint " + std::to_string(joints[k])));
+    }
+  }
+}
+
+TEST(PcaCosts, CoefficientCostJacobian) {
+  const Eigen::VectorXd target = Eigen::Vector3d(0.1, -0.2, 0.3), lambda = Eigen::Vector3d(4.0, 1.0, 0.25);
+  detail::CoefficientCost cost(target, lambda, 0.5);
+  Eigen::VectorXd x = Eigen::Vector3d(1.0, 2.0, -1.0);
+  const double* p[1] = {x.data()};
+  Eigen::Vector3d r;
+  Eigen::Matrix<double, 3, 3, Eigen::RowMajor> J;
+  double* j[1] = {J.data()};
+  ASSERT_TRUE(cost.Evaluate(p, r.data(), j));
+  EXPECT_NEAR(r[0], (1.0 - 0.1) / (0.5 * 2.0), 1e-15);
+  const auto f = [&](const Eigen::VectorXd& v) {
+    const double* q[1] = {v.data()};
+    Eigen::Vector3d out;
+    cost.Evaluate(q, out.data(), nullptr);
+    return Eigen::VectorXd(out);
+  };
+  EXPECT_TRUE(jacobians_match(J, numeric_jacobian(f, x), 1e-8, "coefficient cost"));
+}
+
+// ---- phase initialisation ----------------------------------------------------------------
+
+TEST(PhaseInit, LinearCandidatesAndGivenRange) {
+  const MotionPca& model = synthetic_model();
+  const Scene s = scene(0.0);
+  PhaseInitOptions o;
+  const auto c = phase_candidates(model, s.obs, o);
+  ASSERT_EQ(c.size(), 8u);
+  const double period = model.mean_duration_s() * s.obs.fps;
+  EXPECT_NEAR(c[3][10] - c[3][0], 10 / period, 1e-12);
+  EXPECT_NEAR(c[3][0], 3.0 / 8.0, 1e-15);
+  o.start_phase = 0;
+  o.end_phase = 1;
+  const auto one = phase_candidates(model, s.obs, o);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].front(), 0.0);
+  EXPECT_NEAR(one[0].back(), 1.0, 1e-12) << "the thesis's 0 -> 1 over the sequence (ch. 7.2.1.2)";
+}
+
+TEST(PhaseInit, SplineThroughKeysContinuesLinearly) {
+  const std::vector<double> mu = spline_phases({10, 30, 50}, {0.25, 0.75, 1.25}, 61);
+  EXPECT_NEAR(mu[10], 0.25, 1e-12);
+  EXPECT_NEAR(mu[30], 0.75, 1e-12);
+  EXPECT_NEAR(mu[50], 1.25, 1e-12);
+  EXPECT_NEAR(mu[0], 0.0, 1e-12) << "equally spaced keys give a straight line";
+  EXPECT_NEAR(mu[60], 1.5, 1e-12);
+  EXPECT_THROW(spline_phases({10}, {0.2}, 20), InvalidArgument);
+  EXPECT_THROW(spline_phases({10, 5}, {0.2, 0.7}, 20), InvalidArgument);
+}
+
+TEST(PhaseInit, LegsTogetherFramesFromTheImageAnkles) {
+  const Scene s = scene(0.5);
+  const MotionPca& model = synthetic_model();
+  const double period = synthetic_subjects()[1].period * s.obs.fps;
+  const std::vector<double> keys = legs_together_frames(s.obs, period);
+  // Truth: frames where the two ankles of the truth have the same forward coordinate.
+  const Kinematics fk(s.truth.skeleton);
+  const int la = s.truth.skeleton.require("LeftFoot"), ra = s.truth.skeleton.require("RightFoot");
+  std::vector<double> truth;
+  double prev = 0;
+  for (int f = 0; f < s.truth.num_frames(); ++f) {
+    const Eigen::Matrix3Xd p = fk.positions(s.truth.frame(f));
+    const double sep = p(2, la) - p(2, ra);
+    if (f > 0 && (sep > 0) != (prev > 0)) truth.push_back(f - 1 + prev / (prev - sep));
+    prev = sep;
+  }
+  ASSERT_GE(truth.size(), 2u);
+  ASSERT_EQ(keys.size(), truth.size()) << "one detection per crossing";
+  for (size_t i = 0; i < keys.size(); ++i) EXPECT_NEAR(keys[i], truth[i], 0.06 * period) << "crossing " << i;
+  PhaseInitOptions o;
+  o.method = PhaseInitMethod::KeyPostures;
+  const auto c = phase_candidates(model, s.obs, o);
+  ASSERT_EQ(c.size(), 2u) << "both left/right assignments";
+  const double together = model.legs_together_phases()[0];
+  EXPECT_NEAR(c[0][static_cast<size_t>(std::lround(keys[0]))], together, 0.02);
+}
+
+// ---- tracking ------------------------------------------------------------------------------
+
+TEST(PcaTracker, TracksAnUnseenSpeedOfATrainingSubject) {
+  const MotionPca& model = synthetic_model();
+  const Scene s = scene(1.0);
+  PcaTrackerOptions o;
+  o.sigma_e = 1.0;
+  o.window = 3;
+  // Tracked with the subject's own bone lengths (the model's skeleton is subject A's; with it
+  // the 3D error is ~60 mm from the 3 cm shorter bones alone).
+  const PcaTrackResult r = track_pca(model_on_skeleton(model, s.truth.skeleton), s.obs, o);
+  ASSERT_EQ(r.motion.num_frames(), s.obs.num_frames());
+  EXPECT_TRUE(r.motion.frames.allFinite());
+  EXPECT_TRUE(r.coefficients.allFinite());
+  EXPECT_EQ(r.failed_frames, 0);
+  const Evaluation e = evaluate_motion(s.truth, r.motion);
+  EXPECT_LT(e.mpjpe_mm, 10.0) << "mean 3D error, root-aligned";
+  double reproj = 0;
+  for (const auto& f : r.frames) reproj += f.reprojection_px;
+  EXPECT_LT(reproj / r.frames.size(), 3.0) << "px, with 1 px noise";
+  EXPECT_LE(r.mean_iterations(), o.max_iterations);
+  // The phase advances about one cycle per subject-B period.
+  const double cycles = r.phase.back() - r.phase.front();
+  EXPECT_NEAR(cycles, (s.obs.num_frames() - 1) / (synthetic_subjects()[1].period * s.obs.fps), 0.15);
+  const nlohmann::json j = nlohmann::json::parse(pca_track_report_json(r, o));
+  EXPECT_EQ(j["frames"], s.obs.num_frames());
+  EXPECT_GT(j["fps"].get<double>(), 0.0);
+  EXPECT_EQ(j["phase"].size(), static_cast<size_t>(s.obs.num_frames()));
+}
+
+TEST(PcaTracker, WindowFiveAndRobustLossAndMissingJoints) {
+  const MotionPca& model = synthetic_model();
+  Scene s = scene(1.0, "thesis9");
+  // Knock out a few points: missing joints have no residual.
+  for (int t = 20; t < 30; ++t) s.obs.confidence(t, 0) = 0.0;
+  s.obs.u(40, 1) += 80;  // one outlier
+  PcaTrackerOptions o;
+  o.sigma_e = 1.0;
+  o.window = 5;
+  o.robust = RobustLoss::Huber;
+  const PcaTrackResult r = track_pca(model_on_skeleton(model, s.truth.skeleton), s.obs, o);
+  EXPECT_EQ(r.failed_frames, 0);
+  EXPECT_TRUE(r.motion.frames.allFinite());
+  const Evaluation e = evaluate_motion(s.truth, r.motion);
+  EXPECT_LT(e.mpjpe_mm, 15.0) << "thesis9 joints, window 5, Huber";
+}
+
+TEST(PcaTracker, SequenceFitRecognisesTheSubject) {
+  const MotionPca& model = synthetic_model();
+  const Scene s = scene(1.0);
+  PcaTrackerOptions o;
+  o.sigma_e = 1.0;
+  const SequenceFit fit = fit_sequence(model_on_skeleton(model, s.truth.skeleton), s.obs, o);
+  ASSERT_EQ(fit.coefficients.size(), model.dims());
+  EXPECT_TRUE(fit.coefficients.allFinite());
+  // Nearest training class mean by d_m (eq. 4.18) is subject B.
+  std::map<std::string, std::pair<Eigen::VectorXd, int>> sums;
+  for (size_t i = 0; i < model.training_info().size(); ++i) {
+    auto& e = sums[model.training_info()[i].label];
+    if (e.second == 0) e.first = Eigen::VectorXd::Zero(model.dims());
+    e.first += model.training_coefficients().row(static_cast<Eigen::Index>(i)).transpose();
+    ++e.second;
+  }
+  std::string best;
+  double best_d = 1e300;
+  for (const auto& [label, e] : sums) {
+    const double dist = model.distance(fit.coefficients, e.first / e.second);
+    if (dist < best_d) best_d = dist, best = label;
+  }
+  EXPECT_EQ(best, "B");
+  const Evaluation mean_only = evaluate_motion(s.truth, fit.mean_track.motion);
+  const Evaluation global = evaluate_motion(s.truth, fit.track.motion);
+  EXPECT_LT(global.mpjpe_mm, mean_only.mpjpe_mm) << "the fitted style explains the walk better than the mean";
+}
+
+TEST(PcaTracker, RejectsBadOptionsAndForeignJoints) {
+  const MotionPca& model = synthetic_model();
+  const Scene s = scene(0.0);
+  PcaTrackerOptions o;
+  o.window = 0;
+  EXPECT_THROW(track_pca(model, s.obs, o), InvalidArgument);
+  o = {};
+  o.initial_coefficients = Eigen::VectorXd::Zero(model.dims() + 2);
+  EXPECT_THROW(track_pca(model, s.obs, o), InvalidArgument);
+  ObservationSequence none = s.obs;
+  none.joint_set = "common";
+  none.joint_names.assign(none.joint_names.size(), "left_eye");
+  EXPECT_THROW(track_pca(model, none, {}), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace priortrack::pca
