@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "command_registry.h"
+#include "priortrack/core/allocator.h"
 #include "priortrack/core/error.h"
 
 namespace priortrack::cli {
@@ -14,6 +15,7 @@ std::vector<CommandEntry>& command_entries() {
 
 int main(int argc, char** argv) {
   using namespace priortrack;
+  configure_allocator_for_solvers();  // see core/allocator.h
   CLI::App app{"priortrack: learned priors of human pose and motion for robust 3D tracking\n"
                "(motion data: mocap.cs.cmu.edu)",
                "priortrack"};

@@ -509,14 +509,10 @@ class Engine {
 
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-    so.max_num_iterations = opt_.max_solver_iterations;
-    so.num_threads = 1;
-    so.logging_type = ceres::SILENT;
-    so.function_tolerance = 1e-7;
-    so.parameter_tolerance = 1e-9;
     int iterations = 0;
     double final_cost = 0;
     bool failed = false;
+    std::string failure_message;
     auto run = [&](bool latents_only) {
       for (int j = s; j < end; ++j) {
         FrameVars& v = vars_[static_cast<size_t>(j)];
@@ -527,11 +523,30 @@ class Engine {
           else problem.SetParameterBlockVariable(p);
         }
       }
+      if (!mean_pose_ && prior_.kind == PriorKind::Gpdm && !latents_only) {
+        // The pose blocks y_j meet only their own frame's (z, phi, x): eliminate them first
+        // (Schur complement), leaving a small system in the global poses and latents. Ceres
+        // prunes the ordering it is given, so it is rebuilt for every solve.
+        auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+        for (int j = first; j < end; ++j) {
+          FrameVars& v = vars_[static_cast<size_t>(j)];
+          ordering->AddElementToGroup(v.y.data(), 0);
+          for (double* p : {v.z, v.phi, v.x.data()}) ordering->AddElementToGroup(p, 1);
+        }
+        so.linear_solver_type = ceres::DENSE_SCHUR;
+        so.linear_solver_ordering = ordering;
+      } else {
+        so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+        so.linear_solver_ordering.reset();
+      }
       ceres::Solver::Summary summary;
       ceres::Solve(so, &problem, &summary);
       iterations += static_cast<int>(summary.iterations.size());
       final_cost = summary.final_cost;
-      if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost)) failed = true;
+      if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost)) {
+        failed = true;
+        failure_message = summary.message;
+      }
       for (int j = s; j < end; ++j) recentre(vars_[static_cast<size_t>(j)]);
     };
     const bool alternate = d_ > 0;  // Algorithm 1 needs latents
@@ -550,7 +565,8 @@ class Engine {
     if (failed) {
       std::copy(backup.begin(), backup.end(), vars_.begin() + first);
       rep->failed = true;
-      rep->message = "solver failed or produced a non-finite state; the prediction was kept";
+      rep->message = "solver failed (" + (failure_message.empty() ? std::string("non-finite state") : failure_message) +
+                     "); the prediction was kept";
     }
     if (mean_pose_)
       for (int j = s; j < end; ++j) vars_[static_cast<size_t>(j)].y = pose_of(vars_[static_cast<size_t>(j)]);

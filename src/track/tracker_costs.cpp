@@ -235,7 +235,14 @@ bool DynamicsWindowCost::Evaluate(double const* const* parameters, double* resid
   if (!x0.allFinite() || !X.allFinite()) return false;
   const bool want = jacobians != nullptr;
   Eigen::MatrixXd J_r_X, J_ld_X;
-  residuals_at(x0, X, residuals, want ? &J_r_X : nullptr, want ? &J_ld_X : nullptr);
+  try {
+    residuals_at(x0, X, residuals, want ? &J_r_X : nullptr, want ? &J_ld_X : nullptr);
+  } catch (const Error&) {
+    // Far from the training data the conditional covariance loses positive definiteness to
+    // rounding (the linear kernel term grows with |x|^2): report the point as infeasible so
+    // that the trust-region solver shrinks its step.
+    return false;
+  }
   const int n = T_ * d_ + 1;
   for (int i = 0; i < n; ++i)
     if (!std::isfinite(residuals[i])) return false;
@@ -257,8 +264,12 @@ bool DynamicsWindowCost::Evaluate(double const* const* parameters, double* resid
       Eigen::VectorXd xp = x0, xm = x0;
       xp[c] += h;
       xm[c] -= h;
-      residuals_at(xp, X, rp.data(), nullptr, nullptr);
-      residuals_at(xm, X, rm.data(), nullptr, nullptr);
+      try {
+        residuals_at(xp, X, rp.data(), nullptr, nullptr);
+        residuals_at(xm, X, rm.data(), nullptr, nullptr);
+      } catch (const Error&) {
+        return false;
+      }
       for (int i = 0; i < n; ++i) J(i, c) = (rp[static_cast<size_t>(i)] - rm[static_cast<size_t>(i)]) / (2 * h);
     }
   }

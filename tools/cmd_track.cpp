@@ -1,0 +1,125 @@
+// priortrack track --prior MODEL|none [--skeleton SKEL] --obs OBS.json --out RESULT.bvh [--sigma-e px]
+//   [--window n] [--mode full|mean-pose] [--robust none|huber|cauchy] [--init-motion FILE]
+//   [--report REPORT.json] — sliding-window MAP tracking (thesis ch. 5.2, 6.2).
+#include <iomanip>
+#include <sstream>
+
+#include "cli_common.h"
+#include "command_registry.h"
+#include "model_commands.h"
+#include "priortrack/core/atomic_file.h"
+#include "priortrack/core/error.h"
+#include "priortrack/gp/model_file.h"
+#include "priortrack/io/convert.h"
+#include "priortrack/track/prior_file.h"
+#include "priortrack/track/tracker.h"
+
+namespace priortrack::cli {
+namespace {
+
+struct TrackCliOptions {
+  TrackArgs args;
+  std::string init_motion, latent_csv;
+  int alternations = 1, max_iterations = 30, frame_step = 0;
+  double sigma_z = 20.0, sigma_o = 0.05, sigma_y = 0.2;
+  bool quiet = false;
+};
+
+void run_track(const TrackCliOptions& o) {
+  const TrackArgs& a = o.args;
+  BvhReadOptions bvh;
+  bvh.length_unit_mm = a.bvh_unit_mm;
+  TrackingPrior prior;
+  if (a.prior == "none") {
+    if (a.skeleton.empty()) throw InvalidArgument("--prior none needs --skeleton SKEL (.asf, .bvh or a motion file)");
+    // A motion file's first frame is the initial pose; a bare ASF starts from zero angles.
+    Motion m = canonicalize_root(load_motion(a.skeleton, a.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.asf), bvh));
+    prior = make_none_prior(m.skeleton, m.frame(0));
+  } else {
+    const std::string type = gp::model_file_type(a.prior);
+    if (type == "pca-motion") {
+      track_pca_motion(a);
+      return;
+    }
+    prior = load_tracking_prior(a.prior);
+  }
+  const ObservationSequence obs = read_observations(a.obs);
+  TrackerOptions t;
+  t.sigma_e = a.sigma_e;
+  t.window = a.window;
+  t.mode = a.mode == "mean-pose" ? TrackMode::MeanPose : TrackMode::Full;
+  t.robust = a.robust == "huber" ? RobustLoss::Huber : a.robust == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
+  t.alternations = o.alternations;
+  t.max_solver_iterations = o.max_iterations;
+  t.frame_step = o.frame_step;
+  t.sigma_z = o.sigma_z;
+  t.sigma_o = o.sigma_o;
+  t.sigma_y = o.sigma_y;
+  if (!o.init_motion.empty()) {
+    Motion init = load_motion(o.init_motion, a.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.asf), bvh);
+    t.initial_motion = init;
+  }
+  if (!o.quiet)
+    progress("tracking " + std::to_string(obs.num_frames()) + " frames with the " + prior.model_type + " prior (" +
+             std::to_string(prior.pose_dim()) + "-D pose" +
+             (prior.latent_dim() ? ", " + std::to_string(prior.latent_dim()) + "-D latent" : std::string()) + "), sigma_e " +
+             std::to_string(a.sigma_e) + " px, window " + std::to_string(a.window));
+  const auto every = std::max(1, obs.num_frames() / 10);
+  const TrackResult r = track(prior, obs, t, [&](int f, int n, const FrameReport& rep) {
+    if (o.quiet || (f % every != 0 && !rep.failed)) return;
+    std::ostringstream line;
+    line << "  frame " << f << "/" << n << ": cost " << std::setprecision(4) << rep.cost << ", reprojection "
+         << rep.reprojection_px << " px, " << rep.iterations << " iterations" << (rep.failed ? " [FAILED: " + rep.message + "]" : "");
+    progress(line.str());
+  });
+  save_motion(a.out, r.motion);
+  if (!a.report.empty()) write_file_atomic(a.report, track_report_json(r, prior, t));
+  if (!o.latent_csv.empty() && r.latent.size() > 0) {
+    write_file_atomic(o.latent_csv, [&](std::ostream& out) {
+      out << "frame";
+      for (int c = 0; c < r.latent.cols(); ++c) out << ",x" << c;
+      out << "\n" << std::setprecision(10);
+      for (int f = 0; f < r.latent.rows(); ++f) {
+        out << f;
+        for (int c = 0; c < r.latent.cols(); ++c) out << "," << r.latent(f, c);
+        out << "\n";
+      }
+    });
+  }
+  std::ostringstream sum;
+  sum << "tracked " << r.frames.size() << " frames in " << std::setprecision(3) << r.seconds << " s (" << r.fps()
+      << " frames/s, " << r.mean_iterations() << " iterations/frame, " << r.failed_frames << " failed); wrote " << a.out;
+  progress(sum.str());
+}
+
+void add_track(CLI::App& app) {
+  auto o = std::make_shared<TrackCliOptions>();
+  TrackArgs& a = o->args;
+  auto* sub = app.add_subcommand("track", "Track 3D motion from 2D joint observations with a learned prior");
+  sub->add_option("--prior", a.prior, "model file (sgplvm, gpdm, bgpdm, pca-motion) or 'none'")->required();
+  sub->add_option("--skeleton", a.skeleton, "body for --prior none (.asf, .bvh, or a motion whose first frame starts it)");
+  sub->add_option("--obs", a.obs, "observation JSON (docs/observation_format.md)")->required();
+  sub->add_option("--out", a.out, "tracked motion (.bvh)")->required();
+  sub->add_option("--sigma-e", a.sigma_e, "image noise, px (thesis: 3 or 10; 1 for noiseless synthetic data)")->check(CLI::PositiveNumber);
+  sub->add_option("--window", a.window, "frames optimised together, tau + 1 (default 3)")->check(CLI::Range(1, 50));
+  sub->add_option("--mode", a.mode, "full (default) or mean-pose (y = mu_Y(x))")->check(CLI::IsMember({"full", "mean-pose"}));
+  sub->add_option("--robust", a.robust, "none (default), huber or cauchy loss on the 2D residuals")
+      ->check(CLI::IsMember({"none", "huber", "cauchy"}));
+  sub->add_option("--report", a.report, "REPORT.json: fps, seconds, frames, failed_frames, per-frame figures");
+  sub->add_option("--init-motion", o->init_motion, "start from this motion's first frames instead of the automatic initialisation");
+  sub->add_option("--latent-csv", o->latent_csv, "write the tracked latent trajectory");
+  sub->add_option("--alternations", o->alternations, "latent/all alternations of Algorithm 1 per frame");
+  sub->add_option("--max-iterations", o->max_iterations, "Levenberg-Marquardt iterations per solve");
+  sub->add_option("--frame-step", o->frame_step, "track every k-th frame (0: from the frame rates)");
+  sub->add_option("--sigma-z", o->sigma_z, "global translation acceleration, mm/frame^2");
+  sub->add_option("--sigma-o", o->sigma_o, "global rotation acceleration, rad/frame^2");
+  sub->add_option("--sigma-y", o->sigma_y, "pose acceleration, rad/frame^2 (none, sgplvm)");
+  sub->add_option("--asf", a.asf, "ASF for AMC skeleton/initial-motion files");
+  sub->add_option("--bvh-unit-mm", a.bvh_unit_mm, "mm per BVH unit of --skeleton (default: guessed)");
+  sub->add_flag("--quiet", o->quiet, "no progress output");
+  sub->callback([o] { run_track(*o); });
+}
+
+}  // namespace
+PRIORTRACK_COMMAND("track", 70, add_track);
+}  // namespace priortrack::cli
