@@ -287,8 +287,8 @@ Eigen::Matrix3d upright_rotation(const MotionPca& model) {
   return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
 }
 
-// Chooses the initial phases and frame-0 global pose; fills vars of frames [0, window).
-std::vector<double> initialise(Session& session, const Eigen::VectorXd& x0) {
+// Chooses the initial phases and frame-0 global pose; fills the vars of every frame with them.
+InitialState initialise(Session& session, const Eigen::VectorXd& x0) {
   const MotionPca& model = session.model();
   const PcaTrackerOptions& o = session.options();
   const int T = session.num_frames();
@@ -329,7 +329,7 @@ std::vector<double> initialise(Session& session, const Eigen::VectorXd& x0) {
     v.Q = best.R;
     for (int i = 0; i < 3; ++i) v.z[i] = best.z[i];
   }
-  return phases;
+  return InitialState{phases, best.R, best.z, best.cost};
 }
 
 // Zero-acceleration extrapolation of frame j from j-1, j-2 (phase: like the initial schedule).
@@ -384,6 +384,16 @@ double PcaTrackResult::mean_cost() const {
   return s / static_cast<double>(frames.size());
 }
 
+InitialState initial_state(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw InvalidArgument("PCA tracking: " + why);
+  obs.validate();
+  if (obs.num_frames() == 0) throw InvalidArgument("PCA tracking: " + obs.source + " has no frames");
+  pca::detail::require_free_root(model.skeleton(), "PCA tracking");
+  Session session(model, obs, o);
+  return initialise(session, o.initial_coefficients.value_or(Eigen::VectorXd::Zero(model.dims())));
+}
+
 MotionPca model_on_skeleton(const MotionPca& model, const Skeleton& skeleton) {
   return MotionPca(layout_for_skeleton(model.layout(), skeleton), model.parts());
 }
@@ -404,7 +414,7 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs,
   Session session(model, obs, o);
   const int T = session.num_frames();
   PcaTrackResult result;
-  result.initial_phase = initialise(session, x);
+  result.initial_phase = initialise(session, x).phase;
   result.init_seconds = since(t0);
   result.coefficients.resize(T, d);
   result.frames.resize(static_cast<size_t>(T));

@@ -81,8 +81,8 @@ struct PcaTrackerOptions {
   double sigma_o = 0.05;        ///< rad per frame^2
   double sigma_mu = 0.002;      ///< phase per frame^2 (a 120 Hz walk advances ~0.008 per frame)
   double sigma_x = 0.3;         ///< change of x between windows, in units of sqrt(lambda_i)
-  double prior_sigma = 0.0;     ///< > 0: Gaussian prior x_i ~ N(0, (prior_sigma^2) lambda_i)
-  double phase_rate_sigma = 0.25;  ///< relative std of the phase increment around the initial rate; 0 = off
+  double prior_sigma = 1.0;     ///< > 0: Gaussian prior x_i ~ N(0, prior_sigma^2 lambda_i); 0 = off
+  double phase_rate_sigma = 0.1;   ///< relative std of the phase increment around the initial rate; 0 = off
   int max_iterations = 15;      ///< per window ("less than 15 for all experiments", ch. 4.2.2)
   PhaseInitOptions phase;
   std::optional<Motion> initial_motion;        ///< frame-0 root pose (and phase is still searched)
@@ -143,6 +143,18 @@ SequenceFit fit_sequence(const MotionPca& model, const ObservationSequence& obse
 /// seconds_per_frame, iterations_per_frame, cost_per_frame, failed_frames and per-frame
 /// arrays (iterations, cost, seconds, phase, reprojection_px, coefficients).
 std::string pca_track_report_json(const PcaTrackResult& result, const PcaTrackerOptions& options);
+
+/// The initialisation of track_pca(): the chosen initial phase sequence and frame-0 global
+/// pose (world_R_root, world_p_root in mm), and the fit cost that chose them. Shared with the
+/// particle filter so that both start from the same state.
+struct InitialState {
+  std::vector<double> phase;
+  Eigen::Matrix3d world_R_root = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d world_p_root = Eigen::Vector3d::Zero();
+  double cost = 0;
+};
+InitialState initial_state(const MotionPca& model, const ObservationSequence& observations,
+                           const PcaTrackerOptions& options);
 
 /// A copy of the model on another skeleton with the same joint and DOF names (e.g. the
 /// observed subject's own bone lengths).
