@@ -509,6 +509,12 @@ class Engine {
 
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    so.max_num_iterations = opt_.max_solver_iterations;
+    so.num_threads = 1;
+    so.logging_type = ceres::SILENT;
+    so.function_tolerance = opt_.function_tolerance;
+    so.gradient_tolerance = 1e-10;
+    so.parameter_tolerance = 1e-8;
     int iterations = 0;
     double final_cost = 0;
     bool failed = false;

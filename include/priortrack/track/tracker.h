@@ -59,6 +59,7 @@ struct TrackerOptions {
   double sigma_y = 0.2;      ///< rad per frame^2, pose acceleration (none, sgplvm; eq. 5.22)
   int alternations = 1;      ///< `iter` of Algorithm 1
   int max_solver_iterations = 30;  ///< Levenberg–Marquardt iterations per solve
+  double function_tolerance = 1e-6;  ///< relative cost decrease that ends a solve
   bool joint_limits = true;  ///< `none` prior: bound native angles by the skeleton's limits
   int frame_step = 0;        ///< track every k-th frame; 0 = from the frame rates
   /// Initial frames: the truth (its first `window` frames' root pose and joint angles), else

@@ -1,0 +1,60 @@
+// priortrack eval --truth FILE [--asf SKEL] --result RESULT.bvh [--obs OBS.json] [--csv FRAMES.csv] [--json]
+// — 3D joint error (mm, root-aligned, common joints), 2D reprojection error (px), angle error (rad).
+#include <nlohmann/json.hpp>
+
+#include "cli_common.h"
+#include "command_registry.h"
+#include "priortrack/core/atomic_file.h"
+#include "priortrack/track/evaluation.h"
+#include "priortrack/track/synth.h"
+
+namespace priortrack::cli {
+namespace {
+
+struct EvalCliOptions {
+  std::string truth, result, obs, csv;
+  bool json = false;
+  bool no_global_motion = false;
+  MotionInputOptions input;
+};
+
+void run_eval(const EvalCliOptions& o) {
+  Motion truth = o.input.load(o.truth);
+  if (o.no_global_motion) truth = remove_global_motion(truth);
+  const Motion result = load_motion(o.result, std::nullopt, o.input.bvh());
+  std::optional<ObservationSequence> obs;
+  EvaluationOptions eo;
+  if (!o.obs.empty()) {
+    obs = read_observations(o.obs);
+    eo.observations = &*obs;
+  }
+  const Evaluation e = evaluate_motion(truth, result, eo);
+  if (!o.csv.empty()) write_file_atomic(o.csv, evaluation_csv(e));
+  if (o.json) {
+    std::cout << evaluation_json(e) << "\n";
+    return;
+  }
+  std::cout << "frames:        " << e.frames << "\n"
+            << "joints:        " << e.joints.size() << " common keypoints\n"
+            << "3D error (mm): mean " << e.mpjpe_mm << ", median " << e.median_mm << ", min " << e.min_mm << ", max " << e.max_mm
+            << "\n";
+  if (e.reproj_px) std::cout << "2D error (px): " << *e.reproj_px << "\n";
+  if (e.angle_rad) std::cout << "angle error:   " << *e.angle_rad << " rad over " << e.angle_dofs << " DOFs\n";
+}
+
+void add_eval(CLI::App& app) {
+  auto o = std::make_shared<EvalCliOptions>();
+  auto* sub = app.add_subcommand("eval", "Errors of a tracked motion against the truth (mm, px, rad)");
+  sub->add_option("--truth", o->truth, "true motion, optionally FILE:START:END")->required();
+  sub->add_option("--result", o->result, "tracked motion (BVH)")->required();
+  sub->add_option("--obs", o->obs, "observations used (camera, for the 2D error)");
+  sub->add_option("--csv", o->csv, "write per-frame errors as CSV");
+  sub->add_flag("--no-global-motion", o->no_global_motion, "the observations were made with synth --no-global-motion");
+  sub->add_flag("--json", o->json, "print JSON (mpjpe_mm, median_mm, max_mm, reproj_px, angle_rad, frames)");
+  o->input.add_to(sub);
+  sub->callback([o] { run_eval(*o); });
+}
+
+}  // namespace
+PRIORTRACK_COMMAND("eval", 80, add_eval);
+}  // namespace priortrack::cli
