@@ -5,14 +5,16 @@
 #include "cli_common.h"
 #include "command_registry.h"
 #include "priortrack/core/atomic_file.h"
+#include "priortrack/core/error.h"
 #include "priortrack/track/evaluation.h"
 #include "priortrack/track/synth.h"
+#include "priortrack/track/visualize.h"
 
 namespace priortrack::cli {
 namespace {
 
 struct EvalCliOptions {
-  std::string truth, result, obs, csv;
+  std::string truth, result, obs, csv, plot, overlay;
   bool json = false;
   bool no_global_motion = false;
   MotionInputOptions input;
@@ -30,6 +32,27 @@ void run_eval(const EvalCliOptions& o) {
   }
   const Evaluation e = evaluate_motion(truth, result, eo);
   if (!o.csv.empty()) write_file_atomic(o.csv, evaluation_csv(e));
+  if (!o.plot.empty()) {
+    std::vector<double> per_frame;
+    for (const auto& f : e.per_frame) per_frame.push_back(f.mpjpe_mm);
+    // Shade the frames without any observation (occlusions).
+    std::vector<std::pair<int, int>> shaded;
+    if (obs) {
+      for (int f = 0; f < obs->num_frames();) {
+        int g = f;
+        while (g < obs->num_frames() && obs->confidence.row(g).maxCoeff() <= 0) ++g;
+        if (g > f) shaded.emplace_back(f, g), f = g;
+        else ++f;
+      }
+    }
+    write_series_png(o.plot, per_frame, shaded, "3D joint error per frame (" + o.result + ")", "mm");
+  }
+  if (!o.overlay.empty()) {
+    if (!obs) throw InvalidArgument("--overlay needs --obs (the camera and the 2D points)");
+    OverlayOptions ov;
+    ov.truth = &truth;
+    write_overlay_png(o.overlay, *obs, result, ov);
+  }
   if (o.json) {
     std::cout << evaluation_json(e) << "\n";
     return;
@@ -49,6 +72,8 @@ void add_eval(CLI::App& app) {
   sub->add_option("--result", o->result, "tracked motion (BVH)")->required();
   sub->add_option("--obs", o->obs, "observations used (camera, for the 2D error)");
   sub->add_option("--csv", o->csv, "write per-frame errors as CSV");
+  sub->add_option("--plot", o->plot, "write a PNG of the 3D error per frame (occlusions shaded when --obs is given)");
+  sub->add_option("--overlay", o->overlay, "write a PNG of six frames: observations, truth (green), result (red); needs --obs");
   sub->add_flag("--no-global-motion", o->no_global_motion, "the observations were made with synth --no-global-motion");
   sub->add_flag("--json", o->json, "print JSON (mpjpe_mm, median_mm, max_mm, reproj_px, angle_rad, frames)");
   o->input.add_to(sub);
