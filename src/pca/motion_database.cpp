@@ -3,7 +3,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <set>
 #include <string>
 
 #include "priortrack/body/rotation.h"
@@ -264,100 +263,6 @@ EncodedMotion encode_motion(const MotionSource& source, const PoseLayout& layout
     out.info.push_back(info);
   }
   return out;
-}
-
-// ---- root layouts ----------------------------------------------------------------------------
-
-bool root_can_merge_into_child(const Skeleton& s) {
-  if (s.num_joints() < 2) return false;
-  const Joint& root = s.joint(0);
-  bool has_t = false, has_r = false;
-  for (Channel c : root.channels) (is_rotation(c) ? has_r : has_t) = true;
-  if (!has_t || !has_r) return false;
-  const std::vector<int> kids = s.children(0);
-  if (kids.size() != 1) return false;
-  const Joint& child = s.joint(kids[0]);
-  if (child.channels.empty() || child.is_end_site) return false;
-  return std::all_of(child.channels.begin(), child.channels.end(), [](Channel c) { return is_rotation(c); });
-}
-
-Motion merge_root_into_child(const Motion& motion) {
-  const Skeleton& s = motion.skeleton;
-  if (!root_can_merge_into_child(s))
-    throw InvalidArgument("merge root: skeleton '" + s.name + "' of " + motion.source +
-                          ": expected a root with translation and rotation channels and one child with rotation "
-                          "channels only, found root '" + s.joint(0).name + "' with " +
-                          std::to_string(s.children(0).size()) + " children");
-  const int child = s.children(0).front();
-  if (child != 1)
-    throw InvalidArgument("merge root: expected the root's only child to be joint 1 in " + motion.source + ", found joint " +
-                          std::to_string(child));
-  Skeleton out;
-  out.name = s.name;
-  out.source = s.source;
-  out.source_length_unit_mm = s.source_length_unit_mm;
-  out.source_angles_in_degrees = s.source_angles_in_degrees;
-  const Joint& c = s.joint(child);
-  {
-    Joint j;
-    j.name = c.name;
-    j.parent = -1;
-    j.offset.setZero();
-    j.dof_frame = c.dof_frame;
-    j.channels = {Channel::Xposition, Channel::Yposition, Channel::Zposition};
-    j.limits = {Limit{}, Limit{}, Limit{}};
-    for (size_t k = 0; k < c.channels.size(); ++k) {
-      j.channels.push_back(c.channels[k]);
-      j.limits.push_back(c.limits.empty() ? Limit{} : c.limits[k]);
-    }
-    for (int k : c.composition) j.composition.push_back(k + 3);
-    out.add_joint(j);
-  }
-  // Every other joint keeps its data; indices shift down by one (the old root was index 0).
-  for (int i = 1; i < s.num_joints(); ++i) {
-    if (i == child) continue;
-    Joint j = s.joint(i);
-    j.parent = j.parent - 1;
-    out.add_joint(j);
-  }
-
-  Motion m;
-  m.skeleton = out;
-  m.frame_time = motion.frame_time;
-  m.source = motion.source;
-  m.frames.resize(motion.num_frames(), out.num_dofs());
-  std::vector<int> axes;
-  for (int k : c.composition) axes.push_back(channel_axis(c.channels[static_cast<size_t>(k)]));
-  const int rest_dofs = s.num_dofs() - s.joint(0).num_dofs() - c.num_dofs();
-  std::vector<double> previous;
-  for (int f = 0; f < motion.num_frames(); ++f) {
-    const Eigen::VectorXd dofs = motion.frame(f);
-    const Eigen::Isometry3d root = root_pose(s, dofs);
-    const Eigen::Matrix3d local = c.dof_frame * joint_dof_rotation(c, dofs.data() + c.first_dof) * c.dof_frame.transpose();
-    const Eigen::Matrix3d world_R_child = root.linear() * local;
-    const Eigen::Vector3d world_p_child = root.translation() + root.linear() * c.offset;
-    const Eigen::Matrix3d r = c.dof_frame.transpose() * world_R_child * c.dof_frame;
-    std::vector<double> angles(axes.size());
-    fit_axis_angles(r, axes, angles, previous);
-    previous = angles;
-    m.frames.row(f).head<3>() = world_p_child.transpose();
-    for (size_t k = 0; k < c.composition.size(); ++k) m.frames(f, 3 + c.composition[k]) = angles[k];
-    m.frames.row(f).tail(rest_dofs) = dofs.tail(rest_dofs).transpose();
-  }
-  return m;
-}
-
-void unify_root_layouts(std::vector<Motion*> motions, const std::string& reference_root) {
-  std::set<std::string> roots;
-  if (!reference_root.empty()) roots.insert(reference_root);
-  for (const Motion* m : motions)
-    if (m->skeleton.num_joints() > 0) roots.insert(m->skeleton.joint(0).name);
-  for (Motion* m : motions) {
-    if (!root_can_merge_into_child(m->skeleton)) continue;
-    const std::string child = m->skeleton.joint(m->skeleton.children(0).front()).name;
-    const bool target_known = reference_root.empty() ? roots.count(child) > 0 : child == reference_root;
-    if (target_known && m->skeleton.joint(0).name != reference_root) *m = merge_root_into_child(*m);
-  }
 }
 
 }  // namespace priortrack::pca

@@ -32,7 +32,7 @@
 // Skeleton families: every motion of one database must have the same joints and DOFs (joint
 // and DOF names; bone lengths may differ, as between CMU subjects). The bundled iClone files
 // come in two root layouts (an RL_BoneRoot above CC_Base_Hip, or CC_Base_Hip as the root);
-// merge_root_into_child() rewrites the first into the second so that they share one database.
+// io/convert.h canonicalize_root() brings both to one (pca/motion_sources.h applies it).
 // Units: mm, radians, seconds; frame positions are 0-based source frames.
 #pragma once
 
@@ -144,19 +144,5 @@ Eigen::MatrixXd encode_segment(const Motion& motion, const std::vector<double>& 
 /// The layout `layout` for another skeleton with the same joint and DOF names (e.g. another
 /// CMU subject): same entries, dropped values and mean. Throws ParseError naming the mismatch.
 PoseLayout layout_for_skeleton(const PoseLayout& layout, const Skeleton& skeleton);
-
-/// True when the root has translation and rotation channels and exactly one child joint whose
-/// channels are rotations only (the iClone RL_BoneRoot -> CC_Base_Hip layout).
-bool root_can_merge_into_child(const Skeleton& skeleton);
-/// The motion with the root removed and its only child made the root: the child keeps its
-/// rotation channels (same order) and gains Xposition Yposition Zposition before them; every
-/// frame reproduces the child's world pose exactly (rotation fitted by fit_axis_angles), so
-/// all joint positions are unchanged. The new root's offset is zero. Throws InvalidArgument
-/// when !root_can_merge_into_child().
-Motion merge_root_into_child(const Motion& motion);
-/// Brings the motions to one root layout: a motion whose root can merge into its only child
-/// is merged when that child is the root of another motion of the set (or of `reference_root`
-/// when that is non-empty).
-void unify_root_layouts(std::vector<Motion*> motions, const std::string& reference_root = {});
 
 }  // namespace priortrack::pca

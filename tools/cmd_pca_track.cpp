@@ -1,0 +1,44 @@
+// track_pca_motion() — `priortrack track --prior MODEL.pca ...` for pca-motion model files
+// (cmd_track.cpp dispatches here): sliding-window tracking with the PCA motion model (thesis
+// ch. 4.2, 7.2.1.2). --mode full tracks style, phase and global pose; --mode mean-pose holds
+// the style at the mean motion (the first step of ch. 4.4.3). --skeleton: the observed body's
+// own bone lengths (a skeleton with the model's joint and DOF names).
+#include <iostream>
+
+#include "model_commands.h"
+#include "priortrack/core/atomic_file.h"
+#include "priortrack/core/error.h"
+#include "priortrack/io/convert.h"
+#include "priortrack/io/motion_file.h"
+#include "priortrack/pca/pca_tracker.h"
+
+namespace priortrack::cli {
+
+void track_pca_motion(const TrackArgs& a) {
+  pca::MotionPca model = pca::read_motion_pca(a.prior);
+  if (!a.skeleton.empty()) {
+    BvhReadOptions bvh;
+    bvh.length_unit_mm = a.bvh_unit_mm;
+    const Motion body = canonicalize_root(
+        load_motion(a.skeleton, a.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.asf), bvh));
+    model = pca::model_on_skeleton(model, body.skeleton);
+  }
+  const ObservationSequence obs = read_observations(a.obs);
+  pca::PcaTrackerOptions o;
+  o.sigma_e = a.sigma_e;
+  o.window = a.window;
+  o.fix_coefficients = a.mode == "mean-pose";
+  o.robust = a.robust == "huber" ? RobustLoss::Huber : a.robust == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
+  const pca::PcaTrackResult r = pca::track_pca(model, obs, o, [](int t, int n, const pca::PcaFrameReport& f) {
+    if ((t + 1) % 50 == 0 || t + 1 == n)
+      std::cerr << "frame " << t + 1 << "/" << n << ": " << f.iterations << " iterations, cost " << f.cost << ", "
+                << f.reprojection_px << " px\n";
+  });
+  save_motion(a.out, r.motion);
+  if (!a.report.empty()) write_file_atomic(a.report, pca::pca_track_report_json(r, o) + "\n");
+  std::cout << "tracked " << r.frames.size() << " frames with pca-motion (window " << o.window << "): " << r.fps() << " fps, "
+            << r.mean_iterations() << " iterations/frame, " << 1000 * r.seconds_per_frame() << " ms/frame, cost/frame "
+            << r.mean_cost() << ", failed " << r.failed_frames << "\nwrote " << a.out << "\n";
+}
+
+}  // namespace priortrack::cli
