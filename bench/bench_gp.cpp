@@ -33,13 +33,12 @@ using namespace priortrack::gp;
 
 constexpr int kD = 50, kLatent = 3;
 
-// Dominant flops of one evaluation: Cholesky n^3/3, triangular inverse n^3/3, K^-1 = L^-T L^-1
-// n^3/3 (as a symmetric rank-n update Eigen does n^3), two triangular solves with D columns
-// 2 n^2 D, and the D-column rank update n^2 D — for K_Y; the same for K_X with d columns.
+// Dominant flops of one evaluation, per kernel matrix of size n with c target columns:
+// Cholesky n^3/3, triangular inverse n^3/3, K^-1 = L^-T L^-1 as a triangular product n^3/3,
+// two triangular solves with c columns 2 n^2 c and the rank-c update of dL/dK n^2 c; once for
+// K_Y (c = D) and once for K_X (c = d). The O(n^2) kernel and gradient loops are not counted.
 double objective_flops(double n) {
-  const double y = n * n * n / 3.0 + n * n * n / 3.0 + n * n * n + 2 * n * n * kD + n * n * kD;
-  const double x = n * n * n / 3.0 + n * n * n / 3.0 + n * n * n + 3 * n * n * kLatent;
-  return y + x;
+  return (n * n * n + 3 * n * n * kD) + (n * n * n + 3 * n * n * kLatent);
 }
 
 struct Setup {

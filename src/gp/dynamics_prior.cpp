@@ -28,7 +28,7 @@ struct DynamicsPrior::Window {
 };
 
 DynamicsPrior::Workspace::Workspace(const DynamicsPrior& prior)
-    : k(prior.size()), Kinv_k(prior.size()), J_k_x(prior.size(), prior.latent_dim()) {}
+    : k(prior.size()), Kinv_k(prior.size()), J_k_x(prior.size(), prior.latent_dim()), next(prior.latent_dim()) {}
 
 DynamicsPrior::DynamicsPrior(Eigen::MatrixXd X_in, Eigen::MatrixXd X_out, LinearRbfKernel kernel)
     : X_in_(std::move(X_in)), X_out_(std::move(X_out)), kernel_(kernel) {
@@ -104,8 +104,7 @@ void DynamicsPrior::mean(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& 
 }
 
 double DynamicsPrior::variance(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::VectorXd* J_var_x) const {
-  Eigen::VectorXd next(latent_dim());
-  return predict(x, ws, next, nullptr, J_var_x);
+  return predict(x, ws, ws.next, nullptr, J_var_x);
 }
 
 void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& previous,

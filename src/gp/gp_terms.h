@@ -8,9 +8,11 @@
 //   T_X = lambda (d/2 ln|K_X| + 1/2 tr(K_X^-1 X_out X_out^T))
 //
 // Both use one Cholesky factor L of K: Z = L^-1 (targets) gives the trace term as |Z|_F^2 and
-// B = L^-T Z = K^-1 targets; K^-1 comes from L^-1 (triangular inverse, n^3/3) and a
-// symmetric rank update (n^3/3), and dT/dK = 1/2 (c K^-1 - B B^T) (c = D or d) is formed in
-// in its lower triangle by a symmetric rank update and then mirrored.
+// B = L^-T Z = K^-1 targets; K^-1 comes from L^-1 (triangular inverse, n^3/3) and the
+// triangular product L^-T L^-1 (n^3/3), and dT/dK = 1/2 (c K^-1 - B B^T) (c = D or d) is formed
+// in its lower triangle by a symmetric rank update and then mirrored. The jitter a failing
+// factorisation needed is part of the K that is differentiated (it only shifts the
+// diagonal, so the gradient formulas are unchanged).
 #pragma once
 
 #include <Eigen/Core>

@@ -24,8 +24,8 @@ CholeskyOutcome cholesky_with_jitter(const Eigen::Ref<const Eigen::MatrixXd>& K,
 /// ln |K| = 2 sum ln L_ii.
 double log_det_from_factor(const Eigen::Ref<const Eigen::MatrixXd>& L);
 
-/// K^-1 (full symmetric) from the lower Cholesky factor, via L^-1 (exploiting its triangular
-/// shape) and K^-1 = L^-T L^-1. `work` is scratch of the same size.
+/// K^-1 (full symmetric) from the lower Cholesky factor, via L^-1 and K^-1 = L^-T L^-1, both
+/// blocked so as to skip the zero triangles (about 2n^3/3 flops in all). `work` is scratch.
 void inverse_from_factor(const Eigen::Ref<const Eigen::MatrixXd>& L, Eigen::MatrixXd& Kinv, Eigen::MatrixXd& work);
 
 /// In-place lower-triangular inverse: on return the lower triangle of `Linv` is L^-1.

@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "gp/gp_test_data.h"
+#include "priortrack/gp/dynamics_prior.h"
 #include "priortrack/gp/pose_prior.h"
 
 extern "C" void* __libc_malloc(std::size_t size);
@@ -52,6 +53,26 @@ TEST(AllocationFree, PosePriorQueriesWithWorkspaceDoNotAllocate) {
   }
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0) << "heap allocations during 600 pose-prior queries";
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(AllocationFree, DynamicsQueriesWithWorkspaceDoNotAllocate) {
+  const Eigen::MatrixXd X = testdata::uniform(30, 3, 5, -1, 1);
+  const DynamicsPrior dyn(X.topRows(29), X.bottomRows(29), LinearRbfKernel{1, 1, 0.5, 100});
+  DynamicsPrior::Workspace ws(dyn);
+  Eigen::VectorXd next(3), J_var(3);
+  Eigen::MatrixXd J_mean(3, 3);
+  const Eigen::Vector3d x(0.2, 0.1, -0.3);
+  double sink = 0;
+  g_allocations = 0;
+  g_counting = true;
+  for (int i = 0; i < 100; ++i) {
+    sink += dyn.predict(x, ws, next, &J_mean, &J_var);
+    dyn.mean(x, ws, next, &J_mean);
+    sink += dyn.variance(x, ws, &J_var);
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0) << "heap allocations during 300 dynamics queries";
   EXPECT_TRUE(std::isfinite(sink));
 }
 

@@ -8,7 +8,10 @@
 //   mu_X(x)       = X_out^T K_X^-1 k_X(x)
 //   sigma_X^2(x)  = k_X(x, x) - k_X(x)^T K_X^-1 k_X(x)     (k_X(x, x) includes 1/alpha4)
 //
-// (each latent coordinate has the same variance). For a window of new latent points
+// (each latent coordinate has the same variance, clamped below at the noise variance 1/alpha4,
+// which it cannot undercut in exact arithmetic). predict(), mean() and variance() are
+// allocation-free with a Workspace and pre-sized outputs; the window functions allocate their
+// small T x T / N' x T temporaries. For a window of new latent points
 // x'_1..x'_T that follows a fixed point x'_0 (the previous MAP estimate, eq. 6.16), the
 // density of the new motion with the training data held fixed (eq. 6.14) is the Gaussian
 // conditional of the new outputs X'_out = [x'_1..x'_T] given the new inputs
@@ -53,6 +56,7 @@ class DynamicsPrior {
     explicit Workspace(const DynamicsPrior& prior);
     Eigen::VectorXd k, Kinv_k;  ///< N'
     Eigen::MatrixXd J_k_x;      ///< N' x d
+    Eigen::VectorXd next;       ///< d
   };
 
   DynamicsPrior() = default;
