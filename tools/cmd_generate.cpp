@@ -5,7 +5,12 @@
 // (eq. 4.20, cubic splines across parameters), on the example's own skeleton. The parameter is
 // the normalised walking speed (leg lengths per second) unless the model was learned with
 // given parameters; a VALUE outside the database's range extrapolates, with a warning.
+//
+// priortrack generate --cross-validate [--samples M] [--variance q | --dims d] [--labels CSV]
+//   [--speeds CSV] [--json] FILES... — the ch. 4.5.4.2 table (fig. 4.33): per held-out person,
+// interpolation error, intra- and inter-variability (d_m of eq. 4.18).
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -22,15 +27,53 @@ namespace priortrack::cli {
 namespace {
 
 struct GenerateOptions {
-  std::string model, example, out;
+  std::string model, example, out, labels, speeds, param_name = "euler";
+  std::vector<std::string> files;
+  bool cross_validate = false;
+  int samples = 100, dims = 0;
+  double variance = 0.9;
   double param = 0;
+  bool have_param = false;
   std::optional<double> example_param;
   int cycles = 3;
   bool json = false;
   MotionInputOptions input;
 };
 
+void run_cross_validation(const GenerateOptions& o) {
+  pca::MotionSourceOptions so;
+  so.asf = o.input.asf_path();
+  so.bvh = o.input.bvh();
+  so.labels_csv = o.labels;
+  so.parameters_csv = o.speeds;
+  pca::MotionDatabaseOptions dbo;
+  dbo.samples = o.samples;
+  dbo.parameterization = parse_parameterization(o.param_name);
+  const pca::MotionDatabase db = pca::database_from_files(o.files, so, dbo);
+  pca::MotionPcaOptions po;
+  po.variance = o.variance;
+  po.dims = o.dims;
+  const auto rows = pca::cross_validate_generation(db, po);
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& r : rows)
+    j.push_back({{"label", r.label}, {"trials", r.trials}, {"cycles", r.cycles}, {"intra_variability", number(r.intra_variability)},
+                 {"inter_variability", number(r.inter_variability)}, {"interpolation_error", number(r.interpolation_error)},
+                 {"pairs", r.pairs}, {"same_parameter_only", r.same_parameter_only}});
+  if (o.json) {
+    std::cout << nlohmann::json{{"cross_validation", j}}.dump(2) << "\n";
+    return;
+  }
+  std::cout << "held-out | trials | cycles | intra-variability | inter-variability | interpolation error\n";
+  for (const auto& r : rows)
+    std::cout << r.label << " | " << r.trials << " | " << r.cycles << " | " << r.intra_variability << " | " << r.inter_variability << " | "
+              << r.interpolation_error << (r.same_parameter_only ? " (same parameter only)" : "") << "\n";
+}
+
 void run_generate(const GenerateOptions& o) {
+  if (o.cross_validate) return run_cross_validation(o);
+  if (o.model.empty() || o.example.empty() || o.out.empty() || !o.have_param)
+    throw InvalidArgument("generate: --model, --example, --param and --out are required (or --cross-validate FILES...)");
   const pca::MotionPca database = pca::read_motion_pca(o.model);
   pca::MotionSourceOptions so;
   so.asf = o.input.asf_path();
@@ -75,12 +118,21 @@ void run_generate(const GenerateOptions& o) {
 void add_generate(CLI::App& app) {
   auto o = std::make_shared<GenerateOptions>();
   auto* sub = app.add_subcommand("generate", "Synthesise a new person's motion at another speed (or motion parameter), ch. 4.5.3");
-  sub->add_option("--model", o->model, "pca-motion model file (the motion database)")->required();
-  sub->add_option("--example", o->example, "one motion of the new person (FILE[:START:END])")->required();
-  sub->add_option("--param", o->param, "target motion parameter (normalised speed, leg lengths per second)")->required();
+  sub->add_option("--model", o->model, "pca-motion model file (the motion database)");
+  sub->add_option("--example", o->example, "one motion of the new person (FILE[:START:END])");
+  sub->add_option("--param", o->param, "target motion parameter (normalised speed, leg lengths per second)")
+      ->each([o](const std::string&) { o->have_param = true; });
+  sub->add_flag("--cross-validate", o->cross_validate, "the ch. 4.5.4.2 cross-validation table of a database built from FILES");
+  sub->add_option("files", o->files, "--cross-validate: motion files of the database");
+  sub->add_option("--samples", o->samples, "--cross-validate: poses per motion vector M (thesis: 100)")->check(CLI::Range(3, 10000));
+  sub->add_option("--variance", o->variance, "--cross-validate: Q(d) target")->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--dims", o->dims, "--cross-validate: d (0 = from --variance)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--parameterization", o->param_name, "--cross-validate: euler, expmap, quat, cossin");
+  sub->add_option("--labels", o->labels, "--cross-validate: CSV file,label");
+  sub->add_option("--speeds", o->speeds, "--cross-validate: CSV file,parameter (default: normalised walking speed)");
   sub->add_option("--example-param", o->example_param, "the example's parameter (default: its measured normalised speed)");
   sub->add_option("--cycles", o->cycles, "cycles to synthesise (cyclic models)")->check(CLI::PositiveNumber);
-  sub->add_option("--out", o->out, "generated motion (.bvh or .amc)")->required();
+  sub->add_option("--out", o->out, "generated motion (.bvh or .amc)");
   sub->add_flag("--json", o->json, "print JSON (weights, distances, warnings)");
   o->input.add_to(sub);
   sub->callback([o] { run_generate(*o); });

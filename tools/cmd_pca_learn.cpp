@@ -27,13 +27,11 @@ void learn_pca_motion(const LearnArgs& args) {
   so.bvh.length_unit_mm = args.bvh_unit_mm;
   so.labels_csv = args.labels;
   so.parameters_csv = args.speeds;
-  const std::vector<pca::MotionSource> sources = pca::load_motion_sources(args.files, so);
   pca::MotionDatabaseOptions dbo;
   dbo.samples = args.samples;
   // The thesis's motion vectors hold joint angles; an empty --param means that (Euler).
   dbo.parameterization = parse_parameterization(args.param.empty() ? "euler" : args.param);
-  dbo.kind = pca::infer_motion_kind(sources, dbo.cycles);
-  const pca::MotionDatabase db = pca::build_motion_database(sources, dbo);
+  const pca::MotionDatabase db = pca::database_from_files(args.files, so, dbo);
   pca::MotionPcaOptions po;
   po.variance = args.variance;
   po.dims = args.dims;

@@ -5,6 +5,10 @@
 // vectors); observation files are first fitted with one coefficient set for the whole
 // sequence (thesis ch. 4.4.3). JSON: {"predictions": [{file, label, distance, classes}]} in
 // input order (files, then --obs), distance = d_m to the predicted class's mean.
+//
+// priortrack recognize --leave-one-out [--samples M] [--variance q | --dims d] [--param P]
+//   [--labels CSV] [--knn k] [--json] FILES... — leave-one-cycle-out accuracy of a database
+// built from FILES (each cycle held out in turn, PCA relearned from the others).
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -19,7 +23,10 @@ namespace priortrack::cli {
 namespace {
 
 struct RecognizeOptions {
-  std::string model, plot;
+  std::string model, plot, labels, param = "euler";
+  bool leave_one_out = false;
+  int samples = 33, dims = 0;
+  double variance = 0.9;
   std::vector<std::string> files, obs;
   bool json = false;
   int knn = 0;
@@ -27,7 +34,42 @@ struct RecognizeOptions {
   MotionInputOptions input;
 };
 
+void run_leave_one_out(const RecognizeOptions& o, const pca::RecognitionOptions& ro) {
+  pca::MotionSourceOptions so;
+  so.asf = o.input.asf_path();
+  so.bvh = o.input.bvh();
+  so.labels_csv = o.labels;
+  pca::MotionDatabaseOptions dbo;
+  dbo.samples = o.samples;
+  dbo.parameterization = parse_parameterization(o.param);
+  const pca::MotionDatabase db = pca::database_from_files(o.files, so, dbo);
+  pca::MotionPcaOptions po;
+  po.variance = o.variance;
+  po.dims = o.dims;
+  const pca::CrossValidationResult cv = pca::leave_one_out(db, po, ro);
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& h : cv.results)
+    rows.push_back({{"source", h.source}, {"label", h.label}, {"predicted", h.predicted}, {"distance", h.distance},
+                    {"recognisable", h.recognisable}, {"correct", h.correct}});
+  if (o.json) {
+    std::cout << nlohmann::json{{"leave_one_out", {{"vectors", db.num_vectors()}, {"recognisable", cv.recognisable}, {"correct", cv.correct},
+                                                   {"accuracy", cv.accuracy()}, {"results", rows}}}}
+                     .dump(2)
+              << "\n";
+    return;
+  }
+  for (const auto& h : cv.results)
+    std::cout << h.source << " [" << h.label << "] -> " << h.predicted << " (d_m " << h.distance << ")"
+              << (h.recognisable ? (h.correct ? "" : "  WRONG") : "  (only cycle of its class)") << "\n";
+  std::cout << "leave-one-cycle-out accuracy: " << cv.correct << " / " << cv.recognisable << " = " << cv.accuracy() << " ("
+            << db.num_vectors() - cv.recognisable << " cycles were the only one of their class)\n";
+}
+
 void run_recognize(const RecognizeOptions& o) {
+  pca::RecognitionOptions loo;
+  if (o.knn > 0) loo.classifier = pca::Classifier::KNearest, loo.k = o.knn;
+  if (o.leave_one_out) return run_leave_one_out(o, loo);
+  if (o.model.empty()) throw InvalidArgument("recognize: --model MODEL is required (or --leave-one-out FILES...)");
   if (o.files.empty() && o.obs.empty()) throw InvalidArgument("recognize: expected motion files or --obs files, found none");
   const pca::MotionPca model = pca::read_motion_pca(o.model);
   const pca::Recognizer rec(model);
@@ -69,7 +111,13 @@ void run_recognize(const RecognizeOptions& o) {
 void add_recognize(CLI::App& app) {
   auto o = std::make_shared<RecognizeOptions>();
   auto* sub = app.add_subcommand("recognize", "Classify the subject (or activity) of motions from their PCA motion coefficients (eq. 4.18)");
-  sub->add_option("--model", o->model, "pca-motion model file")->required();
+  sub->add_option("--model", o->model, "pca-motion model file");
+  sub->add_flag("--leave-one-out", o->leave_one_out, "leave-one-cycle-out accuracy of a database built from FILES");
+  sub->add_option("--samples", o->samples, "--leave-one-out: poses per motion vector M")->check(CLI::Range(3, 10000));
+  sub->add_option("--variance", o->variance, "--leave-one-out: Q(d) target")->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--dims", o->dims, "--leave-one-out: d (0 = from --variance)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--param", o->param, "--leave-one-out: parameterization (euler, expmap, quat, cossin)");
+  sub->add_option("--labels", o->labels, "--leave-one-out: CSV file,label (default: CMU subject ids)");
   sub->add_option("files", o->files, "motion files (FILE[:START:END])");
   sub->add_option("--obs", o->obs, "observation files: fit one coefficient set per sequence (ch. 4.4.3), then classify");
   sub->add_option("--sigma-e", o->sigma_e, "image noise for --obs fits, px")->check(CLI::PositiveNumber);

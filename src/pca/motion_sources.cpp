@@ -101,4 +101,12 @@ MotionKind infer_motion_kind(const std::vector<MotionSource>& sources, const Cyc
                         with + " but none in " + without + " (give acyclic motions as FILE:START:END segments of their own model)");
 }
 
+MotionDatabase database_from_files(const std::vector<std::string>& arguments, const MotionSourceOptions& so,
+                                   MotionDatabaseOptions options) {
+  if (arguments.empty()) throw InvalidArgument("motion database: expected motion files, found none");
+  const std::vector<MotionSource> sources = load_motion_sources(arguments, so);
+  options.kind = infer_motion_kind(sources, options.cycles);
+  return build_motion_database(sources, options);
+}
+
 }  // namespace priortrack::pca

@@ -48,4 +48,8 @@ std::vector<MotionSource> load_motion_sources(const std::vector<std::string>& ar
 /// InvalidArgument naming the sources of each kind.
 MotionKind infer_motion_kind(const std::vector<MotionSource>& sources, const CycleOptions& cycles = {});
 
+/// load_motion_sources(), infer_motion_kind() (overriding options.kind), build_motion_database().
+MotionDatabase database_from_files(const std::vector<std::string>& arguments, const MotionSourceOptions& sources,
+                                   MotionDatabaseOptions options);
+
 }  // namespace priortrack::pca
