@@ -25,6 +25,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(sigma_e > 0) || !std::isfinite(sigma_e)) return fail("sigma_e must be positive (px)");
   if (window < 1 || window > 50) return fail("window must be 1..50 frames");
   if (!(dynamics_lambda > 0)) return fail("dynamics_lambda must be positive");
+  if (!(dynamics_step_ratio >= 0)) return fail("dynamics_step_ratio must be >= 0");
   if (!(sigma_z > 0) || !(sigma_o > 0) || !(sigma_y > 0)) return fail("smoothness sigmas must be positive");
   if (alternations < 0 || alternations > 20) return fail("alternations must be 0..20");
   if (max_solver_iterations < 1) return fail("max_solver_iterations must be >= 1");
@@ -88,6 +89,16 @@ class Engine {
       v.x = Eigen::VectorXd::Zero(d_);
     }
     if (prior_.pose) pose_ws_ = std::make_unique<gp::PosePrior::Workspace>(*prior_.pose);
+    lambda_ = opt_.dynamics_lambda;
+    if (prior_.dynamics && opt_.dynamics_step_ratio > 0) {
+      const Eigen::MatrixXd steps = prior_.dynamics->outputs() - prior_.dynamics->inputs();
+      std::vector<double> norms(static_cast<size_t>(steps.rows()));
+      for (Eigen::Index i = 0; i < steps.rows(); ++i) norms[static_cast<size_t>(i)] = steps.row(i).norm();
+      std::nth_element(norms.begin(), norms.begin() + static_cast<long>(norms.size() / 2), norms.end());
+      const double step = norms[norms.size() / 2];
+      const double allowed = opt_.dynamics_step_ratio * step;
+      if (allowed > 0) lambda_ = std::min(lambda_, prior_.dynamics->kernel().noise_variance() / (allowed * allowed));
+    }
     if (prior_.dynamics) dyn_ws_ = std::make_unique<gp::DynamicsPrior::Workspace>(*prior_.dynamics);
     // Joint limits of the reduced entries that are native angles (the `none` prior's Euler layout).
     lower_.assign(static_cast<size_t>(D_), -std::numeric_limits<double>::infinity());
@@ -473,9 +484,8 @@ class Engine {
                                    v.y.data());
       }
       if (prior_.pose) {
-        if (!mean_pose_)
-          problem.AddResidualBlock(new detail::PoseReconstructionCost(*prior_.pose), nullptr, v.x.data(), v.y.data());
-        problem.AddResidualBlock(new detail::LatentTermCost(*prior_.pose), nullptr, v.x.data());
+        if (mean_pose_) problem.AddResidualBlock(new detail::LatentTermCost(*prior_.pose), nullptr, v.x.data());
+        else problem.AddResidualBlock(new detail::PosePriorCost(*prior_.pose), nullptr, v.x.data(), v.y.data());
       }
       if (!mean_pose_)
         for (int i = 0; i < D_; ++i) {
@@ -496,7 +506,7 @@ class Engine {
       for (int j = first_new; j < end; ++j) blocks.push_back(vars_[static_cast<size_t>(j)].x.data());
       const int T = end - first_new;
       if (T > 0)
-        problem.AddResidualBlock(new detail::DynamicsWindowCost(*prior_.dynamics, T, opt_.dynamics_lambda, previous), nullptr,
+        problem.AddResidualBlock(new detail::DynamicsWindowCost(*prior_.dynamics, T, lambda_, previous), nullptr,
                                  blocks);
     }
     // History frames are fixed (eqs. 5.20, 6.23).
@@ -659,6 +669,7 @@ class Engine {
   std::unique_ptr<gp::PosePrior::Workspace> pose_ws_;
   std::unique_ptr<gp::DynamicsPrior::Workspace> dyn_ws_;
   std::vector<double> lower_, upper_;
+  double lambda_ = 0.5;  ///< the dynamics exponent in use
 };
 
 }  // namespace

@@ -96,6 +96,21 @@ class JointObservationCost final : public ceres::CostFunction {
   double w_;
 };
 
+/// L(x, y) of eq. 5.11 as one block: the D whitened residuals W (y - mu_Y(x)) / sigma(x), then
+/// the d + 1 residuals of LatentTermCost, from one kernel evaluation (PosePrior::predict).
+class PosePriorCost final : public ceres::CostFunction {
+ public:
+  explicit PosePriorCost(const gp::PosePrior& prior);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  const gp::PosePrior* prior_;
+  double log_var_min_;
+  mutable gp::PosePrior::Workspace ws_;
+  mutable Eigen::VectorXd mean_, J_var_;
+  mutable Eigen::MatrixXd J_mean_;
+};
+
 class PoseReconstructionCost final : public ceres::CostFunction {
  public:
   explicit PoseReconstructionCost(const gp::PosePrior& prior);

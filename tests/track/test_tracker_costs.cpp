@@ -145,6 +145,20 @@ TEST(TrackerCosts, PoseReconstructionAndLatentTerm) {
   check_cost(rec, {x, y}, 1e-6, "reconstruction");
   detail::LatentTermCost lat(*f.pose);
   check_cost(lat, {x}, 1e-6, "latent term");
+  detail::PosePriorCost both(*f.pose);
+  check_cost(both, {x, y}, 1e-6, "pose prior (reconstruction + latent term)");
+  {
+    // The combined block is the two separate ones stacked.
+    const int D = f.pose->pose_dim();
+    Eigen::VectorXd rb(D + 4), rr(D), rl(4);
+    const double* pb[] = {x.data(), y.data()};
+    const double* pl[] = {x.data()};
+    ASSERT_TRUE(both.Evaluate(pb, rb.data(), nullptr));
+    ASSERT_TRUE(rec.Evaluate(pb, rr.data(), nullptr));
+    ASSERT_TRUE(lat.Evaluate(pl, rl.data(), nullptr));
+    EXPECT_LT((rb.head(D) - rr).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((rb.tail(4) - rl).cwiseAbs().maxCoeff(), 1e-12);
+  }
   // 1/2 |r|^2 of the latent term is D/2 ln sigma^2 + |x|^2/2 up to a constant.
   gp::PosePrior::Workspace ws(*f.pose);
   Eigen::VectorXd r(4);

@@ -54,6 +54,14 @@ struct TrackerOptions {
   RobustLoss robust = RobustLoss::None;
   double robust_scale_px = 0.0;   ///< 0: 3 sigma_e
   double dynamics_lambda = 0.5;   ///< annealing exponent of the dynamics (ch. 6.2)
+  /// Further annealing when the learned dynamics are overconfident: the exponent is lowered to
+  /// min(dynamics_lambda, sigma_X,noise^2 / (r * s)^2) with s the median training latent step and
+  /// r this ratio, so that the tracked latent may move r steps per frame away from the mean
+  /// prediction at the cost of one unit of (annealed) energy. GPDM learning has no minimum in
+  /// its dynamics hyperparameters (gp/gpdm.h) and ends with a noise far below the step size;
+  /// with such models the thesis's fixed lambda = 0.5 forbids the speed changes it is meant to
+  /// allow (ch. 6.2). 0 disables (plain lambda).
+  double dynamics_step_ratio = 0.25;
   double sigma_z = 20.0;     ///< mm per frame^2, global translation acceleration (eq. 6.23)
   double sigma_o = 0.05;     ///< rad per frame^2, global rotation acceleration
   double sigma_y = 0.2;      ///< rad per frame^2, pose acceleration (none, sgplvm; eq. 5.22)
