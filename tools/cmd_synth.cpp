@@ -45,6 +45,7 @@ void add_synth(CLI::App& app) {
   sub->add_option("--occlude", o->occlusions, "START:END[:JOINT,...] frames with the joints (default all) missing");
   sub->add_flag("--no-global-motion", o->synth.no_global_motion, "hold the root's horizontal position (treadmill)");
   sub->add_option("--seed", o->synth.seed, "random seed");
+  sub->add_option("--subsample", o->synth.subsample, "keep every k-th mocap frame (4: 120 Hz -> 30 Hz)")->check(CLI::PositiveNumber);
   sub->add_option("--out", o->out, "observation JSON to write")->required();
   sub->add_option("--truth-out", o->truth_out, "also write the projected motion (after --no-global-motion) as BVH/AMC");
   o->input.add_to(sub);

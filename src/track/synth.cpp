@@ -50,6 +50,7 @@ bool SynthOptions::IsValid(std::string* error) const {
   };
   if (!(noise_px >= 0) || !std::isfinite(noise_px)) return fail("noise must be a finite value >= 0 px");
   if (!(drop_prob >= 0 && drop_prob <= 1)) return fail("drop probability must be in [0, 1]");
+  if (subsample < 1) return fail("subsample must be >= 1");
   if (joints != "all") {
     try {
       (void)joint_set_by_name(joints);
@@ -60,6 +61,17 @@ bool SynthOptions::IsValid(std::string* error) const {
   std::string why;
   if (camera && !camera->IsValid(&why)) return fail("camera: " + why);
   return true;
+}
+
+Motion subsample_motion(const Motion& motion, int k) {
+  if (k < 1) throw InvalidArgument("subsample factor must be >= 1, found " + std::to_string(k));
+  if (k == 1) return motion;
+  Motion out = motion;
+  const int n = (motion.num_frames() + k - 1) / k;
+  out.frames.resize(n, motion.frames.cols());
+  for (int i = 0; i < n; ++i) out.frames.row(i) = motion.frames.row(i * k);
+  out.frame_time = motion.frame_time * k;
+  return out;
 }
 
 Motion remove_global_motion(const Motion& motion) {
@@ -85,7 +97,8 @@ ObservationSequence synthesize_observations(const Motion& input, const SynthOpti
   std::string why;
   if (!options.IsValid(&why)) throw InvalidArgument("synth: " + why);
   input.validate();
-  const Motion motion = options.no_global_motion ? remove_global_motion(input) : input;
+  const Motion sampled = subsample_motion(input, options.subsample);
+  const Motion motion = options.no_global_motion ? remove_global_motion(sampled) : sampled;
   const Skeleton& s = motion.skeleton;
 
   // Which joints, under which names.
@@ -171,6 +184,7 @@ ObservationSequence synthesize_observations(const Motion& input, const SynthOpti
   meta["drop_prob"] = options.drop_prob;
   meta["no_global_motion"] = options.no_global_motion;
   meta["seed"] = options.seed;
+  meta["subsample"] = options.subsample;
   nlohmann::json occ = nlohmann::json::array();
   for (const auto& o : options.occlusions) occ.push_back({{"start", o.start}, {"end", o.end}, {"joints", o.joints}});
   meta["occlusions"] = occ;

@@ -36,6 +36,7 @@ struct SynthOptions {
   double drop_prob = 0.0;          ///< probability that a point is missing, independently
   std::vector<Occlusion> occlusions;
   bool no_global_motion = false;
+  int subsample = 1;               ///< keep every k-th mocap frame (e.g. 4: 120 Hz -> 30 Hz)
   std::optional<PinholeCamera> camera;  ///< default: the ch. 7.2.1 synthetic camera
   SyntheticCameraOptions camera_options;  ///< for the automatic camera (up axis filled in if left default)
   std::uint64_t seed = 1;
@@ -46,6 +47,9 @@ struct SynthOptions {
 /// The motion with its horizontal root translation held at frame 0 (up axis estimated from
 /// the frame-0 pose).
 Motion remove_global_motion(const Motion& motion);
+
+/// Every k-th frame of a motion (frame time scaled by k).
+Motion subsample_motion(const Motion& motion, int k);
 
 /// Projects the motion's joints. `effective_truth` (optional) receives the motion that was
 /// projected (after remove_global_motion when asked), for evaluation.
