@@ -8,7 +8,7 @@ foreach(area IN LISTS PRIORTRACK_TEST_AREAS)
     add_executable(test_${area} ${area_sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
     # Link only the area's own library (and what it depends on), so a half-finished file in
     # another area never breaks this area's tests; the cli tests use everything.
-    if(TARGET priortrack_${area})
+    if(area IN_LIST PRIORTRACK_AREAS AND TARGET priortrack_${area})
       set(area_lib priortrack_${area})
     else()
       set(area_lib priortrack)
