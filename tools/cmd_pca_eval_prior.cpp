@@ -1,6 +1,7 @@
 // eval_prior_pca_motion() — `priortrack eval-prior --model MODEL [--json] [FILES...]`: the
 // PCA motion model's Q(d) curve (eq. 4.5) and dimensions; with motion files, how well their
-// cycles are reconstructed by the d eigen-motions (eq. 4.16) and which class they are nearest.
+// cycles are reconstructed by the d eigen-motions (eq. 4.16), which class they are nearest, and
+// their joint-limit violations and foot heights (to compare with `sample`'s).
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -10,6 +11,7 @@
 #include "priortrack/pca/motion_pca.h"
 #include "priortrack/pca/motion_sources.h"
 #include "priortrack/pca/recognition.h"
+#include "priortrack/pca/synthesis.h"
 
 namespace priortrack::cli {
 
@@ -38,6 +40,11 @@ void eval_prior_pca_motion(const EvalPriorArgs& args) {
       nlohmann::json f;
       f["file"] = s.name;
       f["segments"] = e.vectors.rows();
+      // The same plausibility figures as `sample` reports, for comparing samples with data.
+      const pca::Plausibility pl = pca::check_plausibility(s.motion, model.up());
+      f["limit_violation_fraction"] = pl.violating_fraction;
+      f["limit_violating_dofs"] = pl.violations.size();
+      f["foot_height_mm"] = {pl.lowest_foot_min_mm, pl.lowest_foot_max_mm, pl.highest_foot_max_mm};
       if (e.vectors.rows() > 0) {
         double sq = 0;
         Eigen::VectorXd mean_x = Eigen::VectorXd::Zero(model.dims());
