@@ -1,0 +1,123 @@
+// bench/bench_tracking.cpp — speed of sliding-window MAP tracking (thesis ch. 6.2) on one core.
+//
+// Setup (once): a Balanced GPDM (d = 3, exp-map poses) learned from the subject-07 walks 07_01,
+// 07_02, 07_09, 07_10 at 30 Hz (every 4th frame: ~315 training poses, the size the issue asks
+// for), and synthetic thesis9 observations of the held-out walk 07_11 (1 px noise, no global
+// motion, 30 Hz). Each benchmark iteration tracks the whole sequence with track() — the same
+// code path as `priortrack track` — and the counter `frames/s` is tracked frames per second.
+// BM_TrackNone tracks the same input with the `none` prior (same skeleton, same solver) as the
+// in-process baseline of the ratio. Skips when PRIORTRACK_DATA is missing.
+//
+// Run: build/bench/bench_tracking [--benchmark_repetitions=3]
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "priortrack/core/allocator.h"
+#include "priortrack/core/data_path.h"
+#include "priortrack/gp/gpdm.h"
+#include "priortrack/io/motion_file.h"
+#include "priortrack/track/prior_file.h"
+#include "priortrack/track/synth.h"
+#include "priortrack/track/tracker.h"
+
+namespace {
+using namespace priortrack;
+
+struct Setup {
+  TrackingPrior bgpdm, none;
+  ObservationSequence obs;
+  int training_poses = 0;
+  bool ok = false;
+};
+
+const Setup& setup() {
+  static const std::unique_ptr<Setup> s = [] {
+    auto s = std::make_unique<Setup>();
+    configure_allocator_for_solvers();
+    std::vector<Motion> train;
+    for (const char* f : {"cmu/07/07_01.amc", "cmu/07/07_02.amc", "cmu/07/07_09.amc", "cmu/07/07_10.amc"}) {
+      const auto path = find_data(f);
+      if (!path) return s;
+      train.push_back(subsample_motion(load_motion(path->string()), 4));
+    }
+    const auto test = find_data("cmu/07/07_11.amc");
+    if (!test) return s;
+    PoseLayoutOptions lo;
+    lo.parameterization = Parameterization::ExpMap;
+    PoseLayout layout(train[0].skeleton, lo);
+    std::vector<Eigen::MatrixXd> parts;
+    std::vector<int> lengths;
+    Eigen::Index rows = 0;
+    for (const Motion& m : train) {
+      parts.push_back(layout.encode_full(m));
+      lengths.push_back(m.num_frames());
+      rows += parts.back().rows();
+    }
+    Eigen::MatrixXd full(rows, layout.full_size());
+    rows = 0;
+    for (const auto& p : parts) full.middleRows(rows, p.rows()) = p, rows += p.rows();
+    layout.fit(full);
+    gp::GpdmOptions go;
+    go.balanced = true;
+    go.optimizer.max_iterations = 300;
+    const gp::Gpdm model = gp::Gpdm::learn(layout.reduce_rows(full), lengths, go);
+    ModelContext ctx;
+    ctx.skeleton = train[0].skeleton;
+    ctx.layout = layout;
+    ctx.template_dofs = train[0].frame(0);
+    ctx.fps = train[0].fps();
+    s->bgpdm = make_tracking_prior(ctx, model);
+    s->none = make_none_prior(train[0].skeleton, train[0].frame(0));
+    s->training_poses = model.size();
+    SynthOptions so;
+    so.joints = "thesis9";
+    so.noise_px = 1.0;
+    so.no_global_motion = true;
+    so.subsample = 4;
+    s->obs = synthesize_observations(load_motion(test->string()), so);
+    s->ok = true;
+    return s;
+  }();
+  return *s;
+}
+
+void run(benchmark::State& state, const TrackingPrior& prior, const ObservationSequence& obs) {
+  TrackerOptions o;
+  o.sigma_e = 1.0;
+  int frames = 0, iterations = 0;
+  for (auto _ : state) {
+    const TrackResult r = track(prior, obs, o);
+    frames += static_cast<int>(r.frames.size());
+    iterations += static_cast<int>(r.mean_iterations() * r.frames.size());
+    benchmark::DoNotOptimize(r.motion.frames.data());
+  }
+  state.counters["frames/s"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
+  state.counters["iterations/frame"] = frames ? static_cast<double>(iterations) / frames : 0.0;
+}
+
+void BM_TrackBalancedGpdm(benchmark::State& state) {
+  const Setup& s = setup();
+  if (!s.ok) {
+    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
+    return;
+  }
+  state.counters["training_poses"] = s.training_poses;
+  run(state, s.bgpdm, s.obs);
+}
+
+void BM_TrackNone(benchmark::State& state) {
+  const Setup& s = setup();
+  if (!s.ok) {
+    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
+    return;
+  }
+  run(state, s.none, s.obs);
+}
+
+BENCHMARK(BM_TrackBalancedGpdm)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TrackNone)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace
+
+BENCHMARK_MAIN();
