@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "pca_test_data.h"
+#include "priortrack/core/error.h"
 #include "priortrack/pca/motion_sources.h"
 #include "priortrack/pca/pca_tracker.h"
 #include "priortrack/pca/recognition.h"
@@ -87,6 +88,37 @@ TEST(PcaData, TracksTheHeldOutWalkFromThesisNinePoints) {
   // Thesis fig. 7.30: 24.65 mm for PCA on its unseen test walk; ours measured 24.5 mm.
   EXPECT_LT(e.mpjpe_mm, 35.0);
   EXPECT_LT(r.mean_iterations(), 15.0);
+}
+
+TEST(PcaData, AcyclicBalanceSegmentsLearnAndTrack) {
+  PRIORTRACK_DATA_OR_SKIP(b18, "cmu/49/49_18.amc");
+  PRIORTRACK_DATA_OR_SKIP(b19, "cmu/49/49_19.amc");
+  PRIORTRACK_DATA_OR_SKIP(b20, "cmu/49/49_20.amc");
+  // The balance sequences have no gait cycles: each FILE:START:END range is one segment.
+  const auto sources = load_motion_sources({b18.string() + ":100:400", b19.string() + ":100:400", b20.string() + ":100:400"}, {});
+  ASSERT_EQ(infer_motion_kind(sources), MotionKind::Acyclic);
+  MotionDatabaseOptions o;
+  o.kind = MotionKind::Acyclic;
+  o.samples = 40;
+  const MotionPca m = MotionPca::learn(build_motion_database(sources, o), {});
+  EXPECT_EQ(m.kind(), MotionKind::Acyclic);
+  EXPECT_EQ(m.training_info()[0].key_frames, (std::vector<double>{0, 299}));
+  // A cyclic walk cannot join them.
+  std::vector<MotionSource> mixed = sources;
+  mixed.push_back(walks_07({"07_01"}).front());
+  EXPECT_THROW(infer_motion_kind(mixed), InvalidArgument);
+  // Tracking a training segment: phase 0 -> 1 over the sequence.
+  SynthOptions so;
+  so.noise_px = 1.0;
+  so.no_global_motion = true;
+  Motion truth;
+  const ObservationSequence obs = synthesize_observations(sources[0].motion, so, &truth);
+  PcaTrackerOptions to;
+  to.sigma_e = 1.0;
+  const PcaTrackResult r = track_pca(m, obs, to);
+  EXPECT_NEAR(r.initial_phase.front(), 0.0, 1e-12);
+  EXPECT_NEAR(r.initial_phase.back(), 1.0, 1e-12);
+  EXPECT_LT(evaluate_motion(truth, r.motion).mpjpe_mm, 10.0);
 }
 
 }  // namespace

@@ -118,6 +118,26 @@ TEST(PcaCosts, CoefficientCostJacobian) {
   EXPECT_TRUE(jacobians_match(J, numeric_jacobian(f, x), 1e-8, "coefficient cost"));
 }
 
+TEST(PcaCosts, PhaseRateCostJacobian) {
+  detail::PhaseRateCost cost(0.01, 0.002);
+  Eigen::VectorXd v = Eigen::Vector2d(0.31, 0.325);
+  const auto eval = [&](const Eigen::VectorXd& p, double* J0, double* J1) {
+    const double a = p[0], b = p[1];
+    const double* params[2] = {&a, &b};
+    double r = 0;
+    double* jac[2] = {J0, J1};
+    cost.Evaluate(params, &r, J0 ? jac : nullptr);
+    return r;
+  };
+  double J0 = 0, J1 = 0;
+  EXPECT_NEAR(eval(v, &J0, &J1), (0.325 - 0.31 - 0.01) / 0.002, 1e-12);
+  Eigen::MatrixXd analytic(1, 2);
+  analytic << J0, J1;
+  const Eigen::MatrixXd numeric =
+      numeric_jacobian([&](const Eigen::VectorXd& p) { return Eigen::VectorXd::Constant(1, eval(p, nullptr, nullptr)); }, v);
+  EXPECT_TRUE(jacobians_match(analytic, numeric, 1e-8, "phase-rate cost"));
+}
+
 // ---- phase initialisation ----------------------------------------------------------------
 
 TEST(PhaseInit, LinearCandidatesAndGivenRange) {
@@ -220,6 +240,24 @@ TEST(PcaTracker, WindowFiveAndRobustLossAndMissingJoints) {
   EXPECT_TRUE(r.motion.frames.allFinite());
   const Evaluation e = evaluate_motion(s.truth, r.motion);
   EXPECT_LT(e.mpjpe_mm, 15.0) << "thesis9 joints, window 5, Huber";
+}
+
+TEST(PcaTracker, KeyPosturePhaseInitialisation) {
+  const MotionPca& model = synthetic_model();
+  const Scene s = scene(1.0);
+  PcaTrackerOptions o;
+  o.sigma_e = 1.0;
+  o.phase.method = PhaseInitMethod::KeyPostures;
+  const PcaTrackResult r = track_pca(model_on_skeleton(model, s.truth.skeleton), s.obs, o);
+  EXPECT_EQ(r.failed_frames, 0);
+  EXPECT_LT(evaluate_motion(s.truth, r.motion).mpjpe_mm, 10.0);
+  // The chosen initial phases pass through a legs-together phase at the first detected key.
+  const double period = synthetic_subjects()[1].period * s.obs.fps;
+  const double key = legs_together_frames(s.obs, period).front();
+  const double mu = r.initial_phase[static_cast<size_t>(std::lround(key))];
+  const double frac = mu - std::floor(mu);
+  const auto& together = model.legs_together_phases();
+  EXPECT_LT(std::min(std::abs(frac - together[0]), std::abs(frac - together[1])), 0.03);
 }
 
 TEST(PcaTracker, SequenceFitRecognisesTheSubject) {
