@@ -1,6 +1,8 @@
 #include "priortrack/gp/dynamics_prior.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <cmath>
 #include <random>
 
@@ -22,9 +24,29 @@ struct DynamicsPrior::Window {
   KernelTerms terms_ss;                 // of Kss
   Eigen::MatrixXd Q;                    // K_X^-1 Ks, N' x T
   Eigen::MatrixXd M, E;                 // T x d
-  Eigen::MatrixXd C, LC, Cinv;          // T x T
+  Eigen::MatrixXd C, LC, Cinv;          // T x T; C is the floored C_f of the header
+  Eigen::MatrixXd U;                    // eigenvectors of the unfloored C
+  Eigen::VectorXd eigenvalues;          // of the unfloored C (ascending)
+  Eigen::VectorXd floored;              // max(eigenvalues, 1/alpha4)
+  bool any_floored = false;
+  double noise = 0.0;                   // 1/alpha4
   Eigen::MatrixXd R;                    // L_C^-1 E (unscaled residuals), T x d
   double log_det = 0.0;
+
+  // dC_f = U (Phi o (U^T dC U)) U^T for a symmetric dC (header). Self-adjoint under the
+  // trace inner product, so it also maps df/dC_f back to df/dC in reverse mode.
+  Eigen::MatrixXd floor_derivative(const Eigen::MatrixXd& dC) const {
+    if (!any_floored) return dC;
+    Eigen::MatrixXd B = U.transpose() * dC * U;
+    for (Eigen::Index i = 0; i < T; ++i)
+      for (Eigen::Index j = 0; j < T; ++j) {
+        const double li = eigenvalues[i], lj = eigenvalues[j];
+        // f(l) = max(l, noise): divided difference, or f'(l) for equal eigenvalues.
+        const double phi = (li != lj) ? (floored[i] - floored[j]) / (li - lj) : (li > noise ? 1.0 : 0.0);
+        B(i, j) *= phi;
+      }
+    return U * B * U.transpose();
+  }
 };
 
 DynamicsPrior::Workspace::Workspace(const DynamicsPrior& prior)
@@ -44,9 +66,12 @@ DynamicsPrior::DynamicsPrior(Eigen::MatrixXd X_in, Eigen::MatrixXd X_out, Linear
     throw InvalidArgument("dynamics prior: the " + dims(K.rows(), K.cols()) +
                           " kernel matrix is not positive definite even with jitter");
   jitter_ = chol.jitter;
+  L.triangularView<Eigen::StrictlyUpper>().setZero();
   detail::inverse_from_factor(L, Kinv_, work);
   Kinv_X_out_ = L.triangularView<Eigen::Lower>().solve(X_out_);
   L.triangularView<Eigen::Lower>().transpose().solveInPlace(Kinv_X_out_);
+  L_ = std::move(L);
+  Z_ = L_.triangularView<Eigen::Lower>().solve(X_out_);
 }
 
 DynamicsPrior DynamicsPrior::from_precomputed(Eigen::MatrixXd X_in, Eigen::MatrixXd X_out, LinearRbfKernel kernel,
@@ -64,6 +89,16 @@ DynamicsPrior DynamicsPrior::from_precomputed(Eigen::MatrixXd X_in, Eigen::Matri
   p.Kinv_ = std::move(Kinv);
   p.Kinv_X_out_ = std::move(Kinv_X_out);
   p.jitter_ = jitter;
+  // The window conditionals need the Cholesky factor, which files do not store: refactorise
+  // K_X + jitter I exactly as the constructor did (same values, so the same factor).
+  if (!p.X_in_.allFinite() || !p.X_out_.allFinite()) throw InvalidArgument("dynamics prior: non-finite latent positions");
+  Eigen::MatrixXd K;
+  p.kernel_.matrix(p.X_in_, K);
+  K.diagonal().array() += jitter;
+  if (!detail::cholesky_with_jitter(K, p.L_).ok)
+    throw InvalidArgument("dynamics prior: the stored " + dims(n, n) + " kernel matrix is not positive definite");
+  p.L_.triangularView<Eigen::StrictlyUpper>().setZero();
+  p.Z_ = p.L_.triangularView<Eigen::Lower>().solve(p.X_out_);
   return p;
 }
 
@@ -120,23 +155,46 @@ void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& prev
   w.X_in_new.resize(T, d);
   w.X_in_new.row(0) = previous.transpose();
   if (T > 1) w.X_in_new.bottomRows(T - 1) = window.topRows(T - 1);
+  if (!previous.allFinite() || !window.allFinite())
+    throw InvalidArgument("dynamics window: non-finite latent points");
   kernel_.cross_covariance(X_in_, w.X_in_new, w.Ks);
   kernel_.matrix(w.X_in_new, w.Kss, &w.terms_ss);
-  w.Q.noalias() = Kinv_ * w.Ks;
-  w.M.noalias() = w.Ks.transpose() * Kinv_X_out_;
+  // C = K_** - V^T V, V = L_X^-1 K_* (header: a Gram matrix instead of K_*^T K_X^-1 K_*).
+  const auto L = L_.triangularView<Eigen::Lower>();
+  const Eigen::MatrixXd V = L.solve(w.Ks);
+  w.Q = L.transpose().solve(V);
+  // M = K_*^T K_X^-1 X_out = V^T Z with Z = L_X^-1 X_out: products of moderate numbers, whereas
+  // K_X^-1 X_out grows like alpha4 and its product with K_* cancels.
+  w.M.noalias() = V.transpose() * Z_;
   w.E = w.X_out_new - w.M;
   w.C = w.Kss;
-  w.C.noalias() -= w.Ks.transpose() * w.Q;
+  w.C.noalias() -= V.transpose() * V;
   w.C = 0.5 * (w.C + w.C.transpose());
-  // The conditional covariance is at least the noise variance on its diagonal in exact
-  // arithmetic; a failed factorisation means the inputs are degenerate beyond repair.
-  if (!detail::cholesky_with_jitter(w.C, w.LC).ok)
-    throw InvalidArgument("dynamics window: the conditional covariance is not positive definite");
-  w.LC.triangularView<Eigen::StrictlyUpper>().setZero();
-  w.log_det = detail::log_det_from_factor(w.LC);
+  if (!w.C.allFinite() || !w.E.allFinite())
+    throw InvalidArgument("dynamics window: the conditional covariance is not finite (latent points too far away)");
+  // Floor the spectrum at the noise variance, its exact lower bound.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(w.C);
+  if (eig.info() != Eigen::Success)
+    throw InvalidArgument("dynamics window: no eigendecomposition of the conditional covariance");
+  const double noise = kernel_.noise_variance();
+  w.noise = noise;
+  w.U = eig.eigenvectors();
+  w.eigenvalues = eig.eigenvalues();
+  w.floored = w.eigenvalues.cwiseMax(noise);
+  w.any_floored = (w.eigenvalues.array() < noise).any();
+  w.C = w.U * w.floored.asDiagonal() * w.U.transpose();
+  w.C = 0.5 * (w.C + w.C.transpose());
+  w.log_det = w.floored.array().log().sum();
+  w.Cinv = w.U * w.floored.cwiseInverse().asDiagonal() * w.U.transpose();
+  w.Cinv = 0.5 * (w.Cinv + w.Cinv.transpose());
+  // L_C = R^T from A = diag(sqrt(l_f)) U^T = Q_A R, since C_f = A^T A = R^T R.
+  const Eigen::MatrixXd A = w.floored.cwiseSqrt().asDiagonal() * w.U.transpose();
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  Eigen::MatrixXd Rq = qr.matrixQR().triangularView<Eigen::Upper>();
+  for (Eigen::Index i = 0; i < T; ++i)
+    if (Rq(i, i) < 0) Rq.row(i) *= -1.0;
+  w.LC = Rq.transpose();
   w.R = w.LC.triangularView<Eigen::Lower>().solve(w.E);
-  Eigen::MatrixXd work;
-  detail::inverse_from_factor(w.LC, w.Cinv, work);
 }
 
 void DynamicsPrior::window_gradient(const Window& w, double lambda, bool trace_part, bool log_det_part,
@@ -153,6 +211,7 @@ void DynamicsPrior::window_gradient(const Window& w, double lambda, bool trace_p
     J_out = lambda * P;
     J_M = -lambda * P;
   }
+  G_C = w.floor_derivative(G_C);  // df/dC_f -> df/dC
   // df/dKs through M = Ks^T B and C = Kss - Ks^T K^-1 Ks.
   const Eigen::MatrixXd H = Kinv_X_out_ * J_M.transpose() - 2.0 * w.Q * G_C;  // N' x T
   Eigen::MatrixXd J_in = Eigen::MatrixXd::Zero(T, d);
@@ -229,7 +288,8 @@ void DynamicsPrior::window_residuals(const Eigen::Ref<const Eigen::VectorXd>& pr
         dC.row(u) -= q.transpose();
         dC.col(u) -= q;
       }
-      A = L.solve(L.solve(dC).transpose()).transpose();  // L^-1 dC L^-T (symmetric)
+      dC = w.floor_derivative(dC);                         // dC -> dC_f
+      A = L.solve(L.solve(dC).transpose()).transpose();  // L^-1 dC_f L^-T (symmetric)
       A.triangularView<Eigen::StrictlyUpper>().setZero();
       A.diagonal() *= 0.5;
       const Eigen::MatrixXd dR = L.solve(dE) - A * w.R;

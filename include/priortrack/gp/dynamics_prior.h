@@ -34,6 +34,30 @@
 // row-major (index t*d + c, i.e. frame by frame, as Ceres parameter blocks of size d).
 // With T = 1 the density is the one-step Gaussian N(x'_1; mu_X(x'_0), sigma_X^2(x'_0) I).
 //
+// Numerics of C. Writing K_X = F + I/alpha4 and K_** = F_** + I/alpha4 (F the noise-free
+// kernel values),
+//
+//   C = I/alpha4 + (F_** - K_*^T K_X^-1 K_*),
+//
+// and the bracket is the posterior covariance of the noise-free map at X'_in, positive
+// semi-definite: the spectrum of C is bounded below by the noise variance 1/alpha4 exactly.
+// A Balanced GPDM learns a tiny noise (alpha4 ~ 3e6 - 1e7 on the CMU walks), so C is a small
+// remainder of a subtraction of O(alpha1 + alpha3 |x|^2) terms. The window functions therefore
+// (1) form the subtracted term as V^T V with V = L_X^-1 K_* from the Cholesky factor L_X of
+// K_X (a Gram matrix, never the explicit inverse, whose rounding grows with cond(K_X) ~
+// alpha4) and the mean as M = V^T (L_X^-1 X_out) (K_X^-1 X_out grows like alpha4, and its
+// product with K_* cancels), (2) symmetrise, and (3) floor the eigenvalues of C at 1/alpha4,
+//
+//   C = U diag(l) U^T  ->  C_f = U diag(max(l_i, 1/alpha4)) U^T,
+//
+// which changes nothing in exact arithmetic and removes the negative or sub-noise eigenvalues
+// that rounding leaves. The factor L_C of C_f comes from a QR factorisation of
+// diag(sqrt(max(l, 1/alpha4))) U^T (no squaring), and ln|C_f| = sum ln max(l_i, 1/alpha4), so
+// they only fail for non-finite input (InvalidArgument). The gradients differentiate C_f as
+// computed: dC_f = U (Phi o (U^T dC U)) U^T (Daleckii-Krein), Phi_ij the divided difference
+// (f(l_i) - f(l_j)) / (l_i - l_j) of f(l) = max(l, 1/alpha4) (f'(l_i) when l_i = l_j), which is
+// the identity map when no eigenvalue is floored.
+//
 // Fair samples (fig. 6.3f) come in two kinds: kMarginal draws
 // x_t ~ N(mu_X(x_t-1), sigma_X^2(x_t-1) I) from the training GP alone; kSequential draws
 // exactly from the GP by adding every sampled transition to the conditioning set (a growing
@@ -105,6 +129,8 @@ class DynamicsPrior {
   void window_gradient(const Window& w, double lambda, bool trace_part, bool log_det_part, Eigen::MatrixXd& J) const;
 
   Eigen::MatrixXd X_in_, X_out_, Kinv_, Kinv_X_out_;
+  Eigen::MatrixXd L_;  ///< lower Cholesky factor of K_X + jitter I (window conditionals)
+  Eigen::MatrixXd Z_;  ///< L_^-1 X_out (window means)
   LinearRbfKernel kernel_;
   double jitter_ = 0.0;
 };
