@@ -1,0 +1,235 @@
+// The tracker end to end on real mocap, kept small: a Balanced GPDM learned from two subject-07
+// walks at 15 Hz (~40 poses, 60 learning iterations), synthetic observations of a third walk.
+// Checks what the tracker promises: it beats the `none` baseline with few joints, never
+// returns NaN, predicts through a total occlusion, interpolates between tracked frames when
+// the observations are faster than the prior, honours mean-pose mode, and the synthetic data
+// round-trips through the observation file.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <memory>
+
+#include "priortrack/core/error.h"
+
+#include "priortrack/gp/gpdm.h"
+#include "priortrack/io/motion_file.h"
+#include "priortrack/track/evaluation.h"
+#include "priortrack/track/prior_file.h"
+#include "priortrack/track/synth.h"
+#include "priortrack/track/tracker.h"
+#include "support/test_support.h"
+
+namespace priortrack {
+namespace {
+
+struct Shared {
+  TrackingPrior bgpdm;
+  Motion truth_source;  ///< 07_09 at 15 Hz
+  bool ok = false;
+};
+
+const Shared& shared() {
+  static const std::unique_ptr<Shared> s = [] {
+    auto s = std::make_unique<Shared>();
+    const auto a = testing::data_file("cmu/07/07_01.amc"), b = testing::data_file("cmu/07/07_02.amc"),
+               c = testing::data_file("cmu/07/07_09.amc");
+    if (!a || !b || !c) return s;
+    std::vector<Motion> train = {subsample_motion(load_motion(a->string()), 8), subsample_motion(load_motion(b->string()), 8)};
+    PoseLayoutOptions lo;
+    lo.parameterization = Parameterization::ExpMap;
+    PoseLayout layout(train[0].skeleton, lo);
+    Eigen::MatrixXd f0 = layout.encode_full(train[0]), f1 = layout.encode_full(train[1]);
+    Eigen::MatrixXd full(f0.rows() + f1.rows(), f0.cols());
+    full << f0, f1;
+    layout.fit(full);
+    gp::GpdmOptions go;
+    go.balanced = true;
+    go.optimizer.max_iterations = 60;
+    const gp::Gpdm model =
+        gp::Gpdm::learn(layout.reduce_rows(full), {static_cast<int>(f0.rows()), static_cast<int>(f1.rows())}, go);
+    ModelContext ctx;
+    ctx.skeleton = train[0].skeleton;
+    ctx.layout = layout;
+    ctx.template_dofs = train[0].frame(0);
+    ctx.fps = train[0].fps();
+    s->bgpdm = make_tracking_prior(ctx, model);
+    s->truth_source = subsample_motion(load_motion(c->string()), 8);
+    s->ok = true;
+    return s;
+  }();
+  return *s;
+}
+
+#define SHARED_OR_SKIP()                                                                                   \
+  const Shared& S = shared();                                                                              \
+  if (!S.ok) GTEST_SKIP() << "bundled mocap cmu/07 not found: set PRIORTRACK_DATA to the folder holding cmu/"
+
+ObservationSequence make_obs(const Motion& m, const std::string& joints, double noise, Motion* truth,
+                             std::vector<Occlusion> occlusions = {}) {
+  SynthOptions so;
+  so.joints = joints;
+  so.noise_px = noise;
+  so.no_global_motion = true;
+  so.occlusions = std::move(occlusions);
+  so.seed = 5;
+  return synthesize_observations(m, so, truth);
+}
+
+bool finite(const TrackResult& r) { return r.motion.frames.allFinite() && (r.latent.size() == 0 || r.latent.allFinite()); }
+
+TEST(TrackerRun, PriorBeatsTheBaselineOnThesisNine) {
+  SHARED_OR_SKIP();
+  Motion truth;
+  const ObservationSequence obs = make_obs(S.truth_source, "thesis9", 1.0, &truth);
+  TrackerOptions o;
+  o.sigma_e = 1.0;
+  const TrackResult with = track(S.bgpdm, obs, o);
+  const TrackResult without = track(make_none_prior(S.bgpdm.skeleton(), S.bgpdm.template_dofs), obs, o);
+  ASSERT_TRUE(finite(with));
+  ASSERT_TRUE(finite(without));
+  EXPECT_EQ(with.failed_frames, 0);
+  EvaluationOptions eo;
+  eo.observations = &obs;
+  const Evaluation ew = evaluate_motion(truth, with.motion, eo), en = evaluate_motion(truth, without.motion, eo);
+  EXPECT_LT(ew.mpjpe_mm, 60.0) << "B-GPDM on thesis9, 1 px";
+  EXPECT_LT(ew.mpjpe_mm * 2.0, en.mpjpe_mm) << "prior " << ew.mpjpe_mm << " mm vs none " << en.mpjpe_mm << " mm";
+  ASSERT_TRUE(ew.reproj_px.has_value());
+  EXPECT_LT(*ew.reproj_px, 3.0);
+  EXPECT_EQ(with.motion.num_frames(), obs.num_frames());
+  EXPECT_EQ(with.latent.rows(), obs.num_frames());
+}
+
+TEST(TrackerRun, TotalOcclusionIsPredictedByThePrior) {
+  SHARED_OR_SKIP();
+  Motion truth;
+  const int n = S.truth_source.num_frames();
+  const ObservationSequence obs = make_obs(S.truth_source, "thesis9", 1.0, &truth, {{n / 3, n / 3 + 8, {}}});
+  TrackerOptions o;
+  o.sigma_e = 1.0;
+  const TrackResult r = track(S.bgpdm, obs, o);
+  ASSERT_TRUE(finite(r));
+  for (int f = n / 3; f < n / 3 + 8; ++f) EXPECT_EQ(r.frames[static_cast<size_t>(f)].observed, 0) << f;
+  EvaluationOptions eo;
+  eo.first_frame = n / 3;
+  eo.last_frame = n / 3 + 8;
+  const Evaluation during = evaluate_motion(truth, r.motion, eo);
+  EXPECT_LT(during.mpjpe_mm, 150.0) << "the motion stays plausible through the gap";
+  // The pose keeps changing during the gap (prediction, not a frozen frame).
+  EXPECT_GT((r.motion.frames.row(n / 3 + 6) - r.motion.frames.row(n / 3 + 1)).norm(), 1e-3);
+}
+
+TEST(TrackerRun, FasterObservationsAreInterpolated) {
+  SHARED_OR_SKIP();
+  // 30 Hz observations against the 15 Hz prior: every 2nd frame is tracked.
+  const auto c = testing::data_file("cmu/07/07_09.amc");
+  Motion truth;
+  const Motion fast = subsample_motion(load_motion(c->string()).slice(0, 160), 4);
+  const ObservationSequence obs = make_obs(fast, "all", 0.5, &truth);
+  TrackerOptions o;
+  o.sigma_e = 1.0;
+  const TrackResult r = track(S.bgpdm, obs, o);
+  ASSERT_TRUE(finite(r));
+  EXPECT_EQ(r.frame_step, 2);
+  EXPECT_EQ(r.motion.num_frames(), obs.num_frames());
+  EXPECT_TRUE(r.frames[0].tracked);
+  EXPECT_FALSE(r.frames[1].tracked);
+  EvaluationOptions eo;
+  eo.observations = &obs;
+  EXPECT_LT(evaluate_motion(truth, r.motion, eo).mpjpe_mm, 60.0);
+}
+
+TEST(TrackerRun, MeanPoseModeStaysOnTheModel) {
+  SHARED_OR_SKIP();
+  Motion truth;
+  const ObservationSequence obs = make_obs(S.truth_source.slice(0, 12), "all", 0.0, &truth);
+  TrackerOptions o;
+  o.sigma_e = 10.0;
+  o.mode = TrackMode::MeanPose;
+  const TrackResult r = track(S.bgpdm, obs, o);
+  ASSERT_TRUE(finite(r));
+  // Every pose is mu_Y of its latent position: decoding mu_Y(x) gives the frame's joint angles
+  // (the root's channels are the global pose, not part of y).
+  gp::PosePrior::Workspace ws(*S.bgpdm.pose);
+  Eigen::VectorXd mu(S.bgpdm.pose_dim());
+  const int root_dofs = S.bgpdm.skeleton().joint(0).num_dofs();
+  for (int f = 0; f < r.motion.num_frames(); f += 3) {
+    S.bgpdm.pose->mean(r.latent.row(f).transpose(), ws, mu);
+    const Eigen::VectorXd frame = r.motion.frame(f);
+    const Eigen::VectorXd decoded = S.bgpdm.layout->decode(mu, frame);
+    const Eigen::Index n = frame.size() - root_dofs;
+    EXPECT_LT((decoded.tail(n) - frame.tail(n)).cwiseAbs().maxCoeff(), 1e-9) << "frame " << f;
+  }
+}
+
+TEST(TrackerRun, RejectsBadInputClearly) {
+  SHARED_OR_SKIP();
+  Motion truth;
+  ObservationSequence obs = make_obs(S.truth_source.slice(0, 5), "thesis9", 0.0, &truth);
+  TrackerOptions o;
+  o.window = 0;
+  EXPECT_THROW(track(S.bgpdm, obs, o), InvalidArgument);
+  o = TrackerOptions{};
+  ObservationSequence none = obs;
+  none.confidence.setZero();
+  try {
+    track(S.bgpdm, none, o);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("first frame"), std::string::npos) << e.what();
+  }
+  o.mode = TrackMode::MeanPose;
+  EXPECT_THROW(track(make_none_prior(S.bgpdm.skeleton()), obs, o), InvalidArgument);
+}
+
+TEST(TrackerRun, ObservationFileRoundTrip) {
+  SHARED_OR_SKIP();
+  Motion truth;
+  const ObservationSequence obs = make_obs(S.truth_source.slice(0, 6), "thesis9", 2.0, &truth, {{2, 4, {"left_knee"}}});
+  const auto path = testing::temp_dir("obs") / "o.json";
+  write_observations(path, obs);
+  const ObservationSequence back = read_observations(path);
+  EXPECT_EQ(back.joint_names, obs.joint_names);
+  EXPECT_EQ(back.joint_set, "thesis9");
+  EXPECT_LT((back.u - obs.u).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(back.confidence, obs.confidence);
+  const int knee = obs.joint_names[2] == "left_knee" ? 2 : -1;
+  ASSERT_GE(knee, 0);
+  EXPECT_FALSE(back.observed(2, knee));
+  EXPECT_TRUE(back.observed(1, knee));
+  EXPECT_NEAR(back.camera.fx, obs.camera.fx, 1e-9);
+}
+
+TEST(TrackerRun, MalformedObservationFilesNameTheProblem) {
+  const auto dir = testing::temp_dir("badobs");
+  auto expect_error = [&](const std::string& text, const std::string& needle, const std::string& what) {
+    const auto p = dir / "bad.json";
+    std::ofstream(p) << text;
+    try {
+      read_observations(p);
+      ADD_FAILURE() << what << ": expected ParseError";
+    } catch (const ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << what << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << what << ": " << e.what();
+    }
+  };
+  const std::string camera =
+      R"("camera": {"width": 640, "height": 480, "fx": 500, "fy": 500, "cx": 320, "cy": 240,
+         "camera_R_world": [[1,0,0],[0,1,0],[0,0,1]], "camera_t_world": [0,0,3000]})";
+  expect_error("{ not json", "valid JSON", "syntax");
+  expect_error(R"({"format": "other", "version": 1})", "priortrack-observations", "format");
+  expect_error(R"({"format": "priortrack-observations", "version": 1, )" + camera +
+                   R"(, "fps": 30, "joint_set": "thesis9", "joints": ["left_knee"], "frames": [[[1, 2, 1]], [[1, "x", 1]]]})",
+               "number", "bad number");
+  expect_error(R"({"format": "priortrack-observations", "version": 1, )" + camera +
+                   R"(, "fps": 30, "joint_set": "thesis9", "joints": ["left_knee"], "frames": [[[1, 2, 1], [3, 4, 1]]]})",
+               "1 [u, v, confidence] entries", "wrong joint count");
+  expect_error(R"({"format": "priortrack-observations", "version": 1, )" + camera +
+                   R"(, "fps": 30, "joint_set": "thesis9", "joints": ["left_knee"], "frames": [[[1, 2, 7]]]})",
+               "confidence", "confidence out of range");
+  expect_error(R"({"format": "priortrack-observations", "version": 1, )" + camera +
+                   R"(, "fps": 30, "joint_set": "thesis9", "joints": ["left_pinky"], "frames": [[[1, 2, 1]]]})",
+               "left_pinky", "unknown joint");
+}
+
+}  // namespace
+}  // namespace priortrack
