@@ -208,7 +208,8 @@ class Engine {
     const FrameVars& a = vars_[static_cast<size_t>(s - 1)];
     const FrameVars* b = s >= 2 ? &vars_[static_cast<size_t>(s - 2)] : nullptr;
     for (int i = 0; i < 3; ++i) v.z[i] = b ? 2 * a.z[i] - b->z[i] : a.z[i];
-    v.Q = b ? Eigen::Matrix3d(a.Q * b->Q.transpose() * a.Q) : a.Q;
+    // Without observations the orientation is held (see OrientationSmoothnessFunctor).
+    v.Q = b && obs_of(s).size() > 0 ? Eigen::Matrix3d(a.Q * b->Q.transpose() * a.Q) : a.Q;
     v.phi[0] = v.phi[1] = v.phi[2] = 0;
     recentre(v);
     switch (prior_.kind) {
@@ -477,8 +478,8 @@ class Engine {
         FrameVars& a = vars_[static_cast<size_t>(j - 2)];
         FrameVars& b = vars_[static_cast<size_t>(j - 1)];
         problem.AddResidualBlock(new detail::SecondDifferenceCost(3, opt_.sigma_z), nullptr, a.z, b.z, v.z);
-        problem.AddResidualBlock(detail::make_orientation_smoothness(&a.Q, &b.Q, &v.Q, opt_.sigma_o), nullptr, a.phi, b.phi,
-                                 v.phi);
+        problem.AddResidualBlock(detail::make_orientation_smoothness(&a.Q, &b.Q, &v.Q, opt_.sigma_o, fo.size() == 0), nullptr,
+                                 a.phi, b.phi, v.phi);
         if (!mean_pose_ && prior_.kind != PriorKind::Gpdm)
           problem.AddResidualBlock(new detail::SecondDifferenceCost(D_, opt_.sigma_y), nullptr, a.y.data(), b.y.data(),
                                    v.y.data());

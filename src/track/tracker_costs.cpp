@@ -357,7 +357,7 @@ bool OrientationSmoothnessFunctor::operator()(const T* phi_a, const T* phi_b, co
     return M3(R * Q.cast<T>());
   };
   const M3 a = rotation(phi_a, *Q_a), b = rotation(phi_b, *Q_b), c = rotation(phi_c, *Q_c);
-  const M3 predicted = b * a.transpose() * b;  // constant angular velocity
+  const M3 predicted = hold ? b : M3(b * a.transpose() * b);  // hold, or constant angular velocity
   const M3 e = c * predicted.transpose();
   T m[9];
   for (int cc = 0; cc < 3; ++cc)
@@ -369,9 +369,9 @@ bool OrientationSmoothnessFunctor::operator()(const T* phi_a, const T* phi_b, co
 }
 
 ceres::CostFunction* make_orientation_smoothness(const Eigen::Matrix3d* Q_a, const Eigen::Matrix3d* Q_b,
-                                                 const Eigen::Matrix3d* Q_c, double sigma) {
+                                                 const Eigen::Matrix3d* Q_c, double sigma, bool hold) {
   return new ceres::AutoDiffCostFunction<OrientationSmoothnessFunctor, 3, 3, 3, 3>(
-      new OrientationSmoothnessFunctor{Q_a, Q_b, Q_c, 1.0 / sigma});
+      new OrientationSmoothnessFunctor{Q_a, Q_b, Q_c, 1.0 / sigma, hold});
 }
 
 }  // namespace priortrack::detail

@@ -167,16 +167,19 @@ class SecondDifferenceCost final : public ceres::CostFunction {
   double inv_sigma_;
 };
 
-/// log(o_c (o_b o_a^T o_b)^T) / sigma with o_k = exp(phi_k) Q_k.
+/// log(o_c (o_b o_a^T o_b)^T) / sigma with o_k = exp(phi_k) Q_k (constant angular velocity);
+/// with hold = true, log(o_c o_b^T) / sigma (no rotation expected: used for frames without
+/// observations, where extrapolating the last angular velocity would spin the body).
 struct OrientationSmoothnessFunctor {
   const Eigen::Matrix3d* Q_a;
   const Eigen::Matrix3d* Q_b;
   const Eigen::Matrix3d* Q_c;
   double inv_sigma;
+  bool hold = false;
   template <typename T>
   bool operator()(const T* phi_a, const T* phi_b, const T* phi_c, T* residual) const;
 };
 ceres::CostFunction* make_orientation_smoothness(const Eigen::Matrix3d* Q_a, const Eigen::Matrix3d* Q_b,
-                                                 const Eigen::Matrix3d* Q_c, double sigma);
+                                                 const Eigen::Matrix3d* Q_c, double sigma, bool hold = false);
 
 }  // namespace priortrack::detail
