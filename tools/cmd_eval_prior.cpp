@@ -19,7 +19,8 @@
 // within sequences); learn_seconds (from the model context); files[] with the same figures per
 // file; mean_nearest_training_error, the error of the nearest-neighbour baseline (the nearest
 // training pose, unscaled metric) for comparison; training{} (with --training, or when no FILES are given) for the model's own training
-// poses (their root from the template). A pca-motion model file is passed to
+// poses (their root from the template); largest_entry_errors, the five pose entries with the
+// largest mean |y_j - mu_Y(x^)_j| (where an error comes from). A pca-motion model file is passed to
 // eval_prior_pca_motion().
 #include <Eigen/Core>
 #include <algorithm>
@@ -97,6 +98,7 @@ struct PoseResult {
   double error = 0;        ///< |y - mu_Y(x^)|
   double joint_mm = 0;     ///< mean joint-position error (mm)
   double nearest = 0;      ///< |y - y_i| for the nearest training pose y_i (the nearest-neighbour baseline)
+  Eigen::VectorXd residual;  ///< y - mu_Y(x^)
   int iterations = 0;
   bool converged = false;
 };
@@ -110,7 +112,7 @@ double percentile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
-nlohmann::json summarize(const std::vector<PoseResult>& results) {
+nlohmann::json summarize(const std::vector<PoseResult>& results, const std::vector<std::string>& entry_names) {
   std::vector<double> e, mm;
   double sum_e = 0, sum_mm = 0, iters = 0, conv = 0, sum_nn = 0;
   for (const PoseResult& r : results) {
@@ -132,6 +134,19 @@ nlohmann::json summarize(const std::vector<PoseResult>& results) {
   j["median_joint_error_mm"] = percentile(mm, 0.5);
   j["max_joint_error_mm"] = percentile(mm, 1.0);
   j["mean_nearest_training_error"] = sum_nn / n;
+  // Which pose entries the error comes from: the five largest mean |y_j - mu_Y(x^)_j|.
+  if (!results.empty() && static_cast<size_t>(results.front().residual.size()) == entry_names.size()) {
+    Eigen::VectorXd per_entry = Eigen::VectorXd::Zero(results.front().residual.size());
+    for (const PoseResult& r : results) per_entry += r.residual.cwiseAbs();
+    per_entry /= n;
+    std::vector<int> order(static_cast<size_t>(per_entry.size()));
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return per_entry[a] > per_entry[b]; });
+    nlohmann::json top = nlohmann::json::array();
+    for (size_t k = 0; k < std::min<size_t>(5, order.size()); ++k)
+      top.push_back({{"entry", entry_names[static_cast<size_t>(order[k])]}, {"mean_abs_error", per_entry[order[k]]}});
+    j["largest_entry_errors"] = top;
+  }
   j["mean_fit_iterations"] = iters / n;
   j["converged_fraction"] = conv / n;
   return j;
@@ -168,7 +183,8 @@ class Evaluator {
     PoseResult r;
     const gp::FitLatentResult fit = model_.fit(y);
     model_.prior().mean(fit.x, ws_, mean_);
-    r.error = (y - mean_).norm();
+    r.residual = y - mean_;
+    r.error = r.residual.norm();
     r.nearest = std::sqrt((training_.rowwise() - y.transpose()).rowwise().squaredNorm().minCoeff());
     r.iterations = fit.iterations;
     r.converged = fit.converged;
@@ -193,7 +209,10 @@ class Evaluator {
   std::unique_ptr<Kinematics> fk_;
 };
 
-Motion load_on_model_skeleton(const std::string& file, const EvalPriorArgs& a, const ModelContext& context) {
+// `transferred` / `residual_rad`: whether the motion was put onto the model's skeleton, and the
+// largest rotation misfit of that transfer (0 when exact).
+Motion load_on_model_skeleton(const std::string& file, const EvalPriorArgs& a, const ModelContext& context, bool* transferred,
+                              double* residual_rad) {
   MotionInputOptions input;
   input.asf = a.asf;
   input.bvh_unit_mm = a.bvh_unit_mm;
@@ -204,7 +223,9 @@ Motion load_on_model_skeleton(const std::string& file, const EvalPriorArgs& a, c
     same = m.skeleton.joint(i).name == s.joint(i).name && m.skeleton.joint(i).channels == s.joint(i).channels &&
            m.skeleton.joint(i).offset.isApprox(s.joint(i).offset, 1e-12) &&
            m.skeleton.joint(i).dof_frame.isApprox(s.joint(i).dof_frame, 1e-12);
-  return same ? m : transfer_to_skeleton(m, s);
+  *transferred = !same;
+  *residual_rad = 0;
+  return same ? m : transfer_to_skeleton(m, s, residual_rad);
 }
 
 void run_eval_prior(const EvalCliOptions& o) {
@@ -232,11 +253,23 @@ void run_eval_prior(const EvalCliOptions& o) {
   j["jumps"] = gp::count_jumps(model.latent(), model.lengths());
   j["median_latent_step"] = gp::median_step(model.latent(), model.lengths());
 
+  std::vector<std::string> names;  // pose-vector entry names (matrix models: column numbers)
+  if (model.context.layout)
+    names = model.context.layout->names();
+  else {
+    // The matrix's own column numbers: learn removed its constant columns.
+    const nlohmann::json extra = nlohmann::json::parse(model.context.extra_json.empty() ? "{}" : model.context.extra_json);
+    const std::vector<int> removed = extra.value("removed_columns", std::vector<int>());
+    for (int c = 0; static_cast<int>(names.size()) < model.prior().pose_dim(); ++c)
+      if (std::find(removed.begin(), removed.end(), c) == removed.end()) names.push_back("column " + std::to_string(c));
+  }
   std::vector<PoseResult> all;
   nlohmann::json files = nlohmann::json::array();
   std::vector<std::string> csv_rows;
   for (const std::string& file : a.files) {
-    const Motion m = load_on_model_skeleton(file, a, model.context);
+    bool transferred = false;
+    double residual = 0;
+    const Motion m = load_on_model_skeleton(file, a, model.context, &transferred, &residual);
     const Eigen::MatrixXd Y = model.context.layout->encode(m);
     std::vector<PoseResult> results;
     for (int i = 0; i < m.num_frames(); i += o.subsample) {
@@ -245,8 +278,10 @@ void run_eval_prior(const EvalCliOptions& o) {
       csv_rows.push_back(file + "," + std::to_string(i) + "," + std::to_string(results.back().error) + "," +
                          std::to_string(results.back().joint_mm));
     }
-    nlohmann::json f = summarize(results);
+    nlohmann::json f = summarize(results, names);
     f["file"] = file;
+    f["transferred"] = transferred;
+    f["transfer_residual_rad"] = residual;
     files.push_back(f);
     all.insert(all.end(), results.begin(), results.end());
     progress("eval-prior: " + file + ": " + std::to_string(results.size()) + " poses, mean error " +
@@ -261,10 +296,10 @@ void run_eval_prior(const EvalCliOptions& o) {
       csv_rows.push_back("training," + std::to_string(i) + "," + std::to_string(results.back().error) + "," +
                          std::to_string(results.back().joint_mm));
     }
-    j["training"] = summarize(results);
+    j["training"] = summarize(results, names);
     if (a.files.empty()) all = results;
   }
-  const nlohmann::json overall = summarize(all);
+  const nlohmann::json overall = summarize(all, names);
   for (auto it = overall.begin(); it != overall.end(); ++it) j[it.key()] = it.value();
   j["files"] = files;
   j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

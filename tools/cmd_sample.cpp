@@ -15,6 +15,8 @@
 //    so that a sampled walk advances like the training walks instead of walking in place;
 //  * the motion is written on the model's (root-canonicalised) training skeleton at the model's
 //    pose rate (source rate / subsample).
+// A trajectory that diverges (the linear part of the dynamics kernel extrapolates without
+// bound far from the data) is an error, not a motion of non-finite numbers.
 // An sgplvm has no dynamics: sampling it is refused with a clear error (a random walk in its
 // latent space would not be a motion model). pca-motion models are passed to sample_pca_motion().
 //
@@ -96,6 +98,12 @@ void run_sample(const SampleCliOptions& o) {
 
   const Eigen::VectorXd x0 = model.latent_positions().row(o.start_pose).transpose();
   const Eigen::MatrixXd X = model.dynamics().sample(x0, a.frames - 1, a.seed, mode);
+  for (Eigen::Index t = 0; t < X.rows(); ++t)
+    if (!X.row(t).allFinite())
+      throw InvalidArgument("sample: the latent trajectory of " + a.model + " diverged (non-finite at frame " + std::to_string(t) +
+                            ", seed " + std::to_string(a.seed) + ", mode " + a.mode +
+                            "): far from the training data the dynamics' linear kernel term extrapolates without bound; "
+                            "try --mode mean, another seed, or a model learned for longer");
   const Eigen::MatrixXd poses = model.mean_poses(X);
   Motion m;
   m.skeleton = context.skeleton;

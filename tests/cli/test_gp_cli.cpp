@@ -225,6 +225,10 @@ TEST(GpCli, LearnsFromAPlainMatrix) {
   const CliResult sample = run_cli({"sample", "--model", model.string(), "--out", (dir / "s.bvh").string()});
   EXPECT_NE(sample.exit_code, 0);
   EXPECT_NE(sample.err.find("plain matrix"), std::string::npos) << describe(sample);
+  const CliResult track = run_cli({"track", "--prior", model.string(), "--obs", (dir / "none.json").string(), "--out",
+                                   (dir / "t.bvh").string()});
+  EXPECT_NE(track.exit_code, 0);
+  EXPECT_NE(track.err.find("plain matrix"), std::string::npos) << describe(track);
   // Its own training rows can still be evaluated (pose-vector errors; no 3-D figure).
   const CliResult own = run_cli({"eval-prior", "--model", model.string(), "--json"});
   ASSERT_EQ(own.exit_code, 0) << describe(own);
