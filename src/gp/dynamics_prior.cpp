@@ -143,7 +143,8 @@ double DynamicsPrior::variance(const Eigen::Ref<const Eigen::VectorXd>& x, Works
 }
 
 void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& previous,
-                                   const Eigen::Ref<const Eigen::MatrixXd>& window, Window& w) const {
+                                   const Eigen::Ref<const Eigen::MatrixXd>& window, Window& w,
+                                   bool for_derivatives) const {
   const Eigen::Index d = latent_dim();
   if (previous.size() != d || window.cols() != d || window.rows() < 1)
     throw InvalidArgument("dynamics window: expected a previous point of size " + std::to_string(d) +
@@ -162,7 +163,7 @@ void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& prev
   // C = K_** - V^T V, V = L_X^-1 K_* (header: a Gram matrix instead of K_*^T K_X^-1 K_*).
   const auto L = L_.triangularView<Eigen::Lower>();
   const Eigen::MatrixXd V = L.solve(w.Ks);
-  w.Q = L.transpose().solve(V);
+  if (for_derivatives) w.Q = L.transpose().solve(V);  // K_X^-1 K_*: only the derivatives need it
   // M = K_*^T K_X^-1 X_out = V^T Z with Z = L_X^-1 X_out: products of moderate numbers, whereas
   // K_X^-1 X_out grows like alpha4 and its product with K_* cancels.
   w.M.noalias() = V.transpose() * Z_;
@@ -233,7 +234,7 @@ double DynamicsPrior::window_energy(const Eigen::Ref<const Eigen::VectorXd>& pre
                                     Eigen::MatrixXd* J_window) const {
   if (!(lambda > 0)) throw InvalidArgument("dynamics window: expected lambda > 0, found " + std::to_string(lambda));
   Window w;
-  compute_window(previous, window, w);
+  compute_window(previous, window, w, J_window != nullptr);
   if (J_window) window_gradient(w, lambda, true, true, *J_window);
   return lambda * (0.5 * static_cast<double>(latent_dim()) * w.log_det + 0.5 * w.R.squaredNorm());
 }
@@ -243,7 +244,7 @@ double DynamicsPrior::window_log_det(const Eigen::Ref<const Eigen::VectorXd>& pr
                                      Eigen::MatrixXd* J_window) const {
   if (!(lambda > 0)) throw InvalidArgument("dynamics window: expected lambda > 0, found " + std::to_string(lambda));
   Window w;
-  compute_window(previous, window, w);
+  compute_window(previous, window, w, J_window != nullptr);
   if (J_window) window_gradient(w, lambda, false, true, *J_window);
   return lambda * 0.5 * static_cast<double>(latent_dim()) * w.log_det;
 }
@@ -253,7 +254,24 @@ void DynamicsPrior::window_residuals(const Eigen::Ref<const Eigen::VectorXd>& pr
                                      Eigen::MatrixXd* J_r_window) const {
   if (!(lambda > 0)) throw InvalidArgument("dynamics window: expected lambda > 0, found " + std::to_string(lambda));
   Window w;
-  compute_window(previous, window, w);
+  compute_window(previous, window, w, J_r_window != nullptr);
+  window_residuals(w, lambda, r, J_r_window);
+}
+
+double DynamicsPrior::window_residuals_and_log_det(const Eigen::Ref<const Eigen::VectorXd>& previous,
+                                                   const Eigen::Ref<const Eigen::MatrixXd>& window, double lambda,
+                                                   Eigen::VectorXd& r, Eigen::MatrixXd* J_r_window,
+                                                   Eigen::MatrixXd* J_log_det_window) const {
+  if (!(lambda > 0)) throw InvalidArgument("dynamics window: expected lambda > 0, found " + std::to_string(lambda));
+  Window w;
+  compute_window(previous, window, w, J_r_window != nullptr || J_log_det_window != nullptr);
+  window_residuals(w, lambda, r, J_r_window);
+  if (J_log_det_window) window_gradient(w, lambda, false, true, *J_log_det_window);
+  return lambda * 0.5 * static_cast<double>(latent_dim()) * w.log_det;
+}
+
+void DynamicsPrior::window_residuals(const Window& w, double lambda, Eigen::VectorXd& r,
+                                     Eigen::MatrixXd* J_r_window) const {
   const Eigen::Index T = w.T, d = latent_dim();
   const double s = std::sqrt(lambda);
   r.resize(T * d);

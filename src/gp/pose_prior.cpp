@@ -142,7 +142,7 @@ void PosePrior::mean(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, 
 
 double PosePrior::variance(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::VectorXd* J_var_x) const {
   kernel_.cross_covariance(X_, x, ws.k);
-  ws.Kinv_k.noalias() = Kinv_ * ws.k;
+  ws.Kinv_k.noalias() = Kinv_.selfadjointView<Eigen::Lower>() * ws.k;  // reads half of K^-1
   bool clamped = false;
   const double var = clamp_variance(kernel_.self_covariance() - ws.k.dot(ws.Kinv_k), &clamped);
   if (J_var_x) {
@@ -160,7 +160,7 @@ double PosePrior::variance(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace
 double PosePrior::predict(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::Ref<Eigen::VectorXd> y,
                           Eigen::MatrixXd* J_mean_x, Eigen::VectorXd* J_var_x) const {
   kernel_.cross_covariance(X_, x, ws.k);
-  ws.Kinv_k.noalias() = Kinv_ * ws.k;
+  ws.Kinv_k.noalias() = Kinv_.selfadjointView<Eigen::Lower>() * ws.k;  // reads half of K^-1
   y = mean_;
   y.noalias() += Kinv_Y_.transpose() * ws.k;
   bool clamped = false;

@@ -275,6 +275,14 @@ TEST(DynamicsPrior, WindowGradientsAndResidualsMatchCentralDifferences) {
           },
           flat);
       EXPECT_TRUE(jacobians_match(J_r, num_J_r, 1e-6, "dr/dwindow " + name));
+      // The combined call (one factorisation) gives exactly the separate results.
+      Eigen::VectorXd r2;
+      Eigen::MatrixXd J_r2, J_logdet2;
+      const double logdet2 = dyn.window_residuals_and_log_det(x0, window, lambda, r2, &J_r2, &J_logdet2);
+      EXPECT_DOUBLE_EQ(logdet2, logdet) << name;
+      EXPECT_LT((r2 - r).norm(), 1e-14 * (1 + r.norm())) << name;
+      EXPECT_LT((J_r2 - J_r).norm(), 1e-12 * (1 + J_r.norm())) << name;
+      EXPECT_LT((J_logdet2 - J_logdet).norm(), 1e-12 * (1 + J_logdet.norm())) << name;
       // Gauss-Newton consistency: J^T r + d(logdet) = dE.
       EXPECT_LT((J_r.transpose() * r + flatten(J_logdet) - flatten(J_energy)).norm(), 1e-8 * (1 + J_energy.norm()))
           << name;

@@ -118,6 +118,13 @@ class DynamicsPrior {
   double window_log_det(const Eigen::Ref<const Eigen::VectorXd>& previous, const Eigen::Ref<const Eigen::MatrixXd>& window,
                         double lambda, Eigen::MatrixXd* J_window = nullptr) const;
 
+  /// window_residuals and window_log_det from one evaluation of the window conditionals (the
+  /// tracker needs both at every step); returns lambda d/2 ln|C|.
+  double window_residuals_and_log_det(const Eigen::Ref<const Eigen::VectorXd>& previous,
+                                      const Eigen::Ref<const Eigen::MatrixXd>& window, double lambda,
+                                      Eigen::VectorXd& r, Eigen::MatrixXd* J_r_window = nullptr,
+                                      Eigen::MatrixXd* J_log_det_window = nullptr) const;
+
   /// A trajectory of `steps` + 1 rows starting at x0 (row 0), drawn with `seed`.
   Eigen::MatrixXd sample(const Eigen::Ref<const Eigen::VectorXd>& x0, int steps, std::uint64_t seed,
                          DynamicsSampling mode) const;
@@ -125,8 +132,9 @@ class DynamicsPrior {
  private:
   struct Window;
   void compute_window(const Eigen::Ref<const Eigen::VectorXd>& previous, const Eigen::Ref<const Eigen::MatrixXd>& window,
-                      Window& w) const;
+                      Window& w, bool for_derivatives) const;
   void window_gradient(const Window& w, double lambda, bool trace_part, bool log_det_part, Eigen::MatrixXd& J) const;
+  void window_residuals(const Window& w, double lambda, Eigen::VectorXd& r, Eigen::MatrixXd* J_r_window) const;
 
   Eigen::MatrixXd X_in_, X_out_, Kinv_, Kinv_X_out_;
   Eigen::MatrixXd L_;  ///< lower Cholesky factor of K_X + jitter I (window conditionals)
