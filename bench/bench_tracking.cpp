@@ -16,6 +16,7 @@
 #include "priortrack/core/allocator.h"
 #include "priortrack/core/data_path.h"
 #include "priortrack/gp/gpdm.h"
+#include "priortrack/io/model_context.h"
 #include "priortrack/io/motion_file.h"
 #include "priortrack/track/prior_file.h"
 #include "priortrack/track/synth.h"
@@ -43,31 +44,12 @@ const Setup& setup() {
     }
     const auto test = find_data("cmu/07/07_11.amc");
     if (!test) return s;
-    PoseLayoutOptions lo;
-    lo.parameterization = Parameterization::ExpMap;
-    PoseLayout layout(train[0].skeleton, lo);
-    std::vector<Eigen::MatrixXd> parts;
-    std::vector<int> lengths;
-    Eigen::Index rows = 0;
-    for (const Motion& m : train) {
-      parts.push_back(layout.encode_full(m));
-      lengths.push_back(m.num_frames());
-      rows += parts.back().rows();
-    }
-    Eigen::MatrixXd full(rows, layout.full_size());
-    rows = 0;
-    for (const auto& p : parts) full.middleRows(rows, p.rows()) = p, rows += p.rows();
-    layout.fit(full);
+    const TrainingPoses training = encode_training_motions(train, Parameterization::ExpMap);
     gp::GpdmOptions go;
     go.balanced = true;
     go.optimizer.max_iterations = 300;
-    const gp::Gpdm model = gp::Gpdm::learn(layout.reduce_rows(full), lengths, go);
-    ModelContext ctx;
-    ctx.skeleton = train[0].skeleton;
-    ctx.layout = layout;
-    ctx.template_dofs = train[0].frame(0);
-    ctx.fps = train[0].fps();
-    s->bgpdm = make_tracking_prior(ctx, model);
+    const gp::Gpdm model = gp::Gpdm::learn(training.poses, training.context.sequence_lengths, go);
+    s->bgpdm = make_tracking_prior(training.context, model);
     s->none = make_none_prior(train[0].skeleton, train[0].frame(0));
     s->training_poses = model.size();
     SynthOptions so;

@@ -50,6 +50,7 @@
 #include "priortrack/motion/cycles.h"
 #include "priortrack/motion/normalize.h"
 #include "priortrack/motion/pose_layout.h"
+#include "priortrack/motion/resample.h"
 
 namespace priortrack::cli {
 namespace {
@@ -148,16 +149,6 @@ struct TrainingMotions {
   double max_transfer_residual_rad = 0;
   std::vector<std::string> transferred_files;
 };
-
-Motion subsample_motion(const Motion& m, int k) {
-  if (k == 1) return m;
-  Motion out = m;
-  const int n = (m.num_frames() + k - 1) / k;
-  out.frames.resize(n, m.frames.cols());
-  for (int i = 0; i < n; ++i) out.frames.row(i) = m.frames.row(i * k);
-  out.frame_time = m.frame_time * k;
-  return out;
-}
 
 // Runs of consecutive complete cycles as [start, end) frame ranges.
 std::vector<std::pair<int, int>> cycle_runs(const CycleDetection& d) {
@@ -418,36 +409,22 @@ void run_learn(LearnArgs a) {
     if (a.files.empty()) throw InvalidArgument("learn: expected motion files (or --matrix FILE), found none");
     if (!a.sequence_lengths.empty()) throw InvalidArgument("learn: --sequence-lengths goes with --matrix (each motion file is one sequence)");
     const TrainingMotions t = load_training_motions(a);
-    PoseLayoutOptions lo;
-    lo.parameterization = parse_parameterization(a.param);
-    PoseLayout layout(t.skeleton, lo);
-    std::vector<Eigen::MatrixXd> blocks;
-    Eigen::Index total = 0;
-    for (const SequenceSource& s : t.sequences) {
-      blocks.push_back(layout.encode_full(s.motion));
-      total += blocks.back().rows();
-      lengths.push_back(s.motion.num_frames());
-    }
-    Eigen::MatrixXd full(total, layout.full_size());
-    Eigen::Index r = 0;
-    for (const Eigen::MatrixXd& b : blocks) {
-      full.middleRows(r, b.rows()) = b;
-      r += b.rows();
-    }
-    const int removed = layout.drop_constant_entries(full);
-    layout.set_mean(layout.reduce_rows(full).colwise().mean().transpose());
-    poses = layout.reduce_rows(full);
+    std::vector<Motion> motions;
+    for (const SequenceSource& s : t.sequences) motions.push_back(s.motion);
+    const Parameterization parameterization = parse_parameterization(a.param);
+    TrainingPoses training = encode_training_motions(motions, parameterization);
+    poses = std::move(training.poses);
+    context = std::move(training.context);
+    context.training_files = a.files;
+    lengths = context.sequence_lengths;
+    const PoseLayout& layout = *context.layout;
+    const int removed = layout.full_size() - layout.size();
     std::vector<std::string> removed_names;
     for (int i = 0; i < layout.full_size(); ++i)
       if (layout.dropped_value(i)) removed_names.push_back(layout.full_entries()[static_cast<size_t>(i)].name);
 
     const Eigen::Vector3d up = detect_up_axis(t.sequences.front().motion);
     const Eigen::Vector3d velocity = root_velocity(t, up);
-    context.skeleton = t.skeleton;
-    context.layout = layout;
-    context.template_dofs = t.sequences.front().motion.frame(0);
-    context.fps = t.source_fps / a.subsample;
-    context.training_files = a.files;
     nlohmann::json seqs = nlohmann::json::array();
     for (const SequenceSource& s : t.sequences)
       seqs.push_back({{"file", s.file}, {"start", s.start}, {"end", s.end}, {"poses", s.motion.num_frames()}});
@@ -466,7 +443,7 @@ void run_learn(LearnArgs a) {
     data["transferred_files"] = t.transferred_files;
     data["max_transfer_residual_rad"] = t.max_transfer_residual_rad;
     progress("learn: " + std::to_string(t.sequences.size()) + " sequence(s), " + std::to_string(poses.rows()) + " poses at " +
-             std::to_string(context.fps) + " Hz, " + std::string(parameterization_name(lo.parameterization)) + " layout: " +
+             std::to_string(context.fps) + " Hz, " + std::string(parameterization_name(parameterization)) + " layout: " +
              std::to_string(layout.size()) + " of " + std::to_string(layout.full_size()) + " entries (" + std::to_string(removed) +
              " constant ones removed)");
   }

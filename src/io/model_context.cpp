@@ -60,4 +60,51 @@ ModelContext decode_model_context(const std::string& layout_json, const std::str
   return c;
 }
 
+TrainingPoses encode_training_motions(const std::vector<Motion>& motions, Parameterization parameterization) {
+  if (motions.empty()) throw InvalidArgument("training motions: expected at least one motion, found none");
+  const Skeleton& skeleton = motions.front().skeleton;
+  const auto label = [](const Motion& m, size_t i) {
+    return m.source.empty() ? "training motion " + std::to_string(i) : m.source;
+  };
+  for (size_t i = 0; i < motions.size(); ++i) {
+    const Motion& m = motions[i];
+    bool same = m.skeleton.num_dofs() == skeleton.num_dofs() && m.skeleton.num_joints() == skeleton.num_joints();
+    for (int j = 0; same && j < skeleton.num_joints(); ++j) same = m.skeleton.joint(j).name == skeleton.joint(j).name;
+    if (!same)
+      throw InvalidArgument(label(m, i) + ": expected the skeleton of " + label(motions.front(), 0) + " (" +
+                            std::to_string(skeleton.num_joints()) + " joints, " + std::to_string(skeleton.num_dofs()) +
+                            " DOFs), found " + std::to_string(m.skeleton.num_joints()) + " joints, " +
+                            std::to_string(m.skeleton.num_dofs()) + " DOFs: transfer it first (io/convert.h)");
+    if (m.num_frames() < 1) throw InvalidArgument(label(m, i) + ": expected at least one frame, found none");
+  }
+  PoseLayoutOptions options;
+  options.parameterization = parameterization;
+  PoseLayout layout(skeleton, options);
+  std::vector<Eigen::MatrixXd> blocks;
+  std::vector<int> lengths;
+  Eigen::Index total = 0;
+  for (const Motion& m : motions) {
+    blocks.push_back(layout.encode_full(m));
+    total += blocks.back().rows();
+    lengths.push_back(m.num_frames());
+  }
+  Eigen::MatrixXd full(total, layout.full_size());
+  Eigen::Index row = 0;
+  for (const Eigen::MatrixXd& b : blocks) {
+    full.middleRows(row, b.rows()) = b;
+    row += b.rows();
+  }
+  layout.fit(full);
+  TrainingPoses out;
+  out.poses = layout.reduce_rows(full);
+  out.context.skeleton = skeleton;
+  out.context.layout = std::move(layout);
+  out.context.template_dofs = motions.front().frame(0);
+  out.context.fps = motions.front().fps();
+  out.context.sequence_lengths = std::move(lengths);
+  for (const Motion& m : motions)
+    if (!m.source.empty()) out.context.training_files.push_back(m.source);
+  return out;
+}
+
 }  // namespace priortrack

@@ -13,6 +13,17 @@
 
 namespace priortrack {
 
+Motion subsample_motion(const Motion& motion, int k) {
+  if (k < 1) throw InvalidArgument("subsample factor must be >= 1, found " + std::to_string(k));
+  if (k == 1) return motion;
+  Motion out = motion;
+  const int n = (motion.num_frames() + k - 1) / k;
+  out.frames.resize(n, motion.frames.cols());
+  for (int i = 0; i < n; ++i) out.frames.row(i) = motion.frames.row(i * k);
+  out.frame_time = motion.frame_time * k;
+  return out;
+}
+
 namespace {
 
 std::string where(const Motion& m) { return m.source.empty() ? std::string("motion") : m.source; }

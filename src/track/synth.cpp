@@ -63,17 +63,6 @@ bool SynthOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Motion subsample_motion(const Motion& motion, int k) {
-  if (k < 1) throw InvalidArgument("subsample factor must be >= 1, found " + std::to_string(k));
-  if (k == 1) return motion;
-  Motion out = motion;
-  const int n = (motion.num_frames() + k - 1) / k;
-  out.frames.resize(n, motion.frames.cols());
-  for (int i = 0; i < n; ++i) out.frames.row(i) = motion.frames.row(i * k);
-  out.frame_time = motion.frame_time * k;
-  return out;
-}
-
 Motion remove_global_motion(const Motion& motion) {
   Motion out = motion;
   if (motion.num_frames() == 0) return out;

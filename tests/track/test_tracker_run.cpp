@@ -12,6 +12,7 @@
 #include "priortrack/core/error.h"
 
 #include "priortrack/gp/gpdm.h"
+#include "priortrack/io/model_context.h"
 #include "priortrack/io/motion_file.h"
 #include "priortrack/track/evaluation.h"
 #include "priortrack/track/prior_file.h"
@@ -35,24 +36,12 @@ const Shared& shared() {
                c = testing::data_file("cmu/07/07_09.amc");
     if (!a || !b || !c) return s;
     std::vector<Motion> train = {subsample_motion(load_motion(a->string()), 8), subsample_motion(load_motion(b->string()), 8)};
-    PoseLayoutOptions lo;
-    lo.parameterization = Parameterization::ExpMap;
-    PoseLayout layout(train[0].skeleton, lo);
-    Eigen::MatrixXd f0 = layout.encode_full(train[0]), f1 = layout.encode_full(train[1]);
-    Eigen::MatrixXd full(f0.rows() + f1.rows(), f0.cols());
-    full << f0, f1;
-    layout.fit(full);
+    const TrainingPoses training = encode_training_motions(train, Parameterization::ExpMap);
     gp::GpdmOptions go;
     go.balanced = true;
     go.optimizer.max_iterations = 60;
-    const gp::Gpdm model =
-        gp::Gpdm::learn(layout.reduce_rows(full), {static_cast<int>(f0.rows()), static_cast<int>(f1.rows())}, go);
-    ModelContext ctx;
-    ctx.skeleton = train[0].skeleton;
-    ctx.layout = layout;
-    ctx.template_dofs = train[0].frame(0);
-    ctx.fps = train[0].fps();
-    s->bgpdm = make_tracking_prior(ctx, model);
+    const gp::Gpdm model = gp::Gpdm::learn(training.poses, training.context.sequence_lengths, go);
+    s->bgpdm = make_tracking_prior(training.context, model);
     s->truth_source = subsample_motion(load_motion(c->string()), 8);
     s->ok = true;
     return s;

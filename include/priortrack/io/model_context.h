@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "priortrack/body/skeleton.h"
+#include "priortrack/motion/motion.h"
+#include "priortrack/motion/parameterization.h"
 #include "priortrack/motion/pose_layout.h"
 
 namespace priortrack {
@@ -31,6 +33,19 @@ struct ModelContext {
   double learn_seconds = 0.0;
   std::string extra_json = "{}";      ///< free-form JSON object (options, labels, ...)
 };
+
+/// Training poses of a prior and the context that goes with them.
+struct TrainingPoses {
+  ModelContext context;   ///< skeleton, layout (mean set), template DOFs, fps, sequence lengths
+  Eigen::MatrixXd poses;  ///< reduced pose vectors of all motions, stacked (rows = frames)
+};
+
+/// Encodes motions that share one skeleton (same DOF count and joint names as the first) in
+/// `parameterization`: the layout drops the entries that never vary over all motions (ch.
+/// 5.1.2) and takes the mean of the kept ones (ch. 5.1.1); each motion is one sequence. The
+/// context's template is the first frame of the first motion and its fps that motion's rate.
+/// Throws InvalidArgument naming the motion that does not fit.
+TrainingPoses encode_training_motions(const std::vector<Motion>& motions, Parameterization parameterization);
 
 /// The two metadata strings of a model file.
 std::string model_context_layout_json(const ModelContext& context);

@@ -47,6 +47,9 @@
 
 namespace priortrack {
 
+/// Every k-th frame (frames 0, k, 2k, ...), frame time scaled by k; k >= 1.
+Motion subsample_motion(const Motion& motion, int k);
+
 /// mu_n for n = 0 .. M-1 (eq. 4.3 with 0-based n: mu_n = n / (M - 1)); M >= 2.
 std::vector<double> sample_phases(int num_samples);
 

@@ -17,6 +17,7 @@
 
 #include "priortrack/body/camera.h"
 #include "priortrack/motion/motion.h"
+#include "priortrack/motion/resample.h"  // subsample_motion
 #include "priortrack/track/observations.h"
 
 namespace priortrack {
@@ -47,9 +48,6 @@ struct SynthOptions {
 /// The motion with its horizontal root translation held at frame 0 (up axis estimated from
 /// the frame-0 pose).
 Motion remove_global_motion(const Motion& motion);
-
-/// Every k-th frame of a motion (frame time scaled by k).
-Motion subsample_motion(const Motion& motion, int k);
 
 /// Projects the motion's joints. `effective_truth` (optional) receives the motion that was
 /// projected (after remove_global_motion when asked), for evaluation.
