@@ -24,3 +24,9 @@ foreach(area IN LISTS PRIORTRACK_TEST_AREAS)
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
   endif()
 endforeach()
+
+# find_package(priortrack) from an installed tree, by a downstream project (tests/install).
+add_test(NAME install.find_package_consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
+set_tests_properties(install.find_package_consumer PROPERTIES LABELS install TIMEOUT 300)
