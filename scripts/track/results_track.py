@@ -182,6 +182,20 @@ def main():
               f"per frame ({res['bgpdm'][1]['tracked_fps']:.0f} frames/s without the occlusion). `bench_tracking` measures it "
               "in isolation.\n")
 
+    bench = os.path.join(args.build, "bench", "bench_tracking")
+    if os.path.exists(bench):
+        out, _ = sh([bench, "--benchmark_format=json"], R.log)
+        runs = {b["name"].split("/")[0]: b for b in json.loads(out)["benchmarks"]}
+        b_fps = runs["BM_TrackBalancedGpdm"]["frames/s"]
+        n_fps = runs["BM_TrackNone"]["frames/s"]
+        md.append(f"`bench_tracking` (Google Benchmark, one core, same process): B-GPDM with "
+                  f"{int(runs['BM_TrackBalancedGpdm']['training_poses'])} training poses tracks 07_11 (thesis9, 1 px) at "
+                  f"**{b_fps:.0f} frames/s** ({runs['BM_TrackBalancedGpdm']['iterations/frame']:.1f} iterations/frame; "
+                  f"target >= 100), the `none` prior at {n_fps:.0f} frames/s "
+                  f"({runs['BM_TrackNone']['iterations/frame']:.1f} iterations/frame): ratio B-GPDM / none = "
+                  f"{b_fps / n_fps:.2f}. The machine is shared, so absolute rates vary by ~30% between runs; the ratio "
+                  "is measured in one process.\n")
+
     if not args.quick:
         table(R, md, models, train, heldout, other, training_trial)
         multi_subject(R, md, data)
