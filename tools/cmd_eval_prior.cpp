@@ -103,15 +103,6 @@ struct PoseResult {
   bool converged = false;
 };
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t i = static_cast<size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
-
 nlohmann::json summarize(const std::vector<PoseResult>& results, const std::vector<std::string>& entry_names) {
   std::vector<double> e, mm;
   double sum_e = 0, sum_mm = 0, iters = 0, conv = 0, sum_nn = 0;

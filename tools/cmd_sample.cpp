@@ -61,15 +61,6 @@ Eigen::Vector3d json_vector(const nlohmann::json& extra, const char* key) {
   return Eigen::Vector3d(extra[key][0].get<double>(), extra[key][1].get<double>(), extra[key][2].get<double>());
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t i = static_cast<size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
-
 void run_sample(const SampleCliOptions& o) {
   const SampleArgs& a = o.args;
   const std::string type = gp::model_file_type(a.model);

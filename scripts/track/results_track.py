@@ -171,7 +171,9 @@ def main():
     md.append("07_11, thesis9, 1 px noise, every joint missing in frames 20-59 (40 frames = 1.3 s at 30 Hz), B-GPDM:\n")
     md.append(f"- mean error in the 10 frames before: {before:.1f} mm; during the gap: {during:.1f} mm "
               f"(max {max(err[20:60]):.1f}); after: {', '.join(f'{v:.0f}' for v in after)} mm")
-    md.append(f"- back to <= 1.5x the pre-occlusion level {'after ' + str(recovered) + ' frame(s)' if recovered is not None else 'not within 10 frames'} "
+    when = ("not within 10 frames" if recovered is None else "at the first observed frame after the gap" if recovered == 0
+            else f"{recovered} frame(s) after the gap")
+    md.append(f"- back to <= 1.5x the pre-occlusion level ({1.5 * before:.1f} mm) {when} "
               f"(target: within 10 frames)\n")
     md.append("![error per frame with the occlusion shaded](../images/track_occlusion.png)\n")
 
