@@ -45,7 +45,7 @@ void run_eval(const EvalCliOptions& o) {
         else ++f;
       }
     }
-    write_series_png(o.plot, per_frame, shaded, "3D joint error per frame (" + o.result + ")", "mm");
+    write_series_png(o.plot, per_frame, shaded, "3D joint error per frame (" + std::filesystem::path(o.result).filename().string() + ")", "mm");
   }
   if (!o.overlay.empty()) {
     if (!obs) throw InvalidArgument("--overlay needs --obs (the camera and the 2D points)");
