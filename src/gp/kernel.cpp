@@ -29,18 +29,35 @@ inline double row_dot(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Index i
   return s;
 }
 
-// Squared distances (lower triangle by scalar loops — d is small — then mirrored) and the unit
-// RBF E = exp(-gamma/2 R2), evaluated with Eigen's vectorised exp.
+// Squared distances and the unit RBF E = exp(-gamma/2 R2), both exactly symmetric: the lower
+// triangle is computed (points read as contiguous columns of X^T; the exponential vectorised
+// over column segments) and mirrored, so each pair costs one distance and one exp.
 void fill_terms(const Eigen::Ref<const Eigen::MatrixXd>& X, double gamma, KernelTerms& t) {
-  const Eigen::Index n = X.rows();
+  const Eigen::Index n = X.rows(), d = X.cols();
+  const Eigen::MatrixXd Xt = X.transpose();
   t.sq_dist.resize(n, n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    t.sq_dist(j, j) = 0.0;
-    for (Eigen::Index i = j + 1; i < n; ++i) t.sq_dist(i, j) = row_sq_dist(X, i, X, j);
-  }
-  t.sq_dist.triangularView<Eigen::StrictlyUpper>() = t.sq_dist.transpose();
   t.unit_rbf.resize(n, n);
-  t.unit_rbf.array() = (-0.5 * gamma * t.sq_dist.array()).exp();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double* xj = Xt.col(j).data();
+    t.sq_dist(j, j) = 0.0;
+    t.unit_rbf(j, j) = 1.0;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      const double* xi = Xt.col(i).data();
+      double s = 0.0;
+      for (Eigen::Index c = 0; c < d; ++c) {
+        const double e = xi[c] - xj[c];
+        s += e * e;
+      }
+      t.sq_dist(i, j) = s;
+    }
+    const Eigen::Index m = n - j - 1;
+    if (m > 0) t.unit_rbf.col(j).tail(m) = (-0.5 * gamma * t.sq_dist.col(j).tail(m).array()).exp().matrix();
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Eigen::Index m = n - j - 1;
+    t.sq_dist.row(j).tail(m) = t.sq_dist.col(j).tail(m).transpose();
+    t.unit_rbf.row(j).tail(m) = t.unit_rbf.col(j).tail(m).transpose();
+  }
 }
 
 void check_same_dim(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B) {

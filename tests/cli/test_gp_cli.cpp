@@ -145,7 +145,9 @@ TEST(GpCli, PlotSampleEvalRoundTrip) {
   // the training group (the nearest training pose is the pose itself), and the mm figure does
   // not depend on the root, which differs (the file's own vs. the template's).
   const json& f0 = e["files"][0];
-  EXPECT_NEAR(f0["mean_error"].get<double>(), e["training"]["mean_error"].get<double>(), 1e-9);
+  // Both come out of arg min_x L(x, y) from the same start with inputs equal to rounding (the
+  // file's poses are re-encoded), so they agree to the optimiser's tolerance, not to 1e-15.
+  EXPECT_NEAR(f0["mean_error"].get<double>(), e["training"]["mean_error"].get<double>(), 1e-7);
   EXPECT_NEAR(f0["mean_joint_error_mm"].get<double>(), e["training"]["mean_joint_error_mm"].get<double>(), 1e-6);
   // A held-out walk is reconstructed less well than the training poses.
   EXPECT_GT(e["files"][1]["mean_error"].get<double>(), f0["mean_error"].get<double>());
