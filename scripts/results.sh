@@ -11,6 +11,10 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_BENCHMARKS=ON >/dev/null
 cmake --build build -j"$(nproc)"
+# bench_gp once more, compiled for this CPU (-march=native), reported beside the portable build.
+cmake -S . -B build-native -G Ninja -DCMAKE_BUILD_TYPE=Release -DPRIORTRACK_NATIVE=ON -DBUILD_TESTING=OFF >/dev/null
+cmake --build build-native -j"$(nproc)" --target bench_gp
+export PRIORTRACK_BENCH_GP_NATIVE="$PWD/build-native/bench/bench_gp"
 export PRIORTRACK_DATA="${PRIORTRACK_DATA:-$(cd .. && pwd)/shared/data}"
 python3 scripts/foundation/results_foundation.py --build build
 bash scripts/results_gp.sh

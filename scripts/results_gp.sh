@@ -7,7 +7,8 @@
 #   scripts/results_gp.sh [OUT.md]
 #
 # Environment: PRIORTRACK_BIN (default build/priortrack), PRIORTRACK_BENCH_GP (default
-# <bin dir>/bench/bench_gp; configure with -DBUILD_BENCHMARKS=ON), PRIORTRACK_DATA (default
+# <bin dir>/bench/bench_gp; configure with -DBUILD_BENCHMARKS=ON), PRIORTRACK_BENCH_GP_NATIVE
+# (optional: bench_gp built with -DPRIORTRACK_NATIVE=ON, reported beside it), PRIORTRACK_DATA (default
 # ../shared/data), GP_RESULTS_WORK (scratch folder for models, reports and sampled BVH files;
 # default a fresh temporary folder), GP_RESULTS_ITERS (default 1000). Needs python3. About
 # 5 minutes on a 2-core machine.
@@ -25,4 +26,5 @@ done
   echo "results_gp.sh: bundled data not found at $data (set PRIORTRACK_DATA)" >&2; exit 1; }
 exec python3 "$root/scripts/gp/results.py" --bin "$bin" --bench "$bench" --data "$(cd "$data" && pwd)" --out "$out" \
   --images "$root/docs/images" --work "$work" --iters "${GP_RESULTS_ITERS:-1000}" \
-  --command "scripts/results_gp.sh${*:+ $*}"
+  --command "scripts/results_gp.sh${*:+ $*}" \
+  ${PRIORTRACK_BENCH_GP_NATIVE:+--bench-native "$PRIORTRACK_BENCH_GP_NATIVE"}

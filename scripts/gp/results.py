@@ -46,6 +46,8 @@ class Runner:
                 c = "priortrack"
             elif c == self.args.bench:
                 c = "bench_gp"
+            elif self.args.bench_native and c == self.args.bench_native:
+                c = "build-native/bench/bench_gp"
             c = c.replace(self.args.data, "$PRIORTRACK_DATA").replace(self.args.work, "$WORK")
             c = c.replace(os.path.abspath(self.args.images), "docs/images")
             out.append(c)
@@ -219,6 +221,7 @@ def main():
     ap.add_argument("--images", required=True)
     ap.add_argument("--work", required=True)
     ap.add_argument("--iters", type=int, default=1000)
+    ap.add_argument("--bench-native", default="", help="bench_gp built with -DPRIORTRACK_NATIVE=ON (optional)")
     ap.add_argument("--command", default="scripts/results_gp.sh")
     a = ap.parse_args()
     a.data = os.path.abspath(a.data)
@@ -272,6 +275,12 @@ def main():
     env = dict(os.environ, PRIORTRACK_DATA=a.data)
     r.run("bench_gp", [a.bench, "--benchmark_out_format=json", f"--benchmark_out={bench_json}"], env=env)
     bench = read_json(bench_json)
+    bench_native = None
+    if a.bench_native:
+        native_json = os.path.join(a.work, "bench_gp_native.json")
+        r.run("bench_gp (-march=native)", [a.bench_native, "--benchmark_filter=BM_GpdmObjective|BM_DenseBaseline|BM_LearnWalk",
+                                           "--benchmark_out_format=json", f"--benchmark_out={native_json}"], env=env)
+        bench_native = read_json(native_json)
     total = time.time() - t_start
 
     for png in list(images.values()) + [multi_png]:
@@ -387,6 +396,11 @@ def main():
            f"{fmt(Lb['bgpdm']['learn']['seconds'], 2)} s ({fmt(Lb['bgpdm']['learn']['ms_per_iteration'], 2)} ms per iteration).", "",
            "SCG needs two objective+gradient evaluations per iteration (one for the curvature estimate), L-BFGS about one. "
            f"Target of {TARGET_MS_PER_ITERATION} ms per iteration on walk0701_Y: " + bench_verdict(bench) + ".", ""]
+    if bench_native:
+        md += ["### The same benchmark compiled for this CPU (`-DPRIORTRACK_NATIVE=ON`, i.e. -march=native)", "",
+               "The default build targets any x86-64 CPU (SSE2 only), so Eigen's products run on two-double vectors without "
+               "FMA. Built for the machine it runs on (AVX2/AVX-512 and FMA here), the same code gives:", ""] + bench_section(bench_native)
+        md += ["", f"Target of {TARGET_MS_PER_ITERATION} ms per iteration: " + bench_verdict(bench_native) + ".", ""]
 
     md += ["## Commands", "", "`$PRIORTRACK_DATA` is the bundled data folder, `$WORK` a scratch folder.", "", "```"]
     for label, cmd, seconds in r.commands:
