@@ -488,7 +488,7 @@ void add_learn(CLI::App& app) {
   sub->add_option("--init", a->init, "latent initialisation: pca | isomap | lle | laplacian | circle");
   sub->add_option("--subsample", a->subsample, "keep every k-th frame (model rate = source rate / k)");
   sub->add_option("--iters", a->iters, "optimiser iterations (sgplvm with --active-set: per round; GPDMs run to this limit: eq. 6.12 has no minimum)");
-  sub->add_option("--optimizer", a->optimizer, "lbfgs | scg (scaled conjugate gradient, as the reference code)");
+  sub->add_option("--optimizer", a->optimizer, "scg (default: scaled conjugate gradients, as the reference code; its GPDM dynamics stay near the data when sampled) | lbfgs");
   sub->add_flag("--replicate-first", a->replicate_first, "gpdm/bgpdm: append each sequence's first pose (cyclic motions, ch. 6.1.3)");
   sub->add_flag("--cycles-only", a->cycles_only, "keep only the detected complete gait cycles of each file");
   sub->add_option("--matrix", a->matrix, "learn from a plain numeric matrix (one pose per row) instead of motion files");

@@ -29,7 +29,7 @@ struct LearnArgs {
   std::string sequence_lengths;      ///< "n1,n2,..." for --matrix
   bool replicate_first = false;      ///< cyclic sequences: first pose appended at the end (ch. 6.1.3)
   bool cycles_only = false;          ///< learn from the detected gait cycles only
-  std::string optimizer = "lbfgs";   ///< lbfgs | scg
+  std::string optimizer = "scg";     ///< scg (default, as the reference code) | lbfgs
   // PCA motion models
   int samples = 33;                  ///< M
   double variance = 0.9;             ///< Q(d) target

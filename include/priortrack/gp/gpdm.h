@@ -96,7 +96,11 @@ struct GpdmOptions {
   /// (closed_form_scales(), pose_prior.h) before every k optimiser iterations; each block
   /// restarts the optimiser, and optimizer.max_iterations counts all blocks together.
   int scale_update_interval = 0;
-  OptimizerOptions optimizer;
+  /// Scaled conjugate gradients by default (the reference code's optimiser): L-BFGS lowers the
+  /// unbounded objective faster, but the dynamics it reaches extrapolate badly (sampled
+  /// trajectories leave the training data and diverge; docs/results/gp.md), at no gain in
+  /// tracking accuracy.
+  OptimizerOptions optimizer = scaled_conjugate_gradient_options();
 
   bool IsValid(std::string* error) const;
 };

@@ -75,6 +75,13 @@ struct OptimizerOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// Default options with method = kScaledConjugateGradient.
+inline OptimizerOptions scaled_conjugate_gradient_options() {
+  OptimizerOptions o;
+  o.method = OptimizerMethod::kScaledConjugateGradient;
+  return o;
+}
+
 /// What a minimisation (or a whole learning run made of several) did.
 struct LearnSummary {
   OptimizerMethod method = OptimizerMethod::kLbfgs;
