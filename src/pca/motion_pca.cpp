@@ -95,104 +95,72 @@ MotionPca MotionPca::learn(const MotionDatabase& db, const MotionPcaOptions& opt
   return MotionPca(db.layout, std::move(p));
 }
 
-MotionPca::MotionPca(PoseLayout layout, Parts p)
-    : layout_(std::move(layout)),
-      samples_(p.samples),
-      kind_(p.kind),
-      database_options_(p.database_options),
-      variance_target_(p.variance_target),
-      mean_(std::move(p.mean)),
-      basis_(std::move(p.basis)),
-      eigenvalues_(std::move(p.eigenvalues)),
-      coefficients_(std::move(p.coefficients)),
-      info_(std::move(p.info)),
-      root_(std::move(p.root)),
-      up_(p.up),
-      legs_together_(std::move(p.legs_together_phases)),
-      frame_time_(p.frame_time) {
-  const Eigen::Index md = static_cast<Eigen::Index>(samples_) * layout_.size();
+MotionPca::MotionPca(PoseLayout layout, Parts parts) : layout_(std::move(layout)), p_(std::move(parts)) {
+  const Eigen::Index md = static_cast<Eigen::Index>(p_.samples) * layout_.size();
   auto check = [](bool ok, const std::string& what) {
     if (!ok) throw InvalidArgument("PCA motion model: " + what);
   };
-  check(samples_ >= 3, "M must be >= 3, found " + std::to_string(samples_));
-  check(mean_.size() == md, "mean motion has " + std::to_string(mean_.size()) + " entries, expected M D = " + std::to_string(md));
-  check(basis_.rows() == md && basis_.cols() >= 1,
-        "basis is " + std::to_string(basis_.rows()) + " x " + std::to_string(basis_.cols()) + ", expected " +
+  check(p_.samples >= 3, "M must be >= 3, found " + std::to_string(p_.samples));
+  check(p_.mean.size() == md, "mean motion has " + std::to_string(p_.mean.size()) + " entries, expected M D = " + std::to_string(md));
+  check(p_.basis.rows() == md && p_.basis.cols() >= 1,
+        "basis is " + std::to_string(p_.basis.rows()) + " x " + std::to_string(p_.basis.cols()) + ", expected " +
             std::to_string(md) + " x d (d >= 1)");
-  check(eigenvalues_.size() >= basis_.cols(), "fewer eigenvalues than eigen-motions");
-  check((eigenvalues_.array() > 0).all(), "eigenvalues must be positive");
-  check(coefficients_.cols() == basis_.cols() && coefficients_.rows() == static_cast<Eigen::Index>(info_.size()),
-        "training coefficients are " + std::to_string(coefficients_.rows()) + " x " + std::to_string(coefficients_.cols()) +
-            ", expected " + std::to_string(info_.size()) + " x " + std::to_string(basis_.cols()));
-  check(root_.position.rows() == samples_ && root_.position.cols() == 3 && root_.rotation.rows() == samples_ &&
-            root_.rotation.cols() == 4,
+  check(p_.eigenvalues.size() >= p_.basis.cols(), "fewer eigenvalues than eigen-motions");
+  check((p_.eigenvalues.array() > 0).all(), "eigenvalues must be positive");
+  check(p_.coefficients.cols() == p_.basis.cols() && p_.coefficients.rows() == static_cast<Eigen::Index>(p_.info.size()),
+        "training coefficients are " + std::to_string(p_.coefficients.rows()) + " x " + std::to_string(p_.coefficients.cols()) +
+            ", expected " + std::to_string(p_.info.size()) + " x " + std::to_string(p_.basis.cols()));
+  check(p_.root.position.rows() == p_.samples && p_.root.position.cols() == 3 && p_.root.rotation.rows() == p_.samples &&
+            p_.root.rotation.cols() == 4,
         "root trajectory must be M x 3 positions and M x 4 quaternions");
-  check(mean_.allFinite() && basis_.allFinite() && coefficients_.allFinite(), "non-finite model values");
-  check(frame_time_ > 0, "frame time must be > 0");
+  check(p_.mean.allFinite() && p_.basis.allFinite() && p_.coefficients.allFinite(), "non-finite model values");
+  check(p_.frame_time > 0, "frame time must be > 0");
   build_spline();
 }
 
 void MotionPca::build_spline() {
-  const int m = samples_, d = layout_.size(), k = dims();
+  const int m = p_.samples, d = layout_.size(), k = dims();
   Eigen::MatrixXd stacked(m, static_cast<Eigen::Index>(d) * (k + 1));
   for (int c = 0; c <= k; ++c) {
-    const Eigen::VectorXd& col = c == 0 ? mean_ : Eigen::VectorXd(basis_.col(c - 1));
+    const Eigen::VectorXd& col = c == 0 ? p_.mean : Eigen::VectorXd(p_.basis.col(c - 1));
     for (int n = 0; n < m; ++n)
       stacked.row(n).segment(static_cast<Eigen::Index>(c) * d, d) = col.segment(static_cast<Eigen::Index>(n) * d, d).transpose();
   }
-  spline_ = PhaseSpline(stacked, kind_ == MotionKind::Cyclic ? PhaseBoundary::Periodic : PhaseBoundary::Natural);
-}
-
-MotionPca::Parts MotionPca::parts() const {
-  Parts p;
-  p.samples = samples_;
-  p.kind = kind_;
-  p.database_options = database_options_;
-  p.variance_target = variance_target_;
-  p.mean = mean_;
-  p.basis = basis_;
-  p.eigenvalues = eigenvalues_;
-  p.coefficients = coefficients_;
-  p.info = info_;
-  p.root = root_;
-  p.up = up_;
-  p.legs_together_phases = legs_together_;
-  p.frame_time = frame_time_;
-  return p;
+  spline_ = PhaseSpline(stacked, p_.kind == MotionKind::Cyclic ? PhaseBoundary::Periodic : PhaseBoundary::Natural);
 }
 
 double MotionPca::q_of_d(int d) const {
   if (d <= 0) return 0.0;
-  if (d >= eigenvalues_.size()) return 1.0;
-  return eigenvalues_.head(d).sum() / eigenvalues_.sum();
+  if (d >= p_.eigenvalues.size()) return 1.0;
+  return p_.eigenvalues.head(d).sum() / p_.eigenvalues.sum();
 }
 
 Eigen::VectorXd MotionPca::q_curve() const {
-  Eigen::VectorXd q(eigenvalues_.size());
+  Eigen::VectorXd q(p_.eigenvalues.size());
   double acc = 0;
-  const double total = eigenvalues_.sum();
-  for (Eigen::Index i = 0; i < q.size(); ++i) q[i] = (acc += eigenvalues_[i]) / total;
+  const double total = p_.eigenvalues.sum();
+  for (Eigen::Index i = 0; i < q.size(); ++i) q[i] = (acc += p_.eigenvalues[i]) / total;
   return q;
 }
 
 double MotionPca::mean_duration_s() const {
-  if (info_.empty()) return 1.0;
+  if (p_.info.empty()) return 1.0;
   double s = 0;
-  for (const auto& i : info_) s += i.duration_s;
-  return s / static_cast<double>(info_.size());
+  for (const auto& i : p_.info) s += i.duration_s;
+  return s / static_cast<double>(p_.info.size());
 }
 
 Eigen::VectorXd MotionPca::project(const Eigen::VectorXd& y) const {
-  if (y.size() != mean_.size())
+  if (y.size() != p_.mean.size())
     throw InvalidArgument("PCA motion model: motion vector has " + std::to_string(y.size()) + " entries, expected " +
-                          std::to_string(mean_.size()));
-  return basis_.transpose() * (y - mean_);
+                          std::to_string(p_.mean.size()));
+  return p_.basis.transpose() * (y - p_.mean);
 }
 
 Eigen::VectorXd MotionPca::reconstruct(const Eigen::VectorXd& x) const {
   if (x.size() != dims())
     throw InvalidArgument("PCA motion model: " + std::to_string(x.size()) + " coefficients, expected " + std::to_string(dims()));
-  return mean_ + basis_ * x;
+  return p_.mean + p_.basis * x;
 }
 
 double MotionPca::distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {

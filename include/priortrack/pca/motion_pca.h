@@ -62,35 +62,35 @@ class MotionPca {
   static MotionPca learn(const MotionDatabase& database, const MotionPcaOptions& options = {});
 
   // ---- sizes and components -------------------------------------------------------------
-  int samples() const noexcept { return samples_; }                     ///< M
+  int samples() const noexcept { return p_.samples; }                     ///< M
   int pose_size() const noexcept { return layout_.size(); }             ///< D (reduced pose entries)
-  int dims() const noexcept { return static_cast<int>(basis_.cols()); } ///< d
-  MotionKind kind() const noexcept { return kind_; }
+  int dims() const noexcept { return static_cast<int>(p_.basis.cols()); } ///< d
+  MotionKind kind() const noexcept { return p_.kind; }
   const PoseLayout& layout() const noexcept { return layout_; }
   const Skeleton& skeleton() const noexcept { return layout_.skeleton(); }
-  const Eigen::VectorXd& mean() const noexcept { return mean_; }           ///< Theta_0, M D
-  const Eigen::MatrixXd& basis() const noexcept { return basis_; }         ///< [Theta_1 .. Theta_d], M D x d
-  const Eigen::VectorXd& eigenvalues() const noexcept { return eigenvalues_; }  ///< every non-zero lambda_i, decreasing
+  const Eigen::VectorXd& mean() const noexcept { return p_.mean; }           ///< Theta_0, M D
+  const Eigen::MatrixXd& basis() const noexcept { return p_.basis; }         ///< [Theta_1 .. Theta_d], M D x d
+  const Eigen::VectorXd& eigenvalues() const noexcept { return p_.eigenvalues; }  ///< every non-zero lambda_i, decreasing
   /// lambda_1 .. lambda_d.
-  Eigen::VectorXd retained_eigenvalues() const { return eigenvalues_.head(dims()); }
+  Eigen::VectorXd retained_eigenvalues() const { return p_.eigenvalues.head(dims()); }
   /// Q(d) of eq. 4.5 (0 for d = 0, 1 for d >= the number of eigenvalues).
   double q_of_d(int d) const;
   /// Q(1), Q(2), ..., Q(number of eigenvalues).
   Eigen::VectorXd q_curve() const;
-  double variance_target() const noexcept { return variance_target_; }
+  double variance_target() const noexcept { return p_.variance_target; }
 
   // ---- the training database ----------------------------------------------------------
   /// Coefficients x of every training motion vector (eq. 4.17), N x d.
-  const Eigen::MatrixXd& training_coefficients() const noexcept { return coefficients_; }
-  const std::vector<MotionVectorInfo>& training_info() const noexcept { return info_; }
-  const RootTrajectory& root_trajectory() const noexcept { return root_; }
-  const Eigen::Vector3d& up() const noexcept { return up_; }
-  const std::vector<double>& legs_together_phases() const noexcept { return legs_together_; }
+  const Eigen::MatrixXd& training_coefficients() const noexcept { return p_.coefficients; }
+  const std::vector<MotionVectorInfo>& training_info() const noexcept { return p_.info; }
+  const RootTrajectory& root_trajectory() const noexcept { return p_.root; }
+  const Eigen::Vector3d& up() const noexcept { return p_.up; }
+  const std::vector<double>& legs_together_phases() const noexcept { return p_.legs_together_phases; }
   /// Source frame time of the training data (s) and mean segment duration (s).
-  double frame_time() const noexcept { return frame_time_; }
+  double frame_time() const noexcept { return p_.frame_time; }
   double mean_duration_s() const;
   /// The database options the model was learned with (M, parameterisation, kind, speeds).
-  const MotionDatabaseOptions& database_options() const noexcept { return database_options_; }
+  const MotionDatabaseOptions& database_options() const noexcept { return p_.database_options; }
 
   // ---- projection and distance (eqs. 4.16-4.18) ----------------------------------------
   /// x = B^T (y - Theta_0); y of size M D. Throws InvalidArgument on a wrong size.
@@ -133,25 +133,13 @@ class MotionPca {
   };
   /// Checks every size against the layout; throws InvalidArgument naming the part.
   MotionPca(PoseLayout layout, Parts parts);
-  Parts parts() const;
+  const Parts& parts() const noexcept { return p_; }
 
  private:
   void build_spline();
 
   PoseLayout layout_;
-  int samples_ = 0;
-  MotionKind kind_ = MotionKind::Cyclic;
-  MotionDatabaseOptions database_options_;
-  double variance_target_ = 0.9;
-  Eigen::VectorXd mean_;
-  Eigen::MatrixXd basis_;
-  Eigen::VectorXd eigenvalues_;
-  Eigen::MatrixXd coefficients_;
-  std::vector<MotionVectorInfo> info_;
-  RootTrajectory root_;
-  Eigen::Vector3d up_ = Eigen::Vector3d::UnitY();
-  std::vector<double> legs_together_;
-  double frame_time_ = 1.0 / 120.0;
+  Parts p_;
   PhaseSpline spline_;  ///< M x D (d + 1): component c in columns [c D, (c + 1) D)
 };
 
