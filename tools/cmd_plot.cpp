@@ -37,26 +37,21 @@ void run_plot(const PlotOptions& o) {
   if (!p.IsValid(&why)) throw InvalidArgument("plot: " + why);
   const std::string type = gp::model_file_type(o.model);
   int jumps = 0, d = 0, n = 0;
-  if (type == "sgplvm") {
-    const gp::Sgplvm model = gp::Sgplvm::load(o.model);
+  const auto draw = [&](const auto& model) {
     d = model.latent_dim();
     n = model.size();
     if (d < 2) throw InvalidArgument("plot: " + o.model + " has a " + std::to_string(d) + "-D latent space; plots need d >= 2");
     if (o.all_pairs && d < 3) throw InvalidArgument("plot: --all-pairs needs d >= 3, " + o.model + " has d = " + std::to_string(d));
     gp::write_latent_plot(o.out, model, p);
     jumps = gp::count_jumps(model.latent_positions(), model.sequence_lengths());
-  } else if (type == "gpdm" || type == "bgpdm") {
-    const gp::Gpdm model = gp::Gpdm::load(o.model);
-    d = model.latent_dim();
-    n = model.size();
-    if (d < 2) throw InvalidArgument("plot: " + o.model + " has a " + std::to_string(d) + "-D latent space; plots need d >= 2");
-    if (o.all_pairs && d < 3) throw InvalidArgument("plot: --all-pairs needs d >= 3, " + o.model + " has d = " + std::to_string(d));
-    gp::write_latent_plot(o.out, model, p);
-    jumps = gp::count_jumps(model.latent_positions(), model.sequence_lengths());
-  } else {
+  };
+  if (type == "sgplvm")
+    draw(gp::Sgplvm::load(o.model));
+  else if (type == "gpdm" || type == "bgpdm")
+    draw(gp::Gpdm::load(o.model));
+  else
     throw InvalidArgument("plot: " + o.model + " holds a '" + type +
                           "' model; plot draws the latent space of sgplvm, gpdm and bgpdm models");
-  }
   std::cout << "wrote " << o.out << ": " << type << " latent space, d = " << d << ", " << n << " training poses, " << jumps
             << " jump(s)\n";
 }
