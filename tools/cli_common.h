@@ -2,7 +2,6 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -37,15 +36,5 @@ struct MotionInputOptions {
 
 /// Prints a progress line to stderr (long runs), flushing so it appears at once.
 inline void progress(const std::string& line) { std::cerr << line << std::endl; }
-
-/// The q-quantile (0..1) of `v` with linear interpolation between order statistics; 0 when empty.
-inline double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t i = static_cast<size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
 
 }  // namespace priortrack::cli

@@ -33,6 +33,7 @@
 #include <optional>
 
 #include "cli_common.h"
+#include "priortrack/core/statistics.h"
 #include "command_registry.h"
 #include "model_commands.h"
 #include "priortrack/body/kinematics.h"

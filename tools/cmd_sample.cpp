@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "priortrack/core/statistics.h"
 #include "command_registry.h"
 #include "model_commands.h"
 #include "priortrack/core/atomic_file.h"

@@ -7,6 +7,7 @@
 
 #include "priortrack/body/kinematics.h"
 #include "priortrack/core/error.h"
+#include "priortrack/core/statistics.h"
 #include "priortrack/motion/normalize.h"
 
 namespace priortrack {
@@ -55,15 +56,6 @@ Eigen::Matrix3Xd smooth_directions(const Eigen::Matrix3Xd& d, int half) {
     out.col(i) = sum.norm() > 1e-9 ? Eigen::Vector3d(sum.normalized()) : Eigen::Vector3d(d.col(i));
   }
   return out;
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(pos));
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 // Normalised autocorrelation over the overlap of x with itself shifted by `lag`.
