@@ -14,10 +14,11 @@ import csv
 import glob
 import json
 import os
-import platform
 import subprocess
 import sys
 import time
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from results_common import machine  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
@@ -48,15 +49,6 @@ def max_difference(a, b):
         for i in common:
             worst = max(worst, abs(fa[i] - fb[index[ha[i]]]))
     return worst, len(common) // 3, len(ra)
-
-
-def machine():
-    cpu = "unknown CPU"
-    for line in open("/proc/cpuinfo"):
-        if line.startswith("model name"):
-            cpu = line.split(":", 1)[1].strip()
-            break
-    return f"{os.cpu_count()} cores, {cpu}, {platform.system()} {platform.release()}"
 
 
 def main():

@@ -19,11 +19,12 @@ import argparse
 import datetime
 import json
 import os
-import platform
 import shlex
 import subprocess
 import sys
 import time
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from results_common import machine_facts as machine  # noqa: E402
 
 TRAIN = ["07_01", "07_02", "07_09", "07_10"]
 MODELS = [("bgpdm", "B-GPDM"), ("gpdm", "GPDM"), ("sgplvm", "GPLVM")]
@@ -71,20 +72,6 @@ class Runner:
 def read_json(path):
     with open(path) as f:
         return json.load(f)
-
-
-def machine():
-    model = "unknown"
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    model = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return {"nproc": os.cpu_count(), "cpu": model, "system": f"{platform.system()} {platform.release()}", "load": load}
 
 
 def learn_and_eval(r, a, opt):

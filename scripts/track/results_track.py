@@ -11,11 +11,12 @@ by hand with the commands printed in the output file. Usage:
 import argparse
 import json
 import os
-import platform
 import shutil
 import subprocess
 import sys
 import time
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from results_common import machine  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
@@ -28,18 +29,6 @@ def sh(cmd, log):
         sys.stderr.write(r.stdout + r.stderr)
         raise SystemExit(f"command failed ({r.returncode}): {' '.join(cmd)}")
     return r.stdout, time.time() - t0
-
-
-def machine():
-    cpu = "unknown CPU"
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{os.cpu_count()} cores, {cpu}, {platform.system()} {platform.release()}"
 
 
 class Runner:

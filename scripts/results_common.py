@@ -1,0 +1,24 @@
+"""Helpers shared by the results scripts (scripts/*/results*.py): what machine produced a figure."""
+import os
+import platform
+
+
+def machine_facts():
+    """CPU model, core count, OS and the 1-minute load average at the time of the call."""
+    cpu = "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return {"nproc": os.cpu_count(), "cpu": cpu, "system": f"{platform.system()} {platform.release()}", "load": load}
+
+
+def machine():
+    """One line for a results file: '2 cores, AMD EPYC, Linux 6.x'."""
+    m = machine_facts()
+    return f"{m['nproc']} cores, {m['cpu']}, {m['system']}"
