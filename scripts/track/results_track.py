@@ -137,6 +137,14 @@ def main():
               f"ratio none / B-GPDM = **{n['mpjpe_mm'] / b['mpjpe_mm']:.1f}x** (target >= 3x). The PCA motion model "
               f"(ch. 4) gives {res['pca'][0]['mpjpe_mm']:.1f} mm on the same input (thesis: 24.65 mm for PCA against "
               "7.61 mm for the Balanced GPDM on its unseen test sequence).\n")
+    # Where the error is: per keypoint (the right arm is not among the nine tracked points).
+    md.append("Balanced GPDM, mean error per keypoint (mm): " +
+              ", ".join(f"{j} {v:.0f}" for j, v in zip(b["joints"], b["per_joint_mm"])) + ".\n")
+    # The thesis's protocol (ch. 7.2.1.1): the true poses of the first frames as the start.
+    out, _ = R.track("target_bgpdm_true_start", models["bgpdm"], obs, 1, "full", extra=["--init-motion", truth])
+    t = R.evaluate(truth, out, obs)
+    md.append(f"Started from the true first poses (the thesis's protocol) instead of the automatic initialisation: "
+              f"{t['mpjpe_mm']:.1f} mm.\n")
     for name in ["bgpdm", "none"]:
         for suffix in [".png", "_overlay.png"]:
             src = R.path(f"target_{name}{suffix}")
