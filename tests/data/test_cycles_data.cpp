@@ -107,7 +107,7 @@ std::optional<Motion> load(const std::string& relative) {
 
 #define LOAD_OR_SKIP(var, relative)                                                                       \
   const std::optional<Motion> var##_opt = load(relative);                                                 \
-  if (!var##_opt) GTEST_SKIP() << "bundled mocap '" << (relative) << "' not found: set PRIORTRACK_DATA"; \
+  PRIORTRACK_SKIP_UNLESS(var##_opt.has_value()) << "bundled mocap '" << (relative) << "' not found: set PRIORTRACK_DATA"; \
   const Motion& var = *var##_opt
 
 TEST(CyclesData, EveryCompleteCycleOfEveryBundledWalk) {

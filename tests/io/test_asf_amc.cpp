@@ -197,7 +197,7 @@ TEST(AsfAmcRealData, FrameCountsOfEveryBundledAmc) {
     const std::string subject = std::string(stem).substr(0, 2);
     const auto asf = testing::data_file("cmu/" + subject + "/" + subject + ".asf");
     const auto amc = testing::data_file(std::string("cmu/") + stem + ".amc");
-    if (!asf || !amc) GTEST_SKIP() << "bundled CMU data not found";
+    PRIORTRACK_SKIP_UNLESS(asf && amc) << "bundled CMU data cmu/" << stem << " not found: set PRIORTRACK_DATA";
     const Motion m = read_amc(*amc, read_asf(*asf));
     EXPECT_EQ(m.num_frames(), frames) << stem;
     EXPECT_EQ(m.skeleton.num_dofs(), 62) << stem;

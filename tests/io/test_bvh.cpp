@@ -159,7 +159,7 @@ TEST(BvhRealData, ICloneFilesBothRootLayouts) {
                         {"cmu-bvh-iclone/07/007_01.bvh", "RL_BoneRoot", 157}};
   for (const Case& c : cases) {
     const auto path = testing::data_file(c.file);
-    if (!path) GTEST_SKIP() << "bundled iClone BVH not found";
+    PRIORTRACK_SKIP_UNLESS(path.has_value()) << "bundled iClone BVH " << c.file << " not found: set PRIORTRACK_DATA";
     const Motion m = read_bvh(*path);
     const Skeleton& s = m.skeleton;
     EXPECT_EQ(s.joint(0).name, c.root) << c.file;

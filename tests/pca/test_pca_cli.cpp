@@ -21,9 +21,8 @@ namespace {
 using namespace priortrack::testing;
 using json = nlohmann::json;
 
-#define PCA_CLI_OR_SKIP()                                                                                      \
-  if (!std::filesystem::exists(PRIORTRACK_CLI_PATH)) GTEST_SKIP() << "priortrack executable not built at " \
-                                                                  << PRIORTRACK_CLI_PATH
+#define PCA_CLI_OR_SKIP() \
+  PRIORTRACK_SKIP_UNLESS(std::filesystem::exists(PRIORTRACK_CLI_PATH)) << "priortrack executable not built at " << PRIORTRACK_CLI_PATH
 
 // Whether the executable has a subcommand (learn / sample / eval-prior come with the GP
 // engineer's shared model commands).
@@ -63,7 +62,7 @@ const SyntheticFiles& synthetic_files() {
 
 TEST(PcaCli, LearnPrintsTheVarianceCurveAndEvalPriorReportsIt) {
   PCA_CLI_OR_SKIP();
-  if (!has_command("learn") || !has_command("eval-prior")) GTEST_SKIP() << "the learn command (tools/cmd_learn.cpp) is not in this build";
+  PRIORTRACK_SKIP_UNLESS(has_command("learn") && has_command("eval-prior")) << "the learn command (tools/cmd_learn.cpp) is not in this build";
   const SyntheticFiles& f = synthetic_files();
   const auto model = f.dir / "learned.pca";
   std::vector<std::string> args = {"learn", "--model", "pca-motion", "--samples", "21", "--labels", (f.dir / "labels.csv").string(),
@@ -89,7 +88,7 @@ TEST(PcaCli, LearnPrintsTheVarianceCurveAndEvalPriorReportsIt) {
 
 TEST(PcaCli, SampleWritesAPlayableMotion) {
   PCA_CLI_OR_SKIP();
-  if (!has_command("sample")) GTEST_SKIP() << "the sample command (tools/cmd_sample.cpp) is not in this build";
+  PRIORTRACK_SKIP_UNLESS(has_command("sample")) << "the sample command (tools/cmd_sample.cpp) is not in this build";
   const SyntheticFiles& f = synthetic_files();
   const auto out = f.dir / "sample.bvh";
   const CliResult r = run_cli({"sample", "--model", f.model.string(), "--out", out.string(), "--seed", "4", "--frames", "90"});

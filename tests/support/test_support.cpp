@@ -57,16 +57,50 @@ Eigen::VectorXd numeric_gradient(const std::function<double(const Eigen::VectorX
 }
 
 std::optional<std::filesystem::path> data_file(const std::string& relative) {
+  // The default folder is core/data_path.h's, relative to this source tree.
   std::error_code ec;
-  if (const char* env = std::getenv("PRIORTRACK_DATA"); env && *env) {
-    auto p = std::filesystem::path(env) / relative;
-    if (std::filesystem::exists(p, ec)) return p;
-    return std::nullopt;
-  }
-  auto p = source_dir() / ".." / "shared" / "data" / relative;
+  const auto p = data_root(source_dir()) / relative;
   if (std::filesystem::exists(p, ec)) return std::filesystem::weakly_canonical(p, ec);
   return std::nullopt;
 }
+
+bool skipping_forbidden() { return !skipping_forbidden_reason().empty(); }
+
+std::string skipping_forbidden_reason() {
+  std::string reason;
+  if (const char* ci = std::getenv("CI"); ci && *ci && std::string(ci) != "false" && std::string(ci) != "0")
+    reason = std::string("CI=") + ci;
+  if (const char* data = std::getenv("PRIORTRACK_DATA"); data && *data)
+    reason += (reason.empty() ? "" : ", ") + std::string("PRIORTRACK_DATA=") + data;
+  return reason;
+}
+
+std::string skip_message(const char* condition) {
+  if (skipping_forbidden())
+    return "would skip, but skipping is forbidden (" + skipping_forbidden_reason() + "): " + condition + " is false";
+  return std::string("skipped: ") + condition + " is false";
+}
+
+namespace {
+// Under CI or an explicit PRIORTRACK_DATA, a test that skipped by any other route than
+// PRIORTRACK_SKIP_UNLESS (a bare GTEST_SKIP) fails too: OnTestEnd adds the failure before the
+// result printer (appended earlier, so notified later) reports the test.
+class ForbiddenSkipListener final : public ::testing::EmptyTestEventListener {
+ public:
+  void OnTestEnd(const ::testing::TestInfo& info) override {
+    if (info.result() != nullptr && info.result()->Skipped() && skipping_forbidden()) {
+      ADD_FAILURE() << info.test_suite_name() << "." << info.name()
+                    << " skipped, but skipping is forbidden (" << skipping_forbidden_reason()
+                    << "): provide the data it needs";
+    }
+  }
+};
+
+const bool forbidden_skip_listener_installed = [] {
+  ::testing::UnitTest::GetInstance()->listeners().Append(new ForbiddenSkipListener);
+  return true;
+}();
+}  // namespace
 
 std::filesystem::path source_dir() { return std::filesystem::path(PRIORTRACK_SOURCE_DIR); }
 std::filesystem::path fixture(const std::string& name) { return source_dir() / "tests" / "fixtures" / name; }

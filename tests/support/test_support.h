@@ -4,7 +4,12 @@
 //   priortrack is checked against (CONVENTIONS.md habit 1).
 // * jacobians_match(): relative comparison with a tolerance stated by the caller, reporting
 //   the worst entry so that failures name the case.
-// * PRIORTRACK_DATA_OR_SKIP(): locates bundled CMU data or skips with a clear message.
+// * PRIORTRACK_SKIP_UNLESS(condition) << why: the one way a test skips. It skips on a
+//   developer's machine without the bundled data, and FAILS instead under CI (CI=true) or when
+//   PRIORTRACK_DATA is set explicitly, so a run that claims to have the data cannot pass by
+//   skipping. PRIORTRACK_DATA_OR_SKIP() is its form for one bundled data file. A listener
+//   installed by this file turns every other skip (a bare GTEST_SKIP) into a failure under the
+//   same conditions.
 // * run_cli(): runs the priortrack executable and captures exit code, stdout and stderr.
 #pragma once
 
@@ -36,6 +41,15 @@ Eigen::VectorXd numeric_gradient(const std::function<double(const Eigen::VectorX
 /// Path of a bundled data file (relative to PRIORTRACK_DATA or ../shared/data), or nullopt.
 std::optional<std::filesystem::path> data_file(const std::string& relative);
 
+/// True when a test may not skip: the environment says CI (CI set and not "false"/"0") or
+/// PRIORTRACK_DATA is set explicitly (non-empty).
+bool skipping_forbidden();
+/// Why skipping is forbidden, for the failure message ("CI=true", "PRIORTRACK_DATA=/x"), or "".
+std::string skipping_forbidden_reason();
+/// The headline of a PRIORTRACK_SKIP_UNLESS(condition) outcome: a skip, or the failure that
+/// replaces it when skipping is forbidden.
+std::string skip_message(const char* condition);
+
 /// Repository source directory (for fixtures in tests/fixtures).
 std::filesystem::path source_dir();
 std::filesystem::path fixture(const std::string& name);
@@ -54,11 +68,24 @@ CliResult run_cli(const std::vector<std::string>& args);
 
 }  // namespace priortrack::testing
 
-/// Declares `const std::filesystem::path var` for a bundled data file, or skips the test.
-#define PRIORTRACK_DATA_OR_SKIP(var, relative)                                                        \
-  const auto var##_opt = ::priortrack::testing::data_file(relative);                                  \
-  if (!var##_opt) {                                                                                   \
-    GTEST_SKIP() << "bundled mocap '" << (relative)                                                    \
-                 << "' not found: set PRIORTRACK_DATA to the folder holding cmu/ and cmu-bvh-iclone/"; \
-  }                                                                                                   \
+/// Skips the current test unless `condition` holds; fails it instead when skipping is forbidden
+/// (see skipping_forbidden()). Stream the reason: `PRIORTRACK_SKIP_UNLESS(ok) << "no data";`.
+/// Usable in TEST bodies and in functions returning void.
+#define PRIORTRACK_SKIP_UNLESS(condition)                                                         \
+  if (condition) {                                                                               \
+  } else                                                                                         \
+    return ::testing::internal::AssertHelper(::priortrack::testing::skipping_forbidden()        \
+                                                 ? ::testing::TestPartResult::kFatalFailure     \
+                                                 : ::testing::TestPartResult::kSkip,            \
+                                             __FILE__, __LINE__,                                \
+                                             ::priortrack::testing::skip_message(#condition).c_str()) = \
+        ::testing::Message()
+
+/// Declares `const std::filesystem::path var` for a bundled data file, or skips the test
+/// (fails it under CI or an explicit PRIORTRACK_DATA).
+#define PRIORTRACK_DATA_OR_SKIP(var, relative)                                                      \
+  const auto var##_opt = ::priortrack::testing::data_file(relative);                                \
+  PRIORTRACK_SKIP_UNLESS(var##_opt.has_value())                                                     \
+      << "bundled mocap '" << (relative)                                                            \
+      << "' not found: set PRIORTRACK_DATA to the folder holding cmu/ and cmu-bvh-iclone/";         \
   const std::filesystem::path var = *var##_opt
