@@ -1,11 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 # One test executable per area keeps incremental builds cheap on small machines.
-set(PRIORTRACK_TEST_AREAS core body io motion gp pca track data cli)
+set(PRIORTRACK_TEST_AREAS core body io motion gp pca track video data cli)
 foreach(area IN LISTS PRIORTRACK_TEST_AREAS)
   file(GLOB area_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(area_sources)
-    add_executable(test_${area} ${area_sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+    add_executable(test_${area} ${area_sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp ${CMAKE_CURRENT_SOURCE_DIR}/support/cost_jacobians.cpp)
     # Link only the area's own library (and what it depends on), so a half-finished file in
     # another area never breaks this area's tests; the cli tests use everything.
     if(area IN_LIST PRIORTRACK_AREAS AND TARGET priortrack_${area})
@@ -30,3 +30,7 @@ add_test(NAME install.find_package_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
 set_tests_properties(install.find_package_consumer PROPERTIES LABELS install TIMEOUT 300)
+
+# The Python package (pytest, label python) and the viewer page in headless Chromium (label viewer).
+add_subdirectory(python)
+add_subdirectory(viewer)

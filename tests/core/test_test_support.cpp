@@ -3,6 +3,7 @@
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,9 @@
 #include <sstream>
 #include <string>
 
+#include <ceres/sized_cost_function.h>
+
+#include "support/cost_jacobians.h"
 #include "support/test_support.h"
 
 namespace priortrack {
@@ -120,6 +124,70 @@ TEST(TestSupport, DataManifestListsEveryBundledFileTheTestsName) {
     }
   }
   EXPECT_GT(seen, 20) << "the scan found too few data paths to be scanning the test sources";
+}
+
+// r = (1000 sin a + 0.1 t, 1 / t): a rotation-like column of scale 10^3 beside a translation-like
+// one of scale 0.1. `t_gain` scales the analytic d r0 / d t; `leak` makes the Jacobian of block 0
+// depend on whether block 1's is asked for.
+class TwoScaleCost final : public ceres::SizedCostFunction<2, 1, 1> {
+ public:
+  explicit TwoScaleCost(double t_gain = 1.0, bool leak = false) : t_gain_(t_gain), leak_(leak) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    const double a = p[0][0], t = p[1][0];
+    r[0] = 1000 * std::sin(a) + 0.1 * t;
+    r[1] = 1.0 / t;
+    if (J && J[0]) {
+      J[0][0] = 1000 * std::cos(a) * (leak_ && !J[1] ? 1.01 : 1.0);
+      J[0][1] = 0.0;
+    }
+    if (J && J[1]) {
+      J[1][0] = 0.1 * t_gain_;
+      J[1][1] = -1.0 / (t * t);
+    }
+    return true;
+  }
+
+ private:
+  double t_gain_;
+  bool leak_;
+};
+
+TEST(CostJacobians, ACorrectCostPasses) {
+  EXPECT_COST_JACOBIANS(TwoScaleCost(), {Eigen::VectorXd::Constant(1, 0.3), Eigen::VectorXd::Constant(1, 2.0)}, 1e-7);
+}
+
+TEST(CostJacobians, ASmallColumnIsJudgedOnItsOwnScale) {
+  // d r0 / d t off by 0.1 %: an error of 1e-4, invisible beside the 10^3 column of a global
+  // scale (1e-6 x 955 = 1e-3) but 1000 times the per-column tolerance.
+  const TwoScaleCost wrong(1.001);
+  const std::vector<Eigen::VectorXd> blocks = {Eigen::VectorXd::Constant(1, 0.3), Eigen::VectorXd::Constant(1, 2.0)};
+  const auto result = testing::cost_jacobians_match(wrong, blocks, 1e-6);
+  EXPECT_FALSE(result);
+  EXPECT_NE(std::string(result.message()).find("block 1 column 0 row 0"), std::string::npos) << result.message();
+  // The whole-matrix comparison it replaces lets the same error through.
+  Eigen::MatrixXd analytic(2, 2), numeric(2, 2);
+  analytic << 1000 * std::cos(0.3), 0.1 * 1.001, 0.0, -0.25;
+  numeric << 1000 * std::cos(0.3), 0.1, 0.0, -0.25;
+  EXPECT_TRUE(testing::jacobians_match(analytic, numeric, 1e-6, "global scale"));
+}
+
+TEST(CostJacobians, ANonFiniteNumericJacobianFails) {
+  // t - step = 0 exactly: 1 / t is infinite on one side of the central difference.
+  const auto result = testing::cost_jacobians_match(TwoScaleCost(), {Eigen::VectorXd::Constant(1, 0.3), Eigen::VectorXd::Constant(1, 1e-6)}, 1e-6);
+  EXPECT_FALSE(result);
+  EXPECT_NE(std::string(result.message()).find("numeric Jacobian not finite at block 1 column 0"), std::string::npos) << result.message();
+}
+
+TEST(CostJacobians, AJacobianThatDependsOnWhichBlocksAreAskedForFails) {
+  const auto result = testing::cost_jacobians_match(TwoScaleCost(1.0, true), {Eigen::VectorXd::Constant(1, 0.3), Eigen::VectorXd::Constant(1, 2.0)}, 1e-6);
+  EXPECT_FALSE(result);
+  EXPECT_NE(std::string(result.message()).find("the Jacobian of block 0 changes when block 1's is left out"), std::string::npos)
+      << result.message();
+}
+
+TEST(CostJacobians, WrongBlockSizesFail) {
+  EXPECT_FALSE(testing::cost_jacobians_match(TwoScaleCost(), {Eigen::VectorXd::Constant(2, 0.3), Eigen::VectorXd::Constant(1, 2.0)}, 1e-6));
+  EXPECT_FALSE(testing::cost_jacobians_match(TwoScaleCost(), {Eigen::VectorXd::Constant(1, 0.3)}, 1e-6));
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // Tracking with the PCA motion model (pca/pca_tracker.h): residual Jacobians by the chain rule
-// of eq. 4.9 against central differences, phase initialisation, sliding-window tracking and the
+// of eq. 4.9 against central differences (EXPECT_COST_JACOBIANS), phase initialisation, sliding-window tracking and the
 // ch. 4.4.3 sequence fit on synthetic walkers (no bundled data needed).
 #include <gtest/gtest.h>
 
@@ -9,6 +9,7 @@
 
 #include "pca/pca_costs.h"
 #include "pca_test_data.h"
+#include "support/cost_jacobians.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
 #include "priortrack/pca/pca_tracker.h"
@@ -65,77 +66,34 @@ TEST(PcaCosts, JointObservationJacobianIsTheChainRuleOfEq49) {
   const Eigen::Matrix3d Q = axis_rotation(1, 0.7) * axis_rotation(0, 0.1);
   priortrack::detail::FrameKinematics fk(body, joints, &Q);
   detail::FramePose pose(model);
-  const int d = model.dims();
   for (int k = 0; k < 3; ++k) {
     detail::PcaJointObservationCost cost(&pose, &fk, k, Eigen::Vector2d(300, 200), 0.7);
-    Eigen::VectorXd x = 0.8 * model.training_coefficients().row(k).transpose();
-    double mu[1] = {0.37 + 0.2 * k};
-    double z[3] = {30, 950, -40};
-    double phi[3] = {0.05, -0.1, 0.02};
-    const std::vector<double*> blocks = {x.data(), mu, z, phi};
-    const std::vector<int> sizes = {d, 1, 3, 3};
-    Eigen::Vector2d r;
-    std::vector<Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>> J(4);
-    std::vector<double*> jac;
-    for (int b = 0; b < 4; ++b) {
-      J[b].resize(2, sizes[b]);
-      jac.push_back(J[b].data());
-    }
-    ASSERT_TRUE(cost.Evaluate(blocks.data(), r.data(), jac.data()));
-    for (int b = 0; b < 4; ++b) {
-      const auto f = [&](const Eigen::VectorXd& v) {
-        std::vector<double> copy(v.data(), v.data() + v.size());
-        std::vector<const double*> p(blocks.begin(), blocks.end());
-        p[b] = copy.data();
-        Eigen::Vector2d out;
-        EXPECT_TRUE(cost.Evaluate(p.data(), out.data(), nullptr));
-        return Eigen::VectorXd(out);
-      };
-      const Eigen::VectorXd at = Eigen::Map<const Eigen::VectorXd>(blocks[b], sizes[b]);
-      const char* names[] = {"x", "mu", "z", "phi"};
-      EXPECT_TRUE(jacobians_match(J[b], numeric_jacobian(f, at), 1e-6,
-                                  std::string("d r / d ") + names[b] + " of joint " + std::to_string(joints[k])));
-    }
+    const Eigen::VectorXd x = 0.8 * model.training_coefficients().row(k).transpose();
+    const Eigen::VectorXd mu = Eigen::VectorXd::Constant(1, 0.37 + 0.2 * k);
+    const Eigen::VectorXd z = Eigen::Vector3d(30, 950, -40), phi = Eigen::Vector3d(0.05, -0.1, 0.02);
+    EXPECT_COST_JACOBIANS(cost, {x, mu, z, phi}, 1e-6) << "blocks (x, mu, z, phi) of joint " << joints[k];
   }
 }
 
 TEST(PcaCosts, CoefficientCostJacobian) {
   const Eigen::VectorXd target = Eigen::Vector3d(0.1, -0.2, 0.3), lambda = Eigen::Vector3d(4.0, 1.0, 0.25);
   detail::CoefficientCost cost(target, lambda, 0.5);
-  Eigen::VectorXd x = Eigen::Vector3d(1.0, 2.0, -1.0);
+  const Eigen::VectorXd x = Eigen::Vector3d(1.0, 2.0, -1.0);
   const double* p[1] = {x.data()};
   Eigen::Vector3d r;
-  Eigen::Matrix<double, 3, 3, Eigen::RowMajor> J;
-  double* j[1] = {J.data()};
-  ASSERT_TRUE(cost.Evaluate(p, r.data(), j));
+  ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
   EXPECT_NEAR(r[0], (1.0 - 0.1) / (0.5 * 2.0), 1e-15);
-  const auto f = [&](const Eigen::VectorXd& v) {
-    const double* q[1] = {v.data()};
-    Eigen::Vector3d out;
-    cost.Evaluate(q, out.data(), nullptr);
-    return Eigen::VectorXd(out);
-  };
-  EXPECT_TRUE(jacobians_match(J, numeric_jacobian(f, x), 1e-8, "coefficient cost"));
+  EXPECT_COST_JACOBIANS(cost, {x}, 1e-8) << "coefficient cost";
 }
 
 TEST(PcaCosts, PhaseRateCostJacobian) {
   detail::PhaseRateCost cost(0.01, 0.002);
-  Eigen::VectorXd v = Eigen::Vector2d(0.31, 0.325);
-  const auto eval = [&](const Eigen::VectorXd& p, double* J0, double* J1) {
-    const double a = p[0], b = p[1];
-    const double* params[2] = {&a, &b};
-    double r = 0;
-    double* jac[2] = {J0, J1};
-    cost.Evaluate(params, &r, J0 ? jac : nullptr);
-    return r;
-  };
-  double J0 = 0, J1 = 0;
-  EXPECT_NEAR(eval(v, &J0, &J1), (0.325 - 0.31 - 0.01) / 0.002, 1e-12);
-  Eigen::MatrixXd analytic(1, 2);
-  analytic << J0, J1;
-  const Eigen::MatrixXd numeric =
-      numeric_jacobian([&](const Eigen::VectorXd& p) { return Eigen::VectorXd::Constant(1, eval(p, nullptr, nullptr)); }, v);
-  EXPECT_TRUE(jacobians_match(analytic, numeric, 1e-8, "phase-rate cost"));
+  const double a = 0.31, b = 0.325;
+  const double* params[2] = {&a, &b};
+  double r = 0;
+  ASSERT_TRUE(cost.Evaluate(params, &r, nullptr));
+  EXPECT_NEAR(r, (0.325 - 0.31 - 0.01) / 0.002, 1e-12);
+  EXPECT_COST_JACOBIANS(cost, {Eigen::VectorXd::Constant(1, a), Eigen::VectorXd::Constant(1, b)}, 1e-8) << "phase-rate cost";
 }
 
 // ---- phase initialisation ----------------------------------------------------------------

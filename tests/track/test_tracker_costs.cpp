@@ -1,5 +1,6 @@
-// Every residual block of the tracking objective against central differences
-// (tests/support/test_support.h), on the 07 CMU skeleton when the data are there and on the
+// Every residual block of the tracking objective against central differences, column by
+// column (EXPECT_COST_JACOBIANS, tests/support/cost_jacobians.h), on the 07 CMU skeleton when
+// the data are there and on the
 // tiny ASF fixture otherwise, with a GP prior learned-shape but random (fixed seed).
 #include <gtest/gtest.h>
 
@@ -8,13 +9,11 @@
 #include "../../src/track/tracker_costs.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/io/asf_amc.h"
+#include "support/cost_jacobians.h"
 #include "support/test_support.h"
 
 namespace priortrack {
 namespace {
-
-using testing::jacobians_match;
-using testing::numeric_jacobian;
 
 struct Fixture {
   Skeleton skeleton;
@@ -57,39 +56,6 @@ Fixture make_fixture() {
   return f;
 }
 
-// Evaluates a cost's residuals and Jacobians at `blocks`; checks each block's Jacobian.
-void check_cost(const ceres::CostFunction& cost, std::vector<Eigen::VectorXd> blocks, double tol, const std::string& what) {
-  const int nr = cost.num_residuals();
-  const auto& sizes = cost.parameter_block_sizes();
-  ASSERT_EQ(sizes.size(), blocks.size()) << what;
-  std::vector<const double*> ptrs;
-  for (auto& b : blocks) ptrs.push_back(b.data());
-  std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(blocks.size());
-  std::vector<double*> jptr;
-  for (size_t i = 0; i < blocks.size(); ++i) {
-    J[i].resize(nr, sizes[i]);
-    jptr.push_back(J[i].data());
-  }
-  Eigen::VectorXd r(nr);
-  ASSERT_TRUE(cost.Evaluate(ptrs.data(), r.data(), jptr.data())) << what;
-  // Evaluating without Jacobians gives the same residuals.
-  Eigen::VectorXd r2(nr);
-  ASSERT_TRUE(cost.Evaluate(ptrs.data(), r2.data(), nullptr)) << what;
-  EXPECT_LT((r - r2).cwiseAbs().maxCoeff(), 1e-12) << what;
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    auto f = [&](const Eigen::VectorXd& v) {
-      std::vector<Eigen::VectorXd> copy = blocks;
-      copy[b] = v;
-      std::vector<const double*> p;
-      for (auto& c : copy) p.push_back(c.data());
-      Eigen::VectorXd out(nr);
-      EXPECT_TRUE(cost.Evaluate(p.data(), out.data(), nullptr));
-      return out;
-    };
-    EXPECT_TRUE(jacobians_match(J[b], numeric_jacobian(f, blocks[b], 1e-6), tol, what + " block " + std::to_string(b)));
-  }
-}
-
 Eigen::VectorXd random_vector(int n, std::mt19937& rng, double scale) {
   std::normal_distribution<double> g(0.0, scale);
   Eigen::VectorXd v(n);
@@ -108,7 +74,7 @@ TEST(TrackerCosts, JointObservationFullMode) {
     const Eigen::VectorXd y = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
     for (int k = 0; k < static_cast<int>(f.joints.size()); k += 2) {
       detail::JointObservationCost cost(&kin, k, Eigen::Vector2d(300, 200), 0.7);
-      check_cost(cost, {z, phi, y}, 1e-6, "observation trial " + std::to_string(trial) + " joint " + std::to_string(k));
+      EXPECT_COST_JACOBIANS(cost, {z, phi, y}, 1e-6) << "observation trial " + std::to_string(trial) + " joint " + std::to_string(k);
     }
   }
 }
@@ -122,7 +88,7 @@ TEST(TrackerCosts, JointObservationMeanPoseMode) {
   const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
   const Eigen::VectorXd x = f.pose->latent_positions().row(4).transpose() + random_vector(3, rng, 0.3);
   detail::JointObservationCost cost(&kin, 1, Eigen::Vector2d(310, 250), 1.0);
-  check_cost(cost, {z, phi, x}, 1e-6, "observation mean-pose");
+  EXPECT_COST_JACOBIANS(cost, {z, phi, x}, 1e-6) << "observation mean-pose";
 }
 
 TEST(TrackerCosts, PointBehindTheCameraIsPenalisedSmoothly) {
@@ -133,7 +99,7 @@ TEST(TrackerCosts, PointBehindTheCameraIsPenalisedSmoothly) {
   Eigen::VectorXd z(3);
   z << 0, 0, -9000;  // the whole body behind the camera
   detail::JointObservationCost cost(&kin, 0, Eigen::Vector2d(320, 240), 1.0);
-  check_cost(cost, {z, Eigen::VectorXd::Zero(3), f.pose->pose_mean()}, 1e-6, "behind camera");
+  EXPECT_COST_JACOBIANS(cost, {z, Eigen::VectorXd::Zero(3), f.pose->pose_mean()}, 1e-6) << "behind camera";
 }
 
 TEST(TrackerCosts, PoseReconstructionAndLatentTerm) {
@@ -142,11 +108,11 @@ TEST(TrackerCosts, PoseReconstructionAndLatentTerm) {
   const Eigen::VectorXd x = f.pose->latent_positions().row(7).transpose() + random_vector(3, rng, 0.5);
   const Eigen::VectorXd y = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
   detail::PoseReconstructionCost rec(*f.pose);
-  check_cost(rec, {x, y}, 1e-6, "reconstruction");
+  EXPECT_COST_JACOBIANS(rec, {x, y}, 1e-6) << "reconstruction";
   detail::LatentTermCost lat(*f.pose);
-  check_cost(lat, {x}, 1e-6, "latent term");
+  EXPECT_COST_JACOBIANS(lat, {x}, 1e-6) << "latent term";
   detail::PosePriorCost both(*f.pose);
-  check_cost(both, {x, y}, 1e-6, "pose prior (reconstruction + latent term)");
+  EXPECT_COST_JACOBIANS(both, {x, y}, 1e-6) << "pose prior (reconstruction + latent term)";
   {
     // The combined block is the two separate ones stacked.
     const int D = f.pose->pose_dim();
@@ -176,11 +142,11 @@ TEST(TrackerCosts, DynamicsWindow) {
   std::vector<Eigen::VectorXd> window;
   for (int t = 0; t < 3; ++t) window.push_back(f.pose->latent_positions().row(4 + t).transpose() + random_vector(3, rng, 0.2));
   detail::DynamicsWindowCost fixed_prev(*f.dynamics, 3, 0.5, x0.data());
-  check_cost(fixed_prev, window, 1e-6, "dynamics, previous fixed");
+  EXPECT_COST_JACOBIANS(fixed_prev, window, 1e-6) << "dynamics, previous fixed";
   std::vector<Eigen::VectorXd> with_prev = {x0};
   with_prev.insert(with_prev.end(), window.begin(), window.end());
   detail::DynamicsWindowCost free_prev(*f.dynamics, 3, 0.5, nullptr);
-  check_cost(free_prev, with_prev, 1e-5, "dynamics, previous free");
+  EXPECT_COST_JACOBIANS(free_prev, with_prev, 1e-5) << "dynamics, previous free";
   // 1/2 |r|^2 is the annealed window energy up to a constant.
   Eigen::VectorXd r(10);
   std::vector<const double*> p;
@@ -196,11 +162,11 @@ TEST(TrackerCosts, DynamicsWindow) {
 TEST(TrackerCosts, Smoothness) {
   std::mt19937 rng(15);
   detail::SecondDifferenceCost sd(4, 2.5);
-  check_cost(sd, {random_vector(4, rng, 1), random_vector(4, rng, 1), random_vector(4, rng, 1)}, 1e-8, "second difference");
+  EXPECT_COST_JACOBIANS(sd, {random_vector(4, rng, 1), random_vector(4, rng, 1), random_vector(4, rng, 1)}, 1e-8) << "second difference";
   const Eigen::Matrix3d Qa = so3_exp(random_vector(3, rng, 1)), Qb = so3_exp(random_vector(3, rng, 1)),
                         Qc = so3_exp(random_vector(3, rng, 1));
   std::unique_ptr<ceres::CostFunction> os(detail::make_orientation_smoothness(&Qa, &Qb, &Qc, 0.1));
-  check_cost(*os, {random_vector(3, rng, 0.2), random_vector(3, rng, 0.2), random_vector(3, rng, 0.2)}, 1e-6, "orientation");
+  EXPECT_COST_JACOBIANS(*os, {random_vector(3, rng, 0.2), random_vector(3, rng, 0.2), random_vector(3, rng, 0.2)}, 1e-6) << "orientation";
   // Constant angular velocity costs nothing.
   const Eigen::Matrix3d step = so3_exp(Eigen::Vector3d(0.1, -0.05, 0.2));
   const Eigen::Matrix3d A = Qa, B = step * A, C = step * B;
