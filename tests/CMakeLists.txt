@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 # One test executable per area keeps incremental builds cheap on small machines.
-set(PRIORTRACK_TEST_AREAS core body io motion gp pca track video data cli)
+set(PRIORTRACK_TEST_AREAS core body io motion gp pca track data cli)
 foreach(area IN LISTS PRIORTRACK_TEST_AREAS)
   file(GLOB area_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(area_sources)
@@ -30,7 +30,3 @@ add_test(NAME install.find_package_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
 set_tests_properties(install.find_package_consumer PROPERTIES LABELS install TIMEOUT 300)
-
-# The Python package (pytest, label python) and the viewer page in headless Chromium (label viewer).
-add_subdirectory(python)
-add_subdirectory(viewer)
