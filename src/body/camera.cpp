@@ -11,6 +11,7 @@
 #include "priortrack/body/kinematics.h"
 #include "priortrack/core/atomic_file.h"
 #include "priortrack/core/error.h"
+#include "priortrack/core/json_text.h"
 
 namespace priortrack {
 
@@ -96,17 +97,6 @@ namespace {
 
 constexpr const char* kFormatName = "priortrack.camera";
 
-int line_of_offset(std::string_view text, size_t offset) {
-  offset = std::min(offset, text.size());
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(offset), '\n'));
-}
-
-// Line of the first occurrence of "key" in the text (nlohmann keeps no positions), 0 if absent.
-int line_of_key(std::string_view text, const std::string& key) {
-  const size_t pos = text.find("\"" + key + "\"");
-  return pos == std::string_view::npos ? 0 : line_of_offset(text, pos);
-}
-
 std::string shown(const json& value) { return quoted(value.dump()); }
 
 class CameraReader {
@@ -163,8 +153,8 @@ class CameraReader {
     json j;
     try {
       j = json::parse(text_.begin(), text_.end());
-    } catch (const json::parse_error& e) {
-      throw ParseError(source_, line_of_offset(text_, e.byte == 0 ? 0 : e.byte - 1), "valid JSON", e.what());
+    } catch (const json::exception& e) {
+      throw json_parse_error(text_, source_, e);
     }
     if (!j.is_object()) fail("", "a JSON object holding a camera", shown(j));
     static const char* kKeys[] = {"format", "version", "name", "width", "height", "fx", "fy",

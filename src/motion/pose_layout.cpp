@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "priortrack/core/error.h"
+#include "priortrack/core/json_text.h"
 
 namespace priortrack {
 
@@ -420,16 +421,6 @@ std::string PoseLayout::to_json_string() const {
 
 namespace {
 
-int line_of_offset(std::string_view text, size_t offset) {
-  offset = std::min(offset, text.size());
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(offset), '\n'));
-}
-
-int line_of_key(std::string_view text, const std::string& key) {
-  const size_t pos = text.find("\"" + key + "\"");
-  return pos == std::string_view::npos ? 0 : line_of_offset(text, pos);
-}
-
 std::string shown(const json& v) { return quoted(v.dump()); }
 
 }  // namespace
@@ -441,8 +432,8 @@ PoseLayout PoseLayout::from_json_string(std::string_view text, const Skeleton& s
   json j;
   try {
     j = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    throw ParseError(source, line_of_offset(text, e.byte == 0 ? 0 : e.byte - 1), "valid JSON", e.what());
+  } catch (const json::exception& e) {
+    throw json_parse_error(text, source, e);
   }
   if (!j.is_object()) throw ParseError(source, 0, "a JSON object holding a pose layout", shown(j));
   auto require = [&](const std::string& key) -> const json& {

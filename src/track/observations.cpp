@@ -5,24 +5,12 @@
 
 #include "priortrack/core/atomic_file.h"
 #include "priortrack/core/error.h"
+#include "priortrack/core/json_text.h"
 
 namespace priortrack {
 
 namespace {
 using nlohmann::json;
-
-// nlohmann reports byte offsets; messages should name lines.
-int line_of_offset(std::string_view text, size_t offset) {
-  int line = 1;
-  for (size_t i = 0; i < std::min(offset, text.size()); ++i) line += text[i] == '\n';
-  return line;
-}
-
-// Line on which `"key"` first appears (for messages about a key).
-int line_of_key(std::string_view text, const std::string& key) {
-  const auto pos = text.find("\"" + key + "\"");
-  return pos == std::string_view::npos ? 0 : line_of_offset(text, pos);
-}
 
 double number_at(const json& j, std::string_view text, const std::string& source, const std::string& what) {
   if (!j.is_number()) throw ParseError(source, line_of_key(text, "frames"), "a number for " + what, priortrack::quoted(j.dump()));
@@ -65,13 +53,10 @@ void ObservationSequence::validate() const {
     if (set.find(name) < 0) throw InvalidArgument(where + ": joint '" + name + "' is not in the " + set.name + " joint set");
 }
 
-ObservationSequence parse_observations(std::string_view text, const std::string& source) {
-  json j;
-  try {
-    j = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    throw ParseError(source, line_of_offset(text, e.byte), "valid JSON", e.what());
-  }
+// Lines come from core/json_text.h; the function-try-block turns every nlohmann exception
+// (a number such as 1e999, a value of the wrong type) into a ParseError naming the file.
+ObservationSequence parse_observations(std::string_view text, const std::string& source) try {
+  json j = json::parse(text.begin(), text.end());
   if (!j.is_object()) throw ParseError(source, 1, "a JSON object", priortrack::quoted(j.type_name()));
   auto require = [&](const char* key) -> const json& {
     if (!j.contains(key)) throw ParseError(source, 0, std::string("key \"") + key + "\"", "none");
@@ -151,6 +136,8 @@ ObservationSequence parse_observations(std::string_view text, const std::string&
     throw ParseError(source, 0, "consistent observations", e.what());
   }
   return obs;
+} catch (const json::exception& e) {
+  throw json_parse_error(text, source, e);
 }
 
 ObservationSequence read_observations(const std::filesystem::path& path) {
