@@ -82,10 +82,29 @@ foreach(area IN LISTS PRIORTRACK_AREAS)
   add_library(priortrack::${area} ALIAS ${target})
   list(APPEND PRIORTRACK_AREA_TARGETS ${target})
 endforeach()
+# gp: OpenMP threads for learning (Eigen's own OpenMP products stay off, so every area compiles
+# the same Eigen code), and the learning kernels built once per instruction set, chosen at run
+# time (src/gp/dense_core.h).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(priortrack_gp PRIVATE OpenMP::OpenMP_CXX)
+target_compile_definitions(priortrack_gp PRIVATE EIGEN_DONT_PARALLELIZE)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/gp/dense_core_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  set_source_files_properties(src/gp/dense_core_avx512.cpp PROPERTIES
+    COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mavx2;-mfma;-Wno-maybe-uninitialized")
+  set_source_files_properties(src/gp/dense_core.cpp PROPERTIES COMPILE_DEFINITIONS PRIORTRACK_GP_DISPATCH_X86=1)
+endif()
+
+# video: decoding (videoio) and the Lucas-Kanade point tracker (video).
+if(TARGET priortrack_video)
+  target_link_libraries(priortrack_video PRIVATE opencv_videoio opencv_video)
+endif()
 add_library(priortrack INTERFACE)
 add_library(priortrack::priortrack ALIAS priortrack)
 target_link_libraries(priortrack INTERFACE ${PRIORTRACK_AREA_TARGETS})
 set_target_properties(priortrack PROPERTIES EXPORT_NAME priortrack)
+# The 3D viewer page's assets (three.js from viewer/node_modules) compiled into priortrack_track.
+include(cmake/priortrack_viewer.cmake)
 
 # ---- command-line tool ---------------------------------------------------
 file(GLOB PRIORTRACK_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/*.cpp)

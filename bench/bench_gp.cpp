@@ -12,14 +12,29 @@
 //   prior on W (kappa^2 = 1e6) and its initial hyperparameters, reporting the objective with
 //   that code's normalisation constants so it can be compared with its -3616.5.
 //
+// * BM_GpdmObjective/N/threads: as above with the objective's thread count (identical results
+//   for every count; wall-clock time).
+// * BM_GpdmObjectiveLegacy/N: the fixed baseline of the speed work — the objective as it was
+//   computed before src/gp/dense_core.h (RbfKernel/LinearRbfKernel::matrix +
+//   accumulate_gradient + linalg.h, the baseline build's SSE2 Eigen), rebuilt here from those
+//   public pieces so that every run measures old and new side by side.
+// * BM_LearnWalkThreads/threads: 1000 SCG iterations on walk0701_Y.txt (constant columns
+//   removed) with 1 or 2 threads; counters ms_per_iteration (wall clock) and
+//   x_wang_octave = 42.0 ms / ms_per_iteration (J. Wang's GPDM code under Octave 7.3 on this
+//   machine, issue 14), and legacy_ratio = the same run's BM_GpdmObjectiveLegacy/130 time per
+//   two evaluations (SCG's cost per iteration) over ms_per_iteration.
+// PRIORTRACK_GP_ISA=baseline|avx2|avx512 forces one build of the kernels (dense_core.h).
+//
 // Run: build-*/bench/bench_gp [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Cholesky>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 
+#include "gp/dense_core.h"
 #include "gp/gp_test_data.h"
 #include "gp/linalg.h"
 #include "priortrack/core/data_path.h"
@@ -62,6 +77,8 @@ void BM_GpdmObjective(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const Setup s = make_setup(n);
   GpdmObjective f(s.Y, s.lengths, kLatent, 1.0, 0.0);
+  f.set_threads(state.range(1));
+  state.SetLabel(detail::dense::best_implementation().isa);
   Eigen::VectorXd g(f.num_parameters());
   double value = 0;
   for (auto _ : state) {
@@ -71,7 +88,68 @@ void BM_GpdmObjective(benchmark::State& state) {
   }
   state.counters["GFLOPs"] = benchmark::Counter(objective_flops(n) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_GpdmObjective)->Arg(50)->Arg(100)->Arg(130)->Arg(200)->Arg(300)->Arg(500)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GpdmObjective)
+    ->ArgsProduct({{50, 100, 130, 200, 300, 500}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
+// The objective and gradient as computed before dense_core.h: K, E and distances from the
+// public kernel API, the jittered Cholesky and K^-1 of linalg.h, dL/dK by a rank update, then
+// accumulate_gradient (gp_terms.cpp at commit e912ca3).
+struct LegacyTerm {
+  Eigen::MatrixXd K, L, Z, B, Kinv, G, work;
+  KernelTerms terms;
+  template <class Kernel>
+  bool evaluate(const Kernel& kernel, const Eigen::MatrixXd& X, const Eigen::MatrixXd& targets, double weight,
+                double* value, Eigen::Ref<Eigen::VectorXd> J_params, Eigen::MatrixXd* J_X) {
+    const Eigen::Index n = X.rows();
+    const double c = static_cast<double>(targets.cols());
+    kernel.matrix(X, K, &terms);
+    if (!detail::cholesky_with_jitter(K, L).ok) return false;
+    Z = targets;
+    L.triangularView<Eigen::Lower>().solveInPlace(Z);
+    *value += weight * (0.5 * c * detail::log_det_from_factor(L) + 0.5 * Z.squaredNorm());
+    B = Z;
+    L.triangularView<Eigen::Lower>().transpose().solveInPlace(B);
+    detail::inverse_from_factor(L, Kinv, work);
+    G.resize(n, n);
+    G.triangularView<Eigen::Lower>() = (0.5 * weight * c) * Kinv;
+    G.selfadjointView<Eigen::Lower>().rankUpdate(B, -0.5 * weight);
+    G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
+    kernel.accumulate_gradient(X, G, terms, J_params, J_X);
+    return true;
+  }
+};
+
+double legacy_objective(const Setup& s, LegacyTerm& rec, LegacyTerm& dyn, Eigen::MatrixXd& J_X, Eigen::MatrixXd& J_in) {
+  const Eigen::Index n = s.Y.rows();
+  const Eigen::MatrixXd X = Eigen::Map<const Eigen::MatrixXd>(s.params.data(), n, kLatent);
+  const RbfKernel beta = RbfKernel::from_log_parameters(s.params.segment<3>(n * kLatent));
+  const LinearRbfKernel alpha = LinearRbfKernel::from_log_parameters(s.params.segment<4>(n * kLatent + 3));
+  double f = 0;
+  Eigen::Vector3d jb = Eigen::Vector3d::Zero();
+  Eigen::Vector4d ja = Eigen::Vector4d::Zero();
+  J_X.setZero(n, kLatent);
+  J_in.setZero(n - 1, kLatent);
+  rec.evaluate(beta, X, s.Y, 1.0, &f, jb, &J_X);
+  dyn.evaluate(alpha, X.topRows(n - 1), X.bottomRows(n - 1), 1.0, &f, ja, &J_in);
+  J_X.topRows(n - 1) += J_in;
+  J_X.bottomRows(n - 1) += dyn.B;
+  return f + jb.sum() + ja.sum();
+}
+
+void BM_GpdmObjectiveLegacy(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Setup s = make_setup(n);
+  LegacyTerm rec, dyn;
+  Eigen::MatrixXd J_X, J_in;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(legacy_objective(s, rec, dyn, J_X, J_in));
+    benchmark::DoNotOptimize(J_X.data());
+  }
+  state.counters["GFLOPs"] = benchmark::Counter(objective_flops(n) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_GpdmObjectiveLegacy)->Arg(130)->Arg(300)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 void BM_DenseBaseline(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
@@ -119,7 +197,8 @@ struct WalkRun {
   int jumps = 0;
 };
 
-WalkRun learn_walk(bool keep_constant_columns, OptimizerMethod method, int max_iterations, int scale_update_interval = 0) {
+WalkRun learn_walk(bool keep_constant_columns, OptimizerMethod method, int max_iterations, int scale_update_interval = 0,
+                   int threads = 1) {
   const auto path = find_data("bench/walk0701_Y.txt");
   if (!path) throw Error("bench/walk0701_Y.txt not found: set PRIORTRACK_DATA");
   Eigen::MatrixXd Y = testdata::read_matrix_text(*path);
@@ -140,6 +219,7 @@ WalkRun learn_walk(bool keep_constant_columns, OptimizerMethod method, int max_i
   o.scale_update_interval = scale_update_interval;
   o.optimizer.function_tolerance = 1e-10;
   o.optimizer.gradient_tolerance = 1e-6;
+  o.threads = threads;
   WalkRun run;
   const Gpdm model = Gpdm::learn(Y, {}, o, &run.summary);
   run.terms = model.learning_terms();
@@ -187,6 +267,39 @@ BENCHMARK(BM_LearnWalkRemovedColumns)
     ->Arg(static_cast<int>(OptimizerMethod::kScaledConjugateGradient))
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
+
+// Time per two legacy evaluations (SCG's cost per iteration), measured now: the fixed baseline
+// of BM_LearnWalkThreads.
+double legacy_ms_per_iteration() {
+  const Setup s = make_setup(130);
+  LegacyTerm rec, dyn;
+  Eigen::MatrixXd J_X, J_in;
+  for (int i = 0; i < 20; ++i) benchmark::DoNotOptimize(legacy_objective(s, rec, dyn, J_X, J_in));
+  const int reps = 400;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < reps; ++i) benchmark::DoNotOptimize(legacy_objective(s, rec, dyn, J_X, J_in));
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return 2.0 * ms / reps;
+}
+
+// J. Wang's GPDM code under Octave 7.3, 1000 SCG iterations on walk0701_Y.txt: 42.0 s on this
+// 2-core machine (issue 14).
+constexpr double kWangOctaveMsPerIteration = 42.0;
+
+void BM_LearnWalkThreads(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  state.SetLabel(detail::dense::best_implementation().isa);
+  for (auto _ : state) {
+    const double legacy = legacy_ms_per_iteration();
+    const WalkRun r = learn_walk(false, OptimizerMethod::kScaledConjugateGradient, 1000, 0, threads);
+    report(state, r, false);
+    const double ms = 1e3 * r.summary.seconds / std::max(1, r.summary.iterations);
+    state.counters["x_wang_octave"] = kWangOctaveMsPerIteration / ms;
+    state.counters["legacy_ms_per_iteration"] = legacy;
+    state.counters["legacy_ratio"] = legacy / ms;
+  }
+}
+BENCHMARK(BM_LearnWalkThreads)->Arg(1)->Arg(2)->Iterations(1)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // Arguments: method, W schedule (0: joint; 10: closed form every 10 iterations, the
 // reference code's schedule).

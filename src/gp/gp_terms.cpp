@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "gp/linalg.h"
+#include "gp/dense_core.h"
 
 namespace priortrack::gp::detail {
 
@@ -10,32 +10,41 @@ bool ReconstructionTerm::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& X, co
                                   const RbfKernel& kernel, const Eigen::Ref<const Eigen::VectorXd>& w,
                                   double w_prior_variance, bool want_gradient, double* value, Eigen::MatrixXd* J_X,
                                   Eigen::Ref<Eigen::VectorXd> J_log_beta, Eigen::Ref<Eigen::VectorXd> J_log_w) {
-  const Eigen::Index n = X.rows(), D = Y.cols();
-  kernel.matrix(X, K_, &terms_);
-  if (!cholesky_with_jitter(K_, L_).ok) return false;
-  Z_.resize(n, D);
-  Z_.noalias() = Y * w.asDiagonal();
-  L_.triangularView<Eigen::Lower>().solveInPlace(Z_);
-  const double log_det = log_det_from_factor(L_);
-  double t = 0.5 * static_cast<double>(D) * log_det + 0.5 * Z_.squaredNorm() -
-             static_cast<double>(n) * w.array().log().sum();
+  const Eigen::Index n = X.rows(), d = X.cols(), D = Y.cols();
+  X_ = X;
+  T_.resize(n, D);
+  T_.noalias() = Y * w.asDiagonal();
+  workspace_.resize(static_cast<Eigen::Index>(dense::full_term_workspace(n, d, D)));
+  col_sq_.resize(D);
+  dense::FullTermArgs a;
+  a.X = X_.data();
+  a.n = n;
+  a.d = d;
+  a.T = T_.data();
+  a.c = D;
+  a.kernel = dense::KernelParams{dense::KernelKind::kRbf, kernel.beta1, kernel.beta2, 0.0, kernel.noise_variance()};
+  a.gradient = want_gradient;
+  a.threads = threads_;
+  dense::FullTermResult r;
+  r.col_sq = col_sq_.data();
+  if (want_gradient) {
+    J_X_.resize(n, d);
+    r.J_X = J_X_.data();
+  }
+  if (!dense::best_implementation().full_term(a, workspace_.data(), r)) return false;
+  double t = r.value - static_cast<double>(n) * w.array().log().sum();
   if (w_prior_variance > 0) t += 0.5 * w.squaredNorm() / w_prior_variance;
   *value += t;
   if (!std::isfinite(t)) return false;
   if (!want_gradient) return true;
-
   for (Eigen::Index j = 0; j < D; ++j) {
-    J_log_w[j] += Z_.col(j).squaredNorm() - static_cast<double>(n);
+    J_log_w[j] += col_sq_[j] - static_cast<double>(n);
     if (w_prior_variance > 0) J_log_w[j] += w[j] * w[j] / w_prior_variance;
   }
-  B_ = Z_;
-  L_.triangularView<Eigen::Lower>().transpose().solveInPlace(B_);  // K^-1 Y W
-  inverse_from_factor(L_, Kinv_, work_);
-  G_.resize(n, n);
-  G_.triangularView<Eigen::Lower>() = (0.5 * static_cast<double>(D)) * Kinv_;
-  G_.selfadjointView<Eigen::Lower>().rankUpdate(B_, -0.5);
-  G_.triangularView<Eigen::StrictlyUpper>() = G_.transpose();
-  kernel.accumulate_gradient(X, G_, terms_, J_log_beta, J_X);
+  J_log_beta[0] += r.J_log_params[0];
+  J_log_beta[1] += r.J_log_params[1];
+  J_log_beta[2] += r.J_log_params[3];
+  if (J_X) *J_X += J_X_;
   return true;
 }
 
@@ -51,28 +60,30 @@ bool DynamicsTerm::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& X, const st
     X_in_.row(t) = X.row(in[static_cast<std::size_t>(t)]);
     X_out_.row(t) = X.row(out[static_cast<std::size_t>(t)]);
   }
-  kernel.matrix(X_in_, K_, &terms_);
-  if (!cholesky_with_jitter(K_, L_).ok) return false;
-  Z_ = X_out_;
-  L_.triangularView<Eigen::Lower>().solveInPlace(Z_);
-  const double t = lambda * (0.5 * static_cast<double>(d) * log_det_from_factor(L_) + 0.5 * Z_.squaredNorm());
-  *value += t;
-  if (!std::isfinite(t)) return false;
-  if (!want_gradient) return true;
-
-  B_ = Z_;
-  L_.triangularView<Eigen::Lower>().transpose().solveInPlace(B_);  // K_X^-1 X_out
-  inverse_from_factor(L_, Kinv_, work_);
-  G_.resize(np, np);
-  G_.triangularView<Eigen::Lower>() = (0.5 * lambda * static_cast<double>(d)) * Kinv_;
-  G_.selfadjointView<Eigen::Lower>().rankUpdate(B_, -0.5 * lambda);
-  G_.triangularView<Eigen::StrictlyUpper>() = G_.transpose();
-  Eigen::MatrixXd* J_in = nullptr;
-  if (J_X) {
-    J_in_.setZero(np, d);
-    J_in = &J_in_;
+  workspace_.resize(static_cast<Eigen::Index>(dense::full_term_workspace(np, d, d)));
+  dense::FullTermArgs a;
+  a.X = X_in_.data();
+  a.n = np;
+  a.d = d;
+  a.T = X_out_.data();
+  a.c = d;
+  a.kernel = dense::KernelParams{dense::KernelKind::kLinearRbf, kernel.alpha1, kernel.alpha2, kernel.alpha3,
+                                 kernel.noise_variance()};
+  a.weight = lambda;
+  a.gradient = want_gradient;
+  a.threads = threads_;
+  dense::FullTermResult r;
+  if (want_gradient) {
+    J_in_.resize(np, d);
+    B_.resize(np, d);
+    r.J_X = J_in_.data();
+    r.B = B_.data();
   }
-  kernel.accumulate_gradient(X_in_, G_, terms_, J_log_alpha, J_in);
+  if (!dense::best_implementation().full_term(a, workspace_.data(), r)) return false;
+  *value += r.value;
+  if (!std::isfinite(r.value)) return false;
+  if (!want_gradient) return true;
+  for (int i = 0; i < 4; ++i) J_log_alpha[i] += r.J_log_params[i];
   if (J_X) {
     for (Eigen::Index t = 0; t < np; ++t) {
       J_X->row(in[static_cast<std::size_t>(t)]) += J_in_.row(t);

@@ -13,6 +13,9 @@
 // in its lower triangle by a symmetric rank update and then mirrored. The jitter a failing
 // factorisation needed is part of the K that is differentiated (it only shifts the
 // diagonal, so the gradient formulas are unchanged).
+//
+// The arithmetic runs in dense_core.h (one build per instruction set, chosen at run time);
+// set_threads() spreads its O(n^2) loops over threads with bit-identical results.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,10 +33,12 @@ class ReconstructionTerm {
                 const RbfKernel& kernel, const Eigen::Ref<const Eigen::VectorXd>& w, double w_prior_variance,
                 bool want_gradient, double* value, Eigen::MatrixXd* J_X, Eigen::Ref<Eigen::VectorXd> J_log_beta,
                 Eigen::Ref<Eigen::VectorXd> J_log_w);
+  void set_threads(int threads) { threads_ = threads < 1 ? 1 : threads; }
 
  private:
-  Eigen::MatrixXd K_, L_, Z_, B_, Kinv_, G_, work_;
-  KernelTerms terms_;
+  Eigen::MatrixXd X_, T_, J_X_;
+  Eigen::VectorXd workspace_, col_sq_;
+  int threads_ = 1;
 };
 
 class DynamicsTerm {
@@ -43,10 +48,12 @@ class DynamicsTerm {
   bool evaluate(const Eigen::Ref<const Eigen::MatrixXd>& X, const std::vector<int>& in, const std::vector<int>& out,
                 const LinearRbfKernel& kernel, double lambda, bool want_gradient, double* value, Eigen::MatrixXd* J_X,
                 Eigen::Ref<Eigen::VectorXd> J_log_alpha);
+  void set_threads(int threads) { threads_ = threads < 1 ? 1 : threads; }
 
  private:
-  Eigen::MatrixXd X_in_, X_out_, K_, L_, Z_, B_, Kinv_, G_, work_, J_in_;
-  KernelTerms terms_;
+  Eigen::MatrixXd X_in_, X_out_, B_, J_in_;
+  Eigen::VectorXd workspace_;
+  int threads_ = 1;
 };
 
 }  // namespace priortrack::gp::detail

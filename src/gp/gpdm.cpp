@@ -5,6 +5,7 @@
 
 #include "gp/gp_terms.h"
 #include "gp/learn_common.h"
+#include "gp/pair_runner.h"
 #include "gp/payload.h"
 #include "priortrack/core/error.h"
 
@@ -27,6 +28,7 @@ bool GpdmOptions::IsValid(std::string* error) const {
   if (!std::isfinite(dynamics_weight)) return fail("dynamics_weight must be finite");
   if (scale_update_interval < 0) return fail("scale_update_interval must be >= 0");
   if (data.subsample < 1) return fail("subsample must be >= 1, found " + std::to_string(data.subsample));
+  if (threads < 1) return fail("threads must be >= 1, found " + std::to_string(threads));
   std::string why;
   if (!optimizer.IsValid(&why)) return fail("optimizer: " + why);
   return true;
@@ -70,6 +72,15 @@ GpdmObjective::GpdmObjective(Eigen::MatrixXd Y, std::vector<int> lengths, int la
 }
 
 GpdmObjective::~GpdmObjective() = default;
+
+void GpdmObjective::set_threads(int threads) {
+  threads_ = threads < 1 ? 1 : threads;
+  // Two threads run the two terms side by side (one each); more are shared out to the terms'
+  // own loops (the reconstruction term is the larger).
+  const int rest = std::max(1, threads_ - 1);
+  reconstruction_->set_threads(threads_ > 2 ? rest : 1);
+  dynamics_->set_threads(1);
+}
 
 int GpdmObjective::num_parameters() const {
   return (latent_free_ ? static_cast<int>(Y_.rows()) * d_ : 0) + kBeta + (alpha_free_ ? kAlpha : 0) +
@@ -138,8 +149,36 @@ bool GpdmObjective::evaluate(const double* parameters, double* value, double* gr
     if (J_X) J_X->row(s) += X_.row(s);
   }
   const bool want = gradient != nullptr;
-  if (!reconstruction_->evaluate(X_, Y_, beta, w, w_prior_variance_, want, &f, J_X, J_beta, J_w)) return false;
-  if (!dynamics_->evaluate(X_, transitions_.in, transitions_.out, alpha, lambda_, want, &f, J_X, J_alpha)) return false;
+  // The two GP terms are independent: with threads they run side by side, each into its own
+  // buffers, combined below in one fixed order (so any thread count gives the same bits).
+  double f_reconstruction = 0.0, f_dynamics = 0.0;
+  bool ok_reconstruction = false, ok_dynamics = false;
+  if (J_X) {
+    J_X_reconstruction_.setZero(n, d_);
+    J_X_dynamics_.setZero(n, d_);
+  }
+  auto reconstruction = [&] {
+    ok_reconstruction = reconstruction_->evaluate(X_, Y_, beta, w, w_prior_variance_, want, &f_reconstruction,
+                                                  J_X ? &J_X_reconstruction_ : nullptr, J_beta, J_w);
+  };
+  auto dynamics = [&] {
+    ok_dynamics = dynamics_->evaluate(X_, transitions_.in, transitions_.out, alpha, lambda_, want, &f_dynamics,
+                                      J_X ? &J_X_dynamics_ : nullptr, J_alpha);
+  };
+  if (threads_ > 1) {
+    if (!pair_) pair_ = std::make_unique<detail::PairRunner>();
+    pair_->run(reconstruction, dynamics);
+  } else {
+    reconstruction();
+    dynamics();
+  }
+  if (!ok_reconstruction || !ok_dynamics) return false;
+  f += f_reconstruction;
+  f += f_dynamics;
+  if (J_X) {
+    *J_X += J_X_reconstruction_;
+    *J_X += J_X_dynamics_;
+  }
   if (!std::isfinite(f)) return false;
   *value = f;
   if (gradient) {
@@ -255,6 +294,7 @@ Gpdm Gpdm::learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vect
   if (options.scale_update_interval <= 0) {
     GpdmObjective objective(data.Y, data.sequence_lengths, d, lambda, options.w_prior_variance,
                             options.optimize_latent ? nullptr : &X, fixed_alpha);
+    objective.set_threads(options.threads);
     Eigen::VectorXd p = objective.pack(X, beta, alpha, w);
     summary = minimize(objective, p, options.optimizer);
     detail::require_usable(summary, p.allFinite(), "GPDM");
@@ -278,6 +318,7 @@ Gpdm Gpdm::learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vect
       }
       GpdmObjective objective(data.Y, data.sequence_lengths, d, lambda, options.w_prior_variance,
                               options.optimize_latent ? nullptr : &X, fixed_alpha, &w);
+      objective.set_threads(options.threads);
       Eigen::VectorXd p = objective.pack(X, beta, alpha, w);
       const LearnSummary s = minimize(objective, p, block);
       detail::require_usable(s, p.allFinite(), "GPDM");

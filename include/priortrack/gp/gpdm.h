@@ -71,6 +71,7 @@ namespace priortrack::gp {
 namespace detail {
 class ReconstructionTerm;
 class DynamicsTerm;
+class PairRunner;
 }  // namespace detail
 
 /// Annealing exponent of the dynamics when tracking (ch. 6.2).
@@ -101,6 +102,9 @@ struct GpdmOptions {
   /// trajectories leave the training data and diverge; docs/results/gp.md), at no gain in
   /// tracking accuracy.
   OptimizerOptions optimizer = scaled_conjugate_gradient_options();
+  /// Threads for the objective and its gradient (OpenMP): the reconstruction and dynamics
+  /// terms run side by side. Results are bit-identical for every thread count.
+  int threads = 1;
 
   bool IsValid(std::string* error) const;
 };
@@ -108,7 +112,8 @@ struct GpdmOptions {
 /// The GPDM objective above as a DifferentiableFunction of
 ///   p = [vec(X) (column-major, absent when fixed) | ln beta1..3 | ln alpha1..4 (absent when
 ///        fixed) | ln w_1..D (absent when fixed)].
-/// evaluate() is const but uses internal workspaces: not thread-safe.
+/// evaluate() is const but uses internal workspaces: not thread-safe (it may itself use
+/// set_threads() threads, with bit-identical results for every count).
 class GpdmObjective final : public DifferentiableFunction {
  public:
   /// `Y` mean-subtracted (N x D), `lengths` the stacked sequences (each >= 2 poses). Non-null
@@ -141,6 +146,9 @@ class GpdmObjective final : public DifferentiableFunction {
 
   const Transitions& transitions() const { return transitions_; }
   double dynamics_weight() const { return lambda_; }
+  /// Threads for evaluate() (>= 1; default 1).
+  void set_threads(int threads);
+  int threads() const { return threads_; }
 
  private:
   Eigen::MatrixXd Y_;
@@ -154,7 +162,9 @@ class GpdmObjective final : public DifferentiableFunction {
   Eigen::VectorXd fixed_w_;
   std::unique_ptr<detail::ReconstructionTerm> reconstruction_;
   std::unique_ptr<detail::DynamicsTerm> dynamics_;
-  mutable Eigen::MatrixXd X_, J_X_;
+  mutable Eigen::MatrixXd X_, J_X_, J_X_reconstruction_, J_X_dynamics_;
+  int threads_ = 1;
+  mutable std::unique_ptr<detail::PairRunner> pair_;
 };
 
 class Gpdm {
