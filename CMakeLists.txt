@@ -35,14 +35,14 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video)
 find_package(Threads REQUIRED)
 
 # ---- libraries ---------------------------------------------------------------
 # One static library per area (src/<area>/*.cpp), linked along the dependency order
 #   core <- body <- motion <- io <- gp <- track <- pca
 # and one umbrella target priortrack::priortrack that links them all.
-set(PRIORTRACK_AREAS core body motion io gp track pca)
+set(PRIORTRACK_AREAS core body motion io gp track pca video)
 set(PRIORTRACK_DEPS_core "")
 set(PRIORTRACK_DEPS_body core)
 set(PRIORTRACK_DEPS_motion body)
@@ -50,6 +50,7 @@ set(PRIORTRACK_DEPS_io motion)
 set(PRIORTRACK_DEPS_gp io)
 set(PRIORTRACK_DEPS_track gp)
 set(PRIORTRACK_DEPS_pca track)
+set(PRIORTRACK_DEPS_video pca)
 set(PRIORTRACK_AREA_TARGETS "")
 foreach(area IN LISTS PRIORTRACK_AREAS)
   file(GLOB area_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${area}/*.cpp)

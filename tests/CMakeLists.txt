@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 # One test executable per area keeps incremental builds cheap on small machines.
-set(PRIORTRACK_TEST_AREAS core body io motion gp pca track data cli)
+set(PRIORTRACK_TEST_AREAS core body io motion gp pca track video data cli)
 foreach(area IN LISTS PRIORTRACK_TEST_AREAS)
   file(GLOB area_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(area_sources)
