@@ -131,6 +131,9 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/priortrackConfigVersion.c
 install(FILES ${PROJECT_BINARY_DIR}/priortrackConfig.cmake ${PROJECT_BINARY_DIR}/priortrackConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/priortrack)
 
+# ---- Python package (python/: pybind11 module, PRIORTRACK_PYTHON) --------
+add_subdirectory(python)
+
 # ---- tests -----------------------------------------------------------------
 include(CTest)
 if(BUILD_TESTING)

@@ -5,7 +5,8 @@
 # Everything lands in out/demo/. Data: $PRIORTRACK_DATA (default ../shared/data).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh
+# Only what the demo runs: the CLI and the libraries it links (the tests build everything).
+bash scripts/build.sh priortrack_cli
 export PRIORTRACK_DATA="${PRIORTRACK_DATA:-$(cd .. && pwd)/shared/data}"
 D="$PRIORTRACK_DATA/cmu/07"
 for f in 07_01 07_02 07_09 07_10 07_11; do
@@ -25,7 +26,8 @@ echo "== 3. synthesise the held-out walk 07_11: 9 joints, 2 px noise, every join
 $P synth --mocap "$D/07_11.amc" --joints thesis9 --noise-px 2 --occlude 30:60 --no-global-motion \
   --subsample 4 --seed 1 --out "$O/obs.json" --truth-out "$O/truth.bvh"
 echo "== 4. track it"
-$P track --prior "$O/walk.model" --obs "$O/obs.json" --sigma-e 2 --out "$O/tracked.bvh" --report "$O/report.json"
+$P track --prior "$O/walk.model" --obs "$O/obs.json" --sigma-e 2 --out "$O/tracked.bvh" --report "$O/report.json" \
+  --latent-csv "$O/tracked_latent.csv"
 $P track --prior none --skeleton "$D/07_01.amc" --obs "$O/obs.json" --sigma-e 2 --out "$O/baseline.bvh" --quiet
 echo "== 5. errors (mm, px, rad) against the truth"
 $P eval --truth "$O/truth.bvh" --result "$O/tracked.bvh" --obs "$O/obs.json" --csv "$O/errors.csv" \
@@ -39,4 +41,9 @@ print(f"Balanced GPDM prior: mean 3D error {m['mpjpe_mm']:.1f} mm (median {m['me
       f"2D {m['reproj_px']:.2f} px, {r['tracked_fps']:.0f} frames/s, {r['failed_frames']} failed frames")
 print(f"no prior (limits + smoothness): mean 3D error {b['mpjpe_mm']:.1f} mm")
 PY
-echo "wrote $O/tracked.bvh, $O/metrics.json, $O/errors.csv, $O/errors.png, $O/overlay.png, $O/latent.png"
+echo "== 6. a 3D view: tracked and true skeletons, the 2D observations, the latent space"
+if ! $P view --motion "$O/tracked.bvh" --motion "$O/baseline.bvh" --truth "$O/truth.bvh" --obs "$O/obs.json" \
+  --model "$O/walk.model" --latent-csv "$O/tracked_latent.csv" --out "$O/view.html"; then
+  echo "demo: no view.html (three.js missing from the build: run npm ci in viewer/ and rebuild)" >&2
+fi
+echo "wrote $O/tracked.bvh, $O/metrics.json, $O/errors.csv, $O/errors.png, $O/overlay.png, $O/latent.png, $O/view.html"

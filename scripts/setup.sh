@@ -7,7 +7,13 @@ packages=(
   libeigen3-dev libceres-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libopencv-dev
   python3
+  # the Python package (python/)
+  python3-dev python3-pybind11 python3-numpy python3-setuptools python3-pip python3-wheel
 )
+# `setup.sh --build-only` (the demo's build) leaves out what only the tests and examples need:
+# pytest, chromium for the viewer's browser test, matplotlib for examples/.
+[ "${1:-}" = "--build-only" ] || packages+=(python3-pytest chromium python3-matplotlib)
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -17,4 +23,10 @@ if ((${#missing[@]})); then
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+# three.js for the 3D viewer, from viewer/package-lock.json (vendored into the build).
+viewer="$(cd "$(dirname "$0")/.." && pwd)/viewer"
+if [ ! -f "$viewer/node_modules/three/package.json" ] || [ "$viewer/package-lock.json" -nt "$viewer/node_modules/three/package.json" ]; then
+  echo "setup: npm ci in viewer/ (three.js for the 3D viewer)" >&2
+  (cd "$viewer" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
 fi

@@ -30,3 +30,7 @@ add_test(NAME install.find_package_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
 set_tests_properties(install.find_package_consumer PROPERTIES LABELS install TIMEOUT 300)
+
+# The Python package (pytest, label python) and the viewer page in headless Chromium (label viewer).
+add_subdirectory(python)
+add_subdirectory(viewer)

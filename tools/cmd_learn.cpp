@@ -5,7 +5,8 @@
 //   [--replicate-first] [--cycles-only] [--report LEARN.json] [--asf SKEL]
 //   or, instead of motion files, --matrix FILE.txt [--sequence-lengths n1,n2,...]
 //
-// GP priors (thesis ch. 5.1 SGPLVM, ch. 6.1 GPDM and Balanced GPDM). From motion files:
+// GP priors (thesis ch. 5.1 SGPLVM, ch. 6.1 GPDM and Balanced GPDM). From motion files (steps 1-3:
+// io/training_set.h load_training_set):
 //  1. every file (FILE or FILE:START:END) is loaded and its root canonicalised
 //     (io/convert.h canonicalize_root), so that the two iClone root layouts give one pose
 //     vector; files whose skeleton differs from the first file's (another subject with the
@@ -25,7 +26,8 @@
 // starting with '#' are skipped); constant columns are removed (and listed in the report); the
 // model has no skeleton or layout, so `sample`, `eval-prior` and `track` refuse it.
 //
-// Progress (iteration, objective, gradient norm) goes to stderr about 20 times per run; LEARN.json
+// Progress (iteration, objective, gradient norm, ETA) goes to stderr about 20 times per run when
+// stderr is a terminal or with --progress, never with --quiet; LEARN.json
 // has seconds, iterations, objective, converged and the details listed in write_report().
 #include <Eigen/Core>
 #include <chrono>
@@ -35,6 +37,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <unistd.h>
 
 #include "cli_common.h"
 #include "command_registry.h"
@@ -47,6 +50,7 @@
 #include "priortrack/io/convert.h"
 #include "priortrack/io/model_context.h"
 #include "priortrack/io/motion_file.h"
+#include "priortrack/io/training_set.h"
 #include "priortrack/motion/cycles.h"
 #include "priortrack/motion/normalize.h"
 #include "priortrack/motion/pose_layout.h"
@@ -124,134 +128,48 @@ std::vector<int> parse_lengths(const std::string& text) {
 
 // ---- motion files ----------------------------------------------------------------------------
 
-bool same_skeleton(const Skeleton& a, const Skeleton& b) {
-  if (a.num_joints() != b.num_joints() || a.num_dofs() != b.num_dofs()) return false;
-  for (int i = 0; i < a.num_joints(); ++i) {
-    const Joint &ja = a.joint(i), &jb = b.joint(i);
-    if (ja.name != jb.name || ja.parent != jb.parent || ja.channels != jb.channels || ja.composition != jb.composition ||
-        !ja.offset.isApprox(jb.offset, 1e-12) || !ja.dof_frame.isApprox(jb.dof_frame, 1e-12))
-      return false;
-  }
-  return true;
-}
-
-struct SequenceSource {
-  std::string file;   ///< the argument it came from
-  int start = 0;      ///< first source frame (in the loaded motion) and end (exclusive)
-  int end = 0;
-  Motion motion;      ///< subsampled, on the reference skeleton
-};
-
-struct TrainingMotions {
-  Skeleton skeleton;
-  double source_fps = 0;
-  std::vector<SequenceSource> sequences;
-  double max_transfer_residual_rad = 0;
-  std::vector<std::string> transferred_files;
-};
-
-// Runs of consecutive complete cycles as [start, end) frame ranges.
-std::vector<std::pair<int, int>> cycle_runs(const CycleDetection& d) {
-  std::vector<std::pair<int, int>> runs;
-  for (const GaitCycle& c : d.cycles) {
-    if (!runs.empty() && runs.back().second == c.start)
-      runs.back().second = c.end;
-    else
-      runs.emplace_back(c.start, c.end);
-  }
-  return runs;
-}
-
-TrainingMotions load_training_motions(const LearnArgs& a) {
-  MotionInputOptions input;
-  input.asf = a.asf;
-  input.bvh_unit_mm = a.bvh_unit_mm;
-  TrainingMotions t;
-  for (size_t f = 0; f < a.files.size(); ++f) {
-    const std::string& arg = a.files[f];
-    Motion m = canonicalize_root(input.load(arg));
-    if (f == 0) {
-      t.skeleton = m.skeleton;
-      t.source_fps = m.fps();
-    } else {
-      if (std::abs(m.fps() - t.source_fps) > 1e-6 * t.source_fps)
-        throw InvalidArgument("learn: " + arg + " has " + std::to_string(m.fps()) + " frames per second, expected " +
-                              std::to_string(t.source_fps) + " like " + a.files[0] + " (resample the files to one rate first)");
-      if (!same_skeleton(m.skeleton, t.skeleton)) {
-        double residual = 0;
-        m = transfer_to_skeleton(m, t.skeleton, &residual);
-        t.max_transfer_residual_rad = std::max(t.max_transfer_residual_rad, residual);
-        t.transferred_files.push_back(arg);
-      }
-    }
-    std::vector<std::pair<int, int>> ranges;
-    if (a.cycles_only) {
-      const CycleDetection d = detect_cycles(m);
-      ranges = cycle_runs(d);
-      if (ranges.empty())
-        throw InvalidArgument("learn --cycles-only: no complete gait cycle found in " + arg + " (confidence " +
-                              std::to_string(d.confidence) + ")");
-    } else {
-      ranges.emplace_back(0, m.num_frames());
-    }
-    for (const auto& [s, e] : ranges) {
-      SequenceSource seq;
-      seq.file = arg;
-      seq.start = s;
-      seq.end = e;
-      seq.motion = subsample_motion(m.slice(s, e), a.subsample);
-      if (seq.motion.num_frames() < 2)
-        throw InvalidArgument("learn: " + arg + " frames [" + std::to_string(s) + ", " + std::to_string(e) + ") give " +
-                              std::to_string(seq.motion.num_frames()) + " pose(s) after --subsample " +
-                              std::to_string(a.subsample) + ", expected at least 2");
-      t.sequences.push_back(std::move(seq));
-    }
-  }
-  return t;
-}
-
-// Mean horizontal root velocity (mm per model frame) along the first sequence's direction of
-// travel: `sample` moves the template root with it so that a sampled walk does not walk in place.
-Eigen::Vector3d root_velocity(const TrainingMotions& t, const Eigen::Vector3d& up) {
-  const Joint& root = t.skeleton.joint(0);
-  int pos[3] = {-1, -1, -1};
-  for (int c = 0; c < root.num_dofs(); ++c) {
-    if (root.channels[static_cast<size_t>(c)] == Channel::Xposition) pos[0] = root.first_dof + c;
-    if (root.channels[static_cast<size_t>(c)] == Channel::Yposition) pos[1] = root.first_dof + c;
-    if (root.channels[static_cast<size_t>(c)] == Channel::Zposition) pos[2] = root.first_dof + c;
-  }
-  if (pos[0] < 0 || pos[1] < 0 || pos[2] < 0) return Eigen::Vector3d::Zero();
-  auto root_at = [&](const Motion& m, int i) {
-    return Eigen::Vector3d(m.frames(i, pos[0]), m.frames(i, pos[1]), m.frames(i, pos[2]));
-  };
-  double travel = 0, steps = 0;
-  Eigen::Vector3d direction = Eigen::Vector3d::Zero();
-  for (size_t s = 0; s < t.sequences.size(); ++s) {
-    const Motion& m = t.sequences[s].motion;
-    Eigen::Vector3d d = root_at(m, m.num_frames() - 1) - root_at(m, 0);
-    d -= d.dot(up) * up;
-    travel += d.norm();
-    steps += m.num_frames() - 1;
-    if (s == 0 && d.norm() > 0) direction = d.normalized();
-  }
-  return steps > 0 ? Eigen::Vector3d(direction * (travel / steps)) : Eigen::Vector3d::Zero();
+TrainingSet load_training_motions(const LearnArgs& a) {
+  TrainingSetOptions options;
+  options.subsample = a.subsample;
+  options.cycles_only = a.cycles_only;
+  const MotionInputOptions input{a.asf, a.bvh_unit_mm};
+  return load_training_set(a.files, options, input.asf_path(), input.bvh());
 }
 
 // ---- learning ----------------------------------------------------------------------------------
+
+// Progress goes to stderr when it is a terminal (or with --progress), never with --quiet.
+struct ProgressMode {
+  bool quiet = false;
+  bool force = false;
+  bool enabled() const { return !quiet && (force || ::isatty(STDERR_FILENO)); }
+};
+ProgressMode& progress_mode() {
+  static ProgressMode mode;
+  return mode;
+}
+void learn_progress(const std::string& line) {
+  if (progress_mode().enabled()) progress(line);
+}
 
 gp::OptimizerOptions optimizer_options(const LearnArgs& a) {
   gp::OptimizerOptions o;
   o.method = gp::parse_optimizer_method(a.optimizer);
   o.max_iterations = a.iters;
+  if (!progress_mode().enabled()) return o;
   const int every = std::max(1, a.iters / 20);
   auto last_print = std::make_shared<double>(-1e9);
-  o.progress = [every, last_print](const gp::IterationReport& r) {
+  const int total = a.iters;
+  o.progress = [every, last_print, total](const gp::IterationReport& r) {
     if (r.iteration == 1 || r.iteration % every == 0 || r.seconds - *last_print > 10.0) {
       *last_print = r.seconds;
+      // Iterations cost about the same: the remaining ones at the mean rate so far (an upper
+      // bound when the optimiser converges before the limit).
+      const double eta = r.iteration > 0 ? r.seconds / r.iteration * std::max(0, total - r.iteration) : 0.0;
       std::ostringstream line;
-      line << "learn: iteration " << std::setw(5) << r.iteration << "  objective " << std::setprecision(10) << r.objective
-           << "  |gradient| " << std::setprecision(4) << r.gradient_norm << "  " << std::fixed << std::setprecision(1)
-           << r.seconds << " s";
+      line << "learn: iteration " << std::setw(5) << r.iteration << "/" << total << "  objective " << std::setprecision(10)
+           << r.objective << "  |gradient| " << std::setprecision(4) << r.gradient_norm << "  " << std::fixed
+           << std::setprecision(1) << r.seconds << " s, ETA " << eta << " s";
       progress(line.str());
     }
   };
@@ -402,15 +320,14 @@ void run_learn(LearnArgs a) {
     extra["matrix"] = a.matrix;
     extra["removed_columns"] = constant;
     context.training_files = {a.matrix};
-    progress("learn: " + a.matrix + ": " + std::to_string(m.values.rows()) + " x " + std::to_string(m.values.cols()) +
+    learn_progress("learn: " + a.matrix + ": " + std::to_string(m.values.rows()) + " x " + std::to_string(m.values.cols()) +
              " matrix, " + std::to_string(poses.rows()) + " rows kept, " + std::to_string(constant.size()) +
              " constant column(s) removed");
   } else {
     if (a.files.empty()) throw InvalidArgument("learn: expected motion files (or --matrix FILE), found none");
     if (!a.sequence_lengths.empty()) throw InvalidArgument("learn: --sequence-lengths goes with --matrix (each motion file is one sequence)");
-    const TrainingMotions t = load_training_motions(a);
-    std::vector<Motion> motions;
-    for (const SequenceSource& s : t.sequences) motions.push_back(s.motion);
+    const TrainingSet t = load_training_motions(a);
+    const std::vector<Motion> motions = t.motions();
     const Parameterization parameterization = parse_parameterization(a.param);
     TrainingPoses training = encode_training_motions(motions, parameterization);
     poses = std::move(training.poses);
@@ -424,9 +341,9 @@ void run_learn(LearnArgs a) {
       if (layout.dropped_value(i)) removed_names.push_back(layout.full_entries()[static_cast<size_t>(i)].name);
 
     const Eigen::Vector3d up = detect_up_axis(t.sequences.front().motion);
-    const Eigen::Vector3d velocity = root_velocity(t, up);
+    const Eigen::Vector3d velocity = training_root_velocity(t, up);
     nlohmann::json seqs = nlohmann::json::array();
-    for (const SequenceSource& s : t.sequences)
+    for (const TrainingSequence& s : t.sequences)
       seqs.push_back({{"file", s.file}, {"start", s.start}, {"end", s.end}, {"poses", s.motion.num_frames()}});
     extra["sequences"] = seqs;
     extra["source_fps"] = t.source_fps;
@@ -442,7 +359,7 @@ void run_learn(LearnArgs a) {
     data["source_fps"] = t.source_fps;
     data["transferred_files"] = t.transferred_files;
     data["max_transfer_residual_rad"] = t.max_transfer_residual_rad;
-    progress("learn: " + std::to_string(t.sequences.size()) + " sequence(s), " + std::to_string(poses.rows()) + " poses at " +
+    learn_progress("learn: " + std::to_string(t.sequences.size()) + " sequence(s), " + std::to_string(poses.rows()) + " poses at " +
              std::to_string(context.fps) + " Hz, " + std::string(parameterization_name(parameterization)) + " layout: " +
              std::to_string(layout.size()) + " of " + std::to_string(layout.full_size()) + " entries (" + std::to_string(removed) +
              " constant ones removed)");
@@ -459,7 +376,7 @@ void run_learn(LearnArgs a) {
   extra["cycles_only"] = a.cycles_only;
   extra["active_set"] = a.active_set;
 
-  progress("learn: " + a.model + ", d = " + std::to_string(a.latent_dim) + ", " + a.optimizer + ", at most " +
+  learn_progress("learn: " + a.model + ", d = " + std::to_string(a.latent_dim) + ", " + a.optimizer + ", at most " +
            std::to_string(a.iters) + " iterations, " + a.init + " start");
   Learned l = learn_gp(a, poses, lengths);
   context.learn_seconds = l.seconds;
@@ -500,6 +417,8 @@ void add_learn(CLI::App& app) {
   sub->add_option("--speeds", a->speeds, "pca-motion: CSV file,speed");
   sub->add_option("--asf", a->asf, "ASF skeleton for AMC inputs (default: discovered beside the files)");
   sub->add_option("--bvh-unit-mm", a->bvh_unit_mm, "mm per BVH length unit (default: guessed)")->check(CLI::NonNegativeNumber);
+  sub->add_flag("--quiet", progress_mode().quiet, "no progress output");
+  sub->add_flag("--progress", progress_mode().force, "progress on stderr even when it is not a terminal");
   sub->callback([a] { run_learn(*a); });
 }
 

@@ -56,7 +56,7 @@ const LearnedWalk& learned_walk(const fs::path& walk) {
     l.model = l.dir / "walk.bgpdm";
     l.report = l.dir / "learn.json";
     l.learn = run_cli({"learn", "--model", "bgpdm", "--latent-dim", "3", "--subsample", "8", "--iters", "40", "--optimizer", "scg",
-                       "--report", l.report.string(), "--out", l.model.string(), walk.string()});
+                       "--progress", "--report", l.report.string(), "--out", l.model.string(), walk.string()});
     return l;
   }();
   return w;

@@ -1,0 +1,108 @@
+"""priortrack: learned priors of human pose and motion, and 3D tracking from 2D joints.
+
+Python front end of the priortrack C++ library (R. Urtasun, *Motion Models for Robust 3D Human
+Body Tracking*, EPFL 2006): Scaled GPLVM (ch. 5), GPDM and Balanced GPDM (ch. 6) priors learned
+from motion capture, and sliding-window MAP tracking from 2D joint observations (ch. 5.2, 6.2).
+
+Units are the library's: millimetres, radians, pixels. Arrays are float64 NumPy arrays; inputs
+are converted (copied when not C-contiguous float64) and their shapes checked (ValueError).
+Library errors keep their message, which names the file, the line and what was expected:
+``priortrack.ParseError`` / ``priortrack.IoError`` (both ``priortrack.Error``, a RuntimeError);
+invalid arguments raise ValueError. Learning and tracking release the GIL and stop with
+KeyboardInterrupt on Ctrl-C.
+
+    import priortrack as pt
+    m = pt.load_motion("07_11.amc")
+    prior = pt.learn("bgpdm", [pt.load_motion(f) for f in files], latent_dim=3, subsample=4)
+    obs = pt.synth(m, joints="thesis9", noise_px=1.0, seed=1)
+    res = pt.track(prior, obs, sigma_e=1.0)
+    pt.evaluate(m, res.motion)["mpjpe_mm"]
+"""
+from __future__ import annotations
+
+import os as _os
+from typing import Callable, Iterable, Optional, Sequence, Union
+
+from ._priortrack import (  # noqa: F401  (re-exported)
+    Error,
+    IoError,
+    Motion,
+    Observations,
+    ParseError,
+    Prior,
+    TrackResult,
+    evaluate,
+    load_motion,
+    load_prior,
+    read_observations,
+    save_motion,
+    synth,
+    viewer_available,
+)
+from . import _priortrack
+
+__version__ = "0.1.0"
+__all__ = [
+    "Error", "IoError", "ParseError", "Motion", "Observations", "Prior", "TrackResult",
+    "load_motion", "save_motion", "read_observations", "synth", "learn", "load_prior", "track",
+    "evaluate", "write_viewer", "viewer_available",
+]
+
+MotionLike = Union[Motion, str, "_os.PathLike[str]"]
+
+
+def _as_motion(m: MotionLike) -> Motion:
+    return m if isinstance(m, Motion) else load_motion(_os.fspath(m))
+
+
+def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param: str = "expmap",
+          subsample: int = 1, iters: int = 1000, init: str = "pca", optimizer: str = "scg",
+          active_set: int = 0, replicate_first: bool = False, cycles_only: bool = False,
+          names: Optional[Sequence[str]] = None,
+          progress: Optional[Callable[[int, float, float], None]] = None) -> Prior:
+    """Learns a GP prior as ``priortrack learn`` does from motion files.
+
+    model: "sgplvm" (ch. 5.1), "gpdm" or "bgpdm" (Balanced GPDM, eq. 6.13).
+    motions: Motion objects (or paths, loaded with load_motion), one training sequence each
+    (with cycles_only: each run of complete gait cycles). Every motion's root is canonicalised,
+    motions on another skeleton with the same joint names are transferred onto the first one's,
+    and all must have the same frame rate. subsample k keeps every k-th frame; the pose
+    vector (param: expmap, quat, euler, cossin, position) drops the entries that never vary.
+    iters: optimiser iterations (optimizer "scg", the default, or "lbfgs"); init: latent
+    initialisation (pca, isomap, lle, laplacian, circle); active_set: sgplvm active-set size
+    (0 = every pose); replicate_first: gpdm/bgpdm, append each sequence's first pose (cyclic
+    motions, ch. 6.1.3). names: the training file names stored in the model (default: each
+    motion's source). progress(iteration, objective, gradient_norm) is called after every
+    iteration. The GIL is released; Ctrl-C raises KeyboardInterrupt.
+    """
+    ms = [_as_motion(m) for m in motions]
+    given = list(names) if names is not None else [m.source for m in ms]
+    return _priortrack._learn(model, ms, given, latent_dim, param, subsample, iters, init, optimizer,
+                              active_set, replicate_first, cycles_only, progress)
+
+
+def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str]"],
+          progress: Optional[Callable[[int, int], None]] = None, **options) -> TrackResult:
+    """Tracks 3D motion from 2D joint observations with a learned prior (thesis ch. 5.2, 6.2).
+
+    observations: an Observations object or the path of an observation JSON file.
+    options: TrackerOptions fields (track/tracker.h): sigma_e (px, default 10), window (tau + 1,
+    default 3), mode ("full" / "mean-pose"), robust ("none" / "huber" / "cauchy"),
+    robust_scale_px, dynamics_lambda, dynamics_step_ratio, sigma_z, sigma_o, sigma_y,
+    alternations, max_solver_iterations, function_tolerance, joint_limits, frame_step,
+    init_candidates, initial_motion (a Motion). progress(frame, frames) is called after every
+    tracked frame. Returns a TrackResult: .motion (Motion), .latent (ndarray frames x d) and
+    .report (dict, as REPORT.json). The GIL is released; Ctrl-C raises KeyboardInterrupt.
+    """
+    if not isinstance(observations, Observations):
+        observations = read_observations(_os.fspath(observations))
+    return _priortrack._track(prior, observations, progress, **options)
+
+
+def write_viewer(path, motions: Sequence[Motion], labels: Sequence[str] = (), observations=None,
+                 prior: Optional[Prior] = None, latent=None, video: str = "", truth: int = -1) -> None:
+    """Writes the self-contained 3D viewer page (as ``priortrack view``): the motions' skeletons,
+    a timeline, the observations in the camera view, the prior's latent space (and the tracked
+    ``latent`` path), and the per-frame error against ``motions[truth]``."""
+    _priortrack.write_viewer(_os.fspath(path), list(motions), list(labels), observations, prior, latent,
+                             _os.fspath(video) if video else "", truth)

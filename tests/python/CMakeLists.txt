@@ -1,0 +1,15 @@
+# The Python package's tests (label python): pytest with the module's interpreter, the package
+# from the build tree, the CLI beside it for the learn + track comparison.
+if(TARGET priortrack_python)
+  add_test(NAME python.api
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(python.api PROPERTIES LABELS python TIMEOUT 400
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PRIORTRACK_CLI=$<TARGET_FILE:priortrack_cli>")
+endif()
+# The notebook-style example (learn, track, plot; the plot only where matplotlib is installed).
+if(TARGET priortrack_python)
+  add_test(NAME python.example
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/learn_track_plot.py ${CMAKE_CURRENT_BINARY_DIR}/example)
+  set_tests_properties(python.example PROPERTIES LABELS python TIMEOUT 400 SKIP_RETURN_CODE 77
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+endif()

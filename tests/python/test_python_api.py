@@ -1,0 +1,169 @@
+"""The Python package priortrack: NumPy round trips, errors, priors saved and pickled, and a
+small learn + track that must give the CLI's numbers (same data, options and seed)."""
+import json
+import pickle
+
+import numpy as np
+import pytest
+
+import priortrack as pt
+
+# Small and fast, but the whole pipeline: two walks at 15 Hz, a 3-D Balanced GPDM, 60
+# iterations of SCG; the first 2 s of the held-out walk 07_11 with 1 px noise, no global motion.
+TRAIN = ("07_01.amc", "07_02.amc")
+LEARN = dict(latent_dim=3, param="expmap", subsample=8, iters=60)
+HELD_OUT_RANGE = ":0:240"
+SYNTH = dict(joints="thesis9", noise_px=1.0, no_global_motion=True, subsample=4, seed=1)
+SIGMA_E = 1.0
+
+
+def test_motion_arrays_round_trip(fixtures, tmp_path):
+    m = pt.load_motion(str(fixtures / "bvh" / "cmu_motionbuilder_style.bvh"))
+    dofs = m.dofs
+    assert dofs.dtype == np.float64 and dofs.shape == (m.frames, len(m.dof_names))
+    assert m.fps > 0 and len(m.joint_names) > 10
+    X = m.joint_positions("common")
+    assert X.shape == (m.frames, len(m.joint_position_names("common")), 3)
+    assert np.isfinite(X[:, :5]).all()
+    # Changing the DOFs moves the joints; writing and reading keeps them (BVH text: 1e-3 mm).
+    shifted = dofs.copy()
+    shifted[:, 2] += 100.0  # a root translation channel: every joint moves by 100 mm
+    assert m.dof_names[2].endswith("position"), m.dof_names[:6]
+    m.dofs = shifted.astype(np.float32)  # other dtypes are converted ...
+    assert np.max(np.abs(m.dofs - shifted)) < 1e-3
+    m.dofs = np.asfortranarray(shifted)  # ... and non-C-contiguous arrays copied, exactly
+    assert np.array_equal(m.dofs, shifted)
+    moved = m.joint_positions("all")
+    assert np.max(np.abs(np.linalg.norm(moved - pt.load_motion(str(fixtures / "bvh" / "cmu_motionbuilder_style.bvh"))
+                                        .joint_positions("all"), axis=2) - 100.0)) < 1e-6
+    out = tmp_path / "m.bvh"
+    pt.save_motion(str(out), m)
+    back = pt.load_motion(str(out))
+    assert back.frames == m.frames
+    assert np.max(np.abs(back.joint_positions("all") - moved)) < 1e-2
+    # Frame ranges as the CLI's FILE:START:END.
+    part = pt.load_motion(str(fixtures / "bvh" / "cmu_motionbuilder_style.bvh") + ":1:3")
+    assert part.frames == 2
+
+
+def test_bad_shapes_and_files_raise_with_the_library_message(fixtures, tmp_path):
+    m = pt.load_motion(str(fixtures / "bvh" / "cmu_motionbuilder_style.bvh"))
+    with pytest.raises(ValueError, match=r"Motion.dofs: expected an array of shape \(frames, %d\)" % m.dofs.shape[1]):
+        m.dofs = np.zeros((3, m.dofs.shape[1] + 1))
+    with pytest.raises(ValueError, match="expected an array of shape"):
+        m.dofs = np.zeros(m.dofs.shape[1])
+    with pytest.raises(ValueError, match="non-finite|finite"):
+        bad = m.dofs
+        bad[0, 0] = np.nan
+        m.dofs = bad
+    with pytest.raises(pt.IoError):
+        pt.load_motion(str(tmp_path / "missing.bvh"))
+    broken = tmp_path / "broken.bvh"
+    broken.write_text("HIERARCHY\nROOT hip\n{\n  OFFSET 0 0\n")
+    with pytest.raises(pt.ParseError, match=r"broken\.bvh:4: expected a number"):
+        pt.load_motion(str(broken))
+    bad_obs = tmp_path / "obs.json"
+    bad_obs.write_text('{"format": "priortrack-observations", "version": 1, "frames": 3}')
+    with pytest.raises(pt.Error, match="obs.json"):
+        pt.read_observations(str(bad_obs))
+    with pytest.raises(ValueError, match="model must be sgplvm, gpdm or bgpdm"):
+        pt.learn("nonsense", [m])
+    assert issubclass(pt.ParseError, pt.Error) and issubclass(pt.Error, RuntimeError)
+
+
+def test_observations_round_trip(fixtures, tmp_path):
+    m = pt.load_motion(str(fixtures / "bvh" / "cmu_motionbuilder_style.bvh"))
+    obs = pt.synth(m, joints="thesis9", noise_px=0.0, seed=3)
+    P = obs.points
+    assert P.shape == (m.frames, 9, 3) and P.dtype == np.float64
+    assert obs.joint_names == list(obs.joint_names) and len(obs.joint_names) == 9
+    assert ((P[:, :, 2] == 0) | (P[:, :, 2] == 1)).all()
+    path = tmp_path / "obs.json"
+    obs.save(str(path))
+    back = pt.read_observations(str(path))
+    assert np.array_equal(back.points, P)
+    # New points in: a copy with a missing joint.
+    Q = P.copy()
+    Q[0, 0, 2] = 0.0
+    back.points = Q
+    assert back.points[0, 0, 2] == 0.0
+    with pytest.raises(ValueError, match=r"Observations.points: expected an array of shape \(frames, 9, 3\)"):
+        back.points = Q[:, :8]
+    with pytest.raises(ValueError, match="confidence"):
+        Q[1, 1, 2] = 2.0
+        back.points = Q
+    made = pt.Observations(P, obs.joint_names, obs.fps, joint_set=obs.joint_set,
+                           camera_json=json.dumps(obs.camera))
+    assert np.array_equal(made.points, P) and made.camera == obs.camera
+
+
+@pytest.fixture(scope="module")
+def learned(cmu07, tmp_path_factory):
+    files = [str(cmu07 / f) for f in TRAIN]
+    calls = []
+    prior = pt.learn("bgpdm", [pt.load_motion(f) for f in files], progress=lambda i, f, g: calls.append((i, f)), **LEARN)
+    return prior, files, calls, tmp_path_factory.mktemp("learned")
+
+
+def test_learn_saves_loads_and_pickles(learned):
+    prior, files, calls, folder = learned
+    assert prior.type == "bgpdm" and prior.latent_dim == 3
+    assert prior.latent.shape == (sum(prior.sequence_lengths), 3)
+    assert prior.training_files == files
+    assert len(calls) >= LEARN["iters"] // 2 and calls[-1][1] < calls[0][1], "progress sees the objective fall"
+    path = folder / "walk.model"
+    prior.save(str(path))
+    back = pt.load_prior(str(path))
+    assert np.array_equal(back.latent, prior.latent)
+    assert back.extra["subsample"] == LEARN["subsample"] and back.extra["model"] == "bgpdm"
+    clone = pickle.loads(pickle.dumps(prior))
+    assert np.array_equal(clone.latent, prior.latent) and clone.pose_dim == prior.pose_dim
+
+
+def test_learn_and_track_give_the_cli_numbers(learned, cmu07, run_cli):
+    prior, files, _, folder = learned
+    held_out = str(cmu07 / "07_11.amc") + HELD_OUT_RANGE
+    # The CLI, from the same files and options.
+    cli_model = folder / "cli.model"
+    learn = run_cli("learn", "--model", "bgpdm", "--latent-dim", LEARN["latent_dim"], "--param", LEARN["param"],
+                    "--subsample", LEARN["subsample"], "--iters", LEARN["iters"], "--out", cli_model, *files)
+    assert "iteration" not in learn.stderr, "no progress when stderr is not a terminal:\n" + learn.stderr
+    # Same learning, same latent space: to rounding, not bit for bit (Eigen's vectorised sums
+    # group their terms by the address alignment of each heap block, which differs between runs
+    # in one Python process; 60 iterations carry such differences to ~1e-7).
+    assert np.max(np.abs(pt.load_prior(str(cli_model)).latent - prior.latent)) < 1e-5
+    obs_path, truth_path = folder / "obs.json", folder / "truth.bvh"
+    run_cli("synth", "--mocap", held_out, "--joints", SYNTH["joints"], "--noise-px", SYNTH["noise_px"],
+            "--no-global-motion", "--subsample", SYNTH["subsample"], "--seed", SYNTH["seed"],
+            "--out", obs_path, "--truth-out", truth_path)
+    tracked_path = folder / "tracked.bvh"
+    report_path = folder / "report.json"
+    run_cli("track", "--prior", cli_model, "--obs", obs_path, "--sigma-e", SIGMA_E, "--out", tracked_path,
+            "--report", report_path, "--quiet")
+    cli_report = json.loads(report_path.read_text())
+    cli_eval = json.loads(run_cli("eval", "--truth", truth_path, "--result", tracked_path, "--json").stdout)
+
+    obs, truth = pt.synth(pt.load_motion(held_out), with_truth=True, **SYNTH)
+    assert np.max(np.abs(obs.points - pt.read_observations(str(obs_path)).points)) < 1e-9, "same synthetic points"
+    frames = []
+    res = pt.track(prior, obs, sigma_e=SIGMA_E, progress=lambda f, n: frames.append(f))
+    assert res.motion.frames == obs.frames and len(frames) > 0
+    assert res.report["failed_frames"] == cli_report["failed_frames"]
+    assert res.latent.shape == (obs.frames, prior.latent_dim)
+    ours = pt.evaluate(truth, res.motion)
+    print(f"CLI {cli_eval['mpjpe_mm']:.3f} mm, Python {ours['mpjpe_mm']:.3f} mm")
+    assert abs(ours["mpjpe_mm"] - cli_eval["mpjpe_mm"]) <= 0.1, (ours["mpjpe_mm"], cli_eval["mpjpe_mm"])
+    assert ours["mpjpe_mm"] < 150, "the prior tracks the walk (the no-prior tracker is ~350 mm off)"
+    # Saving the tracked motion gives the CLI's file back to its text precision.
+    mine = folder / "mine.bvh"
+    pt.save_motion(str(mine), res.motion)
+    assert np.max(np.abs(pt.load_motion(str(mine)).joint_positions() - pt.load_motion(str(tracked_path)).joint_positions())) < 0.5
+
+
+def test_track_options_are_checked(learned, fixtures):
+    prior = learned[0]
+    obs = pt.synth(pt.load_motion(str(fixtures / "bvh" / "cmu_motionbuilder_style.bvh")), joints="thesis9")
+    with pytest.raises(TypeError, match="unknown option 'sigma'"):
+        pt.track(prior, obs, sigma=1.0)
+    with pytest.raises(ValueError, match="window"):
+        pt.track(prior, obs, window=0)
