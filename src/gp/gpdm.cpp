@@ -6,6 +6,7 @@
 #include "gp/gp_terms.h"
 #include "gp/learn_common.h"
 #include "gp/pair_runner.h"
+#include "gp/sparse_learning.h"
 #include "gp/payload.h"
 #include "priortrack/core/error.h"
 
@@ -29,6 +30,10 @@ bool GpdmOptions::IsValid(std::string* error) const {
   if (scale_update_interval < 0) return fail("scale_update_interval must be >= 0");
   if (data.subsample < 1) return fail("subsample must be >= 1, found " + std::to_string(data.subsample));
   if (threads < 1) return fail("threads must be >= 1, found " + std::to_string(threads));
+  if (inducing < 0) return fail("inducing must be >= 0, found " + std::to_string(inducing));
+  if (inducing > 0 && (scale_update_interval > 0 || !optimize_latent || !optimize_dynamics_hyperparameters))
+    return fail("sparse learning (inducing > 0) needs optimize_latent, optimize_dynamics_hyperparameters and "
+                "scale_update_interval = 0");
   std::string why;
   if (!optimizer.IsValid(&why)) return fail("optimizer: " + why);
   return true;
@@ -291,6 +296,11 @@ Gpdm Gpdm::learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vect
   Eigen::VectorXd w = Eigen::VectorXd::Ones(data.Y.cols());
   const LinearRbfKernel* fixed_alpha = options.optimize_dynamics_hyperparameters ? nullptr : &options.initial_dynamics_kernel;
   LearnSummary summary;
+  if (options.inducing > 0 && options.inducing < data.Y.rows()) {
+    Gpdm model = detail::learn_sparse_gpdm(data, std::move(X), beta, alpha, lambda, options, &summary);
+    if (summary_out) *summary_out = summary;
+    return model;
+  }
   if (options.scale_update_interval <= 0) {
     GpdmObjective objective(data.Y, data.sequence_lengths, d, lambda, options.w_prior_variance,
                             options.optimize_latent ? nullptr : &X, fixed_alpha);

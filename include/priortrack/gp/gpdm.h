@@ -105,6 +105,11 @@ struct GpdmOptions {
   /// Threads for the objective and its gradient (OpenMP): the reconstruction and dynamics
   /// terms run side by side. Results are bit-identical for every thread count.
   int threads = 1;
+  /// M inducing points for sparse learning (gp/sparse_gpdm.h: O(N M^2), the model keeps the M
+  /// points only); 0, or M >= the number of training poses: the full GPDM. Sparse learning
+  /// needs every part free (optimize_latent, optimize_dynamics_hyperparameters, no
+  /// scale_update_interval).
+  int inducing = 0;
 
   bool IsValid(std::string* error) const;
 };
@@ -178,6 +183,13 @@ class Gpdm {
   /// Assembles a model from learned parts (`data.Y` mean-subtracted).
   Gpdm(TrainingSet data, Eigen::MatrixXd X, RbfKernel pose_kernel, LinearRbfKernel dynamics_kernel, Eigen::VectorXd W,
        double dynamics_weight, double w_prior_variance = 0.0);
+
+  /// The model a sparse learning run keeps (gp/sparse_gpdm.h): the 2K end points of the
+  /// inducing `transitions` of X (stored as K sequences of length 2), the DTC pose prior of the
+  /// whole training set `data` at them and the dynamics GP of those transitions.
+  static Gpdm from_inducing(const TrainingSet& data, const Eigen::MatrixXd& X, const std::vector<int>& transitions,
+                            const RbfKernel& pose_kernel, const LinearRbfKernel& dynamics_kernel, const Eigen::VectorXd& W,
+                            double dynamics_weight, double w_prior_variance, double uu_jitter);
 
   /// "gpdm" (lambda = 1) or "bgpdm".
   std::string model_type() const;
