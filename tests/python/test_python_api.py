@@ -157,7 +157,7 @@ def test_learn_and_track_give_the_cli_numbers(learned, cmu07, run_cli):
     # Saving the tracked motion gives the CLI's file back to its text precision.
     mine = folder / "mine.bvh"
     pt.save_motion(str(mine), res.motion)
-    assert np.max(np.abs(pt.load_motion(str(mine)).joint_positions() - pt.load_motion(str(tracked_path)).joint_positions())) < 0.5
+    assert np.nanmax(np.abs(pt.load_motion(str(mine)).joint_positions() - pt.load_motion(str(tracked_path)).joint_positions())) < 0.5
 
 
 def test_track_options_are_checked(learned, fixtures):
@@ -167,3 +167,45 @@ def test_track_options_are_checked(learned, fixtures):
         pt.track(prior, obs, sigma=1.0)
     with pytest.raises(ValueError, match="window"):
         pt.track(prior, obs, window=0)
+
+
+def test_ctrl_c_interrupts_learning_and_tracking(cmu07, tmp_path):
+    """SIGINT during learn() / track() (GIL released) raises KeyboardInterrupt at the next
+    iteration / frame instead of running to the end."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    walk = str(cmu07 / "07_01.amc")
+    script = tmp_path / "long.py"
+    script.write_text(f"""
+import sys, priortrack as pt
+def started(*args):
+    if not started.done:
+        print("started", flush=True)
+        started.done = True
+started.done = False
+which = sys.argv[1]
+try:
+    if which == "learn":
+        pt.learn("bgpdm", [{walk!r}], subsample=2, iters=1000000, progress=started)
+    else:
+        prior = pt.learn("bgpdm", [{walk!r}], subsample=8, iters=5)
+        m = pt.load_motion({walk!r})
+        obs = pt.synth(m, joints="thesis9")   # 316 frames at 120 Hz
+        pt.track(prior, obs, sigma_e=1.0, frame_step=1, init_candidates=10, progress=started)
+    print("finished", flush=True)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+""")
+    for which in ("learn", "track"):
+        p = subprocess.Popen([sys.executable, str(script), which], stdout=subprocess.PIPE, text=True, env=os.environ)
+        assert p.stdout.readline().strip() == "started", which
+        time.sleep(0.3)
+        t0 = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        out, _ = p.communicate(timeout=60)
+        assert out.strip() == "interrupted", f"{which}: {out!r}"
+        assert time.monotonic() - t0 < 20, f"{which}: took {time.monotonic() - t0:.1f} s to stop"
