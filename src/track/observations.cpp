@@ -119,13 +119,20 @@ ObservationSequence parse_observations(std::string_view text, const std::string&
     if (!clean.is_array() || static_cast<Eigen::Index>(clean.size()) != nf)
       throw ParseError(source, line_of_key(text, "clean"), std::to_string(nf) + " frames of clean projections", clean.dump().substr(0, 40));
     Eigen::MatrixXd cu(nf, nj), cv(nf, nj);
-    for (Eigen::Index f = 0; f < nf; ++f)
+    for (Eigen::Index f = 0; f < nf; ++f) {
+      // Found by fuzz/fuzz_observations: a short row was indexed past its end.
+      const json& row = clean[static_cast<size_t>(f)];
+      if (!row.is_array() || static_cast<Eigen::Index>(row.size()) != nj)
+        throw ParseError(source, line_of_key(text, "clean"),
+                         "clean frame " + std::to_string(f) + " with " + std::to_string(nj) + " [u, v] entries",
+                         row.is_array() ? std::to_string(row.size()) + " entries" : priortrack::quoted(row.dump()));
       for (Eigen::Index k = 0; k < nj; ++k) {
-        const json& p = clean[static_cast<size_t>(f)][static_cast<size_t>(k)];
+        const json& p = row[static_cast<size_t>(k)];
         if (!p.is_array() || p.size() < 2) throw ParseError(source, line_of_key(text, "clean"), "[u, v]", priortrack::quoted(p.dump()));
         cu(f, k) = number_at(p[0], text, source, "clean u");
         cv(f, k) = number_at(p[1], text, source, "clean v");
       }
+    }
     obs.clean_u = cu;
     obs.clean_v = cv;
   }

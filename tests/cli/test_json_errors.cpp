@@ -113,6 +113,20 @@ TEST(JsonText, WrongTypesAreParseErrorsOfTheFile) {
   EXPECT_EQ(e->file(), "obs.json");
 }
 
+TEST(JsonText, ShortCleanRowsAreRejectedNotReadPastTheirEnd) {
+  // Regression (fuzz/fuzz_observations, heap-buffer-overflow): a "clean" frame with fewer
+  // entries than joints was indexed past its end.
+  for (const char* clean : {"[[]]", "[7]", "[{\"a\": 1}]"}) {
+    std::string text = observation_text();
+    const std::string frames = "\"frames\": [[[100, 120, 1]]]\n";
+    text.replace(text.find(frames), frames.size(), "\"frames\": [[[100, 120, 1]]],\n  \"clean\": " + std::string(clean) + "\n");
+    const auto e = parse_error_of([&] { parse_observations(text, "obs.json"); });
+    ASSERT_TRUE(e) << clean;
+    EXPECT_EQ(e->line(), 9) << clean << ": " << e->what();
+    EXPECT_NE(std::string(e->what()).find("clean frame 0 with 1 [u, v] entries"), std::string::npos) << clean << ": " << e->what();
+  }
+}
+
 TEST(JsonText, TheCliReportsAnOverflowWithTheFileName) {
   const auto dir = testing::temp_dir("json_errors");
   const auto obs = dir / "overflow_obs.json";
