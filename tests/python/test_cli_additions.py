@@ -1,0 +1,49 @@
+"""CLI additions of issue 13: `info` on a model file, `--version`, learn progress (ETA, only on
+a terminal or with --progress, never with --quiet), `view` errors."""
+import json
+
+import pytest
+
+
+@pytest.fixture(scope="module")
+def model(cmu07, tmp_path_factory, cli):
+    import subprocess
+    path = tmp_path_factory.mktemp("cli") / "walk.model"
+    r = subprocess.run([cli, "learn", "--model", "bgpdm", "--subsample", "8", "--iters", "20", "--progress",
+                        "--out", str(path), str(cmu07 / "07_01.amc")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return path, r
+
+
+def test_learn_progress_with_eta_only_when_asked(model, run_cli, cmu07, tmp_path):
+    _, forced = model
+    lines = [l for l in forced.stderr.splitlines() if l.startswith("learn: iteration ")]
+    assert lines and all("ETA" in l and "/20" in l for l in lines), forced.stderr
+    quiet = run_cli("learn", "--model", "bgpdm", "--subsample", "8", "--iters", "5", "--progress", "--quiet",
+                    "--out", tmp_path / "q.model", cmu07 / "07_01.amc")
+    assert quiet.stderr == "", "--quiet wins over --progress: " + quiet.stderr
+
+
+def test_info_on_a_model_file(model, run_cli, cmu07):
+    path, _ = model
+    j = json.loads(run_cli("info", path, "--json").stdout)
+    assert j["model_type"] == "bgpdm" and j["latent_dim"] == 3
+    assert j["N"] == sum(j["sequence_lengths"]) == 40, j["sequence_lengths"]  # 316 frames / 8
+    assert j["training_files"] == [str(cmu07 / "07_01.amc")]
+    assert j["D"] == j["pose_layout"]["entries"] and j["learning"]["subsample"] == 8
+    text = run_cli("info", path).stdout
+    assert "model type:   bgpdm" in text and "latent dimension d = 3" in text
+    # Motion files are still described as motions.
+    assert json.loads(run_cli("info", cmu07 / "07_01.amc", "--json").stdout)["frames"] == 316
+
+
+def test_version(run_cli):
+    assert run_cli("--version").stdout.strip().startswith("priortrack 0.1.0")
+
+
+def test_view_errors_name_what_is_missing(run_cli, tmp_path, model):
+    r = run_cli("view", "--out", tmp_path / "v.html", check=False)
+    assert r.returncode != 0 and "expected --motion" in r.stderr, r.stderr
+    r = run_cli("view", "--motion", tmp_path / "missing.bvh", "--out", tmp_path / "v.html", check=False)
+    assert r.returncode != 0 and "missing.bvh" in r.stderr, r.stderr
+    assert not (tmp_path / "v.html").exists(), "nothing written on error"
