@@ -20,4 +20,5 @@ python3 scripts/foundation/results_foundation.py --build build
 bash scripts/results_gp.sh
 python3 scripts/track/results_track.py --build build "$@"
 bash scripts/results_pca.sh
+/usr/bin/python3 scripts/python/results_python.py --build build
 python3 scripts/assemble_results.py
