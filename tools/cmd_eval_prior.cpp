@@ -210,11 +210,7 @@ Motion load_on_model_skeleton(const std::string& file, const EvalPriorArgs& a, c
   input.bvh_unit_mm = a.bvh_unit_mm;
   Motion m = canonicalize_root(input.load(file));
   const Skeleton& s = context.skeleton;
-  bool same = m.skeleton.num_joints() == s.num_joints() && m.skeleton.num_dofs() == s.num_dofs();
-  for (int i = 0; same && i < s.num_joints(); ++i)
-    same = m.skeleton.joint(i).name == s.joint(i).name && m.skeleton.joint(i).channels == s.joint(i).channels &&
-           m.skeleton.joint(i).offset.isApprox(s.joint(i).offset, 1e-12) &&
-           m.skeleton.joint(i).dof_frame.isApprox(s.joint(i).dof_frame, 1e-12);
+  const bool same = m.skeleton.same_geometry(s);
   *transferred = !same;
   *residual_rad = 0;
   return same ? m : transfer_to_skeleton(m, s, residual_rad);

@@ -108,6 +108,35 @@ bool Skeleton::is_ancestor(int ancestor, int joint) const noexcept {
   return false;
 }
 
+bool Skeleton::same_structure(const Skeleton& other, std::string* difference) const {
+  const auto differ = [&](const std::string& why) {
+    if (difference) *difference = why;
+    return false;
+  };
+  if (num_joints() != other.num_joints() || num_dofs() != other.num_dofs())
+    return differ(std::to_string(num_joints()) + " joints and " + std::to_string(num_dofs()) + " DOFs against " +
+                  std::to_string(other.num_joints()) + " joints and " + std::to_string(other.num_dofs()) + " DOFs");
+  for (int j = 0; j < num_joints(); ++j) {
+    const Joint &a = joint(j), &b = other.joint(j);
+    const std::string at = "joint " + std::to_string(j) + " '" + a.name + "'";
+    if (a.name != b.name) return differ(at + " is '" + b.name + "' in the other skeleton");
+    if (a.parent != b.parent) return differ(at + " has another parent");
+    if (a.channels != b.channels) return differ(at + " has other channels");
+    if (a.composition != b.composition) return differ(at + " composes its rotation channels in another order");
+  }
+  return true;
+}
+
+bool Skeleton::same_geometry(const Skeleton& other, double tolerance) const {
+  if (!same_structure(other)) return false;
+  for (int j = 0; j < num_joints(); ++j) {
+    const Joint &a = joint(j), &b = other.joint(j);
+    // isApprox is relative to the smaller norm, so a zero offset (a root) matches only zero.
+    if (!a.offset.isApprox(b.offset, tolerance) || !a.dof_frame.isApprox(b.dof_frame, tolerance)) return false;
+  }
+  return true;
+}
+
 std::pair<int, int> Skeleton::dof_owner(int dof) const {
   if (dof < 0 || dof >= num_dofs_) throw InvalidArgument("DOF index " + std::to_string(dof) + " out of range 0.." + std::to_string(num_dofs_ - 1));
   for (size_t j = 0; j < joints_.size(); ++j) {

@@ -68,13 +68,13 @@ TrainingPoses encode_training_motions(const std::vector<Motion>& motions, Parame
   };
   for (size_t i = 0; i < motions.size(); ++i) {
     const Motion& m = motions[i];
-    bool same = m.skeleton.num_dofs() == skeleton.num_dofs() && m.skeleton.num_joints() == skeleton.num_joints();
-    for (int j = 0; same && j < skeleton.num_joints(); ++j) same = m.skeleton.joint(j).name == skeleton.joint(j).name;
-    if (!same)
+    std::string difference;
+    if (!skeleton.same_structure(m.skeleton, &difference))
       throw InvalidArgument(label(m, i) + ": expected the skeleton of " + label(motions.front(), 0) + " (" +
                             std::to_string(skeleton.num_joints()) + " joints, " + std::to_string(skeleton.num_dofs()) +
                             " DOFs), found " + std::to_string(m.skeleton.num_joints()) + " joints, " +
-                            std::to_string(m.skeleton.num_dofs()) + " DOFs: transfer it first (io/convert.h)");
+                            std::to_string(m.skeleton.num_dofs()) + " DOFs (" + difference +
+                            "): transfer it first (io/convert.h)");
     if (m.num_frames() < 1) throw InvalidArgument(label(m, i) + ": expected at least one frame, found none");
   }
   PoseLayoutOptions options;

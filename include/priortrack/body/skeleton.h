@@ -89,6 +89,15 @@ class Skeleton {
   /// True if `ancestor` is `joint` or one of its ancestors.
   bool is_ancestor(int ancestor, int joint) const noexcept;
 
+  /// True when DOF vectors of the two skeletons mean the same thing: the same joints in the same
+  /// order, with the same names, parents, channels (in file order) and rotation composition.
+  /// Offsets and DOF frames may differ (another subject with the same naming). On false,
+  /// `difference` (when given) names the first joint that differs and how.
+  bool same_structure(const Skeleton& other, std::string* difference = nullptr) const;
+  /// same_structure() and the same rest geometry: every offset (mm) and DOF frame equal within
+  /// `tolerance` relative to its norm (Eigen isApprox), so motions need no transfer between them.
+  bool same_geometry(const Skeleton& other, double tolerance = 1e-12) const;
+
   /// DOF index -> (joint, channel index within the joint).
   std::pair<int, int> dof_owner(int dof) const;
   /// "joint.Xrotation" style name of DOF `dof`.
