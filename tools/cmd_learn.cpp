@@ -194,6 +194,7 @@ Learned learn_gp(const LearnArgs& a, const Eigen::MatrixXd& poses, const std::ve
   const auto t0 = Clock::now();
   if (a.model == "sgplvm") {
     if (a.replicate_first) throw InvalidArgument("learn: --replicate-first is for gpdm / bgpdm (an sgplvm has no dynamics)");
+    if (a.sparse > 0) throw InvalidArgument("learn: --sparse is for gpdm / bgpdm (an sgplvm uses --active-set)");
     gp::SgplvmOptions o;
     o.latent_dim = a.latent_dim;
     o.init = init;
@@ -219,6 +220,8 @@ Learned learn_gp(const LearnArgs& a, const Eigen::MatrixXd& poses, const std::ve
   o.balanced = a.model == "bgpdm";
   o.data.replicate_first_pose = a.replicate_first;
   o.optimizer = optimizer_options(a);
+  o.inducing = a.sparse;
+  o.threads = a.threads;
   auto model = std::make_shared<gp::Gpdm>(gp::Gpdm::learn(poses, lengths, o, &out.summary));
   out.seconds = seconds_since(t0);
   out.jumps = gp::count_jumps(model->latent_positions(), model->sequence_lengths());
@@ -406,6 +409,8 @@ void add_learn(CLI::App& app) {
   sub->add_option("--subsample", a->subsample, "keep every k-th frame (model rate = source rate / k)");
   sub->add_option("--iters", a->iters, "optimiser iterations (sgplvm with --active-set: per round; GPDMs run to this limit: eq. 6.12 has no minimum)");
   sub->add_option("--optimizer", a->optimizer, "scg (default: scaled conjugate gradients, as the reference code; its GPDM dynamics stay near the data when sampled) | lbfgs");
+  sub->add_option("--sparse", a->sparse, "gpdm/bgpdm: learn with M inducing points (O(N M^2); the model keeps M points, tracking cost independent of N); 0 = full GP")->check(CLI::NonNegativeNumber);
+  sub->add_option("--threads", a->threads, "gpdm/bgpdm: learning threads (results identical for any count)")->check(CLI::PositiveNumber);
   sub->add_flag("--replicate-first", a->replicate_first, "gpdm/bgpdm: append each sequence's first pose (cyclic motions, ch. 6.1.3)");
   sub->add_flag("--cycles-only", a->cycles_only, "keep only the detected complete gait cycles of each file");
   sub->add_option("--matrix", a->matrix, "learn from a plain numeric matrix (one pose per row) instead of motion files");

@@ -30,6 +30,8 @@ struct LearnArgs {
   bool replicate_first = false;      ///< cyclic sequences: first pose appended at the end (ch. 6.1.3)
   bool cycles_only = false;          ///< learn from the detected gait cycles only
   std::string optimizer = "scg";     ///< scg (default, as the reference code) | lbfgs
+  int sparse = 0;                    ///< gpdm/bgpdm: M inducing points (0 = full GP)
+  int threads = 1;                   ///< gpdm/bgpdm: learning threads (results identical for any count)
   // PCA motion models
   int samples = 33;                  ///< M
   double variance = 0.9;             ///< Q(d) target
