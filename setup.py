@@ -53,4 +53,6 @@ setup(
     cmdclass={"build_ext": CMakeBuild},
     python_requires=">=3.9",
     zip_safe=False,
+    # setuptools' own build folders beside the CMake one, not in ./build (the README's build).
+    options={"build": {"build_base": "build-pip/setuptools"}},
 )
