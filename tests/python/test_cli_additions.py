@@ -47,3 +47,20 @@ def test_view_errors_name_what_is_missing(run_cli, tmp_path, model):
     r = run_cli("view", "--motion", tmp_path / "missing.bvh", "--out", tmp_path / "v.html", check=False)
     assert r.returncode != 0 and "missing.bvh" in r.stderr, r.stderr
     assert not (tmp_path / "v.html").exists(), "nothing written on error"
+
+
+def test_view_links_the_video_relative_to_the_page(run_cli, tmp_path, fixtures):
+    motion = fixtures / "bvh" / "cmu_motionbuilder_style.bvh"
+    obs = tmp_path / "obs.json"
+    run_cli("synth", "--mocap", motion, "--joints", "thesis9", "--out", obs)
+    (tmp_path / "media").mkdir()
+    video = tmp_path / "media" / "clip.mp4"
+    video.write_bytes(b"\0")
+    page = tmp_path / "pages" / "view.html"
+    page.parent.mkdir()
+    r = run_cli("view", "--motion", motion, "--video", video, "--out", page, check=False)
+    assert r.returncode != 0 and "--video needs --obs" in r.stderr, r.stderr
+    run_cli("view", "--motion", motion, "--obs", obs, "--video", video, "--out", page)
+    html = page.read_text()
+    assert '"video":"../media/clip.mp4"' in html, "the page links the video relative to itself"
+    assert '"observations":' in html and '"camera":' in html
