@@ -331,7 +331,19 @@ TEST(DynamicsPrior, SamplingModes) {
   const Eigen::MatrixXd a = dyn.sample(x0, 10, 7, DynamicsSampling::kMarginal);
   EXPECT_EQ(a, dyn.sample(x0, 10, 7, DynamicsSampling::kMarginal)) << "same seed, same sample";
   EXPECT_NE(a, dyn.sample(x0, 10, 8, DynamicsSampling::kMarginal));
-  EXPECT_GT((a - mean_path).norm(), 0.0);
+  // Each marginal step is the predictive mean at the previous sampled state plus sigma z,
+  // z ~ N(0, I): the standardised steps of the 9 transitions (18 values) have a mean square
+  // near 1 (chi-square/18: 99.9 % of draws fall in [0.25, 2.4]).
+  double mean_square = 0.0;
+  for (Eigen::Index t = 1; t < a.rows(); ++t) {
+    Eigen::VectorXd predicted(2);
+    dyn.mean(a.row(t - 1).transpose(), ws, predicted);
+    const double sigma = std::sqrt(dyn.variance(a.row(t - 1).transpose(), ws));
+    mean_square += ((a.row(t).transpose() - predicted) / sigma).squaredNorm();
+  }
+  mean_square /= static_cast<double>((a.rows() - 1) * a.cols());
+  EXPECT_GT(mean_square, 0.25) << "the marginal sample follows the mean too closely";
+  EXPECT_LT(mean_square, 2.4) << "the marginal sample strays further than its predictive spread";
 
   // Exact sequential sampling: the second step is drawn from the GP conditioned on the
   // training transitions plus the first sampled one. Reproduce it with the same draws.

@@ -110,7 +110,10 @@ TEST(LatentPlot, ModelOverloadsWriteFiles) {
   LatentPlotOptions o;
   o.panel_width = o.panel_height = 32;
   write_latent_plot(dir / "gpdm.png", model, o);
-  EXPECT_TRUE(std::filesystem::exists(dir / "gpdm.png"));
+  EXPECT_EQ(png_size(dir / "gpdm.png"), std::make_pair(32, 32)) << "one panel of the requested size";
+  o.all_pairs = true;
+  write_latent_plot(dir / "gpdm_pairs.png", model, o);
+  EXPECT_EQ(png_size(dir / "gpdm_pairs.png"), std::make_pair(3 * 32, 32)) << "the three pairs of the 3-D latent space";
 }
 
 }  // namespace

@@ -173,9 +173,10 @@ TEST(Sgplvm, ActiveSetLearning) {
   options.active_set_rounds = 3;
   options.optimizer.max_iterations = 60;
   int reports = 0, last_iteration = -1;
-  bool increasing = true;
+  bool increasing = true, consecutive = true;
   options.optimizer.progress = [&](const IterationReport& r) {
     increasing = increasing && r.iteration > last_iteration;
+    consecutive = consecutive && r.iteration == last_iteration + 1;
     last_iteration = r.iteration;
     ++reports;
   };
@@ -185,7 +186,11 @@ TEST(Sgplvm, ActiveSetLearning) {
   EXPECT_EQ(model.pose_prior().size(), 12);
   EXPECT_TRUE(model.latent_positions().allFinite());
   EXPECT_NE(summary.message.find("active-set round"), std::string::npos) << summary.message;
-  EXPECT_GT(reports, 0);
+  // One report per iteration of every round (each round reports its own iteration 0 too),
+  // numbered 0, 1, 2, ... across rounds without gaps.
+  EXPECT_GE(reports, options.active_set_rounds);
+  EXPECT_EQ(reports, last_iteration + 1);
+  EXPECT_TRUE(consecutive) << "iteration numbers continue across rounds without gaps";
   EXPECT_TRUE(increasing) << "iteration numbers continue across rounds";
   // Step 3 ran last: every inactive latent position is a stationary point of L(x, y_i) under
   // the final active-set GP, no worse than the start at the nearest active pose's latent

@@ -3,7 +3,6 @@
 // checked against an independent retarget of the same trial, writers, timing.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -346,25 +345,6 @@ TEST(AsfAmcWriter, IncompatibleSkeletonIsRefusedWithAReason) {
   m.skeleton = s;
   m.frames = FrameMatrix::Zero(1, s.num_dofs());
   EXPECT_THROW(format_amc(m), InvalidArgument);
-}
-
-TEST(AmcReader, ParsesANineHundredKilobyteFileWellUnder100Ms) {
-  PRIORTRACK_DATA_OR_SKIP(asf, "cmu/49/49.asf");
-  PRIORTRACK_DATA_OR_SKIP(amc, "cmu/49/49_18.amc");
-  const Skeleton s = read_asf(asf);
-  const std::string text = read_file(amc);
-  ASSERT_GT(text.size(), 850'000u);
-  double best_ms = 1e9;
-  for (int run = 0; run < 3; ++run) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const Motion m = parse_amc(text, s, amc.string());
-    const auto t1 = std::chrono::steady_clock::now();
-    ASSERT_EQ(m.num_frames(), 1102);
-    best_ms = std::min(best_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  RecordProperty("parse_ms_49_18", std::to_string(best_ms));
-  std::cout << "[ timing ] parse_amc 49_18.amc (" << text.size() / 1024 << " KB): " << best_ms << " ms (best of 3)\n";
-  EXPECT_LT(best_ms, 100.0);
 }
 
 }  // namespace

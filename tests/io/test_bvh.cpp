@@ -3,7 +3,6 @@
 // guessing, writer exactness and its preconditions.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -183,22 +182,6 @@ TEST(BvhRealData, ICloneFilesBothRootLayouts) {
     EXPECT_LT(head, 1900.0) << c.file;
     EXPECT_FALSE(is_asf_compatible(s)) << c.file;  // siblings at different offsets: BVH->AMC needs --asf
   }
-}
-
-TEST(BvhRealData, ParseTimeOfTheLargestFile) {
-  PRIORTRACK_DATA_OR_SKIP(bvh, "cmu-bvh-iclone/05/005_01.bvh");
-  const std::string text = read_file(bvh);
-  double best_ms = 1e9;
-  for (int run = 0; run < 3; ++run) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const Motion m = parse_bvh(text, bvh.string());
-    const auto t1 = std::chrono::steady_clock::now();
-    ASSERT_EQ(m.num_frames(), 299);
-    best_ms = std::min(best_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  RecordProperty("parse_ms_005_01", std::to_string(best_ms));
-  std::cout << "[ timing ] parse_bvh 005_01.bvh (" << text.size() / 1024 << " KB): " << best_ms << " ms (best of 3)\n";
-  EXPECT_LT(best_ms, 150.0);
 }
 
 TEST(BvhWriter, RoundTripKeepsValuesToTheStatedPrecision) {

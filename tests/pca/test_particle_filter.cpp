@@ -2,6 +2,8 @@
 // synthetic walk with the PCA motion model.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "pca_test_data.h"
 #include "priortrack/core/error.h"
 #include "priortrack/pca/particle_filter.h"
@@ -31,10 +33,20 @@ TEST(ParticleFilter, TracksASyntheticWalkDeterministically) {
   ASSERT_EQ(r.motion.num_frames(), obs.num_frames());
   EXPECT_TRUE(r.motion.frames.allFinite());
   EXPECT_EQ(r.likelihood_evaluations, o.particles * obs.num_frames());
-  for (double ess : r.effective_sample_size) {
-    EXPECT_GE(ess, 1.0 - 1e-9);
-    EXPECT_LE(ess, o.particles + 1e-9);
-  }
+  ASSERT_EQ(r.effective_sample_size.size(), static_cast<size_t>(obs.num_frames()));
+  // The effective sample size 1 / sum w^2 measures how sharp the likelihood is: an image noise
+  // far above the residuals leaves the weights nearly uniform (ESS ~ N), a small one
+  // concentrates them on a few particles.
+  const auto median_ess = [](std::vector<double> ess) {
+    std::nth_element(ess.begin(), ess.begin() + static_cast<std::ptrdiff_t>(ess.size() / 2), ess.end());
+    return ess[ess.size() / 2];
+  };
+  ParticleFilterOptions flat = o;
+  flat.sigma_e = 1e5;
+  EXPECT_GT(median_ess(track_particles(own, obs, flat).effective_sample_size), 0.99 * o.particles) << "sigma_e 1e5 px";
+  ParticleFilterOptions sharp = o;
+  sharp.sigma_e = 0.5;
+  EXPECT_LT(median_ess(track_particles(own, obs, sharp).effective_sample_size), 0.25 * o.particles) << "sigma_e 0.5 px";
   const Evaluation e = evaluate_motion(truth, r.motion);
   // The ch. 4.2.2 argument in miniature: more particles, smaller error (the deterministic
   // tracker reaches ~6 mm on this walk; see bench/bench_pca_tracking.cpp for the comparison).

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -115,7 +116,18 @@ TEST(PcaCli, RecognizeListsPredictionsInInputOrder) {
   EXPECT_EQ(j["predictions"][0]["file"], (dir / "stranger.bvh").string());
   EXPECT_EQ(j["predictions"][1]["label"], "B");
   EXPECT_GT(j["predictions"][0]["distance"].get<double>(), 2 * j["predictions"][1]["distance"].get<double>());
-  EXPECT_TRUE(std::filesystem::exists(png));
+  {
+    // A PNG of the coefficient plot (default panel 420 px): signature, IHDR and a size that
+    // holds at least one panel.
+    std::ifstream in(png, std::ios::binary);
+    unsigned char b[24] = {};
+    in.read(reinterpret_cast<char*>(b), 24);
+    const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    ASSERT_TRUE(in && std::equal(signature, signature + 8, b) && std::equal(b + 12, b + 16, "IHDR")) << png;
+    const auto be32 = [&](int o) { return (b[o] << 24) | (b[o + 1] << 16) | (b[o + 2] << 8) | b[o + 3]; };
+    EXPECT_GE(be32(16), 420) << "width";
+    EXPECT_GE(be32(20), 420) << "height";
+  }
   const CliResult knn = run_cli({"recognize", "--model", f.model.string(), "--json", "--knn", "3", (dir / "b_new.bvh").string()});
   ASSERT_EQ(knn.exit_code, 0) << knn.err;
   EXPECT_EQ(json::parse(knn.out)["predictions"][0]["label"], "B");
@@ -179,7 +191,10 @@ TEST(PcaCli, TrackWithAPcaMotionModel) {
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   const json report = json::parse(priortrack::read_file(dir / "report.json"));
   EXPECT_EQ(report["model_type"], "pca-motion");
-  EXPECT_GT(report["fps"].get<double>(), 0.0);
+  ASSERT_GT(report["seconds"].get<double>(), 0.0);
+  EXPECT_NEAR(report["fps"].get<double>(), report["frames"].get<double>() / report["seconds"].get<double>(),
+              1e-9 * report["fps"].get<double>())
+      << "frames per second of the reported tracking time";
   EXPECT_EQ(report["failed_frames"], 0);
   const CliResult e = run_cli({"eval", "--truth", (dir / "truth.bvh").string(), "--no-global-motion", "--result",
                                (dir / "result.bvh").string(), "--json"});

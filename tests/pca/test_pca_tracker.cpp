@@ -179,7 +179,9 @@ TEST(PcaTracker, TracksAnUnseenSpeedOfATrainingSubject) {
   EXPECT_NEAR(cycles, (s.obs.num_frames() - 1) / (synthetic_subjects()[1].period * s.obs.fps), 0.15);
   const nlohmann::json j = nlohmann::json::parse(pca_track_report_json(r, o));
   EXPECT_EQ(j["frames"], s.obs.num_frames());
-  EXPECT_GT(j["fps"].get<double>(), 0.0);
+  ASSERT_GT(j["seconds"].get<double>(), 0.0);
+  EXPECT_NEAR(j["fps"].get<double>(), s.obs.num_frames() / j["seconds"].get<double>(), 1e-9 * j["fps"].get<double>())
+      << "frames per second of the reported tracking time";
   EXPECT_EQ(j["phase"].size(), static_cast<size_t>(s.obs.num_frames()));
 }
 
