@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 # Only what the demo runs: the CLI and the libraries it links (the tests build everything).
 bash scripts/build.sh priortrack_cli
-export PRIORTRACK_DATA="${PRIORTRACK_DATA:-$(cd .. && pwd)/shared/data}"
+source scripts/data_root.sh  # PRIORTRACK_DATA, default ../shared/data
 D="$PRIORTRACK_DATA/cmu/07"
 for f in 07_01 07_02 07_09 07_10 07_11; do
   [ -f "$D/$f.amc" ] || { echo "demo: $D/$f.amc not found; set PRIORTRACK_DATA to the folder holding cmu/" >&2; exit 1; }

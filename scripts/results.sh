@@ -15,10 +15,11 @@ cmake --build build -j"$(nproc)"
 cmake -S . -B build-native -G Ninja -DCMAKE_BUILD_TYPE=Release -DPRIORTRACK_NATIVE=ON -DBUILD_TESTING=OFF >/dev/null
 cmake --build build-native -j"$(nproc)" --target bench_gp
 export PRIORTRACK_BENCH_GP_NATIVE="$PWD/build-native/bench/bench_gp"
-export PRIORTRACK_DATA="${PRIORTRACK_DATA:-$(cd .. && pwd)/shared/data}"
+source scripts/data_root.sh  # PRIORTRACK_DATA, default ../shared/data
 python3 scripts/foundation/results_foundation.py --build build
 bash scripts/results_gp.sh
 python3 scripts/track/results_track.py --build build "$@"
 bash scripts/results_pca.sh
 /usr/bin/python3 scripts/python/results_python.py --build build
+bash scripts/fuzz.sh  # docs/results/health.md (issue 12)
 python3 scripts/assemble_results.py

@@ -16,7 +16,8 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bin="${PRIORTRACK_BIN:-$root/build/priortrack}"
 bench="${PRIORTRACK_BENCH_GP:-$(dirname "$bin")/bench/bench_gp}"
-data="${PRIORTRACK_DATA:-$root/../shared/data}"
+source "$root/scripts/data_root.sh"  # PRIORTRACK_DATA, default ../shared/data
+data="$PRIORTRACK_DATA"
 work="${GP_RESULTS_WORK:-$(mktemp -d -t priortrack_gp_results.XXXXXX)}"
 out="${1:-$root/docs/results/gp.md}"
 for tool in "$bin" "$bench"; do

@@ -13,7 +13,8 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bin="${PRIORTRACK_BIN:-$root/build/priortrack}"
 bench="${PRIORTRACK_BENCH:-$(dirname "$bin")/bench/bench_pca_tracking}"
-data="${PRIORTRACK_DATA:-$root/../shared/data}"
+source "$root/scripts/data_root.sh"  # PRIORTRACK_DATA, default ../shared/data
+data="$PRIORTRACK_DATA"
 out="${1:-$root/docs/results/pca.md}"
 for tool in "$bin" "$bench"; do
   [[ -x "$tool" ]] || { echo "results_pca.sh: $tool not found or not executable (build it first)" >&2; exit 1; }

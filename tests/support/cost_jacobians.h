@@ -1,5 +1,5 @@
 // tests/support/cost_jacobians.h — the one check of a Ceres cost's analytic Jacobians
-// (CONVENTIONS.md habit 1; the idea of ceres::GradientChecker and GTSAM's
+// (the idea of ceres::GradientChecker and GTSAM's
 // EXPECT_CORRECT_FACTOR_JACOBIANS, done once for every cost in priortrack).
 //
 //   EXPECT_COST_JACOBIANS(cost, {z, phi, y}, 1e-6) << "joint " << k;

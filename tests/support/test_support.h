@@ -1,7 +1,7 @@
 // tests/support/test_support.h — shared helpers for the GoogleTest suite.
 //
 // * numeric_jacobian(): central differences, the one reference every analytic derivative in
-//   priortrack is checked against (CONVENTIONS.md habit 1).
+//   priortrack is checked against (cost functions: EXPECT_COST_JACOBIANS in cost_jacobians.h).
 // * jacobians_match(): relative comparison with a tolerance stated by the caller, reporting
 //   the worst entry so that failures name the case.
 // * PRIORTRACK_SKIP_UNLESS(condition) << why: the one way a test skips. It skips on a

@@ -4,7 +4,7 @@
 //
 //   { "format": "priortrack-model",
 //     "format_version": 1,
-//     "model_type": "sgplvm" | "gpdm" | "bgpdm" | ... (a PCA motion model later),
+//     "model_type": "sgplvm" | "gpdm" | "bgpdm" | "pca-motion" (pca/motion_pca.h),
 //     "checksum": FNV-1a 64 of model_type, payload, layout and skeleton bytes, in that order,
 //     "payload": binary (the model's own CBOR document),
 //     "layout": string (opaque JSON, filled by the pose-layout owner; "" when absent),
