@@ -1,5 +1,8 @@
 // priortrack/core/atomic_file.h — outputs are written to a temporary file and renamed, so a
-// failed or interrupted run never leaves a corrupt or half-written output behind.
+// failed or interrupted run never leaves a corrupt or half-written output behind. An existing
+// output stays intact until the rename. A run interrupted by SIGINT or SIGTERM while writing
+// removes its temporary files before it ends (handlers installed on the first write where the
+// signal has its default action; the signal is re-raised, so the exit status still says so).
 #pragma once
 
 #include <filesystem>
