@@ -99,6 +99,7 @@ endif()
 # video: decoding (videoio) and the Lucas-Kanade point tracker (video).
 if(TARGET priortrack_video)
   target_link_libraries(priortrack_video PRIVATE opencv_videoio opencv_video)
+  target_compile_definitions(priortrack_video PRIVATE PRIORTRACK_DETECTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}/detector")
 endif()
 add_library(priortrack INTERFACE)
 add_library(priortrack::priortrack ALIAS priortrack)

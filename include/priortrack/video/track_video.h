@@ -1,0 +1,83 @@
+// priortrack/video/track_video.h — a video in, a 3D motion out: the monocular pipeline of
+// thesis ch. 4.3 (projection constraints 4.3.1, experiments 4.3.4, fig. 4.12) and ch. 5.3
+// with a modern 2D front end.
+//
+//   frames S..E-1 of the video ──► 2D keypoints (MoveNet + person follower, or clicked points
+//   followed by Lucas-Kanade) ──► undistorted into the pinhole camera ──► observations
+//   ──► track() (track/tracker.h, the prior resampled to the video's rate by the tracker)
+//   ──► motion (BVH at the video's rate), projections of the tracked joints, overlay video.
+//
+// Everything is computed before anything is written, and every output goes through a
+// temporary file renamed at the end, so a failure (unreadable video, frame range outside the
+// video, person not found in the first frame: errors name the file) leaves no partial output.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "priortrack/body/calibration.h"
+#include "priortrack/motion/motion.h"
+#include "priortrack/track/observations.h"
+#include "priortrack/track/person_selection.h"
+#include "priortrack/track/tracker.h"
+#include "priortrack/video/pose_detector.h"
+#include "priortrack/video/point_tracker.h"
+
+namespace priortrack::video {
+
+struct VideoTrackOptions {
+  std::filesystem::path video;        ///< video file or image folder
+  double folder_fps = 30.0;           ///< frame rate of an image folder
+  int first_frame = 0;                ///< S
+  int end_frame = -1;                 ///< E (exclusive); -1: the end of the video
+  /// none: guess_camera_from_image_size(). A calibration for another image size is accepted
+  /// when the sizes differ by codec padding only (<= 16 px: intrinsics kept) or by a uniform
+  /// scale (intrinsics scaled); otherwise InvalidArgument.
+  std::optional<CalibratedCamera> camera;
+  std::string detector = "movenet";   ///< "movenet" or "points"
+  MoveNetOptions movenet;
+  std::filesystem::path points;       ///< clicks JSON for "points"
+  PointTrackerOptions point_tracker;
+  PersonSelection person;             ///< who to follow (movenet)
+  double min_confidence = 0.3;        ///< detector points below are missing (MoveNet demos: 0.3)
+  /// Process the frames at this size (0: as decoded): the largest centred region of the
+  /// target aspect ratio is cut out and scaled, and the camera's intrinsics follow.
+  int resize_width = 0, resize_height = 0;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// Called with (stage, frame done, frames in total) — stage "detect" or "track".
+using VideoProgress = std::function<void(const std::string&, int, int)>;
+
+struct VideoTrackResult {
+  ObservationSequence keypoints;      ///< the 2D detections (undistorted), frames S..E-1
+  ObservationSequence projections;    ///< tracked joints projected, joint set "common"
+  TrackResult track;
+  CalibratedCamera camera;
+  int frames = 0;
+  double fps = 0.0;                   ///< end to end (decoding, detection, tracking)
+  double detector_fps = 0.0;          ///< decoding + detection only
+  double detect_seconds = 0.0, decode_seconds = 0.0, track_seconds = 0.0, total_seconds = 0.0;
+  int person_missing_frames = 0;      ///< frames where the followed person was not found
+  double mean_reprojection_px = 0.0;  ///< projections vs detections, observed points
+};
+
+/// Runs the pipeline (no output written). Throws with the file named on bad input.
+VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions& options,
+                             const TrackerOptions& tracker_options, const VideoProgress& progress = {});
+
+/// REPORT.json of a run: frames, fps, detector_fps, detector_share, failed_frames,
+/// mean_reprojection_px, person_missing_frames, the camera, and the tracker's own report.
+std::string video_report_json(const VideoTrackResult& result, const TrackingPrior& prior, const TrackerOptions& tracker_options,
+                              const VideoTrackOptions& options);
+
+/// Writes the overlay video (detections yellow, tracked skeleton red) to `path` atomically,
+/// and, when `still_png` is not empty, the middle processed frame's overlay as a PNG. Either
+/// path may be empty.
+void write_overlay_video(const std::filesystem::path& path, const VideoTrackResult& result, const VideoTrackOptions& options,
+                         const std::filesystem::path& still_png = {});
+
+}  // namespace priortrack::video

@@ -1,0 +1,331 @@
+#include "priortrack/video/track_video.h"
+
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "priortrack/core/atomic_file.h"
+#include "priortrack/core/error.h"
+#include "priortrack/track/openpose.h"
+#include "priortrack/track/synth.h"
+
+namespace priortrack::video {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// The centred region of the target aspect ratio and the scale to the target size.
+struct Resize {
+  bool active = false;
+  int width = 0, height = 0;
+  double x0 = 0, y0 = 0, scale = 1;
+};
+
+Resize plan_resize(int src_w, int src_h, int w, int h) {
+  Resize r;
+  if (w <= 0 || h <= 0 || (w == src_w && h == src_h)) return r;
+  r.active = true;
+  r.width = w;
+  r.height = h;
+  r.scale = std::min(static_cast<double>(src_w) / w, static_cast<double>(src_h) / h);  // source px per target px
+  r.x0 = (src_w - w * r.scale) / 2;
+  r.y0 = (src_h - h * r.scale) / 2;
+  return r;
+}
+
+void apply_resize(const Resize& z, Image* image) {
+  if (!z.active) return;
+  const cv::Mat src(image->height, image->width, CV_8UC3, image->bgr.data());
+  const cv::Matx23d A(1 / z.scale, 0, -z.x0 / z.scale, 0, 1 / z.scale, -z.y0 / z.scale);
+  cv::Mat out;
+  cv::warpAffine(src, out, A, cv::Size(z.width, z.height), cv::INTER_AREA, cv::BORDER_REPLICATE);
+  image->width = z.width;
+  image->height = z.height;
+  image->bgr.assign(out.data, out.data + static_cast<size_t>(z.width) * z.height * 3);
+}
+
+void apply_resize(const Resize& z, PinholeCamera* k) {
+  if (!z.active) return;
+  k->fx /= z.scale;
+  k->fy /= z.scale;
+  k->cx = (k->cx - z.x0) / z.scale;
+  k->cy = (k->cy - z.y0) / z.scale;
+  k->width = z.width;
+  k->height = z.height;
+}
+}  // namespace
+
+bool VideoTrackOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (video.empty()) return fail("no video given");
+  if (first_frame < 0) return fail("first frame must be >= 0, found " + std::to_string(first_frame));
+  if (end_frame >= 0 && end_frame <= first_frame)
+    return fail("frame range " + std::to_string(first_frame) + ":" + std::to_string(end_frame) + " is empty");
+  if (detector != "movenet" && detector != "points") return fail("detector must be movenet or points, found '" + detector + "'");
+  if (detector == "points" && points.empty()) return fail("--detector points needs --points CLICKS.json");
+  if (!(min_confidence >= 0 && min_confidence <= 1)) return fail("min_confidence must lie in [0, 1]");
+  if (!(folder_fps > 0)) return fail("folder frame rate must be positive");
+  return person.IsValid(error);
+}
+
+VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions& o, const TrackerOptions& tracker_options,
+                             const VideoProgress& progress) {
+  std::string error;
+  if (!o.IsValid(&error)) throw InvalidArgument("track-video: " + error);
+  const auto t_start = Clock::now();
+  VideoSource source(o.video, o.folder_fps);
+  const std::string name = o.video.string();
+  const int count = source.frame_count();
+  if (count >= 0 && o.first_frame >= count)
+    throw InvalidArgument("'" + name + "': frame range starts at frame " + std::to_string(o.first_frame) + " but the video has " +
+                          std::to_string(count) + " frames (0.." + std::to_string(count - 1) + ")");
+  if (count >= 0 && o.end_frame > count)
+    throw InvalidArgument("'" + name + "': frame range ends at " + std::to_string(o.end_frame) + " but the video has " +
+                          std::to_string(count) + " frames");
+  VideoTrackResult r;
+  if (o.camera) {
+    r.camera = *o.camera;
+    PinholeCamera& k = r.camera.camera;
+    const int dw = source.width() - k.width, dh = source.height() - k.height;
+    const double sx = static_cast<double>(source.width()) / k.width, sy = static_cast<double>(source.height()) / k.height;
+    if (std::abs(dw) <= 16 && std::abs(dh) <= 16) {
+      // Codec padding to whole 16-pixel macroblocks (1088 coded, 1080 shown): same pixels.
+      k.width = source.width();
+      k.height = source.height();
+    } else if (std::abs(sx / sy - 1) < 0.01) {
+      // The same view at another resolution: intrinsics scale with the image.
+      k.fx *= sx, k.cx *= sx, k.fy *= sy, k.cy *= sy;
+      k.width = source.width();
+      k.height = source.height();
+    } else
+      throw InvalidArgument("'" + name + "' is " + std::to_string(source.width()) + "x" + std::to_string(source.height()) +
+                            " but camera '" + r.camera.name + "' is calibrated for " + std::to_string(r.camera.camera.width) + "x" +
+                            std::to_string(r.camera.camera.height));
+  } else {
+    r.camera.name = "guessed from the image size";
+    r.camera.camera = guess_camera_from_image_size(source.width(), source.height());
+  }
+  if ((o.resize_width > 0) != (o.resize_height > 0)) throw InvalidArgument("resize: give both width and height");
+  const Resize resize = plan_resize(source.width(), source.height(), o.resize_width, o.resize_height);
+  apply_resize(resize, &r.camera.camera);
+
+  // ---- 2D keypoints ----
+  std::unique_ptr<PoseDetector> detector;
+  std::unique_ptr<PointTracker> points;
+  if (o.detector == "movenet") {
+    detector = make_movenet_detector(o.movenet);
+  } else {
+    PointClicks clicks = read_point_clicks(o.points);
+    if (clicks.frame != o.first_frame)
+      throw InvalidArgument("'" + o.points.string() + "': points clicked in frame " + std::to_string(clicks.frame) +
+                            " but tracking starts at frame " + std::to_string(o.first_frame) + " (--frames)");
+    points = std::make_unique<PointTracker>(std::move(clicks));
+  }
+  source.seek(o.first_frame);
+  const int planned = (o.end_frame >= 0 ? o.end_frame : (count >= 0 ? count : -1));
+  const int total = planned >= 0 ? planned - o.first_frame : -1;
+  KeypointFrames frames;
+  frames.model = KeypointModel::Coco17;
+  frames.source = name;
+  std::vector<int> chosen;
+  PersonSelection selection = o.person;
+  selection.require_in_first_frame = true;
+  PersonFollower follower(selection, name);
+  ObservationSequence point_obs;
+  Image image;
+  while (o.end_frame < 0 || source.position() < o.end_frame) {
+    const auto t0 = Clock::now();
+    if (!source.read(&image)) break;
+    apply_resize(resize, &image);
+    r.decode_seconds += seconds_since(t0);
+    const int f = source.position() - 1;
+    const auto t1 = Clock::now();
+    if (detector) {
+      const PersonKeypoints* hint = follower.started() && follower.frames_since_seen() == 0 ? &follower.last() : nullptr;
+      std::vector<PersonKeypoints> people = detector->detect(image.view(), hint);
+      chosen.push_back(follower.next(people));
+      frames.frames.push_back(std::move(people));
+      frames.frame_sources.push_back(name + " frame " + std::to_string(f));
+    } else {
+      frames.frames.push_back({points->track(image.view())});
+      chosen.push_back(0);
+    }
+    r.detect_seconds += seconds_since(t1);
+    if (progress) progress("detect", static_cast<int>(chosen.size()), total);
+  }
+  if (chosen.empty()) throw InvalidArgument("'" + name + "': no frame could be read from frame " + std::to_string(o.first_frame));
+  if (o.end_frame >= 0 && source.position() < o.end_frame)
+    throw InvalidArgument("'" + name + "': the video ends at frame " + std::to_string(source.position()) +
+                          ", before the end of the range " + std::to_string(o.end_frame));
+  r.frames = static_cast<int>(chosen.size());
+  for (int c : chosen) r.person_missing_frames += c < 0;
+  const double fps = source.fps();
+  if (detector) {
+    r.keypoints = to_observations(frames, chosen, r.camera.camera, fps, o.min_confidence);
+  } else {
+    const PointClicks& c = points->clicks();
+    r.keypoints.camera = r.camera.camera;
+    r.keypoints.fps = fps;
+    r.keypoints.joint_set = c.joint_set;
+    r.keypoints.joint_names = c.names;
+    const auto nf = static_cast<Eigen::Index>(r.frames), nj = static_cast<Eigen::Index>(c.names.size());
+    r.keypoints.u.setZero(nf, nj);
+    r.keypoints.v.setZero(nf, nj);
+    r.keypoints.confidence.setZero(nf, nj);
+    for (Eigen::Index f = 0; f < nf; ++f) {
+      const PersonKeypoints& p = frames.frames[static_cast<size_t>(f)][0];
+      r.keypoints.u.row(f) = p.u.matrix().transpose();
+      r.keypoints.v.row(f) = p.v.matrix().transpose();
+      r.keypoints.confidence.row(f) = p.confidence.matrix().transpose();
+    }
+    r.keypoints.validate();
+  }
+  undistort_observations(r.keypoints, r.camera);
+  r.keypoints.source = name;
+  r.keypoints.meta_json = nlohmann::json{{"generator", "priortrack track-video"},
+                                         {"detector", detector ? detector->name() : std::string("points (Lucas-Kanade)")},
+                                         {"video", name},
+                                         {"first_frame", o.first_frame},
+                                         {"camera", r.camera.name},
+                                         {"person_missing_frames", r.person_missing_frames}}
+                              .dump();
+  const double detect_total = r.decode_seconds + r.detect_seconds;
+  r.detector_fps = detect_total > 0 ? r.frames / detect_total : 0.0;
+
+  // ---- 3D ----
+  const auto t2 = Clock::now();
+  r.track = track(prior, r.keypoints, tracker_options, [&](int f, int n, const FrameReport&) {
+    if (progress) progress("track", f + 1, n);
+  });
+  r.track_seconds = seconds_since(t2);
+  SynthOptions so;
+  so.joints = "all";
+  so.camera = r.camera.camera;
+  r.projections = synthesize_observations(r.track.motion, so);
+  r.projections.clean_u.reset();
+  r.projections.clean_v.reset();
+  r.projections.fps = fps;
+  r.projections.source = name;
+  r.projections.meta_json =
+      nlohmann::json{{"generator", "priortrack track-video (projections of the tracked joints)"}, {"first_frame", o.first_frame}, {"video", name}}
+          .dump();
+  // Reprojection error against the detections, on the common keypoints both hold.
+  const auto det_kp = r.keypoints.keypoints();
+  const auto proj_kp = r.projections.keypoints();
+  double sum = 0;
+  long n = 0;
+  for (int j = 0; j < r.keypoints.num_joints(); ++j) {
+    if (!det_kp[static_cast<size_t>(j)]) continue;
+    int pj = -1;
+    for (int k = 0; k < r.projections.num_joints(); ++k)
+      if (proj_kp[static_cast<size_t>(k)] == det_kp[static_cast<size_t>(j)]) pj = k;
+    if (pj < 0) continue;
+    for (int f = 0; f < r.frames && f < r.projections.num_frames(); ++f) {
+      if (!r.keypoints.observed(f, j) || !r.projections.observed(f, pj)) continue;
+      sum += std::hypot(r.keypoints.u(f, j) - r.projections.u(f, pj), r.keypoints.v(f, j) - r.projections.v(f, pj));
+      ++n;
+    }
+  }
+  r.mean_reprojection_px = n ? sum / n : 0.0;
+  r.total_seconds = seconds_since(t_start);
+  r.fps = r.total_seconds > 0 ? r.frames / r.total_seconds : 0.0;
+  return r;
+}
+
+std::string video_report_json(const VideoTrackResult& r, const TrackingPrior& prior, const TrackerOptions& t, const VideoTrackOptions& o) {
+  nlohmann::json j;
+  j["video"] = o.video.string();
+  j["first_frame"] = o.first_frame;
+  j["frames"] = r.frames;
+  j["video_fps"] = r.keypoints.fps;
+  j["fps"] = r.fps;
+  j["detector_fps"] = r.detector_fps;
+  j["detector"] = o.detector;
+  j["detector_share"] = r.total_seconds > 0 ? (r.decode_seconds + r.detect_seconds) / r.total_seconds : 0.0;
+  j["seconds"] = {{"total", r.total_seconds}, {"decode", r.decode_seconds}, {"detect", r.detect_seconds}, {"track", r.track_seconds}};
+  j["failed_frames"] = r.track.failed_frames;
+  j["person_missing_frames"] = r.person_missing_frames;
+  j["mean_reprojection_px"] = r.mean_reprojection_px;
+  j["camera"] = r.camera.name;
+  j["tracker"] = nlohmann::json::parse(track_report_json(r.track, prior, t));
+  return j.dump(2) + "\n";
+}
+
+void write_overlay_video(const std::filesystem::path& path, const VideoTrackResult& r, const VideoTrackOptions& o,
+                         const std::filesystem::path& still_png) {
+  if (path.empty() && still_png.empty()) return;
+  VideoSource source(o.video, o.folder_fps);
+  source.seek(o.first_frame);
+  const Resize resize = plan_resize(source.width(), source.height(), o.resize_width, o.resize_height);
+  const int out_w = resize.active ? resize.width : source.width(), out_h = resize.active ? resize.height : source.height();
+  // cv::VideoWriter picks the container from the extension: the temporary keeps it.
+  const std::filesystem::path tmp =
+      path.empty() ? std::filesystem::path() : path.parent_path() / ("." + path.stem().string() + ".partial" + path.extension().string());
+  {
+    std::unique_ptr<VideoWriter> writer;
+    if (!path.empty()) writer = std::make_unique<VideoWriter>(tmp, out_w, out_h, r.keypoints.fps);
+    // Skeleton edges between common keypoints.
+    const std::vector<std::pair<Keypoint, Keypoint>> bones = {
+        {Keypoint::LeftHip, Keypoint::LeftKnee},         {Keypoint::LeftKnee, Keypoint::LeftAnkle},
+        {Keypoint::LeftAnkle, Keypoint::LeftToe},        {Keypoint::RightHip, Keypoint::RightKnee},
+        {Keypoint::RightKnee, Keypoint::RightAnkle},     {Keypoint::RightAnkle, Keypoint::RightToe},
+        {Keypoint::LeftHip, Keypoint::RightHip},         {Keypoint::Pelvis, Keypoint::Chest},
+        {Keypoint::Chest, Keypoint::Neck},               {Keypoint::Neck, Keypoint::Head},
+        {Keypoint::Neck, Keypoint::LeftShoulder},        {Keypoint::Neck, Keypoint::RightShoulder},
+        {Keypoint::LeftShoulder, Keypoint::LeftElbow},   {Keypoint::LeftElbow, Keypoint::LeftWrist},
+        {Keypoint::RightShoulder, Keypoint::RightElbow}, {Keypoint::RightElbow, Keypoint::RightWrist},
+        {Keypoint::LeftShoulder, Keypoint::LeftHip},     {Keypoint::RightShoulder, Keypoint::RightHip}};
+    const auto proj_kp = r.projections.keypoints();
+    auto column = [&](Keypoint k) {
+      for (size_t c = 0; c < proj_kp.size(); ++c)
+        if (proj_kp[c] == k) return static_cast<int>(c);
+      return -1;
+    };
+    const double scale = std::max(1.0, std::min(out_w, out_h) / 480.0);
+    const int thick = static_cast<int>(std::lround(2 * scale));
+    // Drawn in the distorted image the video shows.
+    auto to_image = [&](double u, double v) {
+      const Eigen::Vector2d p = r.camera.distort_pixel({u, v});
+      return cv::Point(cvRound(p.x()), cvRound(p.y()));
+    };
+    Image image;
+    for (int f = 0; f < r.frames && source.read(&image); ++f) {
+      apply_resize(resize, &image);
+      cv::Mat m(image.height, image.width, CV_8UC3, image.bgr.data());
+      for (int j = 0; j < r.keypoints.num_joints(); ++j)
+        if (r.keypoints.observed(f, j))
+          cv::circle(m, to_image(r.keypoints.u(f, j), r.keypoints.v(f, j)), static_cast<int>(4 * scale), cv::Scalar(0, 255, 255), thick);
+      if (f < r.projections.num_frames())
+        for (const auto& [a, b] : bones) {
+          const int ca = column(a), cb = column(b);
+          if (ca < 0 || cb < 0 || !r.projections.observed(f, ca) || !r.projections.observed(f, cb)) continue;
+          cv::line(m, to_image(r.projections.u(f, ca), r.projections.v(f, ca)), to_image(r.projections.u(f, cb), r.projections.v(f, cb)),
+                   cv::Scalar(0, 0, 255), thick, cv::LINE_AA);
+        }
+      cv::putText(m, "frame " + std::to_string(o.first_frame + f), cv::Point(10, static_cast<int>(30 * scale)), cv::FONT_HERSHEY_SIMPLEX,
+                  0.8 * scale, cv::Scalar(255, 255, 255), thick);
+      if (writer) writer->write(image.view());
+      if (!still_png.empty() && f == r.frames / 2) {
+        std::vector<std::uint8_t> png;
+        if (!cv::imencode(".png", m, png)) throw IoError("'" + still_png.string() + "': cannot encode the overlay frame");
+        write_file_atomic(still_png, std::string(png.begin(), png.end()));
+      }
+    }
+    if (writer) writer->close();
+  }
+  if (path.empty()) return;
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw IoError("'" + path.string() + "': cannot write the overlay video");
+  }
+}
+
+}  // namespace priortrack::video

@@ -1,0 +1,136 @@
+// priortrack track-video --video V.mp4|FRAMES/ [--frames S:E] [--person X,Y | --person-box X,Y,W,H]
+//   [--camera CAM.json|CALIB.toml|CALIB.yml [--camera-name NAME]] [--detector movenet|points --points CLICKS.json]
+//   --prior MODEL|none [--skeleton SKEL] --out OUT.bvh [--report REPORT.json] [--keypoints-out OBS.json]
+//   [--projections-out PROJ.json] [--overlay-out OVERLAY.mp4] — a video in, a 3D motion out
+//   (video/track_video.h).
+#include <csignal>
+#include <iomanip>
+#include <sstream>
+
+#include "cli_common.h"
+#include "command_registry.h"
+#include "priortrack/core/atomic_file.h"
+#include "priortrack/core/error.h"
+#include "priortrack/gp/model_file.h"
+#include "priortrack/io/convert.h"
+#include "priortrack/track/prior_file.h"
+#include "priortrack/video/track_video.h"
+
+namespace priortrack::cli {
+namespace {
+
+struct TrackVideoCli {
+  std::string video, frames, person, person_box, camera, camera_name, detector = "movenet", points, movenet_model = "thunder";
+  std::string prior, skeleton, asf, out, report, keypoints_out, projections_out, overlay_out, overlay_png, resize;
+  double sigma_e = 0.0, folder_fps = 30.0, min_confidence = 0.3;
+  int window = 0;
+  bool quiet = false;
+};
+
+void run_track_video(const TrackVideoCli& c) {
+  // A crashed detector process must surface as an error, not kill us by SIGPIPE.
+  std::signal(SIGPIPE, SIG_IGN);
+  video::VideoTrackOptions o;
+  o.video = c.video;
+  o.folder_fps = c.folder_fps;
+  if (!c.frames.empty()) {
+    int s = 0, e = 0;
+    char tail = 0;
+    if (std::sscanf(c.frames.c_str(), "%d:%d%c", &s, &e, &tail) != 2 || s < 0 || e <= s)
+      throw InvalidArgument("--frames: expected START:END with 0 <= START < END (END exclusive), found '" + c.frames + "'");
+    o.first_frame = s;
+    o.end_frame = e;
+  }
+  if (!c.person.empty() && !c.person_box.empty()) throw InvalidArgument("give --person or --person-box, not both");
+  if (!c.person.empty()) o.person = parse_person_point(c.person, "--person");
+  if (!c.person_box.empty()) o.person = parse_person_box(c.person_box, "--person-box");
+  if (!c.camera.empty()) o.camera = read_calibrated_camera(c.camera, c.camera_name);
+  else if (!c.camera_name.empty()) throw InvalidArgument("--camera-name needs --camera CALIB");
+  o.detector = c.detector;
+  o.points = c.points;
+  o.movenet.model = c.movenet_model;
+  o.min_confidence = c.min_confidence;
+  if (!c.resize.empty()) {
+    char tail = 0;
+    if (std::sscanf(c.resize.c_str(), "%dx%d%c", &o.resize_width, &o.resize_height, &tail) != 2 || o.resize_width <= 0 || o.resize_height <= 0)
+      throw InvalidArgument("--resize: expected WIDTHxHEIGHT, found '" + c.resize + "'");
+  }
+  // The outputs' folders must exist before the (long) run, not after it.
+  for (const std::string& path : {c.out, c.report, c.keypoints_out, c.projections_out, c.overlay_out, c.overlay_png}) {
+    if (path.empty()) continue;
+    const auto dir = std::filesystem::absolute(path).parent_path();
+    if (!std::filesystem::is_directory(dir)) throw IoError("'" + path + "': folder '" + dir.string() + "' does not exist");
+  }
+
+  TrackingPrior prior;
+  if (c.prior == "none") {
+    if (c.skeleton.empty()) throw InvalidArgument("--prior none needs --skeleton SKEL (.asf, .bvh or a motion file)");
+    Motion m = canonicalize_root(load_motion(c.skeleton, c.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(c.asf)));
+    prior = make_none_prior(m.skeleton, m.frame(0));
+  } else {
+    if (gp::model_file_type(c.prior) == "pca-motion")
+      throw InvalidArgument("'" + c.prior + "': track-video takes GP priors (sgplvm, gpdm, bgpdm) or none, not pca-motion");
+    prior = load_tracking_prior(c.prior);
+  }
+  TrackerOptions t;
+  if (c.sigma_e > 0) t.sigma_e = c.sigma_e;
+  if (c.window > 0) t.window = c.window;
+
+  int last_percent = -1;
+  const video::VideoTrackResult r = video::track_video(prior, o, t, [&](const std::string& stage, int done, int total) {
+    if (c.quiet) return;
+    const int percent = total > 0 ? 100 * done / total : -1;
+    if (stage == "detect" && (done == 1 || (total > 0 && percent / 10 != last_percent / 10) || (total <= 0 && done % 50 == 0))) {
+      progress("  detect: frame " + std::to_string(done) + (total > 0 ? "/" + std::to_string(total) : std::string()));
+      last_percent = percent;
+    }
+    if (stage == "track" && total > 0 && (done == total || done % std::max(1, total / 5) == 0))
+      progress("  track: frame " + std::to_string(done) + "/" + std::to_string(total));
+  });
+  video::write_overlay_video(c.overlay_out, r, o, c.overlay_png);
+  if (!c.keypoints_out.empty()) write_observations(c.keypoints_out, r.keypoints);
+  if (!c.projections_out.empty()) write_observations(c.projections_out, r.projections);
+  if (!c.report.empty()) write_file_atomic(c.report, video::video_report_json(r, prior, t, o));
+  save_motion(c.out, r.track.motion);
+  std::ostringstream sum;
+  sum << std::setprecision(3) << "tracked " << r.frames << " frames of " << c.video << " at " << r.fps << " frames/s end to end (detector "
+      << r.detector_fps << " frames/s), person missing in " << r.person_missing_frames << " frames, " << r.track.failed_frames
+      << " failed, reprojection " << r.mean_reprojection_px << " px; wrote " << c.out;
+  if (!c.quiet) progress(sum.str());
+}
+
+void add_track_video(CLI::App& app) {
+  auto c = std::make_shared<TrackVideoCli>();
+  auto* sub = app.add_subcommand("track-video", "Track 3D motion from a video: 2D pose detection (MoveNet) or clicked points, then the prior-based tracker");
+  sub->add_option("--video", c->video, "video file (anything OpenCV decodes) or a folder of images")->required();
+  sub->add_option("--frames", c->frames, "START:END frames of the video to process (END exclusive; default all)");
+  sub->add_option("--person", c->person, "X,Y: the person under this pixel of the first processed frame");
+  sub->add_option("--person-box", c->person_box, "X,Y,W,H: the person in this box of the first processed frame (default: the largest)");
+  sub->add_option("--camera", c->camera, "camera JSON, Pose2Sim/AniPose TOML or OpenCV YAML (default: guessed from the image size, 65 deg diagonal)");
+  sub->add_option("--camera-name", c->camera_name, "camera of a multi-camera calibration (default: the first)");
+  sub->add_option("--detector", c->detector, "movenet (default) or points (clicked points followed by Lucas-Kanade)")
+      ->check(CLI::IsMember({"movenet", "points"}));
+  sub->add_option("--movenet-model", c->movenet_model, "thunder (default, accurate) or lightning (faster)")
+      ->check(CLI::IsMember({"thunder", "lightning"}));
+  sub->add_option("--points", c->points, "clicks JSON for --detector points (video/point_tracker.h)");
+  sub->add_option("--min-confidence", c->min_confidence, "detected points below are missing")->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--resize", c->resize, "WIDTHxHEIGHT: process the frames at this size (centred crop to its aspect ratio, camera follows)");
+  sub->add_option("--fps", c->folder_fps, "frame rate of an image folder")->check(CLI::PositiveNumber);
+  sub->add_option("--prior", c->prior, "model file (sgplvm, gpdm, bgpdm) or 'none'")->required();
+  sub->add_option("--skeleton", c->skeleton, "body for --prior none (.asf, .bvh, or a motion whose first frame starts it)");
+  sub->add_option("--asf", c->asf, "ASF for an AMC --skeleton");
+  sub->add_option("--sigma-e", c->sigma_e, "image noise, px (default: the tracker's)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--window", c->window, "frames optimised together (default: the tracker's)")->check(CLI::Range(0, 50));
+  sub->add_option("--out", c->out, "tracked motion (.bvh), at the video's frame rate")->required();
+  sub->add_option("--report", c->report, "REPORT.json: frames, fps, detector_fps, failed_frames, mean reprojection px");
+  sub->add_option("--keypoints-out", c->keypoints_out, "the 2D detections (observation JSON)");
+  sub->add_option("--projections-out", c->projections_out, "the tracked joints projected (observation JSON, joint set common)");
+  sub->add_option("--overlay-out", c->overlay_out, "video of the frames with detections (yellow) and tracked skeleton (red)");
+  sub->add_option("--overlay-png", c->overlay_png, "PNG of the overlay's middle frame");
+  sub->add_flag("--quiet", c->quiet, "no progress output");
+  sub->callback([c] { run_track_video(*c); });
+}
+
+}  // namespace
+PRIORTRACK_COMMAND("track-video", 72, add_track_video);
+}  // namespace priortrack::cli
