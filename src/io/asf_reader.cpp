@@ -1,3 +1,5 @@
+// ASF skeleton reader (priortrack/io/asf_amc.h): the AsfParser state machine over the
+// :units, :root, :bonedata and :hierarchy sections.
 #include "priortrack/io/asf_amc.h"
 
 #include <cmath>
@@ -6,6 +8,7 @@
 #include <optional>
 #include <unordered_map>
 
+#include "io/asf_amc_common.h"
 #include "io/skeleton_forms.h"
 #include "io/text_scan.h"
 #include "priortrack/body/rotation.h"
@@ -19,14 +22,13 @@ using io_detail::LineReader;
 using io_detail::parse_double;
 using io_detail::split_tokens;
 using io_detail::trim;
+using io_detail::asf_name;
+using io_detail::kDegToRad;
+using io_detail::kInf;
+using io_detail::str;
+using io_detail::unit_of;
 
 namespace {
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kDigits = 12;  // significant digits written to ASF/AMC files
-
-std::string str(std::string_view s) { return std::string(s); }
 
 // "XYZ" etc. for ASF `axis`: three letters from X, Y, Z.
 bool parse_asf_axis_order(std::string_view text, AxisOrder* out) {
@@ -501,345 +503,10 @@ class AsfParser {
   std::vector<HierarchyLine> hierarchy_;
 };
 
-std::string channel_asf_name(Channel c) {
-  switch (c) {
-    case Channel::Xposition: return "tx";
-    case Channel::Yposition: return "ty";
-    case Channel::Zposition: return "tz";
-    case Channel::Xrotation: return "rx";
-    case Channel::Yrotation: return "ry";
-    case Channel::Zrotation: return "rz";
-  }
-  return "?";
-}
-
-std::string asf_name(const Skeleton& s, int joint) { return joint == 0 ? std::string("root") : s.joint(joint).name; }
-
-double unit_of(const Skeleton& s) {
-  const double u = s.source_length_unit_mm;
-  return (u > 0 && std::isfinite(u)) ? u : 1.0;
-}
-
-void append(std::string* out, double v) { io_detail::append_number(out, v, kDigits); }
-
-void append_bound(std::string* out, double v) {
-  if (std::isinf(v)) out->append(v < 0 ? "-inf" : "inf");
-  else append(out, v);
-}
-
-// Angles a (about X, Y, Z) with C = Rz(a2) Ry(a1) Rx(a0): the "XYZ" axis form.
-Eigen::Vector3d axis_angles_xyz(const Eigen::Matrix3d& c) {
-  const Eigen::Vector3d zyx = matrix_to_euler(c, AxisOrder{2, 1, 0});
-  return Eigen::Vector3d(zyx[2], zyx[1], zyx[0]);
-}
-
 }  // namespace
 
 Skeleton parse_asf(std::string_view text, const std::string& source) { return AsfParser(text, source).parse(); }
 
 Skeleton read_asf(const std::filesystem::path& path) { return parse_asf(read_file(path), path.string()); }
-
-Motion parse_amc(std::string_view text, const Skeleton& skeleton, const std::string& source, double frame_time) {
-  if (!(frame_time > 0) || !std::isfinite(frame_time))
-    throw InvalidArgument("parse_amc(" + source + "): frame time must be positive and finite");
-  if (skeleton.num_joints() == 0) throw InvalidArgument("parse_amc(" + source + "): the skeleton has no joints");
-
-  struct Target {
-    int joint;
-    std::vector<int> dof;       // DOF index of each value, in file order
-    std::vector<double> scale;  // file unit -> radians or mm
-  };
-  const double mm = unit_of(skeleton);
-  std::vector<Target> targets;
-  std::unordered_map<std::string_view, int> by_name;
-  bool degrees = skeleton.source_angles_in_degrees;
-  const auto build_targets = [&](bool in_degrees) {
-    targets.clear();
-    by_name.clear();
-    for (int j = 0; j < skeleton.num_joints(); ++j) {
-      const Joint& jt = skeleton.joint(j);
-      if (jt.is_end_site) continue;
-      Target t;
-      t.joint = j;
-      for (int c : io_detail::asf_dof_order(jt)) {
-        t.dof.push_back(jt.first_dof + c);
-        t.scale.push_back(is_rotation(jt.channels[static_cast<size_t>(c)]) ? (in_degrees ? kDegToRad : 1.0) : mm);
-      }
-      by_name.emplace(j == 0 ? std::string_view("root") : std::string_view(jt.name), static_cast<int>(targets.size()));
-      targets.push_back(std::move(t));
-    }
-  };
-  build_targets(degrees);
-
-  LineReader reader(text);
-  std::string_view line;
-  std::vector<std::string_view> tok;
-  std::vector<double> data;
-  const auto ndofs = static_cast<size_t>(skeleton.num_dofs());
-  std::vector<long long> seen_in_frame(targets.size(), -1);
-  long long frame_number = 0;
-  long long frames = 0;
-  bool in_frame = false;
-  bool header_done = false;
-  const auto fail = [&](const std::string& expected, const std::string& found) -> void {
-    throw ParseError(source, reader.line_number(), expected, found);
-  };
-  const auto close_frame = [&](const std::string& found) {
-    for (size_t t = 0; t < targets.size(); ++t) {
-      const Joint& jt = skeleton.joint(targets[t].joint);
-      if (jt.num_dofs() > 0 && seen_in_frame[t] != frames) {
-        fail("a line for bone '" + std::string(t == 0 ? "root" : jt.name) + "' in frame " + std::to_string(frame_number) +
-                 " (every bone with DOFs, once per frame)",
-             found);
-      }
-    }
-  };
-
-  while (reader.next(&line)) {
-    const std::string_view t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    if (t[0] == ':') {
-      if (header_done) fail("a frame number or a bone line", quoted(std::string(t)));
-      split_tokens(t, &tok);
-      if (iequals(tok[0], ":DEGREES")) degrees = true;
-      else if (iequals(tok[0], ":RADIANS")) degrees = false;
-      // :FULLY-SPECIFIED and other header flags carry nothing we need.
-      continue;
-    }
-    split_tokens(t, &tok);
-    long long number = 0;
-    if (tok.size() == 1 && io_detail::parse_int(tok[0], &number)) {
-      if (!header_done) {
-        header_done = true;
-        build_targets(degrees);
-      }
-      if (in_frame) {
-        close_frame("frame " + std::to_string(number));
-        ++frames;
-        if (number != frame_number + 1) fail("frame number " + std::to_string(frame_number + 1), std::to_string(number));
-      }
-      frame_number = number;
-      in_frame = true;
-      data.resize(data.size() + ndofs, 0.0);
-      continue;
-    }
-    if (!in_frame) fail("a frame number before the first bone line", quoted(std::string(tok[0])));
-    const auto it = by_name.find(tok[0]);
-    if (it == by_name.end()) {
-      fail("a bone of skeleton '" + skeleton.name + "' (AMC bone names come from the ASF)", quoted(std::string(tok[0])));
-    }
-    const Target& target = targets[static_cast<size_t>(it->second)];
-    if (seen_in_frame[static_cast<size_t>(it->second)] == frames) {
-      fail("each bone once per frame", "'" + std::string(tok[0]) + "' twice in frame " + std::to_string(frame_number));
-    }
-    seen_in_frame[static_cast<size_t>(it->second)] = frames;
-    if (tok.size() - 1 != target.dof.size()) {
-      fail(std::to_string(target.dof.size()) + " values for bone '" + std::string(tok[0]) + "'",
-           std::to_string(tok.size() - 1));
-    }
-    double* row = data.data() + static_cast<size_t>(frames) * ndofs;
-    for (size_t v = 0; v < target.dof.size(); ++v) {
-      double value = 0;
-      if (!parse_double(tok[v + 1], &value)) {
-        fail("a finite number for " + skeleton.dof_name(target.dof[v]) + " in frame " + std::to_string(frame_number),
-             quoted(std::string(tok[v + 1])));
-      }
-      row[target.dof[v]] = value * target.scale[v];
-      if (!std::isfinite(row[target.dof[v]])) {
-        fail("a value of " + skeleton.dof_name(target.dof[v]) + " that fits a double in mm/radians", quoted(std::string(tok[v + 1])));
-      }
-    }
-  }
-  if (!in_frame) throw ParseError(source, reader.last_line_number(), "at least one frame", "<end of input> without one");
-  close_frame("<end of input>");
-  ++frames;
-
-  Motion m;
-  m.skeleton = skeleton;
-  m.frame_time = frame_time;
-  m.source = source;
-  m.frames = Eigen::Map<const FrameMatrix>(data.data(), static_cast<Eigen::Index>(frames), static_cast<Eigen::Index>(ndofs));
-  return m;
-}
-
-Motion read_amc(const std::filesystem::path& path, const Skeleton& skeleton, double frame_time) {
-  return parse_amc(read_file(path), skeleton, path.string(), frame_time);
-}
-
-bool is_asf_compatible(const Skeleton& s, std::string* why) {
-  const auto no = [&](const std::string& reason) {
-    if (why) *why = "skeleton '" + s.name + "' is not ASF-compatible: " + reason;
-    return false;
-  };
-  constexpr double kTol = 1e-6;  // mm
-  if (s.num_joints() == 0) return no("it has no joints");
-  if (s.joint(0).is_end_site) return no("its root is an end site");
-  for (int j = 0; j < s.num_joints(); ++j) {
-    const Joint& jt = s.joint(j);
-    if (j > 0 && jt.name == "root") return no("joint " + std::to_string(j) + " is named 'root', which ASF reserves for joint 0");
-    if (!jt.is_end_site && j > 0 && !io_detail::is_asf_bone_name(jt.name))
-      return no("joint name '" + jt.name + "' cannot be an ASF bone name (whitespace, a leading ':' or '#', begin/end, a number)");
-    if (jt.is_end_site) {
-      if (jt.num_dofs() > 0) return no("end site '" + jt.name + "' has channels");
-      if (!s.children(j).empty()) return no("end site '" + jt.name + "' has children");
-      continue;
-    }
-    for (size_t a = 0; a < jt.channels.size(); ++a)
-      for (size_t b = a + 1; b < jt.channels.size(); ++b)
-        if (jt.channels[a] == jt.channels[b])
-          return no("joint '" + jt.name + "' has channel " + std::string(channel_name(jt.channels[a])) + " twice");
-    if (!io_detail::composition_is_permutation(jt))
-      return no("joint '" + jt.name + "' does not compose each rotation channel exactly once");
-    if (!io_detail::is_rotation_matrix(jt.dof_frame)) return no("joint '" + jt.name + "' has a dof frame that is not a rotation");
-    bool has_translation = false;
-    for (Channel c : jt.channels) has_translation = has_translation || !is_rotation(c);
-    if (j > 0 && has_translation && !jt.dof_frame.isIdentity(1e-12))
-      return no("joint '" + jt.name + "' has translation channels in a rotated dof frame");
-    const std::vector<int> ch = s.children(j);
-    for (int c : ch) {
-      const Eigen::Vector3d expected = j == 0 ? Eigen::Vector3d::Zero() : s.joint(ch.front()).offset;
-      if ((s.joint(c).offset - expected).norm() > kTol) {
-        return no(j == 0 ? "child '" + s.joint(c).name + "' of the root is not at the root (ASF bones under the root start there)"
-                         : "children of joint '" + jt.name + "' ('" + s.joint(ch.front()).name + "', '" + s.joint(c).name +
-                               "') are at different offsets (an ASF bone ends at one point)");
-      }
-    }
-  }
-  return true;
-}
-
-std::string format_asf(const Skeleton& s) {
-  std::string why;
-  if (!is_asf_compatible(s, &why)) throw InvalidArgument(why);
-  const double mm = unit_of(s);
-  std::string out;
-  out.reserve(8192);
-  out += "# ASF written by priortrack\n:version 1.10\n:name ";
-  out += io_detail::is_plain_name(s.name) ? s.name : std::string("skeleton");
-  out += "\n:units\n  mass 1.0\n  length ";
-  io_detail::append_scale(&out, 25.4 / mm, kDigits);
-  out += "\n  angle deg\n:documentation\n  lengths in units of ";
-  append(&out, mm);
-  out += " mm, angles in degrees\n:root\n  order";
-  const Joint& root = s.joint(0);
-  for (int c : io_detail::asf_dof_order(root)) {
-    std::string n = channel_asf_name(root.channels[static_cast<size_t>(c)]);
-    for (char& ch : n) ch = static_cast<char>(ch - 'a' + 'A');
-    out += " " + n;
-  }
-  out += "\n  axis XYZ\n  position ";
-  for (int i = 0; i < 3; ++i) {
-    if (i) out += ' ';
-    append(&out, root.offset[i] / mm);
-  }
-  out += "\n  orientation ";
-  const Eigen::Vector3d ro = axis_angles_xyz(root.dof_frame) / kDegToRad;
-  for (int i = 0; i < 3; ++i) {
-    if (i) out += ' ';
-    append(&out, ro[i]);
-  }
-  out += "\n:bonedata\n";
-  int id = 0;
-  for (int j = 1; j < s.num_joints(); ++j) {
-    const Joint& jt = s.joint(j);
-    if (jt.is_end_site) continue;
-    const std::vector<int> ch = s.children(j);
-    const Eigen::Vector3d bone = ch.empty() ? Eigen::Vector3d::Zero() : s.joint(ch.front()).offset;
-    const double length_mm = bone.norm();
-    const Eigen::Vector3d dir = length_mm > 0 ? Eigen::Vector3d(bone / length_mm) : Eigen::Vector3d(0, 0, 1);
-    out += "  begin\n    id " + std::to_string(++id) + "\n    name " + jt.name + "\n    direction ";
-    for (int i = 0; i < 3; ++i) {
-      if (i) out += ' ';
-      append(&out, dir[i]);
-    }
-    out += "\n    length ";
-    append(&out, length_mm / mm);
-    out += "\n    axis ";
-    const Eigen::Vector3d ax = axis_angles_xyz(jt.dof_frame) / kDegToRad;
-    for (int i = 0; i < 3; ++i) {
-      append(&out, ax[i]);
-      out += ' ';
-    }
-    out += "XYZ\n";
-    if (jt.num_dofs() > 0) {
-      const std::vector<int> order = io_detail::asf_dof_order(jt);
-      out += "    dof";
-      for (int c : order) out += " " + channel_asf_name(jt.channels[static_cast<size_t>(c)]);
-      out += "\n";
-      bool bounded = false;
-      for (const Limit& l : jt.limits) bounded = bounded || l.bounded();
-      if (bounded) {
-        for (size_t k = 0; k < order.size(); ++k) {
-          const int c = order[k];
-          const double f = is_rotation(jt.channels[static_cast<size_t>(c)]) ? 1.0 / kDegToRad : 1.0 / mm;
-          const Limit& l = jt.limits[static_cast<size_t>(c)];
-          out += k == 0 ? "    limits (" : "           (";
-          append_bound(&out, l.lower * f);
-          out += ' ';
-          append_bound(&out, l.upper * f);
-          out += ")\n";
-        }
-      }
-    }
-    out += "  end\n";
-  }
-  out += ":hierarchy\n  begin\n";
-  for (int j = 0; j < s.num_joints(); ++j) {
-    if (s.joint(j).is_end_site) continue;
-    std::string line;
-    for (int c : s.children(j))
-      if (!s.joint(c).is_end_site) line += " " + s.joint(c).name;
-    if (!line.empty()) out += "    " + asf_name(s, j) + line + "\n";
-  }
-  out += "  end\n";
-  return out;
-}
-
-std::string format_amc(const Motion& motion) {
-  const Skeleton& s = motion.skeleton;
-  std::string why;
-  if (!is_asf_compatible(s, &why)) throw InvalidArgument(why);
-  motion.validate();
-  const double mm = unit_of(s);
-  struct Item {
-    std::string name;
-    std::vector<int> dof;
-    std::vector<double> scale;
-  };
-  std::vector<Item> items;
-  for (int j = 0; j < s.num_joints(); ++j) {
-    const Joint& jt = s.joint(j);
-    if (jt.is_end_site || jt.num_dofs() == 0) continue;
-    Item it;
-    it.name = asf_name(s, j);
-    for (int c : io_detail::asf_dof_order(jt)) {
-      it.dof.push_back(jt.first_dof + c);
-      it.scale.push_back(is_rotation(jt.channels[static_cast<size_t>(c)]) ? 1.0 / kDegToRad : 1.0 / mm);
-    }
-    items.push_back(std::move(it));
-  }
-  std::string out;
-  out.reserve(static_cast<size_t>(motion.num_frames()) * static_cast<size_t>(s.num_dofs()) * 12 + 256);
-  out += "# AMC written by priortrack\n:FULLY-SPECIFIED\n:DEGREES\n";
-  for (int f = 0; f < motion.num_frames(); ++f) {
-    out += std::to_string(f + 1);
-    out += '\n';
-    for (const Item& it : items) {
-      out += it.name;
-      for (size_t k = 0; k < it.dof.size(); ++k) {
-        out += ' ';
-        append(&out, motion.frames(f, it.dof[k]) * it.scale[k]);
-      }
-      out += '\n';
-    }
-  }
-  return out;
-}
-
-void write_asf(const std::filesystem::path& path, const Skeleton& skeleton) {
-  write_file_atomic(path, format_asf(skeleton));
-}
-
-void write_amc(const std::filesystem::path& path, const Motion& motion) { write_file_atomic(path, format_amc(motion)); }
 
 }  // namespace priortrack
