@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "gp/gp_terms.h"
 #include "gp/learn_common.h"
@@ -241,6 +242,13 @@ Gpdm::Gpdm(TrainingSet data, Eigen::MatrixXd X, RbfKernel pose_kernel, LinearRbf
 std::string Gpdm::model_type() const { return lambda_ == 1.0 ? "gpdm" : "bgpdm"; }
 
 GpdmObjective::Terms Gpdm::learning_terms() const {
+  if (sparse_training_size_ > 0) {
+    GpdmObjective::Terms t;
+    t.hyper_prior = pose_kernel().log_parameters().sum() + dynamics_kernel().log_parameters().sum();
+    for (int s : make_transitions(data_.sequence_lengths).starts) t.start_prior += 0.5 * X_.row(s).squaredNorm();
+    t.reconstruction = t.dynamics = t.total = std::numeric_limits<double>::quiet_NaN();
+    return t;
+  }
   GpdmObjective objective(data_.Y, data_.sequence_lengths, latent_dim(), lambda_, w_prior_variance_);
   return objective.terms(objective.pack(X_, pose_kernel(), dynamics_kernel(), scales()));
 }
@@ -375,6 +383,7 @@ void Gpdm::save(const std::filesystem::path& path, const ModelMetadata& metadata
   j["Kinv_X"] = detail::encode_matrix(dynamics_.inverse_kernel_matrix());
   j["Kinv_X_out"] = detail::encode_matrix(dynamics_.inverse_kernel_times_outputs());
   j["jitter_X"] = dynamics_.jitter();
+  if (sparse_training_size_ > 0) j["sparse_training_poses"] = sparse_training_size_;
   ModelEnvelope envelope;
   envelope.model_type = model_type();
   envelope.payload = nlohmann::json::to_cbor(j);
@@ -424,6 +433,10 @@ Gpdm Gpdm::load(const std::filesystem::path& path, ModelMetadata* metadata) {
                                                   KinvXout, r.number("jitter_X"));
   } catch (const InvalidArgument& e) {
     r.fail("a consistent GPDM model", e.what());
+  }
+  if (r.has("sparse_training_poses")) {
+    m.sparse_training_size_ = r.integer("sparse_training_poses");
+    if (m.sparse_training_size_ < 0) r.fail("sparse_training_poses >= 0", std::to_string(m.sparse_training_size_));
   }
   if (metadata) *metadata = envelope.metadata;
   return m;

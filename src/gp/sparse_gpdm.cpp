@@ -234,6 +234,7 @@ Gpdm Gpdm::from_inducing(const TrainingSet& data, const Eigen::MatrixXd& X, cons
   m.X_ = rows_of(X, rows);
   m.lambda_ = dynamics_weight;
   m.w_prior_variance_ = w_prior_variance;
+  m.sparse_training_size_ = static_cast<int>(data.Y.rows());
   const Eigen::Index n = X.rows(), d = X.cols(), M = m.X_.rows(), D = data.Y.cols();
   const Eigen::MatrixXd Xc = X, Yc = data.Y;
   dense::SparseTermArgs a;

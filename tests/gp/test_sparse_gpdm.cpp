@@ -2,6 +2,7 @@
 // gradient, its full-GP limit, learning and the model it keeps.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 
@@ -162,6 +163,12 @@ TEST(SparseGpdm, LearnedModelKeepsTheInducingPointsAndReconstructs) {
   const Gpdm loaded = Gpdm::load(path);
   std::filesystem::remove(path);
   EXPECT_TRUE(loaded.mean_poses(model.latent_positions()) == mean);
+  EXPECT_EQ(model.sparse_training_size(), 400);
+  EXPECT_EQ(loaded.sparse_training_size(), 400);
+  // The full objective is not defined for the kept points alone; its priors are.
+  const GpdmObjective::Terms terms = loaded.learning_terms();
+  EXPECT_TRUE(std::isnan(terms.total));
+  EXPECT_TRUE(std::isfinite(terms.hyper_prior));
   // Invalid combinations are refused.
   options.scale_update_interval = 10;
   EXPECT_THROW(Gpdm::learn(Y, {200, 200}, options), InvalidArgument);

@@ -210,7 +210,13 @@ class Gpdm {
   int pose_dim() const { return static_cast<int>(data_.Y.cols()); }
   int size() const { return static_cast<int>(X_.rows()); }
 
-  /// The learning objective (eq. 6.12 / 6.13, as GpdmObjective) at the model.
+  /// Training poses of the sparse learning run that made this model (gp/sparse_gpdm.h; the
+  /// model keeps only its inducing points), 0 for a full model.
+  int sparse_training_size() const { return sparse_training_size_; }
+
+  /// The learning objective (eq. 6.12 / 6.13, as GpdmObjective) at the model. A sparse model
+  /// no longer holds the N poses of its objective: reconstruction, dynamics and total are NaN
+  /// (the learn summary's final_objective is the sparse objective), the priors are evaluated.
   double learning_objective() const;
   GpdmObjective::Terms learning_terms() const;
 
@@ -238,6 +244,7 @@ class Gpdm {
   DynamicsPrior dynamics_;
   double lambda_ = 1.0;
   double w_prior_variance_ = 0.0;
+  int sparse_training_size_ = 0;
 };
 
 }  // namespace priortrack::gp
