@@ -3,6 +3,7 @@
 #   docs/results/foundation.md  (issue 2: round trips, FK cost, gait cycles)
 #   docs/results/gp.md          (issue 3: GPLVM / GPDM / B-GPDM learning and generalisation, speed)
 #   docs/results/track.md       (issue 4: tracking table, targets, occlusion, leave-one-subject-out, speed)
+#   docs/results/generalise.md  (issue 9: the user's defaults on new people, proportions, several priors)
 #   docs/results/pca.md         (issue 5: PCA motion models)
 # Usage: bash scripts/results.sh [--quick]   (--quick: tracking headline figures only)
 # Takes roughly half an hour on a 2-core machine; needs the bundled data (PRIORTRACK_DATA).
@@ -19,7 +20,10 @@ source scripts/data_root.sh  # PRIORTRACK_DATA, default ../shared/data
 python3 scripts/foundation/results_foundation.py --build build
 bash scripts/results_gp.sh
 python3 scripts/track/results_track.py --build build "$@"
+python3 scripts/track/results_generalise.py --build build
 bash scripts/results_pca.sh
 /usr/bin/python3 scripts/python/results_python.py --build build
+/usr/bin/python3 scripts/scale/results_scale.py --build build
 bash scripts/fuzz.sh || echo "results: fuzz.sh reports crashes: see docs/results/health.md" >&2  # issue 12
+/usr/bin/python3 scripts/video/results_video.py --build build  # issue 10
 python3 scripts/assemble_results.py
