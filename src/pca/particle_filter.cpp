@@ -31,6 +31,118 @@ struct FrameData {
   std::vector<double> confidence;
 };
 
+// One random stream for the whole run: the draws happen in the same order as they always did,
+// so a seed gives the same result.
+struct Sampler {
+  explicit Sampler(std::uint64_t seed) : rng(seed) {}
+  double normal() { return unit(rng); }
+  // Last component drawn first: the order GCC gave the former Vector3d(n(), n(), n()), whose
+  // argument order C++ leaves unspecified; fixed now, so every compiler gives the same result.
+  Eigen::Vector3d normal3() {
+    const double z = normal(), y = normal(), x = normal();
+    return Eigen::Vector3d(x, y, z);
+  }
+  std::mt19937_64 rng;
+  std::normal_distribution<double> unit{0.0, 1.0};
+};
+
+// The observed joints of every frame (the tracker's keypoint matching).
+std::vector<FrameData> observed_frames(const MotionPca& model, const ObservationSequence& obs) {
+  const SkeletonKeypoints keys = resolve_keypoints(model.skeleton());
+  const auto columns = obs.keypoints();
+  std::vector<FrameData> frames(static_cast<size_t>(obs.num_frames()));
+  for (int t = 0; t < obs.num_frames(); ++t)
+    for (int k = 0; k < obs.num_joints(); ++k) {
+      const auto& kp = columns[static_cast<size_t>(k)];
+      if (!kp || !keys.has(*kp) || !obs.observed(t, k)) continue;
+      frames[static_cast<size_t>(t)].joints.push_back(keys[*kp]);
+      frames[static_cast<size_t>(t)].pixels.emplace_back(obs.u(t, k), obs.v(t, k));
+      frames[static_cast<size_t>(t)].confidence.push_back(obs.confidence(t, k));
+    }
+  return frames;
+}
+
+// N particles spread around the initial state (coefficients by sqrt(lambda_i)).
+std::vector<Particle> initial_particles(const InitialState& start, int T, int d, const Eigen::VectorXd& sqrt_lambda,
+                                        const ParticleFilterOptions& o, Sampler& sample) {
+  const double rate0 = T > 1 ? start.phase[1] - start.phase[0] : 0.0;
+  std::vector<Particle> particles(static_cast<size_t>(o.particles));
+  for (Particle& p : particles) {
+    p.x = Eigen::VectorXd::Zero(d);
+    for (int i = 0; i < d; ++i) p.x[i] = o.sigma_x_step * sqrt_lambda[i] * sample.normal();
+    p.mu = start.phase[0] + o.sigma_mu * sample.normal();
+    p.rate = rate0 + o.sigma_rate * sample.normal();
+    p.z = start.world_p_root + o.sigma_z * sample.normal3();
+    p.R = so3_exp(o.sigma_o * sample.normal3()) * start.world_R_root;
+  }
+  return particles;
+}
+
+// The proposal: a random walk on coefficients, phase rate, root velocity and orientation.
+void propagate(Particle& p, const Eigen::VectorXd& sqrt_lambda, const ParticleFilterOptions& o, Sampler& sample) {
+  for (Eigen::Index c = 0; c < p.x.size(); ++c) p.x[c] += o.sigma_x_step * sqrt_lambda[c] * sample.normal();
+  p.rate += o.sigma_rate * sample.normal();
+  p.mu += p.rate + o.sigma_mu * sample.normal();
+  p.zvel += o.sigma_zvel * sample.normal3();
+  p.z += p.zvel + o.sigma_z * sample.normal3();
+  p.R = so3_exp(o.sigma_o * sample.normal3()) * p.R;
+}
+
+// Normalised weights from log-weights; returns the effective sample size 1 / sum w^2.
+double normalise_weights(const std::vector<double>& logw, std::vector<double>& w) {
+  const double best = *std::max_element(logw.begin(), logw.end());
+  double sum = 0, sum2 = 0;
+  for (size_t i = 0; i < logw.size(); ++i) {
+    w[i] = std::isfinite(best) ? std::exp(logw[i] - best) : 1.0;
+    sum += w[i];
+  }
+  for (double& v : w) v /= sum, sum2 += v * v;
+  return 1.0 / sum2;
+}
+
+struct Estimate {
+  Eigen::VectorXd x;
+  double mu = 0;
+  Eigen::Vector3d z = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+};
+
+// Weighted mean of the particles; orientations as quaternions on the best particle's side.
+Estimate weighted_estimate(const std::vector<Particle>& particles, const std::vector<double>& w, int d) {
+  Estimate e;
+  e.x = Eigen::VectorXd::Zero(d);
+  Eigen::Vector4d qm = Eigen::Vector4d::Zero();
+  const Eigen::Quaterniond ref(particles[static_cast<size_t>(std::max_element(w.begin(), w.end()) - w.begin())].R);
+  for (size_t i = 0; i < particles.size(); ++i) {
+    const Particle& p = particles[i];
+    const double wi = w[i];
+    e.x += wi * p.x;
+    e.mu += wi * p.mu;
+    e.z += wi * p.z;
+    Eigen::Quaterniond q(p.R);
+    if (q.dot(ref) < 0) q.coeffs() = -q.coeffs();
+    qm += wi * Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+  }
+  e.R = Eigen::Quaterniond(qm[0], qm[1], qm[2], qm[3]).normalized().toRotationMatrix();
+  return e;
+}
+
+// Systematic resampling (one uniform draw).
+void systematic_resample(std::vector<Particle>& particles, const std::vector<double>& w, Sampler& sample,
+                         std::vector<Particle>& scratch) {
+  const int N = static_cast<int>(particles.size());
+  scratch.resize(particles.size());
+  std::uniform_real_distribution<double> u01(0.0, 1.0 / N);
+  double u = u01(sample.rng), c = w[0];
+  size_t j = 0;
+  for (int i = 0; i < N; ++i) {
+    const double target = u + static_cast<double>(i) / N;
+    while (target > c && j + 1 < particles.size()) c += w[++j];
+    scratch[static_cast<size_t>(i)] = particles[j];
+  }
+  particles.swap(scratch);
+}
+
 }  // namespace
 
 bool ParticleFilterOptions::IsValid(std::string* error) const {
@@ -61,37 +173,13 @@ ParticleFilterResult track_particles(const MotionPca& model, const ObservationSe
   ParticleFilterResult result;
   result.init_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 
-  // Observed joints per frame (same matching as the tracker).
-  const SkeletonKeypoints keys = resolve_keypoints(model.skeleton());
-  const auto columns = obs.keypoints();
-  std::vector<FrameData> frames(static_cast<size_t>(T));
-  for (int t = 0; t < T; ++t)
-    for (int k = 0; k < obs.num_joints(); ++k) {
-      const auto& kp = columns[static_cast<size_t>(k)];
-      if (!kp || !keys.has(*kp) || !obs.observed(t, k)) continue;
-      frames[static_cast<size_t>(t)].joints.push_back(keys[*kp]);
-      frames[static_cast<size_t>(t)].pixels.emplace_back(obs.u(t, k), obs.v(t, k));
-      frames[static_cast<size_t>(t)].confidence.push_back(obs.confidence(t, k));
-    }
-
+  const std::vector<FrameData> frames = observed_frames(model, obs);
   const priortrack::detail::BodyModel body(model.layout(), Eigen::VectorXd::Zero(model.skeleton().num_dofs()), obs.camera,
                                            nullptr);
   const double sigma_l = o.likelihood_sigma_px > 0 ? o.likelihood_sigma_px : o.sigma_e;
   const Eigen::VectorXd sqrt_lambda = model.retained_eigenvalues().array().sqrt();
-  std::mt19937_64 rng(o.seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  auto noise3 = [&]() { return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)); };
-
-  const double rate0 = T > 1 ? start.phase[1] - start.phase[0] : 0.0;
-  std::vector<Particle> particles(static_cast<size_t>(N)), scratch;
-  for (Particle& p : particles) {
-    p.x = Eigen::VectorXd::Zero(d);
-    for (int i = 0; i < d; ++i) p.x[i] = o.sigma_x_step * sqrt_lambda[i] * normal(rng);
-    p.mu = start.phase[0] + o.sigma_mu * normal(rng);
-    p.rate = rate0 + o.sigma_rate * normal(rng);
-    p.z = start.world_p_root + o.sigma_z * noise3();
-    p.R = so3_exp(o.sigma_o * noise3()) * start.world_R_root;
-  }
+  Sampler sample(o.seed);
+  std::vector<Particle> particles = initial_particles(start, T, d, sqrt_lambda, o, sample), scratch;
 
   std::vector<double> logw(static_cast<size_t>(N)), w(static_cast<size_t>(N));
   result.coefficients.resize(T, d);
@@ -108,14 +196,8 @@ ParticleFilterResult track_particles(const MotionPca& model, const ObservationSe
     priortrack::detail::FrameKinematics fk(body, f.joints.empty() ? std::vector<int>{0} : f.joints, &Q);
     for (int i = 0; i < N; ++i) {
       Particle& p = particles[static_cast<size_t>(i)];
-      if (t > 0) {  // proposal
-        for (int c = 0; c < d; ++c) p.x[c] += o.sigma_x_step * sqrt_lambda[c] * normal(rng);
-        p.rate += o.sigma_rate * normal(rng);
-        p.mu += p.rate + o.sigma_mu * normal(rng);
-        p.zvel += o.sigma_zvel * noise3();
-        p.z += p.zvel + o.sigma_z * noise3();
-        p.R = so3_exp(o.sigma_o * noise3()) * p.R;
-      }
+      if (t > 0) propagate(p, sqrt_lambda, o, sample);
+      // Log-likelihood: the confidence-weighted squared reprojection errors (eq. 4.6 terms).
       double e = 0;
       if (!f.joints.empty()) {
         model.pose_at(p.mu, p.x, &pose);
@@ -133,49 +215,14 @@ ParticleFilterResult track_particles(const MotionPca& model, const ObservationSe
       }
       logw[static_cast<size_t>(i)] = -e;
     }
-    const double best = *std::max_element(logw.begin(), logw.end());
-    double sum = 0, sum2 = 0;
-    for (int i = 0; i < N; ++i) {
-      w[static_cast<size_t>(i)] = std::isfinite(best) ? std::exp(logw[static_cast<size_t>(i)] - best) : 1.0;
-      sum += w[static_cast<size_t>(i)];
-    }
-    for (double& v : w) v /= sum, sum2 += v * v;
-    result.effective_sample_size[static_cast<size_t>(t)] = 1.0 / sum2;
-
-    // Weighted-mean estimate.
-    Eigen::VectorXd xm = Eigen::VectorXd::Zero(d);
-    double mum = 0;
-    Eigen::Vector3d zm = Eigen::Vector3d::Zero();
-    Eigen::Vector4d qm = Eigen::Vector4d::Zero();
-    const Eigen::Quaterniond ref(particles[static_cast<size_t>(std::max_element(w.begin(), w.end()) - w.begin())].R);
-    for (int i = 0; i < N; ++i) {
-      const Particle& p = particles[static_cast<size_t>(i)];
-      const double wi = w[static_cast<size_t>(i)];
-      xm += wi * p.x;
-      mum += wi * p.mu;
-      zm += wi * p.z;
-      Eigen::Quaterniond q(p.R);
-      if (q.dot(ref) < 0) q.coeffs() = -q.coeffs();
-      qm += wi * Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
-    }
-    result.coefficients.row(t) = xm.transpose();
-    result.phase[static_cast<size_t>(t)] = mum;
-    est_z[static_cast<size_t>(t)] = zm;
-    est_R[static_cast<size_t>(t)] = Eigen::Quaterniond(qm[0], qm[1], qm[2], qm[3]).normalized().toRotationMatrix();
-
-    // Systematic resampling.
-    if (result.effective_sample_size[static_cast<size_t>(t)] < o.resample_threshold * N) {
-      scratch.resize(particles.size());
-      std::uniform_real_distribution<double> u01(0.0, 1.0 / N);
-      double u = u01(rng), c = w[0];
-      size_t j = 0;
-      for (int i = 0; i < N; ++i) {
-        const double target = u + static_cast<double>(i) / N;
-        while (target > c && j + 1 < particles.size()) c += w[++j];
-        scratch[static_cast<size_t>(i)] = particles[j];
-      }
-      particles.swap(scratch);
-    }
+    result.effective_sample_size[static_cast<size_t>(t)] = normalise_weights(logw, w);
+    const Estimate estimate = weighted_estimate(particles, w, d);
+    result.coefficients.row(t) = estimate.x.transpose();
+    result.phase[static_cast<size_t>(t)] = estimate.mu;
+    est_z[static_cast<size_t>(t)] = estimate.z;
+    est_R[static_cast<size_t>(t)] = estimate.R;
+    if (result.effective_sample_size[static_cast<size_t>(t)] < o.resample_threshold * N)
+      systematic_resample(particles, w, sample, scratch);
   }
 
   // Motion of the estimates.
