@@ -1,4 +1,4 @@
-// priortrack generate --model MODEL --example FILE --param VALUE --out new.bvh [--example-param s1]
+// priortrack generate --model MODEL --example FILE --speed VALUE --out new.bvh [--example-speed s1]
 //   [--cycles n] [--json] [--asf SKEL] — a new person's motion at another motion parameter
 // (thesis ch. 4.5.3): the example's cycles are projected (eq. 4.17), weighted against the
 // database persons at the example's own parameter (eqs. 4.18-4.19) and re-synthesised at VALUE
@@ -73,7 +73,7 @@ void run_cross_validation(const GenerateOptions& o) {
 void run_generate(const GenerateOptions& o) {
   if (o.cross_validate) return run_cross_validation(o);
   if (o.model.empty() || o.example.empty() || o.out.empty() || !o.have_param)
-    throw InvalidArgument("generate: --model, --example, --param and --out are required (or --cross-validate FILES...)");
+    throw InvalidArgument("generate: --model, --example, --speed and --out are required (or --cross-validate FILES...)");
   const pca::MotionPca database = pca::read_motion_pca(o.model);
   pca::MotionSourceOptions so;
   so.asf = o.input.asf_path();
@@ -94,7 +94,7 @@ void run_generate(const GenerateOptions& o) {
   bool given = false;
   for (const auto& i : model.training_info()) lo = std::min(lo, i.parameter), hi = std::max(hi, i.parameter), given |= i.parameter_given;
   if (o.param < lo || o.param > hi)
-    g.warnings.insert(g.warnings.begin(), "--param " + std::to_string(o.param) + " is outside the database's parameters [" +
+    g.warnings.insert(g.warnings.begin(), "--speed " + std::to_string(o.param) + " is outside the database's parameters [" +
                                               std::to_string(lo) + ", " + std::to_string(hi) + "]: extrapolating");
   const Motion m = pca::generated_motion(model, g, o.param, o.cycles, leg_length(example.motion.skeleton).mean_mm, !given);
   save_motion(o.out, m);
@@ -120,17 +120,17 @@ void add_generate(CLI::App& app) {
   auto* sub = app.add_subcommand("generate", "Synthesise a new person's motion at another speed (or motion parameter), ch. 4.5.3");
   sub->add_option("--model", o->model, "pca-motion model file (the motion database)");
   sub->add_option("--example", o->example, "one motion of the new person (FILE[:START:END])");
-  sub->add_option("--param", o->param, "target motion parameter (normalised speed, leg lengths per second)")
+  sub->add_option("--speed", o->param, "target motion parameter (normalised speed, leg lengths per second)")
       ->each([o](const std::string&) { o->have_param = true; });
   sub->add_flag("--cross-validate", o->cross_validate, "the ch. 4.5.4.2 cross-validation table of a database built from FILES");
   sub->add_option("files", o->files, "--cross-validate: motion files of the database");
   sub->add_option("--samples", o->samples, "--cross-validate: poses per motion vector M (thesis: 100)")->check(CLI::Range(3, 10000));
   sub->add_option("--variance", o->variance, "--cross-validate: Q(d) target")->check(CLI::Range(0.0, 1.0));
   sub->add_option("--dims", o->dims, "--cross-validate: d (0 = from --variance)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--parameterization", o->param_name, "--cross-validate: euler, expmap, quat, cossin");
+  sub->add_option("--param", o->param_name, "--cross-validate: pose parameterisation (euler, expmap, quat, cossin), as in learn and recognize");
   sub->add_option("--labels", o->labels, "--cross-validate: CSV file,label");
   sub->add_option("--speeds", o->speeds, "--cross-validate: CSV file,parameter (default: normalised walking speed)");
-  sub->add_option("--example-param", o->example_param, "the example's parameter (default: its measured normalised speed)");
+  sub->add_option("--example-speed", o->example_param, "the example's parameter (default: its measured normalised speed)");
   sub->add_option("--cycles", o->cycles, "cycles to synthesise (cyclic models)")->check(CLI::PositiveNumber);
   sub->add_option("--out", o->out, "generated motion (.bvh or .amc)");
   sub->add_flag("--json", o->json, "print JSON (weights, distances, warnings)");

@@ -160,7 +160,7 @@ TEST(PcaCli, GenerateAtAnotherSpeedWarnsWhenExtrapolating) {
   b.hip -= 0.02;
   save_motion(dir / "b_new.bvh", synthetic_walk(synthetic_spec(b, 1000, 601)));
   const auto out = dir / "b_fast.bvh";
-  const CliResult r = run_cli({"generate", "--model", f.model.string(), "--example", (dir / "b_new.bvh").string(), "--param", "1.4",
+  const CliResult r = run_cli({"generate", "--model", f.model.string(), "--example", (dir / "b_new.bvh").string(), "--speed", "1.4",
                                "--out", out.string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
@@ -169,7 +169,7 @@ TEST(PcaCli, GenerateAtAnotherSpeedWarnsWhenExtrapolating) {
   const Motion m = load_motion(out.string());
   EXPECT_TRUE(m.frames.allFinite());
   EXPECT_GT(m.num_frames(), 100);
-  const CliResult far = run_cli({"generate", "--model", f.model.string(), "--example", (dir / "b_new.bvh").string(), "--param", "9",
+  const CliResult far = run_cli({"generate", "--model", f.model.string(), "--example", (dir / "b_new.bvh").string(), "--speed", "9",
                                  "--out", (dir / "far.bvh").string()});
   ASSERT_EQ(far.exit_code, 0) << far.err;
   EXPECT_NE(far.err.find("extrapolating"), std::string::npos) << far.err;
