@@ -1,0 +1,110 @@
+// End-to-end checks of track-video and import-openpose on the real Pose2Sim capture (issue 10):
+// a few frames of a real video to BVH with every output, the report's contract keys, and bad
+// input that names the file and writes nothing.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <sstream>
+
+#include "support/test_support.h"
+
+namespace priortrack {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_cli;
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return nlohmann::json::parse(ss.str());
+}
+
+bool detector_installed() {
+  return fs::is_directory(testing::source_dir() / "detector" / "node_modules" / "@vladmandic" / "human-models");
+}
+
+TEST(VideoCli, ImportOpenPoseBody25bWithTheCalibration) {
+  PRIORTRACK_DATA_OR_SKIP(pose, "real/pose2sim-balance/pose/cam02");
+  PRIORTRACK_DATA_OR_SKIP(calib, "real/pose2sim-balance/calibration/Calib_qualisys.toml");
+  const fs::path dir = testing::temp_dir("video_cli");
+  const auto guessed = run_cli({"import-openpose", pose.string(), "--fps", "60", "--out", (dir / "x.json").string()});
+  EXPECT_NE(guessed.exit_code, 0) << "75 values imported without --model";
+  EXPECT_NE(guessed.err.find("--model body25 or --model body25b"), std::string::npos) << guessed.err;
+  EXPECT_FALSE(fs::exists(dir / "x.json"));
+  const auto r = run_cli({"import-openpose", pose.string(), "--model", "body25b", "--camera", calib.string(), "--camera-name",
+                          "cam_02", "--fps", "60", "--out", (dir / "obs.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = read_json(dir / "obs.json");
+  EXPECT_EQ(j.at("joint_set"), "common");
+  EXPECT_EQ(j.at("frames").size(), 100u);
+  EXPECT_NEAR(j.at("camera").at("fx").get<double>(), 1673.729614265625, 1e-9) << "cam_02's intrinsics";
+  EXPECT_NEAR(j.at("camera").at("camera_t_world")[2].get<double>(), 3067.5519599999994, 1e-6) << "translation in mm";
+}
+
+TEST(VideoCli, TrackVideoWritesEveryOutputOfAFewRealFrames) {
+  PRIORTRACK_DATA_OR_SKIP(clip, "real/pose2sim-balance/videos/cam01.mp4");
+  PRIORTRACK_DATA_OR_SKIP(calib, "real/pose2sim-balance/calibration/Calib_qualisys.toml");
+  PRIORTRACK_DATA_OR_SKIP(skeleton, "cmu/07/07_01.amc");
+  PRIORTRACK_SKIP_UNLESS(detector_installed()) << "MoveNet packages not installed: bash scripts/setup.sh";
+  const fs::path dir = testing::temp_dir("video_cli");
+  const auto r = run_cli({"track-video", "--video", clip.string(), "--frames", "10:16", "--camera", calib.string(), "--camera-name",
+                          "cam_01", "--prior", "none", "--skeleton", skeleton.string(), "--out", (dir / "out.bvh").string(),
+                          "--report", (dir / "report.json").string(), "--keypoints-out", (dir / "obs.json").string(),
+                          "--projections-out", (dir / "proj.json").string(), "--overlay-out", (dir / "overlay.avi").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("detect: frame"), std::string::npos) << "progress lines";
+  const auto rep = read_json(dir / "report.json");
+  for (const char* key : {"frames", "fps", "detector_fps", "failed_frames", "mean_reprojection_px"})
+    EXPECT_TRUE(rep.contains(key)) << "report lacks " << key;
+  EXPECT_EQ(rep.at("frames"), 6);
+  EXPECT_GT(rep.at("fps").get<double>(), 0.0);
+  EXPECT_LT(rep.at("mean_reprojection_px").get<double>(), 80.0) << "tracked skeleton far from the detections";
+  const auto obs = read_json(dir / "obs.json");
+  EXPECT_EQ(obs.at("joint_set"), "coco17");
+  EXPECT_EQ(obs.at("frames").size(), 6u);
+  const auto proj = read_json(dir / "proj.json");
+  EXPECT_EQ(proj.at("joint_set"), "common");
+  EXPECT_EQ(proj.at("meta").at("first_frame"), 10);
+  EXPECT_EQ(proj.at("frames").size(), 6u);
+  EXPECT_GT(fs::file_size(dir / "overlay.avi"), 1000u);
+  EXPECT_GT(fs::file_size(dir / "out.bvh"), 1000u);
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << "temporary left: " << e.path();
+}
+
+TEST(VideoCli, BadInputNamesTheFileAndWritesNothing) {
+  PRIORTRACK_DATA_OR_SKIP(clip, "real/pose2sim-balance/videos/cam01.mp4");
+  PRIORTRACK_DATA_OR_SKIP(skeleton, "cmu/07/07_01.amc");
+  const fs::path dir = testing::temp_dir("video_cli");
+  const std::string out = (dir / "out.bvh").string(), report = (dir / "report.json").string();
+  auto outputs_absent = [&] { return !fs::exists(out) && !fs::exists(report); };
+  // A text file as the video.
+  std::ofstream(dir / "notavideo.mp4") << "hello";
+  auto r = run_cli({"track-video", "--video", (dir / "notavideo.mp4").string(), "--prior", "none", "--skeleton", skeleton.string(),
+                    "--out", out, "--report", report});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("notavideo.mp4"), std::string::npos) << r.err;
+  EXPECT_TRUE(outputs_absent());
+  // A frame range past the end (the video has 100 frames).
+  r = run_cli({"track-video", "--video", clip.string(), "--frames", "150:160", "--prior", "none", "--skeleton", skeleton.string(),
+               "--out", out, "--report", report});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("cam01.mp4"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("100 frames"), std::string::npos) << r.err;
+  EXPECT_TRUE(outputs_absent());
+  // A click on nobody (top-left corner) in the first frame.
+  if (detector_installed()) {
+    r = run_cli({"track-video", "--video", clip.string(), "--frames", "0:3", "--person", "5,5", "--prior", "none", "--skeleton",
+                 skeleton.string(), "--out", out, "--report", report});
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.err.find("person not found in the first frame"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("cam01.mp4"), std::string::npos) << r.err;
+    EXPECT_TRUE(outputs_absent());
+  }
+}
+
+}  // namespace
+}  // namespace priortrack
