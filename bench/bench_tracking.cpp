@@ -64,9 +64,15 @@ const Setup& setup() {
   return *s;
 }
 
-void run(benchmark::State& state, const TrackingPrior& prior, const ObservationSequence& obs) {
+/// `defaults`: the user's defaults (automatic sigma_e, estimated proportions: two passes and a
+/// proportion batch); otherwise one pass at sigma_e = 1 px on the prior's skeleton (the speed
+/// of the sliding-window tracker itself).
+void run(benchmark::State& state, const TrackingPrior& prior, const ObservationSequence& obs, bool defaults = false) {
   TrackerOptions o;
-  o.sigma_e = 1.0;
+  if (!defaults) {
+    o.sigma_e = 1.0;
+    o.estimate_proportions = false;
+  }
   int frames = 0, iterations = 0;
   for (auto _ : state) {
     const TrackResult r = track(prior, obs, o);
@@ -97,7 +103,17 @@ void BM_TrackNone(benchmark::State& state) {
   run(state, s.none, s.obs);
 }
 
+void BM_TrackBalancedGpdmDefaults(benchmark::State& state) {
+  const Setup& s = setup();
+  if (!s.ok) {
+    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
+    return;
+  }
+  run(state, s.bgpdm, s.obs, true);
+}
+
 BENCHMARK(BM_TrackBalancedGpdm)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TrackBalancedGpdmDefaults)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackNone)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace

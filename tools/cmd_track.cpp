@@ -1,6 +1,8 @@
-// priortrack track --prior MODEL|none [--skeleton SKEL] --obs OBS.json --out RESULT.bvh [--sigma-e px]
+// priortrack track --prior MODEL|none [--skeleton SKEL] --obs OBS.json --out RESULT.bvh [--sigma-e px|auto]
+//   [--fixed-proportions]
 //   [--window n] [--mode full|mean-pose] [--robust none|huber|cauchy] [--init-motion FILE]
 //   [--report REPORT.json] — sliding-window MAP tracking (thesis ch. 5.2, 6.2).
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -12,6 +14,7 @@
 #include "priortrack/gp/model_file.h"
 #include "priortrack/io/convert.h"
 #include "priortrack/track/prior_file.h"
+#include "priortrack/track/multi_prior.h"
 #include "priortrack/track/tracker.h"
 
 namespace priortrack::cli {
@@ -19,14 +22,20 @@ namespace {
 
 struct TrackCliOptions {
   TrackArgs args;
+  std::vector<std::string> priors;
+  int segment_frames = 30;
+  double switch_margin = 0.1;
+  bool fixed_style = false;
+  double dynamics_lambda = 0.5;
   std::string init_motion, latent_csv;
   int alternations = 1, max_iterations = 30, frame_step = 0;
   double sigma_z = 20.0, sigma_o = 0.05, sigma_y = 0.2;
   bool quiet = false;
 };
 
-void run_track(const TrackCliOptions& o) {
-  const TrackArgs& a = o.args;
+void run_track(TrackCliOptions& o) {
+  TrackArgs& a = o.args;
+  a.prior = o.priors.front();
   BvhReadOptions bvh;
   bvh.length_unit_mm = a.bvh_unit_mm;
   TrackingPrior prior;
@@ -46,6 +55,9 @@ void run_track(const TrackCliOptions& o) {
   const ObservationSequence obs = read_observations(a.obs);
   TrackerOptions t;
   t.sigma_e = a.sigma_e;
+  t.estimate_proportions = !a.fixed_proportions;
+  t.estimate_style = !o.fixed_style;
+  t.dynamics_lambda = o.dynamics_lambda;
   t.window = a.window;
   t.mode = a.mode == "mean-pose" ? TrackMode::MeanPose : TrackMode::Full;
   t.robust = a.robust == "huber" ? RobustLoss::Huber : a.robust == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
@@ -59,11 +71,37 @@ void run_track(const TrackCliOptions& o) {
     Motion init = load_motion(o.init_motion, a.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.asf), bvh);
     t.initial_motion = init;
   }
+  if (o.priors.size() > 1) {
+    std::vector<TrackingPrior> priors{prior};
+    std::vector<std::string> names{std::filesystem::path(o.priors[0]).stem().string()};
+    for (size_t i = 1; i < o.priors.size(); ++i) {
+      if (o.priors[i] == "none" || gp::model_file_type(o.priors[i]) == "pca-motion")
+        throw InvalidArgument("--prior " + o.priors[i] + ": several priors must all be GP model files (sgplvm, gpdm, bgpdm)");
+      priors.push_back(load_tracking_prior(o.priors[i]));
+      names.push_back(std::filesystem::path(o.priors[i]).stem().string());
+    }
+    MultiPriorOptions mo;
+    mo.segment_frames = o.segment_frames;
+    mo.switch_margin = o.switch_margin;
+    if (!o.quiet)
+      progress("tracking " + std::to_string(obs.num_frames()) + " frames with " + std::to_string(priors.size()) +
+               " priors, segments of " + std::to_string(o.segment_frames) + " frames");
+    const MultiPriorResult mr = track_multi(priors, obs, t, mo);
+    save_motion(a.out, mr.result.motion);
+    if (!a.report.empty()) write_file_atomic(a.report, multi_track_report_json(mr, priors, names, t));
+    std::ostringstream sum;
+    sum << "tracked " << mr.result.frames.size() << " frames in " << std::setprecision(3) << mr.result.seconds << " s;";
+    for (const MultiPriorSegment& s : mr.segments) sum << " [" << s.start << "," << s.end << "):" << names[static_cast<size_t>(s.model)];
+    sum << "; wrote " << a.out;
+    progress(sum.str());
+    return;
+  }
   if (!o.quiet)
     progress("tracking " + std::to_string(obs.num_frames()) + " frames with the " + prior.model_type + " prior (" +
              std::to_string(prior.pose_dim()) + "-D pose" +
              (prior.latent_dim() ? ", " + std::to_string(prior.latent_dim()) + "-D latent" : std::string()) + "), sigma_e " +
-             std::to_string(a.sigma_e) + " px, window " + std::to_string(a.window));
+             (a.sigma_e > 0 ? std::to_string(a.sigma_e) + " px" : std::string("automatic")) +
+             (a.fixed_proportions ? ", fixed proportions" : ", proportions estimated") + ", window " + std::to_string(a.window));
   const auto every = std::max(1, obs.num_frames() / 10);
   const TrackResult r = track(prior, obs, t, [&](int f, int n, const FrameReport& rep) {
     if (o.quiet || (f % every != 0 && !rep.failed)) return;
@@ -88,7 +126,10 @@ void run_track(const TrackCliOptions& o) {
   }
   std::ostringstream sum;
   sum << "tracked " << r.frames.size() << " frames in " << std::setprecision(3) << r.seconds << " s (" << r.fps()
-      << " frames/s, " << r.mean_iterations() << " iterations/frame, " << r.failed_frames << " failed); wrote " << a.out;
+      << " frames/s, " << r.mean_iterations() << " iterations/frame, " << r.failed_frames << " failed); sigma_e "
+      << r.sigma_e << " px";
+  if (!a.fixed_proportions) sum << ", body scale " << r.proportions.scale;
+  sum << "; wrote " << a.out;
   progress(sum.str());
 }
 
@@ -96,11 +137,42 @@ void add_track(CLI::App& app) {
   auto o = std::make_shared<TrackCliOptions>();
   TrackArgs& a = o->args;
   auto* sub = app.add_subcommand("track", "Track 3D motion from 2D joint observations with a learned prior");
-  sub->add_option("--prior", a.prior, "model file (sgplvm, gpdm, bgpdm, pca-motion) or 'none'")->required();
+  sub->add_option("--prior", o->priors,
+                  "model file (sgplvm, gpdm, bgpdm, pca-motion) or 'none'; repeat it to track with several GP priors at "
+                  "once (the best-explaining one per segment)")
+      ->required();
+  sub->add_option("--segment-frames", o->segment_frames, "several priors: frames per model decision")->check(CLI::Range(2, 100000));
+  sub->add_option("--switch-margin", o->switch_margin, "several priors: relative improvement needed to switch models")
+      ->check(CLI::Range(0.0, 0.99));
   sub->add_option("--skeleton", a.skeleton, "body for --prior none (.asf, .bvh, or a motion whose first frame starts it)");
   sub->add_option("--obs", a.obs, "observation JSON (docs/observation_format.md)")->required();
   sub->add_option("--out", a.out, "tracked motion (.bvh)")->required();
-  sub->add_option("--sigma-e", a.sigma_e, "image noise, px (thesis: 3 or 10; 1 for noiseless synthetic data)")->check(CLI::PositiveNumber);
+  sub->add_option_function<std::string>(
+         "--sigma-e",
+         [&a](const std::string& v) {
+           if (v == "auto") {
+             a.sigma_e = 0.0;
+             return;
+           }
+           std::size_t used = 0;
+           double x = 0;
+           try {
+             x = std::stod(v, &used);
+           } catch (const std::exception&) {
+             used = 0;
+           }
+           if (used != v.size() || !(x > 0) || !std::isfinite(x))
+             throw CLI::ValidationError("--sigma-e", "expected a positive number of pixels or 'auto', found '" + v + "'");
+           a.sigma_e = x;
+         },
+         "image noise, px, or 'auto' (default: estimated from the observations and a first pass; thesis: 3 or 10)")
+      ->type_name("PX|auto");
+  sub->add_flag("--fixed-style", o->fixed_style,
+                "GP priors: keep the prior's mean pose (default: shift it by the person's mean deviation from a first pass)");
+  sub->add_option("--dynamics-lambda", o->dynamics_lambda, "annealing exponent of the GPDM dynamics (thesis ch. 6.2: 0.5)")
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--fixed-proportions", a.fixed_proportions,
+                "keep the skeleton's proportions as given (default: estimate a global scale and segment lengths)");
   sub->add_option("--window", a.window, "frames optimised together, tau + 1 (default 3)")->check(CLI::Range(1, 50));
   sub->add_option("--mode", a.mode, "full (default) or mean-pose (y = mu_Y(x))")->check(CLI::IsMember({"full", "mean-pose"}));
   sub->add_option("--robust", a.robust, "none (default), huber or cauchy loss on the 2D residuals")

@@ -58,9 +58,10 @@ struct EvalPriorArgs {
 
 struct TrackArgs {
   std::string prior, skeleton, obs, out, report, mode = "full", robust = "none", asf;
-  double sigma_e = 10.0;
+  double sigma_e = 0.0;  ///< px; 0 = automatic (track/noise_estimate.h)
   int window = 3;
   double bvh_unit_mm = 0.0;
+  bool fixed_proportions = false;
 };
 
 /// PCA motion model entry points (tools/cmd_pca_*.cpp).

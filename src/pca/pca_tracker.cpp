@@ -15,6 +15,8 @@
 #include "priortrack/body/joint_sets.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
+#include "priortrack/core/statistics.h"
+#include "priortrack/track/noise_estimate.h"
 #include "track/tracker_costs.h"
 
 namespace priortrack::pca {
@@ -61,6 +63,9 @@ class Session {
         body_(model.layout(), Eigen::VectorXd::Zero(model.skeleton().num_dofs()), obs.camera, nullptr),
         vars_(static_cast<size_t>(obs.num_frames())) {
     const std::vector<int> joint_of_column = map_columns();
+    // sigma_e = 0 (automatic) is resolved by track_pca's two passes; the other entry points
+    // (initial_state, fit_sequence) keep the thesis's 10 px.
+    const double sigma_e = o.sigma_e > 0 ? o.sigma_e : 10.0;
     for (int t = 0; t < obs.num_frames(); ++t) {
       FrameObservations f;
       for (int k = 0; k < obs.num_joints(); ++k) {
@@ -68,12 +73,12 @@ class Session {
         if (j < 0 || !obs.observed(t, k)) continue;
         f.joints.push_back(j);
         f.pixels.emplace_back(obs.u(t, k), obs.v(t, k));
-        f.weights.push_back(std::sqrt(obs.confidence(t, k)) / o.sigma_e);
+        f.weights.push_back(std::sqrt(obs.confidence(t, k)) / sigma_e);
       }
       frames_.push_back(std::move(f));
     }
     if (o.robust != RobustLoss::None) {
-      const double a = (o.robust_scale_px > 0 ? o.robust_scale_px : 3 * o.sigma_e) / o.sigma_e;
+      const double a = (o.robust_scale_px > 0 ? o.robust_scale_px : 3 * sigma_e) / sigma_e;
       robust_scale_ = a;
     }
   }
@@ -357,8 +362,9 @@ bool PcaTrackerOptions::IsValid(std::string* error) const {
     if (error) *error = why;
     return false;
   };
-  if (!(sigma_e > 0) || !(sigma_z > 0) || !(sigma_o > 0) || !(sigma_mu > 0) || !(sigma_x > 0))
-    return fail("sigma_e, sigma_z, sigma_o, sigma_mu and sigma_x must be > 0");
+  if (!(sigma_e >= 0) || !(sigma_z > 0) || !(sigma_o > 0) || !(sigma_mu > 0) || !(sigma_x > 0))
+    return fail("sigma_e (0 = automatic), sigma_z, sigma_o, sigma_mu and sigma_x must be > 0");
+  if (!(sigma_e_min > 0) || !(sigma_e_max >= sigma_e_min)) return fail("sigma_e_min and sigma_e_max must satisfy 0 < min <= max");
   if (!(prior_sigma >= 0)) return fail("prior_sigma must be >= 0 (0 = no prior)");
   if (!(phase_rate_sigma >= 0)) return fail("phase_rate_sigma must be >= 0 (0 = off)");
   if (window < 1) return fail("window (tau + 1) must be >= 1, found " + std::to_string(window));
@@ -398,10 +404,42 @@ MotionPca model_on_skeleton(const MotionPca& model, const Skeleton& skeleton) {
   return MotionPca(layout_for_skeleton(model.layout(), skeleton), model.parts());
 }
 
+namespace {
+PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o,
+                              const PcaTrackProgress& progress);
+}  // namespace
+
 PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o,
                          const PcaTrackProgress& progress) {
+  if (o.sigma_e != 0.0) {
+    PcaTrackResult r = track_pca_pass(model, obs, o, progress);
+    r.sigma_e = o.sigma_e;
+    return r;
+  }
+  // Automatic sigma_e (track/noise_estimate.h): a first pass from the tracks' own noise, then
+  // the noise of its residuals (per frame the mean distance, Rayleigh mean sigma sqrt(pi / 2)).
+  PcaTrackerOptions first = o;
+  first.sigma_e = std::clamp(track_noise_px(obs), o.sigma_e_min, o.sigma_e_max);
+  if (!(first.sigma_e > 0)) first.sigma_e = o.sigma_e_max;
+  const PcaTrackResult r1 = track_pca_pass(model, obs, first, {});
+  std::vector<double> per_frame;
+  for (const PcaFrameReport& f : r1.frames)
+    if (f.observed > 0 && !f.failed && std::isfinite(f.reprojection_px)) per_frame.push_back(f.reprojection_px);
+  PcaTrackerOptions second = o;
+  second.sigma_e = per_frame.empty() ? first.sigma_e
+                                     : std::clamp(percentile(per_frame, 0.5) / std::sqrt(M_PI / 2.0), o.sigma_e_min, o.sigma_e_max);
+  PcaTrackResult r = track_pca_pass(model, obs, second, progress);
+  r.sigma_e = second.sigma_e;
+  r.seconds += r1.seconds;
+  return r;
+}
+
+namespace {
+PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o,
+                              const PcaTrackProgress& progress) {
   std::string why;
   if (!o.IsValid(&why)) throw InvalidArgument("PCA tracking: " + why);
+  if (!(o.sigma_e > 0)) throw InvalidArgument("PCA tracking: the pass needs sigma_e > 0");
   obs.validate();
   if (obs.num_frames() == 0) throw InvalidArgument("PCA tracking: " + obs.source + " has no frames");
   pca::detail::require_free_root(model.skeleton(), "PCA tracking");
@@ -480,6 +518,7 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs,
   result.seconds = since(t0);
   return result;
 }
+}  // namespace
 
 SequenceFit fit_sequence(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& options,
                          int max_iterations) {
@@ -552,7 +591,8 @@ std::string pca_track_report_json(const PcaTrackResult& r, const PcaTrackerOptio
   nlohmann::json j;
   j["model_type"] = kPcaModelType;
   j["window"] = o.window;
-  j["sigma_e"] = o.sigma_e;
+  j["sigma_e"] = r.sigma_e;
+  j["sigma_e_automatic"] = o.sigma_e == 0.0;
   j["frames"] = r.frames.size();
   j["fps"] = r.fps();
   j["seconds"] = r.seconds;

@@ -1,5 +1,7 @@
 #include "priortrack/track/evaluation.h"
 
+#include "priortrack/body/proportions.h"
+
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -63,14 +65,17 @@ Evaluation evaluate_motion(const Motion& truth, const Motion& result, const Eval
   Eigen::Matrix3Xd pt, pr, p2;
   std::vector<double> all_errors;
   e.per_joint_mm.assign(e.joints.size(), 0.0);
-  double reproj_sum = 0.0, angle_sum = 0.0;
+  double reproj_sum = 0.0, angle_sum = 0.0, world_sum = 0.0, root_sum = 0.0;
   long reproj_n = 0, angle_n = 0;
   for (int f = first; f < last; ++f) {
     fkt.positions(truth.frames.row(f).transpose(), jt, &wst, &pt);
     fkr.positions(result.frames.row(f).transpose(), jr, &wsr, &pr);
     const Eigen::Vector3d ot = pt.col(pt.cols() - 1), orr = pr.col(pr.cols() - 1);
     FrameError fe;
+    world_sum += (ot - orr).norm();
+    root_sum += (ot - orr).norm();
     for (size_t k = 0; k < e.joints.size(); ++k) {
+      world_sum += (pt.col(static_cast<Eigen::Index>(k)) - pr.col(static_cast<Eigen::Index>(k))).norm();
       const double err = ((pt.col(static_cast<Eigen::Index>(k)) - ot) - (pr.col(static_cast<Eigen::Index>(k)) - orr)).norm();
       all_errors.push_back(err);
       e.per_joint_mm[k] += err;
@@ -110,6 +115,15 @@ Evaluation evaluate_motion(const Motion& truth, const Motion& result, const Eval
     e.per_frame.push_back(fe);
   }
   e.frames = last - first;
+  e.world_mpjpe_mm = world_sum / (static_cast<double>(e.frames) * static_cast<double>(e.joints.size() + 1));
+  e.root_mm = root_sum / static_cast<double>(e.frames);
+  {
+    const auto lt = segment_lengths(truth.skeleton), lr = segment_lengths(result.skeleton);
+    for (int k = 0; k < kNumBodySegments; ++k)
+      if (lt[static_cast<size_t>(k)] > 0 && lr[static_cast<size_t>(k)] > 0)
+        e.segments.push_back({std::string(segment_name(static_cast<BodySegment>(k))), lt[static_cast<size_t>(k)],
+                              lr[static_cast<size_t>(k)]});
+  }
   for (auto& v : e.per_joint_mm) v /= e.frames;
   double sum = 0.0;
   for (double v : all_errors) sum += v;
@@ -152,6 +166,12 @@ std::string evaluation_json(const Evaluation& e) {
   j["frames"] = e.frames;
   j["joints"] = e.joints;
   j["per_joint_mm"] = e.per_joint_mm;
+  j["world_mpjpe_mm"] = e.world_mpjpe_mm;
+  j["root_mm"] = e.root_mm;
+  nlohmann::json segs = nlohmann::json::object();
+  for (const SegmentError& s : e.segments)
+    segs[s.name] = {{"truth_mm", s.truth_mm}, {"result_mm", s.result_mm}, {"error_mm", s.result_mm - s.truth_mm}};
+  j["segments"] = segs;
   return j.dump(2);
 }
 

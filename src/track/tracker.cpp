@@ -1,5 +1,6 @@
 #include "priortrack/track/tracker.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -14,6 +15,9 @@
 #include "priortrack/io/convert.h"
 #include "priortrack/motion/resample.h"
 #include "tracker_costs.h"
+#include "tracker_state.h"
+#include "proportion_fit.h"
+#include "priortrack/track/noise_estimate.h"
 
 namespace priortrack {
 
@@ -22,7 +26,12 @@ bool TrackerOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (!(sigma_e > 0) || !std::isfinite(sigma_e)) return fail("sigma_e must be positive (px)");
+  if (!(sigma_e >= 0) || !std::isfinite(sigma_e)) return fail("sigma_e must be positive (px), or 0 for automatic");
+  if (!(sigma_e_min > 0) || !(sigma_e_max >= sigma_e_min) || !std::isfinite(sigma_e_max))
+    return fail("sigma_e_min and sigma_e_max must satisfy 0 < min <= max");
+  if (!(proportion_sigma_scale > 0) || !(proportion_sigma_segment > 0))
+    return fail("proportion prior sds must be positive");
+  if (proportion_frames < 1) return fail("proportion_frames must be >= 1");
   if (window < 1 || window > 50) return fail("window must be 1..50 frames");
   if (!(dynamics_lambda > 0)) return fail("dynamics_lambda must be positive");
   if (!(dynamics_step_ratio >= 0)) return fail("dynamics_step_ratio must be >= 0");
@@ -51,21 +60,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-struct FrameVars {
-  double z[3] = {0, 0, 0};
-  double phi[3] = {0, 0, 0};
-  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
-  Eigen::VectorXd y;  // reduced pose (Full); mu_Y(x) kept up to date in MeanPose
-  Eigen::VectorXd x;  // latent
-  bool initialized = false;
-};
-
-struct FrameObservations {
-  std::vector<int> joints;
-  std::vector<Eigen::Vector2d> m;
-  std::vector<double> confidence;
-  int size() const { return static_cast<int>(joints.size()); }
-};
+using detail::FrameObservations;
+using detail::FrameVars;
 
 class Engine {
  public:
@@ -83,6 +79,7 @@ class Engine {
     step_ = opt_.frame_step > 0 ? opt_.frame_step
                                 : (prior_.fps > 0 ? std::max(1, static_cast<int>(std::lround(obs_.fps / prior_.fps))) : 1);
     for (int f = 0; f < obs_.num_frames(); f += step_) tracked_.push_back(f);
+    if (opt_.pool_observations && step_ > 1) pool_observations();
     vars_.resize(tracked_.size());
     for (auto& v : vars_) {
       v.y = Eigen::VectorXd::Zero(D_);
@@ -151,6 +148,52 @@ class Engine {
     return result;
   }
 
+  // ---- what the calibration steps read after run() ----------------------------------------------
+  const std::vector<FrameVars>& states() const { return vars_; }
+  std::vector<const FrameObservations*> tracked_observations() const {
+    std::vector<const FrameObservations*> out;
+    for (size_t s = 0; s < tracked_.size(); ++s) out.push_back(&obs_of(static_cast<int>(s)));
+    return out;
+  }
+  const detail::BodyModel& body() const { return body_; }
+  /// Mean of y_t - mu_Y(x_t) over the tracked frames with observations (Full mode, GP priors):
+  /// how the person's poses differ from the prior's manifold on average; empty otherwise.
+  Eigen::VectorXd mean_pose_offset() {
+    if (mean_pose_ || !prior_.pose) return {};
+    Eigen::VectorXd sum = Eigen::VectorXd::Zero(D_), mu(D_);
+    int n = 0;
+    for (size_t s = 0; s < tracked_.size(); ++s) {
+      if (obs_of(static_cast<int>(s)).size() == 0) continue;
+      prior_.pose->mean(vars_[s].x, *pose_ws_, mu);
+      const Eigen::VectorXd r = vars_[s].y - mu;
+      if (!r.allFinite()) continue;
+      sum += r;
+      ++n;
+    }
+    if (n == 0) return {};
+    return sum / n;
+  }
+  const std::vector<double>& lower_bounds() const { return lower_; }
+  const std::vector<double>& upper_bounds() const { return upper_; }
+  /// 2D distance of every observed joint of every tracked frame from its projection, times
+  /// sqrt(confidence) (the noise model is sigma_e / sqrt(c) per coordinate).
+  std::vector<double> normalised_residuals() {
+    std::vector<double> out;
+    for (size_t s = 0; s < tracked_.size(); ++s) {
+      const FrameObservations& fo = obs_of(static_cast<int>(s));
+      if (fo.size() == 0) continue;
+      FrameVars& v = vars_[s];
+      detail::FrameKinematics kin(body_, fo.joints, &v.Q);
+      const Eigen::VectorXd block = mean_pose_ ? v.x : v.y;
+      if (!kin.update(v.z, v.phi, block.data(), false)) continue;
+      for (int k = 0; k < fo.size(); ++k) {
+        const double r = (obs_.camera.project(kin.positions().col(k)) - fo.m[static_cast<size_t>(k)]).norm();
+        if (std::isfinite(r)) out.push_back(r * std::sqrt(fo.confidence[static_cast<size_t>(k)]));
+      }
+    }
+    return out;
+  }
+
  private:
   // ---- observations -------------------------------------------------------------------------
   void map_observations() {
@@ -177,6 +220,61 @@ class Engine {
         fo.m.emplace_back(obs_.u(f, static_cast<int>(c)), obs_.v(f, static_cast<int>(c)));
         fo.confidence.push_back(obs_.confidence(f, static_cast<int>(c)));
       }
+    }
+  }
+
+  /// Observations faster than the prior: every tracked frame f uses the observations of frames
+  /// f - step .. f + step, not f's alone. Per joint, a quadratic in time is fitted to the observed
+  /// samples (weighted by confidence) and its value at f replaces the measurement; the
+  /// confidence is the mean confidence of the samples. Needs at least 3 samples with one on
+  /// each side of f, else f's own measurement is kept. For 2k + 1 samples of white noise the
+  /// centre value of the quadratic has variance 3(3k^2 + 3k - 1) / ((2k + 3)(2k + 1)(2k - 1))
+  /// sigma^2 (Savitzky–Golay): 0.26 sigma^2 for k = 4.
+  void pool_observations() {
+    const int h = step_;
+    const auto keys = obs_.keypoints();
+    for (int f : tracked_) {
+      FrameObservations pooled;
+      for (size_t c = 0; c < keys.size(); ++c) {
+        if (column_joint_[c] < 0) continue;
+        const int col = static_cast<int>(c);
+        Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+        Eigen::Matrix<double, 3, 2> b = Eigen::Matrix<double, 3, 2>::Zero();
+        int n = 0, before = 0, after = 0;
+        double conf = 0;
+        for (int t = -h; t <= h; ++t) {
+          const int g = f + t;
+          if (g < 0 || g >= obs_.num_frames() || !obs_.observed(g, col)) continue;
+          const double w = obs_.confidence(g, col);
+          const Eigen::Vector3d phi(1.0, t, static_cast<double>(t) * t);
+          A += w * phi * phi.transpose();
+          b.col(0) += w * phi * obs_.u(g, col);
+          b.col(1) += w * phi * obs_.v(g, col);
+          conf += w;
+          ++n;
+          before += t < 0;
+          after += t > 0;
+        }
+        Eigen::Vector2d m;
+        double c_out = 0;
+        const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
+        if (n >= 3 && before > 0 && after > 0 && ldlt.info() == Eigen::Success && ldlt.isPositive() &&
+            std::abs(ldlt.vectorD().minCoeff()) > 1e-9 * std::max(1.0, A.norm())) {
+          const Eigen::Matrix<double, 3, 2> coef = ldlt.solve(b);
+          m = coef.row(0).transpose();
+          c_out = conf / n;
+        } else if (obs_.observed(f, col)) {
+          m = Eigen::Vector2d(obs_.u(f, col), obs_.v(f, col));
+          c_out = obs_.confidence(f, col);
+        } else {
+          continue;
+        }
+        if (!m.allFinite()) continue;
+        pooled.joints.push_back(column_joint_[c]);
+        pooled.m.push_back(m);
+        pooled.confidence.push_back(std::clamp(c_out, 0.0, 1.0));
+      }
+      all_frame_obs_[static_cast<size_t>(f)] = std::move(pooled);
     }
   }
 
@@ -682,8 +780,70 @@ TrackResult track(const TrackingPrior& prior, const ObservationSequence& observa
   prior.validate();
   observations.validate();
   if (observations.num_frames() == 0) throw InvalidArgument("track: the observations have no frame");
-  Engine engine(prior, observations, options);
-  return engine.run(progress);
+  const bool auto_sigma = options.sigma_e == 0.0;
+  const bool style = options.estimate_style && prior.pose && options.mode == TrackMode::Full;
+  auto clamp_sigma = [&](double s) { return std::clamp(s, options.sigma_e_min, options.sigma_e_max); };
+  if (!auto_sigma && !options.estimate_proportions && !style) {
+    Engine engine(prior, observations, options);
+    TrackResult r = engine.run(progress);
+    r.sigma_e = r.sigma_e_first = options.sigma_e;
+    return r;
+  }
+  // Pass 1: calibration.
+  const auto t0 = Clock::now();
+  TrackerOptions first = options;
+  first.sigma_e = auto_sigma ? clamp_sigma(track_noise_px(observations)) : options.sigma_e;
+  if (!(first.sigma_e > 0)) first.sigma_e = options.sigma_e_max;
+  Engine calibration(prior, observations, first);
+  const TrackResult r1 = calibration.run({});
+  const double sigma = auto_sigma ? clamp_sigma(residual_noise_px(calibration.normalised_residuals())) : options.sigma_e;
+  BodyProportions proportions;
+  std::array<bool, kNumBodySegments> estimated{};
+  Eigen::VectorXd style_offset;
+  TrackingPrior rescaled = prior;
+  if (options.estimate_proportions) {
+    detail::ProportionFitOptions po;
+    po.sigma_e = sigma;
+    po.sigma_scale = options.proportion_sigma_scale;
+    po.sigma_segment = options.proportion_sigma_segment;
+    po.max_frames = options.proportion_frames;
+    po.lower = calibration.lower_bounds();
+    po.upper = calibration.upper_bounds();
+    const detail::ProportionFitResult fit =
+        detail::fit_proportions(calibration.body(), prior, calibration.states(), calibration.tracked_observations(), po);
+    if (fit.solved) {
+      proportions = fit.proportions;
+      estimated = fit.estimated;
+      rescaled.layout = std::make_shared<const PoseLayout>(
+          prior.layout->with_skeleton(apply_proportions(prior.skeleton(), proportions)));
+    }
+  }
+  if (options.estimate_style && prior.pose && options.mode == TrackMode::Full) {
+    const Eigen::VectorXd offset = calibration.mean_pose_offset();
+    if (offset.size() == prior.pose_dim()) {
+      const gp::PosePrior& p = *prior.pose;
+      rescaled.pose = gp::PosePrior::from_precomputed(p.latent_positions(), p.training_poses(), p.pose_mean() + offset,
+                                                      p.scales(), p.kernel(), p.inverse_kernel_matrix(),
+                                                      p.inverse_kernel_times_poses(), p.jitter());
+      style_offset = offset;
+    }
+  }
+  const double calibration_seconds = seconds_since(t0);
+  // Pass 2: the final track.
+  TrackerOptions second = options;
+  second.sigma_e = sigma;
+  Engine engine(rescaled, observations, second);
+  TrackResult r = engine.run(progress);
+  r.sigma_e = sigma;
+  r.sigma_e_first = first.sigma_e;
+  r.passes = 2;
+  r.proportions = proportions;
+  r.proportions_estimated = estimated;
+  r.style_offset = style_offset;
+  r.calibration_seconds = calibration_seconds;
+  r.seconds += calibration_seconds;
+  (void)r1;
+  return r;
 }
 
 std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, const TrackerOptions& options) {
@@ -706,7 +866,27 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   }
   j["prior"] = prior.model_type;
   j["mode"] = options.mode == TrackMode::Full ? "full" : "mean-pose";
-  j["sigma_e"] = options.sigma_e;
+  j["sigma_e"] = r.sigma_e;
+  j["sigma_e_first_pass"] = r.sigma_e_first;
+  j["sigma_e_automatic"] = options.sigma_e == 0.0;
+  j["passes"] = r.passes;
+  j["calibration_seconds"] = r.calibration_seconds;
+  j["style_offset_norm"] = r.style_offset.size() ? r.style_offset.norm() : 0.0;
+  {
+    nlohmann::json p;
+    p["estimated"] = options.estimate_proportions;
+    p["scale"] = r.proportions.scale;
+    const auto before = segment_lengths(prior.skeleton());
+    const auto after = segment_lengths(r.motion.skeleton);
+    for (int s = 0; s < kNumBodySegments; ++s) {
+      const std::string name(segment_name(static_cast<BodySegment>(s)));
+      p["factors"][name] = r.proportions.factor[static_cast<size_t>(s)];
+      if (r.proportions_estimated[static_cast<size_t>(s)]) p["estimated_segments"].push_back(name);
+      p["prior_length_mm"][name] = before[static_cast<size_t>(s)];
+      p["length_mm"][name] = after[static_cast<size_t>(s)];
+    }
+    j["proportions"] = p;
+  }
   j["window"] = options.window;
   j["frames"] = static_cast<int>(r.frames.size());
   j["tracked_frames"] = tracked;

@@ -30,7 +30,8 @@ BodyModel::BodyModel(const PoseLayout& layout_in, const Eigen::VectorXd& templat
       mean_pose_prior(mean_pose),
       fk(layout_in.skeleton()),
       root_C(layout_in.skeleton().joint(0).dof_frame),
-      root_offset(layout_in.skeleton().joint(0).offset) {}
+      root_offset(layout_in.skeleton().joint(0).offset),
+      segments(segment_map(layout_in.skeleton())) {}
 
 int BodyModel::pose_block_size() const { return mean_pose_prior ? mean_pose_prior->latent_dim() : layout->size(); }
 
@@ -38,7 +39,7 @@ int BodyModel::pose_block_size() const { return mean_pose_prior ? mean_pose_prio
 
 FrameKinematics::FrameKinematics(const BodyModel& body, std::vector<int> joints, const Eigen::Matrix3d* Q_ref)
     : body_(&body), joints_(std::move(joints)), Q_ref_(Q_ref) {
-  cached_.assign(static_cast<size_t>(6 + body.pose_block_size()), 0.0);
+  cached_.assign(static_cast<size_t>(6 + body.pose_block_size() + kNumProportionParams), 0.0);
   if (body.mean_pose_prior) {
     gp_ws_ = std::make_unique<gp::PosePrior::Workspace>(*body.mean_pose_prior);
     y_.resize(body.layout->size());
@@ -54,19 +55,28 @@ void FrameKinematics::root_state(const BodyModel& body, const Eigen::Matrix3d& Q
   if (world_R_root) *world_R_root = R;
 }
 
-bool FrameKinematics::update(const double* z, const double* phi, const double* pose, bool need_jacobian) {
+bool FrameKinematics::update(const double* z, const double* phi, const double* pose, bool need_jacobian,
+                             const double* log_proportions) {
   const int n = body_->pose_block_size();
-  const bool same = have_values_ && cached_Q_ref_ == *Q_ref_ && std::memcmp(cached_.data(), z, 3 * sizeof(double)) == 0 &&
+  const bool with_props = log_proportions != nullptr;
+  const int K = with_props ? kNumProportionParams : 0;
+  const bool same = have_values_ && have_proportions_ == with_props && cached_Q_ref_ == *Q_ref_ &&
+                    std::memcmp(cached_.data(), z, 3 * sizeof(double)) == 0 &&
                     std::memcmp(cached_.data() + 3, phi, 3 * sizeof(double)) == 0 &&
-                    std::memcmp(cached_.data() + 6, pose, static_cast<size_t>(n) * sizeof(double)) == 0;
+                    std::memcmp(cached_.data() + 6, pose, static_cast<size_t>(n) * sizeof(double)) == 0 &&
+                    (!with_props ||
+                     std::memcmp(cached_.data() + 6 + n, log_proportions, static_cast<size_t>(K) * sizeof(double)) == 0);
   if (same && (have_jacobian_ || !need_jacobian)) return P_.allFinite();
   if (!all_finite(z, 3) || !all_finite(phi, 3) || !all_finite(pose, n)) return false;
+  if (with_props && !all_finite(log_proportions, K)) return false;
   std::memcpy(cached_.data(), z, 3 * sizeof(double));
   std::memcpy(cached_.data() + 3, phi, 3 * sizeof(double));
   std::memcpy(cached_.data() + 6, pose, static_cast<size_t>(n) * sizeof(double));
+  if (with_props) std::memcpy(cached_.data() + 6 + n, log_proportions, static_cast<size_t>(K) * sizeof(double));
   cached_Q_ref_ = *Q_ref_;
   have_values_ = true;
   have_jacobian_ = need_jacobian;
+  have_proportions_ = with_props;
 
   const PoseLayout& layout = *body_->layout;
   Eigen::Map<const Eigen::VectorXd> p(pose, n);
@@ -76,12 +86,33 @@ bool FrameKinematics::update(const double* z, const double* phi, const double* p
     y_ = p;
   }
   layout.decode_with_jacobian(y_, body_->template_dofs, &states_, &generators_);
+  const int L = layout.size();
+  if (with_props) {
+    const Skeleton& skeleton = layout.skeleton();
+    for (int j = 1; j < skeleton.num_joints(); ++j) {
+      const int seg = body_->segments.segment_of_joint[static_cast<size_t>(j)];
+      const double m = std::exp(log_proportions[0] + (seg >= 0 ? log_proportions[1 + seg] : 0.0));
+      const Eigen::Vector3d& offset = skeleton.joint(j).offset;
+      states_[static_cast<size_t>(j)].translation += (m - 1.0) * offset;
+      if (need_jacobian) {
+        generators_.push_back(JointGenerator{j, L, Eigen::Vector3d::Zero(), m * offset});
+        if (seg >= 0) generators_.push_back(JointGenerator{j, L + 1 + seg, Eigen::Vector3d::Zero(), m * offset});
+      }
+    }
+  }
   root_state(*body_, *Q_ref_, z, phi, &states_[0], nullptr, &J_left_);
   z_ = Eigen::Vector3d(z[0], z[1], z[2]);
-  body_->fk.positions_and_jacobian(states_, generators_, layout.size(), joints_, &ws_, &P_, need_jacobian ? &J_y_ : nullptr);
+  body_->fk.positions_and_jacobian(states_, generators_, L + K, joints_, &ws_, &P_, need_jacobian ? &J_y_ : nullptr);
   if (need_jacobian) {
-    if (body_->mean_pose_prior) J_.noalias() = J_y_ * J_mean_x_;
-    else J_ = J_y_;
+    if (with_props) {
+      J_prop_ = J_y_.rightCols(K);
+      if (body_->mean_pose_prior) J_.noalias() = J_y_.leftCols(L) * J_mean_x_;
+      else J_ = J_y_.leftCols(L);
+    } else if (body_->mean_pose_prior) {
+      J_.noalias() = J_y_ * J_mean_x_;
+    } else {
+      J_ = J_y_;
+    }
   }
   return P_.allFinite();
 }
@@ -93,16 +124,20 @@ Eigen::Matrix3d FrameKinematics::J_phi(int i) const {
 
 // ---- JointObservationCost ----------------------------------------------------------------
 
-JointObservationCost::JointObservationCost(FrameKinematics* frame, int index, Eigen::Vector2d measurement, double weight)
-    : frame_(frame), index_(index), m_(std::move(measurement)), w_(weight) {
+JointObservationCost::JointObservationCost(FrameKinematics* frame, int index, Eigen::Vector2d measurement, double weight,
+                                           bool with_proportions)
+    : frame_(frame), index_(index), m_(std::move(measurement)), w_(weight), with_proportions_(with_proportions) {
   set_num_residuals(2);
   mutable_parameter_block_sizes()->push_back(3);
   mutable_parameter_block_sizes()->push_back(3);
   mutable_parameter_block_sizes()->push_back(frame->body().pose_block_size());
+  if (with_proportions) mutable_parameter_block_sizes()->push_back(kNumProportionParams);
 }
 
 bool JointObservationCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
-  if (!frame_->update(parameters[0], parameters[1], parameters[2], jacobians != nullptr)) return false;
+  if (!frame_->update(parameters[0], parameters[1], parameters[2], jacobians != nullptr,
+                      with_proportions_ ? parameters[3] : nullptr))
+    return false;
   const Eigen::Vector3d p = frame_->positions().col(index_);
   const PinholeCamera& cam = *frame_->body().camera;
   const Eigen::Vector3d pc = cam.to_camera(p);
@@ -130,6 +165,11 @@ bool JointObservationCost::Evaluate(double const* const* parameters, double* res
         J.row(0) = g * frame_->J_pose().middleRows(3 * index_, 3);
         J.row(1).setZero();
       }
+      if (with_proportions_ && jacobians[3]) {
+        Eigen::Map<RowMatrix> J(jacobians[3], 2, kNumProportionParams);
+        J.row(0) = g * frame_->J_proportions().middleRows(3 * index_, 3);
+        J.row(1).setZero();
+      }
     }
     return true;
   }
@@ -145,6 +185,8 @@ bool JointObservationCost::Evaluate(double const* const* parameters, double* res
       const int n = frame_->body().pose_block_size();
       Eigen::Map<RowMatrix>(jacobians[2], 2, n) = A * frame_->J_pose().middleRows(3 * index_, 3);
     }
+    if (with_proportions_ && jacobians[3])
+      Eigen::Map<RowMatrix>(jacobians[3], 2, kNumProportionParams) = A * frame_->J_proportions().middleRows(3 * index_, 3);
   }
   return true;
 }

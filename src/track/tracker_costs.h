@@ -3,12 +3,17 @@
 // Each is a ceres::CostFunction with analytic Jacobians (row-major blocks, Ceres' layout),
 // checked against central differences in tests/track/test_tracker_costs.cpp:
 //
-//   JointObservationCost   2 residuals  sqrt(c)/sigma_e (P(p_k) - m)         [z, phi, y|x]
+//   JointObservationCost   2 residuals  sqrt(c)/sigma_e (P(p_k) - m)         [z, phi, y|x] (+ l)
 //   PoseReconstructionCost D residuals  W (y - mu_Y(x)) / sigma(x)           [x, y]
 //   LatentTermCost         d+1          sqrt(D ln(sigma^2/sigma^2_min) + eps), x   [x]
 //   DynamicsWindowCost     T d + 1      sqrt(lambda) L_C^-1 (X'_out - M), log-det  [x_1..x_T] (+x_0)
 //   SecondDifferenceCost   n            (c - 2b + a) / sigma                 [a, b, c]
 //   OrientationSmoothnessCost 3 (autodiff) log(o_c (o_b o_a^-1 o_b)^-1) / sigma   [phi_a, phi_b, phi_c]
+//
+// With proportions, the observation cost takes a fourth block l (kNumProportionParams log
+// factors: l_0 the global scale, l_1+s segment s of body/proportions.h): joint j's offset is
+// multiplied by exp(l_0 + l_1+seg(j)), applied as the extra translation (m_j - 1) offset_j of
+// its JointState, whose generator is m_j offset_j per unit of l (kinematics.h).
 //
 // The global orientation of a frame is o = exp(phi) Q_ref with Q_ref a per-frame reference
 // rotation that the tracker re-centres after each solve; the costs read Q_ref through a
@@ -23,6 +28,7 @@
 
 #include "priortrack/body/camera.h"
 #include "priortrack/body/kinematics.h"
+#include "priortrack/body/proportions.h"
 #include "priortrack/gp/dynamics_prior.h"
 #include "priortrack/gp/pose_prior.h"
 #include "priortrack/motion/pose_layout.h"
@@ -41,20 +47,29 @@ struct BodyModel {
   Kinematics fk;
   Eigen::Matrix3d root_C;        ///< dof_frame of the root
   Eigen::Vector3d root_offset;   ///< rest offset of the root (world)
+  SegmentMap segments;           ///< segment of every joint, for proportion blocks
   int pose_block_size() const;   ///< D (Full) or d (MeanPose)
 };
+
+/// Size of the proportion block: the global log scale and one log factor per body segment.
+inline constexpr int kNumProportionParams = 1 + kNumBodySegments;
 
 /// Forward kinematics of one frame for a set of joints, cached on the parameter values so
 /// that the per-joint residual blocks of the frame share one evaluation.
 class FrameKinematics {
  public:
   FrameKinematics(const BodyModel& body, std::vector<int> joints, const Eigen::Matrix3d* Q_ref);
-  /// Recomputes when (z, phi, pose) differ from the cached ones or a Jacobian is needed and
-  /// missing. Returns false when the state is not finite.
-  bool update(const double* z, const double* phi, const double* pose, bool need_jacobian);
+  /// Recomputes when (z, phi, pose[, log_proportions]) differ from the cached ones or a
+  /// Jacobian is needed and missing. `log_proportions` (kNumProportionParams values, or null
+  /// for the skeleton as it is) rescales the bones. Returns false when the state is not finite.
+  bool update(const double* z, const double* phi, const double* pose, bool need_jacobian,
+              const double* log_proportions = nullptr);
   const Eigen::Matrix3Xd& positions() const { return P_; }
   /// Rows 3i..3i+2: d p_i / d pose (3 x pose_block_size()).
   const Eigen::MatrixXd& J_pose() const { return J_; }
+  /// Rows 3i..3i+2: d p_i / d log_proportions (3 x kNumProportionParams; after an update with
+  /// proportions and a Jacobian).
+  const Eigen::MatrixXd& J_proportions() const { return J_prop_; }
   /// d p_i / d phi (3 x 3) for joint i.
   Eigen::Matrix3d J_phi(int i) const;
   const std::vector<int>& joints() const { return joints_; }
@@ -69,13 +84,13 @@ class FrameKinematics {
   std::vector<int> joints_;
   const Eigen::Matrix3d* Q_ref_;
   std::vector<double> cached_;
-  bool have_values_ = false, have_jacobian_ = false;
+  bool have_values_ = false, have_jacobian_ = false, have_proportions_ = false;
   Eigen::Matrix3d cached_Q_ref_;
   std::vector<JointState> states_;
   std::vector<JointGenerator> generators_;
   FkWorkspace ws_;
   Eigen::Matrix3Xd P_;
-  Eigen::MatrixXd J_, J_y_;
+  Eigen::MatrixXd J_, J_y_, J_prop_;
   Eigen::Matrix3d J_left_;
   Eigen::Vector3d z_;
   Eigen::VectorXd y_;
@@ -86,7 +101,9 @@ class FrameKinematics {
 class JointObservationCost final : public ceres::CostFunction {
  public:
   /// `index`: position of the joint in frame->joints(); weight = sqrt(confidence) / sigma_e.
-  JointObservationCost(FrameKinematics* frame, int index, Eigen::Vector2d measurement, double weight);
+  /// With `with_proportions`, a fourth parameter block holds the log proportions.
+  JointObservationCost(FrameKinematics* frame, int index, Eigen::Vector2d measurement, double weight,
+                       bool with_proportions = false);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
@@ -94,6 +111,7 @@ class JointObservationCost final : public ceres::CostFunction {
   int index_;
   Eigen::Vector2d m_;
   double w_;
+  bool with_proportions_;
 };
 
 /// L(x, y) of eq. 5.11 as one block: the D whitened residuals W (y - mu_Y(x)) / sigma(x), then

@@ -6,15 +6,18 @@
 // round-trips through the observation file.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <memory>
 
 #include "priortrack/core/error.h"
 
 #include "priortrack/gp/gpdm.h"
+#include "priortrack/io/asf_amc.h"
 #include "priortrack/io/model_context.h"
 #include "priortrack/io/motion_file.h"
 #include "priortrack/track/evaluation.h"
+#include "priortrack/track/multi_prior.h"
 #include "priortrack/track/prior_file.h"
 #include "priortrack/track/synth.h"
 #include "priortrack/track/tracker.h"
@@ -218,6 +221,97 @@ TEST(TrackerRun, MalformedObservationFilesNameTheProblem) {
   expect_error(R"({"format": "priortrack-observations", "version": 1, )" + camera +
                    R"(, "fps": 30, "joint_set": "thesis9", "joints": ["left_pinky"], "frames": [[[1, 2, 1]]]})",
                "left_pinky", "unknown joint");
+}
+
+// ---- defaults that fit the data (issue 9) -------------------------------------------------------
+
+TEST(TrackerDefaults, AutomaticSigmaFollowsTheNoise) {
+  SHARED_OR_SKIP();
+  // The estimate must rise with the noise: 0.5 px and 4 px observations of the same walk.
+  double estimate[2] = {0, 0};
+  const double noise[2] = {0.5, 4.0};
+  for (int i = 0; i < 2; ++i) {
+    Motion truth;
+    const ObservationSequence obs = make_obs(S.truth_source, "all", noise[i], &truth);
+    TrackerOptions o;  // sigma_e = 0: automatic
+    ASSERT_EQ(o.sigma_e, 0.0);
+    const TrackResult r = track(S.bgpdm, obs, o);
+    ASSERT_TRUE(finite(r));
+    EXPECT_EQ(r.passes, 2);
+    estimate[i] = r.sigma_e;
+  }
+  EXPECT_GT(estimate[0], 0.2) << "0.5 px noise";
+  EXPECT_LT(estimate[0], 2.0) << "0.5 px noise";
+  EXPECT_GT(estimate[1], 2.0) << "4 px noise";
+  EXPECT_LT(estimate[1], 8.0) << "4 px noise";
+  EXPECT_GT(estimate[1], 2.5 * estimate[0]) << "the estimate follows the noise";
+}
+
+TEST(TrackerDefaults, ProportionsOfARescaledBodyAreRecovered) {
+  SHARED_OR_SKIP();
+  // The walk on a body with 15% shorter shins and 10% longer upper arms, seen with every joint.
+  BodyProportions truth_p;
+  truth_p.factor[static_cast<size_t>(BodySegment::Shin)] = 0.85;
+  truth_p.factor[static_cast<size_t>(BodySegment::UpperArm)] = 1.10;
+  Motion other = S.truth_source;
+  other.skeleton = apply_proportions(other.skeleton, truth_p);
+  Motion truth;
+  const ObservationSequence obs = make_obs(other, "all", 0.5, &truth);
+  TrackerOptions o;
+  const TrackResult r = track(S.bgpdm, obs, o);
+  ASSERT_TRUE(finite(r));
+  const double shin = r.proportions.scale * r.proportions.factor[static_cast<size_t>(BodySegment::Shin)];
+  const double arm = r.proportions.scale * r.proportions.factor[static_cast<size_t>(BodySegment::UpperArm)];
+  EXPECT_NEAR(shin, 0.85, 0.05) << "shin factor";
+  EXPECT_NEAR(arm, 1.10, 0.05) << "upper-arm factor";
+  // The output skeleton carries them.
+  const auto lengths = segment_lengths(r.motion.skeleton), truth_lengths = segment_lengths(truth.skeleton);
+  EXPECT_NEAR(lengths[static_cast<size_t>(BodySegment::Shin)], truth_lengths[static_cast<size_t>(BodySegment::Shin)],
+              0.05 * truth_lengths[static_cast<size_t>(BodySegment::Shin)]);
+  // And they help: the same run on the prior's proportions is worse.
+  TrackerOptions fixed = o;
+  fixed.estimate_proportions = false;
+  const TrackResult rf = track(S.bgpdm, obs, fixed);
+  EvaluationOptions eo;
+  const double e_est = evaluate_motion(truth, r.motion, eo).mpjpe_mm, e_fix = evaluate_motion(truth, rf.motion, eo).mpjpe_mm;
+  EXPECT_LT(e_est, e_fix) << "estimated " << e_est << " mm vs fixed " << e_fix << " mm";
+  EXPECT_TRUE(rf.proportions.is_identity());
+}
+
+TEST(TrackerDefaults, SeveralPriorsKeepTheRightOneAndRejectOtherSkeletons) {
+  SHARED_OR_SKIP();
+  Motion truth;
+  const ObservationSequence obs = make_obs(S.truth_source, "thesis9", 1.0, &truth);
+  TrackerOptions o;
+  MultiPriorOptions mo;
+  mo.segment_frames = 10;
+  // Two copies of one prior explain every segment alike (up to the tracker's rounding, which
+  // is not bit-reproducible between runs): the track is as good as with one prior, and every
+  // segment reports both scores, close to each other.
+  const MultiPriorResult r = track_multi({S.bgpdm, S.bgpdm}, obs, o, mo);
+  ASSERT_TRUE(r.result.motion.frames.allFinite());
+  ASSERT_EQ(r.model_of_frame.size(), static_cast<size_t>(obs.num_frames()));
+  for (int m : r.model_of_frame) EXPECT_TRUE(m == 0 || m == 1) << m;
+  ASSERT_EQ(r.segments.size(), static_cast<size_t>((obs.num_frames() + 9) / 10));
+  for (const MultiPriorSegment& seg : r.segments) {
+    ASSERT_EQ(seg.scores_px.size(), 2u);
+    EXPECT_TRUE(std::isfinite(seg.scores_px[0]) && std::isfinite(seg.scores_px[1])) << "segment " << seg.start;
+    EXPECT_LT(seg.scores_px[static_cast<size_t>(seg.model)], 5.0) << "segment " << seg.start;
+  }
+  EXPECT_LT(evaluate_motion(truth, r.result.motion).mpjpe_mm, 80.0);
+  // A prior on another skeleton structure cannot share the track.
+  const TrackingPrior tiny = make_none_prior(read_asf(testing::fixture("asf/tiny.asf")));
+  try {
+    track_multi({S.bgpdm, tiny}, obs.num_frames() > 12 ? slice_observations(obs, 0, 12) : obs, o, mo);
+    ADD_FAILURE() << "expected InvalidArgument for a prior on another skeleton";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("skeleton structure"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(slice_observations(obs, 5, 2), InvalidArgument);
+  MultiPriorOptions invalid;
+  invalid.segment_frames = 1;
+  EXPECT_THROW(track_multi({S.bgpdm}, obs, o, invalid), InvalidArgument);
+  EXPECT_THROW(track_multi({}, obs, o), InvalidArgument);
 }
 
 }  // namespace

@@ -106,6 +106,9 @@ class PoseLayout {
   explicit PoseLayout(const Skeleton& skeleton, const PoseLayoutOptions& options = {});
 
   const Skeleton& skeleton() const noexcept { return skeleton_; }
+  /// This layout on another skeleton of the same structure (same joints, parents and
+  /// channels; offsets may differ, e.g. body/proportions.h). Throws InvalidArgument otherwise.
+  PoseLayout with_skeleton(const Skeleton& skeleton) const;
   const PoseLayoutOptions& options() const noexcept { return options_; }
   Parameterization parameterization() const noexcept { return options_.parameterization; }
 

@@ -73,7 +73,9 @@
 namespace priortrack::pca {
 
 struct PcaTrackerOptions {
-  double sigma_e = 10.0;        ///< px; the thesis's synthetic experiments also use 1
+  double sigma_e = 0.0;         ///< px; 0 = automatic (two passes, track/noise_estimate.h); thesis: 10, synthetic 1
+  double sigma_e_min = 0.5;     ///< px, bounds of the automatic estimate
+  double sigma_e_max = 30.0;
   int window = 3;               ///< tau + 1 (thesis: 3 and 5)
   RobustLoss robust = RobustLoss::None;
   double robust_scale_px = 0;   ///< 0: 3 sigma_e
@@ -112,6 +114,7 @@ struct PcaTrackResult {
   double seconds = 0;                  ///< wall time, initialisation included
   double init_seconds = 0;
   int failed_frames = 0;
+  double sigma_e = 0;                  ///< px, used (the estimate when automatic)
 
   double fps() const { return seconds > 0 ? frames.size() / seconds : 0.0; }
   double mean_iterations() const;

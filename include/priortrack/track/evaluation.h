@@ -9,6 +9,8 @@
 // * 2D: the result's joints projected with the observation camera against the noise-free
 //   projections of the observation file when it has them ("clean"), else against the
 //   observed points; only joints both the observations and the result skeleton have.
+// * World frame: the same joints without alignment (world_mpjpe_mm), and the pelvis alone.
+// * Segments: each body segment's length in both skeletons (body/proportions.h).
 // * Angles: mean absolute (wrapped) difference of the native rotation channels that both
 //   skeletons have under the same DOF name, root excluded; absent when they share none.
 #pragma once
@@ -29,6 +31,12 @@ struct FrameError {
   std::optional<double> angle_rad;
 };
 
+/// Length of one body segment (body/proportions.h) in the truth's and the result's skeleton.
+struct SegmentError {
+  std::string name;
+  double truth_mm = 0.0, result_mm = 0.0;
+};
+
 struct Evaluation {
   double mpjpe_mm = 0.0;   ///< mean over all frames and common joints
   double median_mm = 0.0;  ///< median over all (frame, joint) errors
@@ -41,6 +49,11 @@ struct Evaluation {
   std::vector<double> per_joint_mm;          ///< mean error per joint in `joints`
   std::vector<FrameError> per_frame;
   int angle_dofs = 0;                        ///< DOFs compared for the angle error
+  /// World frame (no alignment): mean distance over frames of the common joints and the
+  /// pelvis, so depth and global-position errors count; root_mm is the pelvis alone.
+  double world_mpjpe_mm = 0.0;
+  double root_mm = 0.0;
+  std::vector<SegmentError> segments;        ///< bone-length comparison (proportions)
 };
 
 struct EvaluationOptions {
@@ -54,7 +67,8 @@ struct EvaluationOptions {
 Evaluation evaluate_motion(const Motion& truth, const Motion& result, const EvaluationOptions& options = {});
 
 /// Per-frame CSV (frame, mpjpe_mm, max_mm, reproj_px, angle_rad) and JSON with the keys
-/// mpjpe_mm, median_mm, min_mm, max_mm, reproj_px, angle_rad, frames, joints, per_joint_mm.
+/// mpjpe_mm, median_mm, min_mm, max_mm, reproj_px, angle_rad, frames, joints, per_joint_mm,
+/// world_mpjpe_mm, root_mm, segments ({name: {truth_mm, result_mm, error_mm}}).
 std::string evaluation_csv(const Evaluation& e);
 std::string evaluation_json(const Evaluation& e);
 

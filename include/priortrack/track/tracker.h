@@ -30,6 +30,21 @@
 // the training poses that best project onto the first tau + 1 frames (ch. 5.2.3).
 // When the observations are faster than the prior's training rate, only every k-th frame is
 // tracked (k = round(obs fps / prior fps)) and the frames between are interpolated (slerp).
+//
+// Defaults that fit the data (a new person, unknown noise). With sigma_e = 0 (automatic) or
+// estimate_proportions, tracking takes two passes:
+//   1. a pass with sigma_e_0 = the given sigma_e, or track_noise_px() of the observations
+//      (track/noise_estimate.h), clamped to [sigma_e_min, sigma_e_max];
+//   2. sigma_e = residual_noise_px() of pass 1's residuals (clamped likewise) when automatic;
+//      the body proportions (body/proportions.h: global scale + segment factors, left/right
+//      symmetric, regularised toward the prior's skeleton) from a batch over up to
+//      proportion_frames frames of pass 1 (src/track/proportion_fit.h);
+//      with estimate_style (GP priors, Full mode), the mean of y_t - mu_Y(x_t) over pass 1 shifts
+//      the pose prior's mean for pass 2 (the person's consistent deviation from the training
+//      subjects);
+//   3. the final pass on the rescaled skeleton with that sigma_e. The result's motion is on the
+//      rescaled skeleton (its BVH carries the proportions) and TrackResult reports both.
+// The priors stay in joint angles, so they apply to the rescaled skeleton unchanged.
 #pragma once
 
 #include <Eigen/Core>
@@ -38,6 +53,7 @@
 #include <string>
 #include <vector>
 
+#include "priortrack/body/proportions.h"
 #include "priortrack/motion/motion.h"
 #include "priortrack/track/observations.h"
 #include "priortrack/track/tracking_prior.h"
@@ -48,7 +64,21 @@ enum class TrackMode : unsigned char { Full, MeanPose };
 enum class RobustLoss : unsigned char { None, Huber, Cauchy };
 
 struct TrackerOptions {
-  double sigma_e = 10.0;     ///< px, image noise (eq. 6.21: 10; ch. 5: 3; synthetic 7.2.1: 1 and 10)
+  /// px, image noise; 0 = estimated from the observations (see above). Thesis: eq. 6.21: 10;
+  /// ch. 5: 3; synthetic 7.2.1: 1 and 10.
+  double sigma_e = 0.0;
+  double sigma_e_min = 0.5;   ///< px, bounds of the automatic estimate
+  double sigma_e_max = 30.0;
+  /// Estimate the tracked person's proportions (the skeleton is a starting guess); false keeps
+  /// the prior's (or --skeleton's) skeleton as given.
+  bool estimate_proportions = true;
+  double proportion_sigma_scale = 0.03;    ///< prior sd of the global log scale (see proportion_fit.h)
+  double proportion_sigma_segment = 0.10;  ///< prior sd of each segment's log length factor
+  int proportion_frames = 60;              ///< frames of pass 1 in the proportion batch
+  /// GP priors, Full mode: shift the pose prior's mean mu_Y(x) by the person's mean deviation
+  /// from it in pass 1 (the mean of y_t - mu_Y(x_t)), so that a consistent style (posture, arm
+  /// carriage) is not pulled back to the training subjects' in every frame.
+  bool estimate_style = true;
   int window = 3;            ///< tau + 1 (the thesis uses tau = 2)
   TrackMode mode = TrackMode::Full;
   RobustLoss robust = RobustLoss::None;
@@ -73,6 +103,10 @@ struct TrackerOptions {
   double function_tolerance = 1e-2;
   bool joint_limits = true;  ///< `none` prior: bound native angles by the skeleton's limits
   int frame_step = 0;        ///< track every k-th frame; 0 = from the frame rates
+  /// With k > 1, each tracked frame uses the observations of the 2k + 1 frames around it (a
+  /// local quadratic per joint track, evaluated at the frame) instead of its own only, so no
+  /// observation is thrown away; false keeps the tracked frames' own measurements.
+  bool pool_observations = true;
   /// Initial frames: the truth (its first `window` frames' root pose and joint angles), else
   /// the automatic initialisation.
   std::optional<Motion> initial_motion;
@@ -92,13 +126,20 @@ struct FrameReport {
 };
 
 struct TrackResult {
-  Motion motion;                  ///< on the prior's skeleton, one frame per observation frame
+  Motion motion;                  ///< on the prior's skeleton (rescaled by `proportions`), one frame per observation frame
   Eigen::MatrixXd latent;         ///< frames x d (empty for `none`)
   std::vector<FrameReport> frames;
   double seconds = 0.0;           ///< wall time of tracking (initialisation included)
   double init_seconds = 0.0;
   int failed_frames = 0;
   int frame_step = 1;
+  double sigma_e = 0.0;           ///< px, used by the final pass
+  double sigma_e_first = 0.0;     ///< px, used by the first pass (two-pass runs)
+  int passes = 1;
+  BodyProportions proportions;    ///< estimated (identity when not estimated)
+  std::array<bool, kNumBodySegments> proportions_estimated{};  ///< segments the observations delimited
+  double calibration_seconds = 0; ///< first pass + estimation
+  Eigen::VectorXd style_offset;   ///< the mean shift of mu_Y applied (empty: none)
   double fps() const { return seconds > 0 ? frames.size() / seconds : 0.0; }
   double mean_iterations() const;
 };

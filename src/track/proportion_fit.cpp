@@ -1,0 +1,131 @@
+#include "proportion_fit.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "priortrack/body/rotation.h"
+
+namespace priortrack::detail {
+
+namespace {
+
+/// l_i / sigma_i: the Gaussian prior of the log proportions.
+class ProportionPriorCost final : public ceres::SizedCostFunction<kNumProportionParams, kNumProportionParams> {
+ public:
+  explicit ProportionPriorCost(std::array<double, kNumProportionParams> inv_sigma) : inv_sigma_(inv_sigma) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    for (int i = 0; i < kNumProportionParams; ++i) residuals[i] = parameters[0][i] * inv_sigma_[static_cast<size_t>(i)];
+    if (jacobians && jacobians[0]) {
+      for (int i = 0; i < kNumProportionParams * kNumProportionParams; ++i) jacobians[0][i] = 0.0;
+      for (int i = 0; i < kNumProportionParams; ++i)
+        jacobians[0][i * kNumProportionParams + i] = inv_sigma_[static_cast<size_t>(i)];
+    }
+    return true;
+  }
+
+ private:
+  std::array<double, kNumProportionParams> inv_sigma_;
+};
+
+}  // namespace
+
+ProportionFitResult fit_proportions(const BodyModel& body, const TrackingPrior& prior, std::vector<FrameVars> frames,
+                                    const std::vector<const FrameObservations*>& observations,
+                                    const ProportionFitOptions& options) {
+  ProportionFitResult result;
+  const bool mean_pose = body.mean_pose_prior != nullptr;
+  // Frames with enough evidence, evenly spread.
+  std::vector<int> usable;
+  for (size_t f = 0; f < frames.size(); ++f)
+    if (observations[f] && observations[f]->size() >= 4 && frames[f].initialized) usable.push_back(static_cast<int>(f));
+  if (usable.empty()) return result;
+  std::vector<int> chosen;
+  const int n = std::min<int>(options.max_frames, static_cast<int>(usable.size()));
+  for (int i = 0; i < n; ++i)
+    chosen.push_back(usable[static_cast<size_t>(std::lround(i * (usable.size() - 1.0) / std::max(1, n - 1)))]);
+  chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
+
+  double l[kNumProportionParams] = {};
+  ceres::Problem problem;
+  std::vector<std::unique_ptr<FrameKinematics>> kinematics;
+  const int D = body.layout->size();
+  for (int f : chosen) {
+    FrameVars& v = frames[static_cast<size_t>(f)];
+    const FrameObservations& fo = *observations[static_cast<size_t>(f)];
+    kinematics.push_back(std::make_unique<FrameKinematics>(body, fo.joints, &v.Q));
+    double* pose = mean_pose ? v.x.data() : v.y.data();
+    for (int k = 0; k < fo.size(); ++k) {
+      auto* cost = new JointObservationCost(kinematics.back().get(), k, fo.m[static_cast<size_t>(k)],
+                                            std::sqrt(fo.confidence[static_cast<size_t>(k)]) / options.sigma_e, true);
+      problem.AddResidualBlock(cost, new ceres::CauchyLoss(3.0), v.z, v.phi, pose, l);
+    }
+    if (prior.pose) {
+      if (mean_pose) problem.AddResidualBlock(new LatentTermCost(*prior.pose), nullptr, v.x.data());
+      else problem.AddResidualBlock(new PosePriorCost(*prior.pose), nullptr, v.x.data(), v.y.data());
+    }
+    if (!mean_pose && options.lower.size() == static_cast<size_t>(D) && options.upper.size() == static_cast<size_t>(D))
+      for (int i = 0; i < D; ++i) {
+        if (std::isfinite(options.lower[static_cast<size_t>(i)]))
+          problem.SetParameterLowerBound(v.y.data(), i, options.lower[static_cast<size_t>(i)]);
+        if (std::isfinite(options.upper[static_cast<size_t>(i)]))
+          problem.SetParameterUpperBound(v.y.data(), i, options.upper[static_cast<size_t>(i)]);
+      }
+  }
+  // A segment is estimated only where the observations delimit it (both end keypoints of one
+  // side seen) in at least a third of the frames; the others keep the global scale. Otherwise
+  // the length of an unseen segment (a thigh without hip points) trades freely against the
+  // poses and the lengths of its neighbours.
+  std::array<int, kNumBodySegments> seen_frames{};
+  const Skeleton& skeleton = body.layout->skeleton();
+  for (int f : chosen) {
+    std::array<bool, kNumKeypoints> seen{};
+    for (int j : observations[static_cast<size_t>(f)]->joints)
+      if (const auto k = keypoint_of_joint(skeleton, j)) seen[static_cast<size_t>(*k)] = true;
+    for (int s = 0; s < kNumBodySegments; ++s)
+      if (segment_observable(static_cast<BodySegment>(s), seen)) ++seen_frames[static_cast<size_t>(s)];
+  }
+  std::array<double, kNumProportionParams> inv_sigma{};
+  inv_sigma[0] = 1.0 / options.sigma_scale;
+  for (int s = 0; s < kNumBodySegments; ++s) {
+    const bool estimable = body.segments.present[static_cast<size_t>(s)] &&
+                           3 * seen_frames[static_cast<size_t>(s)] >= static_cast<int>(chosen.size());
+    result.estimated[static_cast<size_t>(s)] = estimable;
+    inv_sigma[static_cast<size_t>(1 + s)] = estimable ? 1.0 / options.sigma_segment : 1e4;
+  }
+  problem.AddResidualBlock(new ProportionPriorCost(inv_sigma), nullptr, l);
+
+  ceres::Solver::Options so;
+  if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  } else if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
+    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+  } else {
+    so.linear_solver_type = ceres::DENSE_QR;
+  }
+  so.max_num_iterations = options.max_iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.function_tolerance = 1e-6;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  result.frames = static_cast<int>(chosen.size());
+  result.iterations = static_cast<int>(summary.iterations.size());
+  result.initial_cost = summary.initial_cost;
+  result.final_cost = summary.final_cost;
+  bool finite = std::isfinite(summary.final_cost);
+  for (double v : l) finite = finite && std::isfinite(v);
+  result.solved = summary.termination_type != ceres::FAILURE && finite;
+  if (!result.solved) return result;
+  result.proportions.scale = std::exp(l[0]);
+  for (int s = 0; s < kNumBodySegments; ++s) result.proportions.factor[static_cast<size_t>(s)] = std::exp(l[1 + s]);
+  (void)D;
+  return result;
+}
+
+}  // namespace priortrack::detail

@@ -1,0 +1,51 @@
+// src/track/proportion_fit.h — body proportions of the tracked person from a first tracking
+// pass (track/tracker.h, TrackerOptions::estimate_proportions). Private to src/track.
+//
+// Given the frames of a first pass, a batch problem over up to `max_frames` of them (evenly
+// spread, each with at least 4 observed joints) refines every frame's global pose (z, phi),
+// pose y (and latent x) together with the shared log proportions l (tracker_costs.h):
+//
+//   E(l, {g_f, y_f, x_f}) = sum_f sum_k c_fk rho(|P(p_k(g_f, y_f; l)) - m_fk|^2 / sigma_e^2) / 2
+//                         + sum_f L(x_f, y_f)                       (the prior's pose term, GP priors)
+//                         + l_0^2 / (2 sigma_scale^2) + sum_s l_s^2 / (2 sigma_segment^2)
+//
+// with rho Cauchy at 3 sigma_e. Only segments whose two end keypoints are observed (in a
+// third of the frames at least; body/proportions.h segment_observable) get the prior
+// sigma_segment; the others are held at the global scale. The frames are not consecutive, so no temporal term enters.
+// Left and right share a factor (body/proportions.h). The global scale is nearly unobservable
+// in one calibrated view (a body scaled about the optical centre projects identically): its
+// prior keeps it near the prior's skeleton unless several views or other terms pin it.
+#pragma once
+
+#include <vector>
+
+#include "priortrack/body/proportions.h"
+#include "priortrack/track/tracking_prior.h"
+#include "tracker_costs.h"
+#include "tracker_state.h"
+
+namespace priortrack::detail {
+
+struct ProportionFitOptions {
+  double sigma_e = 1.0;         ///< px, the observation noise of the pass
+  double sigma_scale = 0.03;    ///< prior sd of the global log scale
+  double sigma_segment = 0.10;  ///< prior sd of each segment's log factor
+  int max_frames = 60;
+  int max_iterations = 50;
+  std::vector<double> lower, upper;  ///< bounds of the pose entries (the `none` prior's joint limits)
+};
+
+struct ProportionFitResult {
+  BodyProportions proportions;
+  std::array<bool, kNumBodySegments> estimated{};  ///< segments the observations delimit
+  int frames = 0;
+  int iterations = 0;
+  double initial_cost = 0.0, final_cost = 0.0;
+  bool solved = false;
+};
+
+ProportionFitResult fit_proportions(const BodyModel& body, const TrackingPrior& prior, std::vector<FrameVars> frames,
+                                    const std::vector<const FrameObservations*>& observations,
+                                    const ProportionFitOptions& options);
+
+}  // namespace priortrack::detail

@@ -1,0 +1,30 @@
+// src/track/tracker_state.h — the per-frame state of the sliding-window tracker (track/tracker.h)
+// and the observations of one frame, shared by the tracker and its calibration steps
+// (proportion_fit.h). Private to src/track.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace priortrack::detail {
+
+/// State of one tracked frame: global translation z (mm, world position of the root), global
+/// orientation o = exp(phi) Q (Q re-centred after every solve), pose y, latent x.
+struct FrameVars {
+  double z[3] = {0, 0, 0};
+  double phi[3] = {0, 0, 0};
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+  Eigen::VectorXd y;  // reduced pose (Full); mu_Y(x) kept up to date in MeanPose
+  Eigen::VectorXd x;  // latent
+  bool initialized = false;
+};
+
+/// The observed joints of one frame: skeleton joint indices, measurements (px), confidences.
+struct FrameObservations {
+  std::vector<int> joints;
+  std::vector<Eigen::Vector2d> m;
+  std::vector<double> confidence;
+  int size() const { return static_cast<int>(joints.size()); }
+};
+
+}  // namespace priortrack::detail

@@ -1,0 +1,95 @@
+// The observation cost with a proportion block (tracker_costs.h) against central differences,
+// and the proportion batch (proportion_fit.h) recovering known bone-length factors from exact
+// projections of a rescaled body.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "../../src/track/proportion_fit.h"
+#include "../../src/track/tracker_costs.h"
+#include "priortrack/body/rotation.h"
+#include "priortrack/io/asf_amc.h"
+#include "support/cost_jacobians.h"
+#include "support/test_support.h"
+
+namespace priortrack {
+namespace {
+
+Eigen::VectorXd random_vector(int n, std::mt19937& rng, double scale) {
+  std::normal_distribution<double> g(0.0, scale);
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v[i] = g(rng);
+  return v;
+}
+
+struct Body {
+  Skeleton skeleton;
+  std::unique_ptr<PoseLayout> layout;
+  Eigen::VectorXd template_dofs;
+  PinholeCamera camera;
+};
+
+Body make_body() {
+  Body b;
+  const auto asf = testing::data_file("cmu/07/07.asf");
+  b.skeleton = read_asf(asf ? *asf : testing::fixture("asf/tiny.asf"));
+  PoseLayoutOptions lo;
+  lo.parameterization = Parameterization::ExpMap;
+  b.layout = std::make_unique<PoseLayout>(b.skeleton, lo);
+  b.template_dofs = Eigen::VectorXd::Zero(b.skeleton.num_dofs());
+  b.camera.camera_t_world = Eigen::Vector3d(0, 0, 5000);
+  b.camera.fx = b.camera.fy = 800;
+  return b;
+}
+
+TEST(ProportionCosts, ObservationJacobianWithProportions) {
+  Body b = make_body();
+  detail::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);
+  std::vector<int> joints;
+  for (int j = 0; j < b.skeleton.num_joints(); j += 2) joints.push_back(j);
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
+    detail::FrameKinematics kin(body, joints, &Q);
+    const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
+    const Eigen::VectorXd y = random_vector(b.layout->size(), rng, 0.3);
+    const Eigen::VectorXd l = random_vector(detail::kNumProportionParams, rng, 0.1);
+    for (int k = 0; k < static_cast<int>(joints.size()); k += 3) {
+      detail::JointObservationCost cost(&kin, k, Eigen::Vector2d(300, 200), 0.7, true);
+      EXPECT_COST_JACOBIANS(cost, {z, phi, y, l}, 1e-6) << "proportions trial " + std::to_string(trial) + " joint " +
+                                                                 std::to_string(k);
+    }
+  }
+}
+
+TEST(ProportionCosts, ZeroLogProportionsAreTheSkeleton) {
+  Body b = make_body();
+  detail::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);
+  std::vector<int> joints(static_cast<size_t>(b.skeleton.num_joints()));
+  for (int j = 0; j < b.skeleton.num_joints(); ++j) joints[static_cast<size_t>(j)] = j;
+  const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+  detail::FrameKinematics a(body, joints, &Q), c(body, joints, &Q);
+  std::mt19937 rng(2);
+  const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
+  const Eigen::VectorXd y = random_vector(b.layout->size(), rng, 0.3);
+  const double l0[detail::kNumProportionParams] = {};
+  ASSERT_TRUE(a.update(z.data(), phi.data(), y.data(), false));
+  ASSERT_TRUE(c.update(z.data(), phi.data(), y.data(), false, l0));
+  EXPECT_LT((a.positions() - c.positions()).cwiseAbs().maxCoeff(), 1e-9);
+  // And a rescaled skeleton equals the same log factors.
+  BodyProportions p;
+  p.scale = std::exp(0.05);
+  p.factor[static_cast<size_t>(BodySegment::Thigh)] = std::exp(-0.1);
+  double l[detail::kNumProportionParams] = {};
+  l[0] = 0.05;
+  l[1 + static_cast<int>(BodySegment::Thigh)] = -0.1;
+  const PoseLayout scaled = b.layout->with_skeleton(apply_proportions(b.skeleton, p));
+  detail::BodyModel scaled_body(scaled, b.template_dofs, b.camera, nullptr);
+  detail::FrameKinematics s(scaled_body, joints, &Q);
+  ASSERT_TRUE(s.update(z.data(), phi.data(), y.data(), false));
+  ASSERT_TRUE(c.update(z.data(), phi.data(), y.data(), false, l));
+  EXPECT_LT((s.positions() - c.positions()).cwiseAbs().maxCoeff(), 1e-9) << "log factors vs apply_proportions";
+}
+
+}  // namespace
+}  // namespace priortrack
