@@ -194,9 +194,11 @@ def main():
                 frames = min(len(tracked["head"]), len(ref["Head"]))
                 root, pa = errors(tracked, ref, frames)
                 rep = json.load(open(report))
-                reproj = rep.get("mean_reprojection_px", rep.get("reprojection_px", float("nan")))
-                if isinstance(reproj, list):
-                    reproj = float(np.mean(reproj))
+                if "mean_reprojection_px" in rep:  # track-video: detections vs projections
+                    reproj = rep["mean_reprojection_px"]
+                else:  # track: the tracker's per-frame mean over observed joints
+                    per = [x for x in rep.get("per_frame", {}).get("reprojection_px", []) if x > 0]
+                    reproj = float(np.mean(per)) if per else float("nan")
                 rows.append((view, input_label, label, root.mean(), pa.mean(), reproj, root.mean(0), pa.mean(0)))
                 print(f"{view} {input_label} {label}: root-aligned {root.mean():.0f} mm, Procrustes {pa.mean():.0f} mm", flush=True)
         if use_detector:
@@ -218,6 +220,12 @@ def main():
                      "--movenet-model", model, "--prior", "none", "--skeleton", os.path.join(cmu49, "49_18.amc"),
                      "--out", os.path.join(out_dir, "bench.bvh"), "--report", report, "--quiet"] + extra, log)
                 bench.append((size or "1080x1920", model, json.load(open(report))))
+        png = os.path.join(ROOT, "docs", "images", "video_overlay_cam01.png")
+        if os.path.exists(png):
+            from PIL import Image  # Debian python3-pil: keep the README picture small
+            im = Image.open(png)
+            if im.width > 540:
+                im.resize((540, round(im.height * 540 / im.width)), Image.LANCZOS).save(png, optimize=True)
     write_md(rows, agree, speed, log, learn_s, use_detector, args, bench, failures)
 
 
@@ -236,7 +244,7 @@ def write_md(rows, agree, speed, log, learn_s, use_detector, args, bench=(), fai
          "joints onto the reference. Priors: `none` (skeleton of CMU subject 49) and a Balanced GPDM learned "
          f"from CMU 49_18 + 49_19 (balancing trials, subsampled x4; " + (f"learning took {learn_s:.0f} s" if learn_s == learn_s else "the model of an earlier run") + "). Tracker "
          "defaults otherwise (`priortrack track` / `track-video`).", "",
-         "| view | 2D input | prior | root-aligned mm | Procrustes mm | reprojection px |",
+         "| view | 2D input | prior | root-aligned mm | Procrustes mm | reprojection px (tracked vs its 2D input) |",
          "|---|---|---|---|---|---|"]
     for v, inp, pr, r, p, rp, _, _ in rows:
         L.append(f"| {v} | {inp} | {pr} | {r:.0f} | {p:.0f} | {rp:.1f} |")
@@ -275,7 +283,9 @@ def write_md(rows, agree, speed, log, learn_s, use_detector, args, bench=(), fai
             L += ["", "## Speed benchmark (cam01, prior none, 100 frames)", "",
                   "End to end = decoding + detection + tracking + projections; the detector runs in one Node "
                   "process on one thread (TensorFlow.js WASM), the tracker on one thread. 640x480: the centre "
-                  "of the portrait video cut to 4:3 and scaled (`--resize 640x480`, intrinsics follow).", "",
+                  "of the portrait video cut to 4:3 and scaled (`--resize 640x480`, intrinsics follow). The machine was shared "
+                  "(load average ~14 on 2 cores while these ran), so absolute rates vary by 3-4x between runs (compare "
+                  "the per-view table above); the detector's share is the steadier figure.", "",
                   "| frame size | MoveNet | end-to-end frames/s | detector frames/s | detector share of the time |",
                   "|---|---|---|---|---|"]
             for size, model, rep in bench:
