@@ -182,12 +182,14 @@ def main():
                 continue
             if kind == "sparse" and training_poses(j) <= args.inducing:
                 continue
+            CPU_SECONDS["D"] = j["D"]
             curve.append({"kind": kind, "N": training_poses(j), "ms_per_iteration": j["ms_per_iteration"], "max_rss_mib": rss})
     with open(os.path.join("docs", "results", "scale_curve.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=["kind", "N", "ms_per_iteration", "max_rss_mib"])
         w.writeheader()
         w.writerows(curve)
-    lines += [f"## Scaling curve: B-GPDM learning on the iClone motions (D = 193, M = {args.inducing} inducing points)",
+    lines += [f"## Scaling curve: B-GPDM learning on the iClone motions (D = {CPU_SECONDS.get('D', '?')}, "
+              f"M = {args.inducing} inducing points)",
               "",
               "| model | N | ms per SCG iteration | peak memory of the learn process (MiB) |", "|---|---|---|---|"]
     for c in sorted(curve, key=lambda c: (c["kind"], c["N"])):
@@ -239,12 +241,14 @@ def main():
     cmu07 = os.path.join(DATA, "cmu", "07")
     many_prior = os.path.join(work, "many.model")
     run([cli, "learn", "--model", "bgpdm", "--subsample", "4", "--iters", "200", "--out", many_prior] +
-        [os.path.join(cmu07, f"07_0{k}.amc") for k in (1, 2, 3)])
+        [os.path.join(cmu07, f"07_0{k}.amc") for k in (1, 2)])
     jobs = []
-    for i, name in enumerate(["07_04", "07_05", "07_06", "07_07", "07_08", "07_09", "07_10", "07_11"]):
-        o = os.path.join(work, f"many_{name}.json")
-        run([cli, "synth", "--mocap", os.path.join(cmu07, name + ".amc"), "--subsample", "4", "--joints", "thesis9",
-             "--noise-px", "1", "--no-global-motion", "--seed", str(i + 1), "--out", o])
+    ranges = [("07_09", 0, 140), ("07_09", 140, 280), ("07_10", 0, 140), ("07_10", 140, 280), ("07_11", 0, 140),
+              ("07_11", 140, 280), ("07_01", 0, 140), ("07_02", 0, 140)]
+    for i, (name, a, b) in enumerate(ranges):
+        o = os.path.join(work, f"many_{name}_{a}.json")
+        run([cli, "synth", "--mocap", os.path.join(cmu07, name + ".amc") + f":{a}:{b}", "--subsample", "4", "--joints",
+             "thesis9", "--noise-px", "1", "--no-global-motion", "--seed", str(i + 1), "--out", o])
         jobs.append(o)
     sparse_model_for_many = many_prior
     many = []
@@ -258,8 +262,8 @@ def main():
         run([cli, "track-many", manifest, "--threads", str(threads), "--summary", summary])
         many.append(json.load(open(summary)))
     lines += ["## Many sequences: `priortrack track-many` on 8 sequences", "",
-              "Eight CMU subject-07 walks at 30 Hz (thesis9 points, 1 px noise), a B-GPDM of 07_01-07_03 as the "
-              "prior, one manifest:", "", "| threads | sequences ok | frames | wall (s) | frames/s |", "|---|---|---|---|---|"]
+              "Eight 140-frame pieces of CMU subject-07 walks at 30 Hz (thesis9 points, 1 px noise), a B-GPDM of "
+              "07_01 and 07_02 as the prior, one manifest:", "", "| threads | sequences ok | frames | wall (s) | frames/s |", "|---|---|---|---|---|"]
     for m in many:
         lines.append(f"| {m['threads']} | {m['succeeded']} of {m['succeeded'] + m['failed']} | {m['frames']} | "
                      f"{m['wall_seconds']:.2f} | {m['frames_per_second']:.0f} |")
