@@ -3,8 +3,7 @@
 # builds priortrack with -DPRIORTRACK_SANITIZE=ON (AddressSanitizer + UndefinedBehaviorSanitizer)
 # in build-asan and runs the fast labels under it. Any sanitizer report fails the test.
 #
-#   bash scripts/test_sanitize.sh [LABELS]   (CTest label regex, default ^(body|motion|io|track|cli)$;
-#                                             "all" runs the whole suite)
+#   bash scripts/test_sanitize.sh [LABEL...]   (default: body motion io track cli; "all": the whole suite)
 #
 # The data check and the skip policy are scripts/test.sh's (run it first).
 set -euo pipefail
@@ -12,16 +11,22 @@ cd "$(dirname "$0")/.."
 source scripts/data_root.sh
 # Without the data (and without CI or an explicit PRIORTRACK_DATA) the tests that need it skip.
 [[ -d "$PRIORTRACK_DATA/cmu" || "$PRIORTRACK_DATA_EXPLICIT" == 1 ]] || unset PRIORTRACK_DATA
-labels="${1:-^(body|motion|io|track|cli)$}"
+labels=("$@")
+((${#labels[@]})) || labels=(body motion io track cli)
 bash scripts/setup.sh
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DPRIORTRACK_SANITIZE=ON -DBUILD_BENCHMARKS=OFF >/dev/null
-if [[ "$labels" == all ]]; then
+if [[ "${labels[*]}" == all ]]; then
   cmake --build build-asan -j"$(nproc)"
   label_args=()
 else
-  # Only what the labels run: their test executables and the CLI the cli tests call.
-  cmake --build build-asan -j"$(nproc)" --target test_body test_motion test_io test_track test_cli priortrack_cli
-  label_args=(-L "$labels")
+  # Only what the labels run: their test executables (and the CLI the cli tests call).
+  targets=()
+  for l in "${labels[@]}"; do
+    targets+=("test_$l")
+    if [[ "$l" == cli ]]; then targets+=(priortrack_cli); fi
+  done
+  cmake --build build-asan -j"$(nproc)" --target "${targets[@]}"
+  label_args=(-L "^($(IFS='|'; echo "${labels[*]}"))\$")
 fi
 # Leaks are reported too (detect_leaks); a UB report aborts (-fno-sanitize-recover in CMake).
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}"
