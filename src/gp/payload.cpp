@@ -57,7 +57,7 @@ Eigen::MatrixXd PayloadReader::matrix(const char* key, Eigen::Index rows, Eigen:
   const std::string name = std::string("payload matrix '") + key + "'";
   if (!f.is_object() || !f.contains("rows") || !f.contains("cols") || !f.contains("data") ||
       !f["rows"].is_number_unsigned() || !f["cols"].is_number_unsigned() || !f["data"].is_binary())
-    fail(name + " as {rows, cols, data}", f.dump().substr(0, 60));
+    fail(name + " as {rows, cols, data}", f.dump(-1, ' ', false, json::error_handler_t::replace).substr(0, 60));
   const auto r = f["rows"].get<Eigen::Index>(), c = f["cols"].get<Eigen::Index>();
   if ((rows >= 0 && r != rows) || (cols >= 0 && c != cols))
     fail(name + " of size " + (rows >= 0 ? std::to_string(rows) : std::string("*")) + "x" +

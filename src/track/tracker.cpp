@@ -795,7 +795,9 @@ TrackResult track(const TrackingPrior& prior, const ObservationSequence& observa
   first.sigma_e = auto_sigma ? clamp_sigma(track_noise_px(observations)) : options.sigma_e;
   if (!(first.sigma_e > 0)) first.sigma_e = options.sigma_e_max;
   Engine calibration(prior, observations, first);
-  const TrackResult r1 = calibration.run({});
+  // The calibration pass reports its frames too (a long run shows progress, and a callback
+  // that throws, e.g. on Ctrl-C in Python, stops it).
+  const TrackResult r1 = calibration.run(progress);
   const double sigma = auto_sigma ? clamp_sigma(residual_noise_px(calibration.normalised_residuals())) : options.sigma_e;
   BodyProportions proportions;
   std::array<bool, kNumBodySegments> estimated{};
