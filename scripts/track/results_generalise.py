@@ -70,6 +70,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--quick", action="store_true", help="headline table only")
+    ap.add_argument("--with-iclone-none", action="store_true", help="also the `none` baseline of the iClone walks (slow)")
     ap.add_argument("--work", default=os.path.join(ROOT, "build", "results_generalise"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "generalise.md"))
     args = ap.parse_args()
@@ -116,12 +117,18 @@ def main():
         cases.append((key, f"stylised: {label}", walk07, B07, "caricature", f, train07[0],
                       "follows a caricatural walk (sec. 7.2.2)"))
 
+    # The prior-free tracker on the ~100-joint iClone skeleton (about 200 free angles) takes many
+    # minutes per walk on a 2-core machine; --with-iclone-none runs it.
+    skip_iclone_none = not args.with_iclone_none
     rows = {}
     for key, label, prior, prior_label, bkey, mocap, skel, thesis in cases:
         obs, truth = R.synth(key, mocap)
         out, rep = R.track(key + "_prior", prior, obs)
-        out_n, rep_n = R.track(key + "_none", "none", obs, ["--skeleton", skel])
-        e, en = R.evaluate(truth, out, obs), R.evaluate(truth, out_n, obs)
+        e = R.evaluate(truth, out, obs)
+        en, rep_n = None, None
+        if bkey != "iclone" or not skip_iclone_none:
+            out_n, rep_n = R.track(key + "_none", "none", obs, ["--skeleton", skel])
+            en = R.evaluate(truth, out_n, obs)
         rows[key] = (label, e, en, rep, rep_n, thesis, prior_label, bkey)
     # PCA motion model from 07 + 35_01.
     pca = R.learn("walk07_35_pca", "pca-motion", train07 + [cmu("35/35_01.amc")])
@@ -135,8 +142,9 @@ def main():
     for key, (label, e, en, rep, rep_n, thesis, prior_name, bkey) in rows.items():
         b = BEFORE.get(bkey)
         md.append(f"| {label} | {prior_name} | {b if b else '—'} | **{e['mpjpe_mm']:.1f}** | {e['world_mpjpe_mm']:.0f} | "
-                  f"{rep['sigma_e']:.2f} | {rep['proportions']['scale']:.3f} | {en['mpjpe_mm']:.1f} | "
-                  f"{en['mpjpe_mm'] / e['mpjpe_mm']:.1f}x | {thesis} |")
+                  f"{rep['sigma_e']:.2f} | {rep['proportions']['scale']:.3f} | "
+                  + (f"{en['mpjpe_mm']:.1f} | {en['mpjpe_mm'] / e['mpjpe_mm']:.1f}x" if en else "not run (slow) | —")
+                  + f" | {thesis} |")
     md.append(f"| held-out 07_11 | pca-motion, 07 + 35_01 | {BEFORE['pca']} | **{e_pca['mpjpe_mm']:.1f}** | "
               f"{e_pca['world_mpjpe_mm']:.0f} | {rep_p.get('sigma_e', float('nan')):.2f} | — | — | — | — |")
     md.append("")
@@ -147,6 +155,9 @@ def main():
     # ---- targets ---------------------------------------------------------------------------
     loso = [rows[f"iclone_{s}"][1]["mpjpe_mm"] for s in iclone_walks]
     styl = [(rows[k][2]["mpjpe_mm"] / rows[k][1]["mpjpe_mm"], k) for k, _, _ in stylised]
+    md.append("(`none` of the iClone walks: not run by default, see `--with-iclone-none`; the previous session measured "
+              "328-539 mm there with sigma_e = 1.)")
+    md.append("")
     md += ["## Targets", "", "| target | measured | met |", "|---|---|---|",
            f"| held-out subject-07 walk <= 20 mm | {rows['07_11'][1]['mpjpe_mm']:.1f} mm | {'yes' if rows['07_11'][1]['mpjpe_mm'] <= 20 else 'no'} |",
            f"| 35_01 from the 07 prior <= 40 mm | {rows['35_01'][1]['mpjpe_mm']:.1f} mm | {'yes' if rows['35_01'][1]['mpjpe_mm'] <= 40 else 'no'} |",
@@ -195,7 +206,7 @@ def ablations(R, md, rows, cases, walk07, train07, cmu):
            "| case | defaults | sigma_e fixed 10 | sigma_e fixed 1 | auto sigma_e, fixed proportions | mean-pose mode | Cauchy loss |",
            "|---|---|---|---|---|---|---|"]
     for key, label, prior, _, _, mocap, skel, thesis in cases:
-        if key not in ("07_11", "35_01", "iclone_05", "iclone_007_12"):
+        if key not in ("07_11", "35_01", "iclone_007_12"):
             continue
         obs = R.path(key + ".obs.json")
         truth = R.path(key + ".truth.bvh")
