@@ -47,7 +47,8 @@ class Runner:
     def synth(self, name, mocap, extra=()):
         obs, truth = self.path(name + ".obs.json"), self.path(name + ".truth.bvh")
         if not os.path.exists(obs):
-            self.run("synth", "--mocap", mocap, "--auto-camera", "--joints", "thesis9", "--noise-px", 1, "--seed", 1,
+            camera = [] if "--camera" in extra else ["--auto-camera"]
+            self.run("synth", "--mocap", mocap, *camera, "--joints", "thesis9", "--noise-px", 1, "--seed", 1,
                      "--out", obs, "--truth-out", truth, *extra)
         return obs, truth
 
