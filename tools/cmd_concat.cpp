@@ -21,10 +21,7 @@ void run_concat(const ConcatOptions& o) {
   std::vector<Motion> parts;
   for (const std::string& in : o.inputs) {
     Motion m = canonicalize_root(o.input.load(in));
-    if (!parts.empty() && (m.skeleton.num_joints() != parts[0].skeleton.num_joints() ||
-                           m.skeleton.num_dofs() != parts[0].skeleton.num_dofs() ||
-                           m.skeleton.joint(0).channels != parts[0].skeleton.joint(0).channels))
-      m = transfer_to_skeleton(m, parts[0].skeleton);
+    if (!parts.empty() && !m.skeleton.same_structure(parts[0].skeleton)) m = transfer_to_skeleton(m, parts[0].skeleton);
     parts.push_back(std::move(m));
   }
   const Eigen::VectorXd first = parts[0].frame(0);

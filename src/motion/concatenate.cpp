@@ -49,13 +49,10 @@ Motion concatenate_motions(const std::vector<Motion>& parts, const Eigen::Vector
   const Joint& root = s.joint(0);
   int frames = 0;
   for (size_t p = 0; p < parts.size(); ++p) {
-    const Skeleton& t = parts[p].skeleton;
-    bool same = t.num_joints() == s.num_joints() && t.num_dofs() == s.num_dofs();
-    for (int j = 0; same && j < s.num_joints(); ++j)
-      same = t.joint(j).name == s.joint(j).name && t.joint(j).channels == s.joint(j).channels;
-    if (!same)
+    std::string difference;
+    if (!parts[p].skeleton.same_structure(s, &difference))
       throw InvalidArgument("concatenate_motions: part " + std::to_string(p + 1) + " (" + parts[p].source +
-                            ") does not have the skeleton of part 1 (" + parts[0].source + ")");
+                            ") does not have the skeleton of part 1 (" + parts[0].source + "): " + difference);
     if (std::abs(parts[p].frame_time - parts[0].frame_time) > 1e-9)
       throw InvalidArgument("concatenate_motions: part " + std::to_string(p + 1) + " (" + parts[p].source +
                             ") has another frame rate than part 1");

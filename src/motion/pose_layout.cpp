@@ -526,17 +526,11 @@ PoseLayout PoseLayout::from_json_string(std::string_view text, const Skeleton& s
 }
 
 PoseLayout PoseLayout::with_skeleton(const Skeleton& skeleton) const {
-  const bool same = skeleton.num_joints() == skeleton_.num_joints() && skeleton.num_dofs() == skeleton_.num_dofs() &&
-                    [&] {
-                      for (int j = 0; j < skeleton.num_joints(); ++j) {
-                        const Joint &a = skeleton.joint(j), &b = skeleton_.joint(j);
-                        if (a.name != b.name || a.parent != b.parent || a.channels != b.channels) return false;
-                      }
-                      return true;
-                    }();
-  if (!same)
+  std::string difference;
+  if (!skeleton.same_structure(skeleton_, &difference))
     throw InvalidArgument("PoseLayout::with_skeleton: skeleton '" + skeleton.name +
-                          "' does not have the joints and channels of the layout's skeleton '" + skeleton_.name + "'");
+                          "' does not have the joints and channels of the layout's skeleton '" + skeleton_.name +
+                          "' (" + difference + ")");
   PoseLayout copy = *this;
   copy.skeleton_ = skeleton;
   return copy;

@@ -124,7 +124,6 @@ ProportionFitResult fit_proportions(const BodyModel& body, const TrackingPrior& 
   if (!result.solved) return result;
   result.proportions.scale = std::exp(l[0]);
   for (int s = 0; s < kNumBodySegments; ++s) result.proportions.factor[static_cast<size_t>(s)] = std::exp(l[1 + s]);
-  (void)D;
   return result;
 }
 

@@ -232,10 +232,9 @@ class Engine {
   /// sigma^2 (Savitzky–Golay): 0.26 sigma^2 for k = 4.
   void pool_observations() {
     const int h = step_;
-    const auto keys = obs_.keypoints();
     for (int f : tracked_) {
       FrameObservations pooled;
-      for (size_t c = 0; c < keys.size(); ++c) {
+      for (size_t c = 0; c < column_joint_.size(); ++c) {
         if (column_joint_[c] < 0) continue;
         const int col = static_cast<int>(c);
         Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
@@ -797,7 +796,7 @@ TrackResult track(const TrackingPrior& prior, const ObservationSequence& observa
   Engine calibration(prior, observations, first);
   // The calibration pass reports its frames too (a long run shows progress, and a callback
   // that throws, e.g. on Ctrl-C in Python, stops it).
-  const TrackResult r1 = calibration.run(progress);
+  calibration.run(progress);
   const double sigma = auto_sigma ? clamp_sigma(residual_noise_px(calibration.normalised_residuals())) : options.sigma_e;
   BodyProportions proportions;
   std::array<bool, kNumBodySegments> estimated{};
@@ -820,7 +819,7 @@ TrackResult track(const TrackingPrior& prior, const ObservationSequence& observa
           prior.layout->with_skeleton(apply_proportions(prior.skeleton(), proportions)));
     }
   }
-  if (options.estimate_style && prior.pose && options.mode == TrackMode::Full) {
+  if (style) {
     const Eigen::VectorXd offset = calibration.mean_pose_offset();
     if (offset.size() == prior.pose_dim()) {
       const gp::PosePrior& p = *prior.pose;
@@ -844,7 +843,6 @@ TrackResult track(const TrackingPrior& prior, const ObservationSequence& observa
   r.style_offset = style_offset;
   r.calibration_seconds = calibration_seconds;
   r.seconds += calibration_seconds;
-  (void)r1;
   return r;
 }
 
