@@ -28,7 +28,7 @@ $P synth --mocap "$D/07_11.amc" --joints thesis9 --noise-px 2 --occlude 30:60 --
 echo "== 4. track it"
 $P track --prior "$O/walk.model" --obs "$O/obs.json" --sigma-e 2 --out "$O/tracked.bvh" --report "$O/report.json" \
   --latent-csv "$O/tracked_latent.csv"
-$P track --prior none --skeleton "$D/07_01.amc" --obs "$O/obs.json" --sigma-e 2 --out "$O/baseline.bvh" --quiet
+$P track --prior none --skeleton "$D/07_01.amc" --obs "$O/obs.json" --sigma-e 2 --out "$O/baseline.bvh" --no-view --quiet
 echo "== 5. errors (mm, px, rad) against the truth"
 $P eval --truth "$O/truth.bvh" --result "$O/tracked.bvh" --obs "$O/obs.json" --csv "$O/errors.csv" \
   --plot "$O/errors.png" --overlay "$O/overlay.png" --json > "$O/metrics.json"

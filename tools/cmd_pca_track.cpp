@@ -36,9 +36,14 @@ void track_pca_motion(const TrackArgs& a) {
   });
   save_motion(a.out, r.motion);
   if (!a.report.empty()) write_file_atomic(a.report, pca::pca_track_report_json(r, o) + "\n");
+  ViewerInput view;
+  view.motions.push_back({std::filesystem::path(a.out).filename().string(), r.motion, ""});
+  view.observations = obs;
+  view.title = "priortrack: " + view.motions.front().label + " (pca-motion prior)";
+  const std::string page = write_track_view(a, view);
   std::cout << "tracked " << r.frames.size() << " frames with pca-motion (window " << o.window << "): " << r.fps() << " fps, "
             << r.mean_iterations() << " iterations/frame, " << 1000 * r.seconds_per_frame() << " ms/frame, cost/frame "
-            << r.mean_cost() << ", failed " << r.failed_frames << "\nwrote " << a.out << "\n";
+            << r.mean_cost() << ", failed " << r.failed_frames << "\nwrote " << a.out << (page.empty() ? "" : " and " + page) << "\n";
 }
 
 }  // namespace priortrack::cli

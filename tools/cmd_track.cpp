@@ -1,7 +1,8 @@
-// priortrack track --prior MODEL|none [--skeleton SKEL] --obs OBS.json --out RESULT.bvh [--sigma-e px|auto]
+// priortrack track --prior MODEL|none [--skeleton SKEL] --obs OBS.json [--obs OBS2.json ...] --out RESULT.bvh [--sigma-e px|auto]
 //   [--fixed-proportions]
 //   [--window n] [--mode full|mean-pose] [--robust none|huber|cauchy] [--init-motion FILE]
-//   [--report REPORT.json] — sliding-window MAP tracking (thesis ch. 5.2, 6.2).
+//   [--report REPORT.json] [--view VIEW.html | --no-view] — sliding-window MAP tracking (thesis ch. 5.2, 6.2).
+//   Writes a 3D viewer page beside the BVH (RESULT.view.html) unless told otherwise.
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -16,6 +17,7 @@
 #include "priortrack/track/prior_file.h"
 #include "priortrack/track/multi_prior.h"
 #include "priortrack/track/tracker.h"
+#include "priortrack/track/viewer.h"
 
 namespace priortrack::cli {
 namespace {
@@ -23,6 +25,7 @@ namespace {
 struct TrackCliOptions {
   TrackArgs args;
   std::vector<std::string> priors;
+  std::vector<std::string> obs;  ///< --obs, one per camera
   int segment_frames = 30;
   double switch_margin = 0.1;
   bool fixed_style = false;
@@ -33,9 +36,26 @@ struct TrackCliOptions {
   bool quiet = false;
 };
 
+}  // namespace
+
+std::string write_track_view(const TrackArgs& a, const ViewerInput& input) {
+  if (a.no_view) return "";
+  if (!viewer_available()) {
+    progress("note: no viewer page (this build has no three.js: run npm ci in viewer/ and rebuild)");
+    return "";
+  }
+  const std::filesystem::path path = a.view.empty() ? track_view_path(a.out) : std::filesystem::path(a.view);
+  write_viewer_html(path, input);
+  return path.string();
+}
+
+namespace {
+
 void run_track(TrackCliOptions& o) {
   TrackArgs& a = o.args;
   a.prior = o.priors.front();
+  a.obs = o.obs.front();
+  const bool multi_view = o.obs.size() > 1;
   BvhReadOptions bvh;
   bvh.length_unit_mm = a.bvh_unit_mm;
   TrackingPrior prior;
@@ -47,12 +67,15 @@ void run_track(TrackCliOptions& o) {
   } else {
     const std::string type = gp::model_file_type(a.prior);
     if (type == "pca-motion") {
+      if (multi_view) throw InvalidArgument("track: a pca-motion prior tracks one view; give one --obs");
       track_pca_motion(a);
       return;
     }
     prior = load_tracking_prior(a.prior);
   }
-  const ObservationSequence obs = read_observations(a.obs);
+  std::vector<ObservationSequence> views;
+  for (const std::string& file : o.obs) views.push_back(read_observations(file));
+  const ObservationSequence& obs = views.front();
   TrackerOptions t;
   t.sigma_e = a.sigma_e;
   t.estimate_proportions = !a.fixed_proportions;
@@ -72,6 +95,7 @@ void run_track(TrackCliOptions& o) {
     t.initial_motion = init;
   }
   if (o.priors.size() > 1) {
+    if (multi_view) throw InvalidArgument("track: several priors track one view; give one --obs (or one --prior)");
     std::vector<TrackingPrior> priors{prior};
     std::vector<std::string> names{std::filesystem::path(o.priors[0]).stem().string()};
     for (size_t i = 1; i < o.priors.size(); ++i) {
@@ -89,21 +113,25 @@ void run_track(TrackCliOptions& o) {
     const MultiPriorResult mr = track_multi(priors, obs, t, mo);
     save_motion(a.out, mr.result.motion);
     if (!a.report.empty()) write_file_atomic(a.report, multi_track_report_json(mr, priors, names, t));
+    const std::string view =
+        write_track_view(a, track_viewer_input(mr.result, priors[static_cast<size_t>(mr.segments.empty() ? 0 : mr.segments.front().model)],
+                                               obs, std::filesystem::path(a.out).filename().string()));
     std::ostringstream sum;
     sum << "tracked " << mr.result.frames.size() << " frames in " << std::setprecision(3) << mr.result.seconds << " s;";
     for (const MultiPriorSegment& s : mr.segments) sum << " [" << s.start << "," << s.end << "):" << names[static_cast<size_t>(s.model)];
-    sum << "; wrote " << a.out;
+    sum << "; wrote " << a.out << (view.empty() ? "" : " and " + view);
     progress(sum.str());
     return;
   }
   if (!o.quiet)
-    progress("tracking " + std::to_string(obs.num_frames()) + " frames with the " + prior.model_type + " prior (" +
+    progress("tracking " + std::to_string(obs.num_frames()) + " frames" +
+             (multi_view ? " of " + std::to_string(views.size()) + " views" : std::string()) + " with the " + prior.model_type + " prior (" +
              std::to_string(prior.pose_dim()) + "-D pose" +
              (prior.latent_dim() ? ", " + std::to_string(prior.latent_dim()) + "-D latent" : std::string()) + "), sigma_e " +
              (a.sigma_e > 0 ? std::to_string(a.sigma_e) + " px" : std::string("automatic")) +
              (a.fixed_proportions ? ", fixed proportions" : ", proportions estimated") + ", window " + std::to_string(a.window));
   const auto every = std::max(1, obs.num_frames() / 10);
-  const TrackResult r = track(prior, obs, t, [&](int f, int n, const FrameReport& rep) {
+  const TrackResult r = track(prior, views, t, [&](int f, int n, const FrameReport& rep) {
     if (o.quiet || (f % every != 0 && !rep.failed)) return;
     std::ostringstream line;
     line << "  frame " << f << "/" << n << ": cost " << std::setprecision(4) << rep.cost << ", reprojection "
@@ -112,6 +140,7 @@ void run_track(TrackCliOptions& o) {
   });
   save_motion(a.out, r.motion);
   if (!a.report.empty()) write_file_atomic(a.report, track_report_json(r, prior, t));
+  const std::string view = write_track_view(a, track_viewer_input(r, prior, obs, std::filesystem::path(a.out).filename().string()));
   if (!o.latent_csv.empty() && r.latent.size() > 0) {
     write_file_atomic(o.latent_csv, [&](std::ostream& out) {
       out << "frame";
@@ -129,7 +158,7 @@ void run_track(TrackCliOptions& o) {
       << " frames/s, " << r.mean_iterations() << " iterations/frame, " << r.failed_frames << " failed); sigma_e "
       << r.sigma_e << " px";
   if (!a.fixed_proportions) sum << ", body scale " << r.proportions.scale;
-  sum << "; wrote " << a.out;
+  sum << "; wrote " << a.out << (view.empty() ? "" : " and " + view);
   progress(sum.str());
 }
 
@@ -145,7 +174,10 @@ void add_track(CLI::App& app) {
   sub->add_option("--switch-margin", o->switch_margin, "several priors: relative improvement needed to switch models")
       ->check(CLI::Range(0.0, 0.99));
   sub->add_option("--skeleton", a.skeleton, "body for --prior none (.asf, .bvh, or a motion whose first frame starts it)");
-  sub->add_option("--obs", a.obs, "observation JSON (docs/observation_format.md)")->required();
+  sub->add_option("--obs", o->obs,
+                  "observation JSON (docs/observation_format.md); repeat it for several calibrated cameras tracked together "
+                  "(each file's camera, one world frame; same frames and rate)")
+      ->required();
   sub->add_option("--out", a.out, "tracked motion (.bvh)")->required();
   sub->add_option_function<std::string>(
          "--sigma-e",
@@ -178,6 +210,8 @@ void add_track(CLI::App& app) {
   sub->add_option("--robust", a.robust, "none (default), huber or cauchy loss on the 2D residuals")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   sub->add_option("--report", a.report, "REPORT.json: fps, seconds, frames, failed_frames, per-frame figures");
+  sub->add_option("--view", a.view, "3D viewer page of the result (default: beside the BVH, RESULT.view.html)");
+  sub->add_flag("--no-view", a.no_view, "write no viewer page");
   sub->add_option("--init-motion", o->init_motion, "start from this motion's first frames instead of the automatic initialisation");
   sub->add_option("--latent-csv", o->latent_csv, "write the tracked latent trajectory");
   sub->add_option("--alternations", o->alternations, "latent/all alternations of Algorithm 1 per frame");

@@ -1,9 +1,11 @@
 // priortrack track-video --video V.mp4|FRAMES/ [--frames S:E] [--person X,Y | --person-box X,Y,W,H]
 //   [--camera CAM.json|CALIB.toml|CALIB.yml [--camera-name NAME]] [--detector movenet|points --points CLICKS.json]
 //   --prior MODEL|none [--skeleton SKEL] --out OUT.bvh [--report REPORT.json] [--keypoints-out OBS.json]
-//   [--projections-out PROJ.json] [--overlay-out OVERLAY.mp4] — a video in, a 3D motion out
-//   (video/track_video.h).
+//   [--projections-out PROJ.json] [--overlay-out OVERLAY.mp4] [--view VIEW.html | --no-view] — a video
+//   in, a 3D motion out (video/track_video.h), and a 3D viewer page beside it (OUT.view.html).
+#include <cctype>
 #include <csignal>
+#include <nlohmann/json.hpp>
 #include <iomanip>
 #include <sstream>
 
@@ -15,24 +17,79 @@
 #include "priortrack/io/convert.h"
 #include "priortrack/track/prior_file.h"
 #include "priortrack/video/track_video.h"
+#include "model_commands.h"
 
 namespace priortrack::cli {
 namespace {
 
 struct TrackVideoCli {
-  std::string video, frames, person, person_box, camera, camera_name, detector = "movenet", points, movenet_model = "thunder";
+  std::vector<std::string> videos, camera_names;
+  std::string frames, person, person_box, camera, detector = "movenet", points, movenet_model = "thunder";
   std::string prior, skeleton, asf, out, report, keypoints_out, projections_out, overlay_out, overlay_png, resize;
   double sigma_e = 0.0, folder_fps = 30.0, min_confidence = 0.3;
   int window = 0;
   bool quiet = false;
+  TrackArgs view;  ///< --view / --no-view (only these fields are used)
 };
+
+/// `path` with the camera's name before the extension: out.json -> out.cam_01.json.
+std::string per_view_path(const std::string& path, const std::string& camera) {
+  if (path.empty()) return path;
+  std::filesystem::path p(path);
+  std::string tag;
+  for (char ch : camera) tag += std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' ? ch : '_';
+  return (p.parent_path() / (p.stem().string() + "." + tag + p.extension().string())).string();
+}
+
+/// Several calibrated videos tracked together: one BVH; the per-view outputs carry the camera's
+/// name (OUT.CAMERA.json); the report holds every view's figures.
+void run_several_videos(const TrackVideoCli& c, const video::VideoTrackOptions& common, const TrackingPrior& prior,
+                        const TrackerOptions& t, const video::VideoProgress& report_progress) {
+  const std::vector<CalibratedCamera> cameras = read_calibration(c.camera);
+  std::vector<video::VideoTrackOptions> views;
+  for (size_t i = 0; i < c.videos.size(); ++i) {
+    video::VideoTrackOptions o = common;
+    o.video = c.videos[i];
+    o.camera = c.camera_names.empty() ? video::camera_for_video(cameras, o.video, c.camera)
+                                      : read_calibrated_camera(c.camera, c.camera_names[i]);
+    for (size_t j = 0; j < i; ++j)
+      if (views[j].camera->name == o.camera->name)
+        throw InvalidArgument("'" + c.videos[i] + "' and '" + c.videos[j] + "' both map to camera '" + o.camera->name + "' of '" +
+                              c.camera + "'");
+    views.push_back(std::move(o));
+  }
+  const std::vector<video::VideoTrackResult> rs = video::track_videos(prior, views, t, report_progress);
+  nlohmann::json report;
+  report["views"] = nlohmann::json::array();
+  for (size_t i = 0; i < rs.size(); ++i) {
+    const std::string cam = rs[i].camera.name;
+    if (!c.overlay_out.empty() || !c.overlay_png.empty())
+      video::write_overlay_video(per_view_path(c.overlay_out, cam), rs[i], views[i], per_view_path(c.overlay_png, cam));
+    if (!c.keypoints_out.empty()) write_observations(per_view_path(c.keypoints_out, cam), rs[i].keypoints);
+    if (!c.projections_out.empty()) write_observations(per_view_path(c.projections_out, cam), rs[i].projections);
+    report["views"].push_back(nlohmann::json::parse(video::video_report_json(rs[i], prior, t, views[i])));
+  }
+  report["tracker"] = nlohmann::json::parse(track_report_json(rs.front().track, prior, t));
+  if (!c.report.empty()) write_file_atomic(c.report, report.dump(2) + "\n");
+  save_motion(c.out, rs.front().track.motion);
+  TrackArgs view_args = c.view;
+  view_args.out = c.out;
+  const std::string view = write_track_view(view_args, track_viewer_input(rs.front().track, prior, rs.front().keypoints,
+                                                                          std::filesystem::path(c.out).filename().string()));
+  std::ostringstream sum;
+  sum << std::setprecision(3) << "tracked " << rs.front().frames << " frames of " << rs.size() << " videos together;";
+  for (const video::VideoTrackResult& r : rs) sum << " " << r.camera.name << ": reprojection " << r.mean_reprojection_px << " px;";
+  sum << " wrote " << c.out << (view.empty() ? "" : " and " + view);
+  if (!c.quiet) progress(sum.str());
+}
 
 void run_track_video(const TrackVideoCli& c) {
   // A crashed detector process must surface as an error, not kill us by SIGPIPE.
   std::signal(SIGPIPE, SIG_IGN);
   video::VideoTrackOptions o;
-  o.video = c.video;
+  o.video = c.videos.front();
   o.folder_fps = c.folder_fps;
+  const bool several = c.videos.size() > 1;
   if (!c.frames.empty()) {
     int s = 0, e = 0;
     char tail = 0;
@@ -44,8 +101,13 @@ void run_track_video(const TrackVideoCli& c) {
   if (!c.person.empty() && !c.person_box.empty()) throw InvalidArgument("give --person or --person-box, not both");
   if (!c.person.empty()) o.person = parse_person_point(c.person, "--person");
   if (!c.person_box.empty()) o.person = parse_person_box(c.person_box, "--person-box");
-  if (!c.camera.empty()) o.camera = read_calibrated_camera(c.camera, c.camera_name);
-  else if (!c.camera_name.empty()) throw InvalidArgument("--camera-name needs --camera CALIB");
+  if (c.camera.empty() && !c.camera_names.empty()) throw InvalidArgument("--camera-name needs --camera CALIB");
+  if (several && c.camera.empty())
+    throw InvalidArgument("several --video need their calibration: --camera CALIB.toml (cameras matched by name)");
+  if (!c.camera_names.empty() && c.camera_names.size() != c.videos.size())
+    throw InvalidArgument("--camera-name: give one per --video (" + std::to_string(c.videos.size()) + "), found " +
+                          std::to_string(c.camera_names.size()));
+  if (!c.camera.empty() && !several) o.camera = read_calibrated_camera(c.camera, c.camera_names.empty() ? "" : c.camera_names[0]);
   o.detector = c.detector;
   o.points = c.points;
   o.movenet.model = c.movenet_model;
@@ -77,37 +139,57 @@ void run_track_video(const TrackVideoCli& c) {
   if (c.window > 0) t.window = c.window;
 
   int last_percent = -1;
-  const video::VideoTrackResult r = video::track_video(prior, o, t, [&](const std::string& stage, int done, int total) {
+  const video::VideoProgress report_progress = [&](const std::string& stage, int done, int total) {
     if (c.quiet) return;
     const int percent = total > 0 ? 100 * done / total : -1;
-    if (stage == "detect" && (done == 1 || (total > 0 && percent / 10 != last_percent / 10) || (total <= 0 && done % 50 == 0))) {
-      progress("  detect: frame " + std::to_string(done) + (total > 0 ? "/" + std::to_string(total) : std::string()));
+    if (stage.rfind("detect", 0) == 0 &&
+        (done == 1 || (total > 0 && percent / 10 != last_percent / 10) || (total <= 0 && done % 50 == 0))) {
+      progress("  " + stage + ": frame " + std::to_string(done) + (total > 0 ? "/" + std::to_string(total) : std::string()));
       last_percent = percent;
     }
     if (stage == "track" && total > 0 && (done == total || done % std::max(1, total / 5) == 0))
       progress("  track: frame " + std::to_string(done) + "/" + std::to_string(total));
-  });
+  };
+  if (several) {
+    run_several_videos(c, o, prior, t, report_progress);
+    return;
+  }
+  const video::VideoTrackResult r = video::track_video(prior, o, t, report_progress);
   video::write_overlay_video(c.overlay_out, r, o, c.overlay_png);
   if (!c.keypoints_out.empty()) write_observations(c.keypoints_out, r.keypoints);
   if (!c.projections_out.empty()) write_observations(c.projections_out, r.projections);
   if (!c.report.empty()) write_file_atomic(c.report, video::video_report_json(r, prior, t, o));
   save_motion(c.out, r.track.motion);
+  TrackArgs view_args = c.view;
+  view_args.out = c.out;
+  // The video is the camera view's background when its frames are the tracked ones (a file, from
+  // frame 0, not resized); otherwise the page shows the detections alone.
+  const bool video_matches = std::filesystem::is_regular_file(c.videos.front()) && c.resize.empty() &&
+                             (c.frames.empty() || c.frames.rfind("0:", 0) == 0);
+  const std::string view = write_track_view(
+      view_args, track_viewer_input(r.track, prior, r.keypoints, std::filesystem::path(c.out).filename().string(),
+                                    video_matches ? c.videos.front() : std::string()));
   std::ostringstream sum;
-  sum << std::setprecision(3) << "tracked " << r.frames << " frames of " << c.video << " at " << r.fps << " frames/s end to end (detector "
+  sum << std::setprecision(3) << "tracked " << r.frames << " frames of " << c.videos.front() << " at " << r.fps << " frames/s end to end (detector "
       << r.detector_fps << " frames/s), person missing in " << r.person_missing_frames << " frames, " << r.track.failed_frames
-      << " failed, reprojection " << r.mean_reprojection_px << " px; wrote " << c.out;
+      << " failed, reprojection " << r.mean_reprojection_px << " px; wrote " << c.out << (view.empty() ? "" : " and " + view);
   if (!c.quiet) progress(sum.str());
 }
 
 void add_track_video(CLI::App& app) {
   auto c = std::make_shared<TrackVideoCli>();
   auto* sub = app.add_subcommand("track-video", "Track 3D motion from a video: 2D pose detection (MoveNet) or clicked points, then the prior-based tracker");
-  sub->add_option("--video", c->video, "video file (anything OpenCV decodes) or a folder of images")->required();
+  sub->add_option("--video", c->videos,
+                  "video file (anything OpenCV decodes) or a folder of images; repeat it for several synchronised "
+                  "calibrated views tracked together (cameras of --camera matched by name, e.g. cam01.mp4 <-> cam_01)")
+      ->required();
   sub->add_option("--frames", c->frames, "START:END frames of the video to process (END exclusive; default all)");
   sub->add_option("--person", c->person, "X,Y: the person under this pixel of the first processed frame");
   sub->add_option("--person-box", c->person_box, "X,Y,W,H: the person in this box of the first processed frame (default: the largest)");
   sub->add_option("--camera", c->camera, "camera JSON, Pose2Sim/AniPose TOML or OpenCV YAML (default: guessed from the image size, 65 deg diagonal)");
-  sub->add_option("--camera-name", c->camera_name, "camera of a multi-camera calibration (default: the first)");
+  sub->add_option("--camera-name", c->camera_names,
+                  "camera of a multi-camera calibration (default: the first; several videos: matched by name); repeat "
+                  "it, one per --video in order");
   sub->add_option("--detector", c->detector, "movenet (default) or points (clicked points followed by Lucas-Kanade)")
       ->check(CLI::IsMember({"movenet", "points"}));
   sub->add_option("--movenet-model", c->movenet_model, "thunder (default, accurate) or lightning (faster)")
@@ -127,6 +209,8 @@ void add_track_video(CLI::App& app) {
   sub->add_option("--projections-out", c->projections_out, "the tracked joints projected (observation JSON, joint set common)");
   sub->add_option("--overlay-out", c->overlay_out, "video of the frames with detections (yellow) and tracked skeleton (red)");
   sub->add_option("--overlay-png", c->overlay_png, "PNG of the overlay's middle frame");
+  sub->add_option("--view", c->view.view, "3D viewer page of the result (default: beside the BVH, OUT.view.html)");
+  sub->add_flag("--no-view", c->view.no_view, "write no viewer page");
   sub->add_flag("--quiet", c->quiet, "no progress output");
   sub->callback([c] { run_track_video(*c); });
 }

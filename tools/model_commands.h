@@ -6,6 +6,8 @@
 // tools/cmd_pca_*.cpp; cmd_track.cpp dispatches pca-motion models to track_pca_motion().
 #pragma once
 
+#include "priortrack/track/viewer.h"
+
 #include <string>
 #include <vector>
 
@@ -62,7 +64,14 @@ struct TrackArgs {
   int window = 3;
   double bvh_unit_mm = 0.0;
   bool fixed_proportions = false;
+  std::string view;      ///< viewer page; empty: beside the BVH (track_view_path)
+  bool no_view = false;  ///< --no-view
 };
+
+/// Writes the viewer page of a tracking run (track/viewer.h) where `args` says, unless
+/// --no-view; a build without three.js prints a note and goes on. Returns the path written
+/// ("" when none).
+std::string write_track_view(const TrackArgs& args, const ViewerInput& input);
 
 /// PCA motion model entry points (tools/cmd_pca_*.cpp).
 void learn_pca_motion(const LearnArgs& args);

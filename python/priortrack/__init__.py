@@ -55,14 +55,20 @@ def _as_motion(m: MotionLike) -> Motion:
     return m if isinstance(m, Motion) else load_motion(_os.fspath(m))
 
 
-def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param: str = "expmap",
+def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param: Optional[str] = None,
           subsample: int = 1, iters: int = 1000, init: str = "pca", optimizer: str = "scg",
           active_set: int = 0, replicate_first: bool = False, cycles_only: bool = False,
           names: Optional[Sequence[str]] = None,
-          progress: Optional[Callable[[int, float, float], None]] = None) -> Prior:
-    """Learns a GP prior as ``priortrack learn`` does from motion files.
+          progress: Optional[Callable[[int, float, float], None]] = None,
+          samples: int = 33, variance: float = 0.9, dims: int = 0) -> Prior:
+    """Learns a prior as ``priortrack learn`` does from motion files.
 
-    model: "sgplvm" (ch. 5.1), "gpdm" or "bgpdm" (Balanced GPDM, eq. 6.13).
+    model: "sgplvm" (ch. 5.1), "gpdm" or "bgpdm" (Balanced GPDM, eq. 6.13), or "pca-motion"
+    (the PCA motion model of ch. 4.1: every gait cycle, or each whole motion when none has a
+    cycle, resampled to ``samples`` poses; ``dims`` eigen-motions, 0 = the fewest that keep
+    ``variance`` of the database, eq. 4.5; param defaults to "euler", the thesis's joint
+    angles, and latent_dim, subsample, iters, init, optimizer, active_set, replicate_first,
+    cycles_only do not apply). For the GP models param defaults to "expmap".
     motions: Motion objects (or paths, loaded with load_motion), one training sequence each
     (with cycles_only: each run of complete gait cycles). Every motion's root is canonicalised,
     motions on another skeleton with the same joint names are transferred onto the first one's,
@@ -77,16 +83,21 @@ def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param:
     """
     ms = [_as_motion(m) for m in motions]
     given = list(names) if names is not None else [m.source for m in ms]
+    if param is None:
+        param = "euler" if model == "pca-motion" else "expmap"
     return _priortrack._learn(model, ms, given, latent_dim, param, subsample, iters, init, optimizer,
-                              active_set, replicate_first, cycles_only, progress)
+                              active_set, replicate_first, cycles_only, samples, variance, dims, progress)
 
 
 def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str]"],
           progress: Optional[Callable[[int, int], None]] = None, **options) -> TrackResult:
-    """Tracks 3D motion from 2D joint observations with a learned prior (thesis ch. 5.2, 6.2).
+    """Tracks 3D motion from 2D joint observations with a learned prior (thesis ch. 5.2, 6.2;
+    a pca-motion prior: ch. 4.2, as ``priortrack track`` with such a model).
 
     observations: an Observations object or the path of an observation JSON file.
-    options: TrackerOptions fields (track/tracker.h): sigma_e (px, default 10), window (tau + 1,
+    options: TrackerOptions fields (track/tracker.h; for pca-motion the PcaTrackerOptions fields
+    sigma_e, window, mode, robust, robust_scale_px, sigma_z, sigma_o, max_iterations,
+    initial_motion): sigma_e (px, default automatic), window (tau + 1,
     default 3), mode ("full" / "mean-pose"), robust ("none" / "huber" / "cauchy"),
     robust_scale_px, dynamics_lambda, dynamics_step_ratio, sigma_z, sigma_o, sigma_y,
     alternations, max_solver_iterations, function_tolerance, joint_limits, frame_step,

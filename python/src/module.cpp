@@ -37,6 +37,9 @@
 #include "priortrack/io/motion_file.h"
 #include "priortrack/io/training_set.h"
 #include "priortrack/motion/normalize.h"
+#include "priortrack/pca/motion_pca.h"
+#include "priortrack/pca/motion_sources.h"
+#include "priortrack/pca/pca_tracker.h"
 #include "priortrack/track/evaluation.h"
 #include "priortrack/track/observations.h"
 #include "priortrack/track/prior_file.h"
@@ -199,20 +202,31 @@ ObservationSequence make_observations(const Array& points, const std::vector<std
 
 // ---- priors ----------------------------------------------------------------------------------
 
-/// A learned GP prior: the model, its training context and the tracker's view of it.
+/// A learned prior: a GP model (sgplvm, gpdm, bgpdm) with its training context and the
+/// tracker's view of it, or a PCA motion model (pca-motion, thesis ch. 4.1).
 struct Prior {
   std::string type;
   std::shared_ptr<const gp::Gpdm> gpdm;
   std::shared_ptr<const gp::Sgplvm> sgplvm;
+  std::shared_ptr<const pca::MotionPca> pca;  ///< pca-motion: latent = coefficients of the training motion vectors
   ModelContext context;
   std::shared_ptr<const TrackingPrior> tracking;  ///< empty for models without a pose layout
   gp::LearnSummary summary;                       ///< learning summary (learn() only)
 
-  const Eigen::MatrixXd& latent() const { return gpdm ? gpdm->latent_positions() : sgplvm->latent_positions(); }
-  std::vector<int> sequence_lengths() const { return gpdm ? gpdm->sequence_lengths() : sgplvm->sequence_lengths(); }
+  const Eigen::MatrixXd& latent() const {
+    return pca ? pca->training_coefficients() : gpdm ? gpdm->latent_positions() : sgplvm->latent_positions();
+  }
+  std::vector<int> sequence_lengths() const {
+    if (pca) return std::vector<int>(static_cast<size_t>(pca->training_coefficients().rows()), 1);  // one vector per motion
+    return gpdm ? gpdm->sequence_lengths() : sgplvm->sequence_lengths();
+  }
   int latent_dim() const { return static_cast<int>(latent().cols()); }
-  int pose_dim() const { return gpdm ? gpdm->pose_dim() : sgplvm->pose_dim(); }
+  int pose_dim() const { return pca ? pca->pose_size() : gpdm ? gpdm->pose_dim() : sgplvm->pose_dim(); }
   void save(const std::filesystem::path& path) const {
+    if (pca) {
+      pca::write_motion_pca(path, *pca);
+      return;
+    }
     const gp::ModelMetadata meta{model_context_layout_json(context), model_context_skeleton_json(context)};
     if (gpdm)
       gpdm->save(path, meta);
@@ -227,7 +241,7 @@ struct Prior {
 };
 
 void attach_tracking(Prior& p) {
-  if (!p.context.layout) return;
+  if (p.pca || !p.context.layout) return;
   p.tracking = std::make_shared<const TrackingPrior>(p.gpdm ? make_tracking_prior(p.context, *p.gpdm)
                                                             : make_tracking_prior(p.context, *p.sgplvm));
 }
@@ -240,8 +254,14 @@ Prior load_prior(const std::filesystem::path& path) {
     p.gpdm = std::make_shared<const gp::Gpdm>(gp::Gpdm::load(path, &meta));
   else if (p.type == "sgplvm")
     p.sgplvm = std::make_shared<const gp::Sgplvm>(gp::Sgplvm::load(path, &meta));
-  else
-    throw ParseError(path.string(), 0, "a GP prior model (sgplvm, gpdm or bgpdm)", "model type '" + p.type + "'");
+  else if (p.type == pca::kPcaModelType) {
+    p.pca = std::make_shared<const pca::MotionPca>(pca::read_motion_pca(path));
+    p.context.fps = p.pca->frame_time() > 0 ? 1.0 / p.pca->frame_time() : 0.0;
+    for (const pca::MotionVectorInfo& info : p.pca->training_info())
+      if (p.context.training_files.empty() || p.context.training_files.back() != info.source) p.context.training_files.push_back(info.source);
+    return p;
+  } else
+    throw ParseError(path.string(), 0, "a prior model (sgplvm, gpdm, bgpdm or pca-motion)", "model type '" + p.type + "'");
   p.context = decode_model_context(meta.layout, meta.skeleton, path.string());
   attach_tracking(p);
   return p;
@@ -277,6 +297,10 @@ Prior prior_from_bytes(const py::bytes& data) {
 
 struct LearnArguments {
   std::string model;
+  // pca-motion (thesis ch. 4.1): M poses per motion vector, d from the variance target or given
+  int samples = 33;
+  double variance = 0.9;
+  int dims = 0;
   int latent_dim = 3;
   std::string param = "expmap";
   int subsample = 1;
@@ -290,10 +314,50 @@ struct LearnArguments {
 
 /// As `priortrack learn` from motion files (tools/cmd_learn.cpp): training set, encoding,
 /// learning, and the model context with the same "extra" entries.
+/// As `priortrack learn --model pca-motion` (tools/cmd_pca_learn.cpp): motion vectors of the
+/// gait cycles (or of each whole motion when none has a cycle), PCA.
+Prior learn_pca_prior(const std::vector<Motion>& motions, const std::vector<std::string>& names, const LearnArguments& a) {
+  if (motions.empty()) throw InvalidArgument("learn: expected motions, found none");
+  if (a.samples < 2) throw InvalidArgument("learn: samples must be >= 2, found " + std::to_string(a.samples));
+  if (!(a.variance > 0 && a.variance <= 1)) throw InvalidArgument("learn: variance must be in (0, 1], found " + std::to_string(a.variance));
+  if (a.dims < 0) throw InvalidArgument("learn: dims must be >= 0 (0: from the variance), found " + std::to_string(a.dims));
+  pca::MotionDatabaseOptions dbo;
+  dbo.samples = a.samples;
+  dbo.parameterization = parse_parameterization(a.param);
+  pca::MotionPcaOptions po;
+  po.variance = a.variance;
+  po.dims = a.dims;
+  Prior p;
+  p.type = pca::kPcaModelType;
+  {
+    py::gil_scoped_release release;
+    const pca::MotionDatabase db = pca::database_from_sources(pca::motion_sources_from_motions(motions, names), dbo);
+    p.pca = std::make_shared<const pca::MotionPca>(pca::MotionPca::learn(db, po));
+  }
+  p.context.fps = p.pca->frame_time() > 0 ? 1.0 / p.pca->frame_time() : 0.0;
+  for (size_t i = 0; i < motions.size(); ++i)
+    p.context.training_files.push_back(i < names.size() && !names[i].empty() ? names[i] : motions[i].source);
+  nlohmann::json extra;
+  extra["model"] = p.type;
+  extra["param"] = a.param;
+  extra["samples"] = a.samples;
+  extra["variance"] = a.variance;
+  extra["dims"] = p.pca->dims();
+  extra["kind"] = std::string(pca::motion_kind_name(p.pca->kind()));
+  extra["vectors"] = p.pca->training_coefficients().rows();
+  const Eigen::VectorXd q = p.pca->q_curve();
+  extra["q_of_d"] = std::vector<double>(q.data(), q.data() + q.size());
+  p.context.extra_json = extra.dump();
+  p.summary.converged = true;  // closed form
+  p.summary.message = "PCA (closed form)";
+  return p;
+}
+
 Prior learn_prior(const std::vector<Motion>& motions, const std::vector<std::string>& names, const LearnArguments& a,
                   const std::function<void(int, double, double)>& progress) {
+  if (a.model == pca::kPcaModelType) return learn_pca_prior(motions, names, a);
   if (a.model != "sgplvm" && a.model != "gpdm" && a.model != "bgpdm")
-    throw InvalidArgument("learn: model must be sgplvm, gpdm or bgpdm, found '" + a.model + "'");
+    throw InvalidArgument("learn: model must be sgplvm, gpdm, bgpdm or pca-motion, found '" + a.model + "'");
   if (a.latent_dim < 1) throw InvalidArgument("learn: latent_dim must be >= 1, found " + std::to_string(a.latent_dim));
   if (a.iters < 1) throw InvalidArgument("learn: iters must be >= 1, found " + std::to_string(a.iters));
   if (a.active_set < 0) throw InvalidArgument("learn: active_set must be >= 0, found " + std::to_string(a.active_set));
@@ -420,6 +484,57 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
   std::string error;
   if (!t.IsValid(&error)) throw InvalidArgument("track: " + error);
   return t;
+}
+
+/// PcaTrackerOptions from the keyword options that mean the same for the PCA tracker.
+pca::PcaTrackerOptions pca_tracker_options(const py::kwargs& kw) {
+  pca::PcaTrackerOptions o;
+  for (const auto& item : kw) {
+    const std::string key = py::str(item.first);
+    const py::handle v = item.second;
+    if (key == "sigma_e") o.sigma_e = v.cast<double>();
+    else if (key == "window") o.window = v.cast<int>();
+    else if (key == "mode") {
+      const std::string m = v.cast<std::string>();
+      if (m != "full" && m != "mean-pose" && m != "mean_pose")
+        throw InvalidArgument("track: mode must be 'full' or 'mean-pose', found '" + m + "'");
+      o.fix_coefficients = m != "full";
+    } else if (key == "robust") {
+      const std::string r = v.cast<std::string>();
+      if (r != "none" && r != "huber" && r != "cauchy")
+        throw InvalidArgument("track: robust must be 'none', 'huber' or 'cauchy', found '" + r + "'");
+      o.robust = r == "huber" ? RobustLoss::Huber : r == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
+    } else if (key == "robust_scale_px") o.robust_scale_px = v.cast<double>();
+    else if (key == "sigma_z") o.sigma_z = v.cast<double>();
+    else if (key == "sigma_o") o.sigma_o = v.cast<double>();
+    else if (key == "max_iterations" || key == "max_solver_iterations") o.max_iterations = v.cast<int>();
+    else if (key == "initial_motion") {
+      if (!v.is_none()) o.initial_motion = v.cast<Motion>();
+    } else
+      throw py::type_error("track: unknown option '" + key +
+                           "' for a pca-motion prior (PcaTrackerOptions fields: sigma_e, window, mode, robust, "
+                           "robust_scale_px, sigma_z, sigma_o, max_iterations, initial_motion)");
+  }
+  std::string error;
+  if (!o.IsValid(&error)) throw InvalidArgument("track: " + error);
+  return o;
+}
+
+/// As `priortrack track` with a pca-motion model: the latent path is the per-frame coefficients.
+TrackOutput run_track_pca(const pca::MotionPca& model, const ObservationSequence& obs, const pca::PcaTrackerOptions& options,
+                          const std::function<void(int, int)>& progress) {
+  TrackOutput out;
+  pca::PcaTrackResult r;
+  {
+    py::gil_scoped_release release;
+    r = pca::track_pca(model, obs, options, [&](int f, int n, const pca::PcaFrameReport&) {
+      poll_python(progress ? std::function<void()>([&] { progress(f, n); }) : std::function<void()>());
+    });
+  }
+  out.report_json = pca::pca_track_report_json(r, options);
+  out.motion = std::move(r.motion);
+  out.latent = std::move(r.coefficients);
+  return out;
 }
 
 TrackOutput run_track(const TrackingPrior& prior, const ObservationSequence& obs, const TrackerOptions& options,
@@ -558,10 +673,13 @@ PYBIND11_MODULE(_priortrack, mod) {
       "with the motion that was projected (after no_global_motion and subsample).");
 
   // ---- priors
-  py::class_<Prior>(mod, "Prior", "A learned GP prior (sgplvm, gpdm or bgpdm) with its training context.")
-      .def_readonly("type", &Prior::type, "'sgplvm', 'gpdm' or 'bgpdm'")
+  py::class_<Prior>(mod, "Prior",
+                    "A learned prior: a GP model (sgplvm, gpdm or bgpdm) with its training context, or a PCA motion "
+                    "model (pca-motion, thesis ch. 4.1).")
+      .def_readonly("type", &Prior::type, "'sgplvm', 'gpdm', 'bgpdm' or 'pca-motion'")
       .def_property_readonly("latent", [](const Prior& p) { return to_array(p.latent()); },
-                             "ndarray (N, d): latent positions of the training poses")
+                             "ndarray (N, d): latent positions of the training poses (pca-motion: the coefficients of "
+                             "the training motion vectors, eq. 4.17)")
       .def_property_readonly("latent_dim", &Prior::latent_dim)
       .def_property_readonly("pose_dim", &Prior::pose_dim, "D: entries of the reduced pose vector")
       .def_property_readonly("sequence_lengths", &Prior::sequence_lengths)
@@ -589,13 +707,17 @@ PYBIND11_MODULE(_priortrack, mod) {
         return "<priortrack.Prior " + p.type + ": N = " + std::to_string(p.latent().rows()) + ", D = " +
                std::to_string(p.pose_dim()) + ", d = " + std::to_string(p.latent_dim()) + ">";
       });
-  mod.def("load_prior", &load_prior, py::arg("path"), "Loads an sgplvm / gpdm / bgpdm model file.");
+  mod.def("load_prior", &load_prior, py::arg("path"), "Loads an sgplvm / gpdm / bgpdm / pca-motion model file.");
   mod.def(
       "_learn",
       [](const std::string& model, const std::vector<Motion>& motions, const std::vector<std::string>& names, int latent_dim,
          const std::string& param, int subsample, int iters, const std::string& init, const std::string& optimizer,
-         int active_set, bool replicate_first, bool cycles_only, const std::function<void(int, double, double)>& progress) {
+         int active_set, bool replicate_first, bool cycles_only, int samples, double variance, int dims,
+         const std::function<void(int, double, double)>& progress) {
         LearnArguments a;
+        a.samples = samples;
+        a.variance = variance;
+        a.dims = dims;
         a.model = model;
         a.latent_dim = latent_dim;
         a.param = param;
@@ -610,7 +732,7 @@ PYBIND11_MODULE(_priortrack, mod) {
       },
       py::arg("model"), py::arg("motions"), py::arg("names"), py::arg("latent_dim"), py::arg("param"), py::arg("subsample"),
       py::arg("iters"), py::arg("init"), py::arg("optimizer"), py::arg("active_set"), py::arg("replicate_first"),
-      py::arg("cycles_only"), py::arg("progress"));
+      py::arg("cycles_only"), py::arg("samples"), py::arg("variance"), py::arg("dims"), py::arg("progress"));
 
   // ---- tracking
   py::class_<TrackOutput>(mod, "TrackResult", "What track() returns: the tracked motion, its latent path and the report.")
@@ -622,6 +744,7 @@ PYBIND11_MODULE(_priortrack, mod) {
   mod.def(
       "_track",
       [](const Prior& prior, const ObservationSequence& obs, const std::function<void(int, int)>& progress, const py::kwargs& kw) {
+        if (prior.pca) return run_track_pca(*prior.pca, obs, pca_tracker_options(kw), progress);
         return run_track(prior.tracking_prior(), obs, tracker_options(kw), progress);
       },
       py::arg("prior"), py::arg("observations"), py::arg("progress"));

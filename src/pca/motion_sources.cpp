@@ -84,6 +84,24 @@ std::vector<MotionSource> load_motion_sources(const std::vector<std::string>& ar
   return out;
 }
 
+std::vector<MotionSource> motion_sources_from_motions(const std::vector<Motion>& motions, const std::vector<std::string>& names) {
+  std::vector<MotionSource> out;
+  for (size_t i = 0; i < motions.size(); ++i) {
+    MotionSource s;
+    s.motion = canonicalize_root(motions[i]);
+    s.name = i < names.size() && !names[i].empty() ? names[i] : motions[i].source;
+    std::filesystem::path file = s.name;
+    try {
+      file = parse_motion_spec(s.name).file;
+    } catch (const InvalidArgument&) {
+      // a free-form name: its subject id, if any, from the whole text
+    }
+    s.label = subject_label(file);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 MotionKind infer_motion_kind(const std::vector<MotionSource>& sources, const CycleOptions& cycles) {
   std::string with, without;
   for (const MotionSource& s : sources) {
@@ -104,7 +122,11 @@ MotionKind infer_motion_kind(const std::vector<MotionSource>& sources, const Cyc
 MotionDatabase database_from_files(const std::vector<std::string>& arguments, const MotionSourceOptions& so,
                                    MotionDatabaseOptions options) {
   if (arguments.empty()) throw InvalidArgument("motion database: expected motion files, found none");
-  const std::vector<MotionSource> sources = load_motion_sources(arguments, so);
+  return database_from_sources(load_motion_sources(arguments, so), std::move(options));
+}
+
+MotionDatabase database_from_sources(const std::vector<MotionSource>& sources, MotionDatabaseOptions options) {
+  if (sources.empty()) throw InvalidArgument("motion database: expected motions, found none");
   options.kind = infer_motion_kind(sources, options.cycles);
   return build_motion_database(sources, options);
 }

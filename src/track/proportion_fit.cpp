@@ -60,7 +60,8 @@ ProportionFitResult fit_proportions(const BodyModel& body, const TrackingPrior& 
     double* pose = mean_pose ? v.x.data() : v.y.data();
     for (int k = 0; k < fo.size(); ++k) {
       auto* cost = new JointObservationCost(kinematics.back().get(), k, fo.m[static_cast<size_t>(k)],
-                                            std::sqrt(fo.confidence[static_cast<size_t>(k)]) / options.sigma_e, true);
+                                            std::sqrt(fo.confidence[static_cast<size_t>(k)]) / options.sigma_e, true,
+                                            fo.camera_of(k));
       problem.AddResidualBlock(cost, new ceres::CauchyLoss(3.0), v.z, v.phi, pose, l);
     }
     if (prior.pose) {

@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <span>
 
 #include "priortrack/body/joint_sets.h"
 #include "priortrack/body/rotation.h"
@@ -65,12 +66,14 @@ using detail::FrameVars;
 
 class Engine {
  public:
-  Engine(const TrackingPrior& prior, const ObservationSequence& obs, const TrackerOptions& options)
+  /// `views`: one observation sequence per camera (at least one), same frames and rate.
+  Engine(const TrackingPrior& prior, std::span<const ObservationSequence> views, const TrackerOptions& options)
       : prior_(prior),
-        obs_(obs),
+        views_(views),
+        obs_(views.front()),
         opt_(options),
         mean_pose_(options.mode == TrackMode::MeanPose),
-        body_(*prior.layout, prior.template_dofs, obs.camera, mean_pose_ ? &*prior.pose : nullptr),
+        body_(*prior.layout, prior.template_dofs, views.front().camera, mean_pose_ ? &*prior.pose : nullptr),
         D_(prior.pose_dim()),
         d_(prior.latent_dim()) {
     if (mean_pose_ && prior.kind == PriorKind::None)
@@ -187,7 +190,7 @@ class Engine {
       const Eigen::VectorXd block = mean_pose_ ? v.x : v.y;
       if (!kin.update(v.z, v.phi, block.data(), false)) continue;
       for (int k = 0; k < fo.size(); ++k) {
-        const double r = (obs_.camera.project(kin.positions().col(k)) - fo.m[static_cast<size_t>(k)]).norm();
+        const double r = (camera_of(fo, k).project(kin.positions().col(k)) - fo.m[static_cast<size_t>(k)]).norm();
         if (std::isfinite(r)) out.push_back(r * std::sqrt(fo.confidence[static_cast<size_t>(k)]));
       }
     }
@@ -196,29 +199,41 @@ class Engine {
 
  private:
   // ---- observations -------------------------------------------------------------------------
+  const PinholeCamera& camera_of(const FrameObservations& fo, int k) const {
+    const PinholeCamera* c = fo.camera_of(k);
+    return c ? *c : *body_.camera;
+  }
+
   void map_observations() {
     const SkeletonKeypoints kp = resolve_keypoints(prior_.skeleton());
-    const auto keys = obs_.keypoints();
-    std::vector<int> joint_of_column(keys.size(), -1);
     int matched = 0;
-    for (size_t c = 0; c < keys.size(); ++c) {
-      if (keys[c] && kp.has(*keys[c])) {
-        joint_of_column[c] = kp[*keys[c]];
-        ++matched;
+    column_joint_.assign(views_.size(), {});
+    for (size_t v = 0; v < views_.size(); ++v) {
+      const auto keys = views_[v].keypoints();
+      std::vector<int>& joint_of_column = column_joint_[v];
+      joint_of_column.assign(keys.size(), -1);
+      for (size_t c = 0; c < keys.size(); ++c) {
+        if (keys[c] && kp.has(*keys[c])) {
+          joint_of_column[c] = kp[*keys[c]];
+          ++matched;
+        }
       }
     }
     if (matched == 0)
       throw InvalidArgument("track: none of the observed joints (" + obs_.joint_set + " set) exists in skeleton '" +
                             prior_.skeleton().name + "'");
-    column_joint_ = joint_of_column;
     all_frame_obs_.resize(static_cast<size_t>(obs_.num_frames()));
     for (int f = 0; f < obs_.num_frames(); ++f) {
       FrameObservations& fo = all_frame_obs_[static_cast<size_t>(f)];
-      for (size_t c = 0; c < keys.size(); ++c) {
-        if (joint_of_column[c] < 0 || !obs_.observed(f, static_cast<int>(c))) continue;
-        fo.joints.push_back(joint_of_column[c]);
-        fo.m.emplace_back(obs_.u(f, static_cast<int>(c)), obs_.v(f, static_cast<int>(c)));
-        fo.confidence.push_back(obs_.confidence(f, static_cast<int>(c)));
+      for (size_t v = 0; v < views_.size(); ++v) {
+        const ObservationSequence& o = views_[v];
+        for (size_t c = 0; c < column_joint_[v].size(); ++c) {
+          if (column_joint_[v][c] < 0 || !o.observed(f, static_cast<int>(c))) continue;
+          fo.joints.push_back(column_joint_[v][c]);
+          fo.m.emplace_back(o.u(f, static_cast<int>(c)), o.v(f, static_cast<int>(c)));
+          fo.confidence.push_back(o.confidence(f, static_cast<int>(c)));
+          fo.camera.push_back(&o.camera);
+        }
       }
     }
   }
@@ -234,8 +249,10 @@ class Engine {
     const int h = step_;
     for (int f : tracked_) {
       FrameObservations pooled;
-      for (size_t c = 0; c < column_joint_.size(); ++c) {
-        if (column_joint_[c] < 0) continue;
+      for (size_t view = 0; view < views_.size(); ++view) {
+        const ObservationSequence& o = views_[view];
+        for (size_t c = 0; c < column_joint_[view].size(); ++c) {
+        if (column_joint_[view][c] < 0) continue;
         const int col = static_cast<int>(c);
         Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
         Eigen::Matrix<double, 3, 2> b = Eigen::Matrix<double, 3, 2>::Zero();
@@ -243,12 +260,12 @@ class Engine {
         double conf = 0;
         for (int t = -h; t <= h; ++t) {
           const int g = f + t;
-          if (g < 0 || g >= obs_.num_frames() || !obs_.observed(g, col)) continue;
-          const double w = obs_.confidence(g, col);
+          if (g < 0 || g >= o.num_frames() || !o.observed(g, col)) continue;
+          const double w = o.confidence(g, col);
           const Eigen::Vector3d phi(1.0, t, static_cast<double>(t) * t);
           A += w * phi * phi.transpose();
-          b.col(0) += w * phi * obs_.u(g, col);
-          b.col(1) += w * phi * obs_.v(g, col);
+          b.col(0) += w * phi * o.u(g, col);
+          b.col(1) += w * phi * o.v(g, col);
           conf += w;
           ++n;
           before += t < 0;
@@ -262,16 +279,18 @@ class Engine {
           const Eigen::Matrix<double, 3, 2> coef = ldlt.solve(b);
           m = coef.row(0).transpose();
           c_out = conf / n;
-        } else if (obs_.observed(f, col)) {
-          m = Eigen::Vector2d(obs_.u(f, col), obs_.v(f, col));
-          c_out = obs_.confidence(f, col);
+        } else if (o.observed(f, col)) {
+          m = Eigen::Vector2d(o.u(f, col), o.v(f, col));
+          c_out = o.confidence(f, col);
         } else {
           continue;
         }
         if (!m.allFinite()) continue;
-        pooled.joints.push_back(column_joint_[c]);
+        pooled.joints.push_back(column_joint_[view][c]);
         pooled.m.push_back(m);
         pooled.confidence.push_back(std::clamp(c_out, 0.0, 1.0));
+        pooled.camera.push_back(&o.camera);
+        }
       }
       all_frame_obs_[static_cast<size_t>(f)] = std::move(pooled);
     }
@@ -359,7 +378,8 @@ class Engine {
     ceres::Problem problem(po);
     for (int k = 0; k < fo.size(); ++k) {
       auto* cost = new detail::JointObservationCost(&kin, k, fo.m[static_cast<size_t>(k)],
-                                                    std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e);
+                                                    std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e, false,
+                                                    &camera_of(fo, k));
       problem.AddResidualBlock(cost, new ceres::CauchyLoss(3.0), v.z, v.phi, pose.data());
     }
     problem.SetParameterBlockConstant(pose.data());
@@ -385,18 +405,31 @@ class Engine {
     detail::FrameKinematics kin(body_, fo.joints, &v.Q);
     kin.update(v.z, v.phi, pose_block.data(), false);
     const Eigen::Matrix3Xd& P = kin.positions();  // root at the origin, rotated by Q
+    // With several views, the one that sees the most joints gives the start.
+    const PinholeCamera* view = &camera_of(fo, 0);
+    if (views_.size() > 1) {
+      int best = -1;
+      for (const ObservationSequence& o : views_) {
+        int n = 0;
+        for (int k = 0; k < fo.size(); ++k) n += &camera_of(fo, k) == &o.camera;
+        if (n > best) best = n, view = &o.camera;
+      }
+    }
+    std::vector<int> used;
+    for (int k = 0; k < fo.size(); ++k)
+      if (&camera_of(fo, k) == view) used.push_back(k);
     Eigen::Vector2d c2 = Eigen::Vector2d::Zero();
     Eigen::Vector3d c3 = Eigen::Vector3d::Zero();
-    for (int k = 0; k < fo.size(); ++k) {
+    for (int k : used) {
       c2 += fo.m[static_cast<size_t>(k)];
       c3 += P.col(k);
     }
-    c2 /= fo.size();
-    c3 /= fo.size();
-    const PinholeCamera& cam = obs_.camera;
+    c2 /= static_cast<double>(used.size());
+    c3 /= static_cast<double>(used.size());
+    const PinholeCamera& cam = *view;
     const Eigen::Matrix3d Rc = cam.camera_R_world;
     double s2 = 0, s3 = 0;
-    for (int k = 0; k < fo.size(); ++k) {
+    for (int k : used) {
       s2 += (fo.m[static_cast<size_t>(k)] - c2).squaredNorm();
       Eigen::Vector3d q = Rc * (P.col(k) - c3);
       s3 += q.head<2>().squaredNorm();  // spread across the viewing direction
@@ -448,8 +481,10 @@ class Engine {
       if (mean_pose_) return prior_.init_latents.row(c).transpose();
       return poses.row(c).transpose();
     };
-    // Stage 1: full facing search on a dozen candidates.
-    const Eigen::Vector3d world_up = -obs_.camera.camera_R_world.row(1).transpose();
+    // Stage 1: full facing search on a dozen candidates. Up: the cameras' mean -y axis.
+    Eigen::Vector3d world_up = Eigen::Vector3d::Zero();
+    for (const ObservationSequence& o : views_) world_up -= o.camera.camera_R_world.row(1).transpose();
+    world_up = world_up.norm() > 1e-9 ? Eigen::Vector3d(world_up.normalized()) : Eigen::Vector3d(-obs_.camera.camera_R_world.row(1).transpose());
     GlobalFit best;
     int best_c = candidates.front();
     const int stride = std::max(1, static_cast<int>(candidates.size()) / 12);
@@ -509,7 +544,7 @@ class Engine {
     if (!kin.update(v.z, v.phi, pose_block.data(), false)) return std::numeric_limits<double>::infinity();
     double sum = 0;
     for (int k = 0; k < fo.size(); ++k)
-      sum += (obs_.camera.project(kin.positions().col(k)) - fo.m[static_cast<size_t>(k)]).squaredNorm();
+      sum += (camera_of(fo, k).project(kin.positions().col(k)) - fo.m[static_cast<size_t>(k)]).squaredNorm();
     return sum;
   }
 
@@ -564,7 +599,8 @@ class Engine {
         kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, fo.joints, &v.Q));
         for (int k = 0; k < fo.size(); ++k) {
           auto* cost = new detail::JointObservationCost(kinematics.back().get(), k, fo.m[static_cast<size_t>(k)],
-                                                        std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e);
+                                                        std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e,
+                                                        false, &camera_of(fo, k));
           ceres::LossFunction* loss = nullptr;
           if (opt_.robust == RobustLoss::Huber) loss = new ceres::HuberLoss(robust_scale);
           if (opt_.robust == RobustLoss::Cauchy) loss = new ceres::CauchyLoss(robust_scale);
@@ -696,7 +732,8 @@ class Engine {
     const Eigen::VectorXd block = mean_pose_ ? v.x : v.y;
     if (!kin.update(v.z, v.phi, block.data(), false)) return std::numeric_limits<double>::quiet_NaN();
     double sum = 0;
-    for (int k = 0; k < fo.size(); ++k) sum += (obs_.camera.project(kin.positions().col(k)) - fo.m[static_cast<size_t>(k)]).norm();
+    for (int k = 0; k < fo.size(); ++k)
+      sum += (camera_of(fo, k).project(kin.positions().col(k)) - fo.m[static_cast<size_t>(k)]).norm();
     return sum / fo.size();
   }
 
@@ -754,7 +791,8 @@ class Engine {
   }
 
   const TrackingPrior& prior_;
-  const ObservationSequence& obs_;
+  std::span<const ObservationSequence> views_;
+  const ObservationSequence& obs_;  ///< views_.front(): frames and rate of every view
   TrackerOptions opt_;
   bool mean_pose_;
   detail::BodyModel body_;
@@ -762,7 +800,7 @@ class Engine {
   int step_ = 1;
   std::vector<int> tracked_;
   std::vector<FrameVars> vars_;
-  std::vector<int> column_joint_;
+  std::vector<std::vector<int>> column_joint_;  ///< per view, per column: skeleton joint or -1
   std::vector<FrameObservations> all_frame_obs_;
   std::unique_ptr<gp::PosePrior::Workspace> pose_ws_;
   std::unique_ptr<gp::DynamicsPrior::Workspace> dyn_ws_;
@@ -774,26 +812,53 @@ class Engine {
 
 TrackResult track(const TrackingPrior& prior, const ObservationSequence& observations, const TrackerOptions& options,
                   const TrackProgress& progress) {
+  return track(prior, std::span<const ObservationSequence>(&observations, 1), options, progress);
+}
+
+static void validate_views(std::span<const ObservationSequence> views) {
+  if (views.empty()) throw InvalidArgument("track: expected at least one observation sequence, found none");
+  for (const ObservationSequence& o : views) o.validate();
+  const ObservationSequence& first = views.front();
+  if (first.num_frames() == 0) throw InvalidArgument("track: the observations have no frame");
+  auto name = [](const ObservationSequence& o) { return o.source.empty() ? std::string("(in memory)") : "'" + o.source + "'"; };
+  for (const ObservationSequence& o : views.subspan(1)) {
+    if (o.num_frames() != first.num_frames())
+      throw InvalidArgument("track: the views must have the same frames: " + name(first) + " has " +
+                            std::to_string(first.num_frames()) + ", " + name(o) + " has " + std::to_string(o.num_frames()) +
+                            " (cut them to a common range first)");
+    if (std::abs(o.fps - first.fps) > 1e-6 * first.fps)
+      throw InvalidArgument("track: the views must have the same frame rate: " + name(first) + " is at " +
+                            std::to_string(first.fps) + " frames/s, " + name(o) + " at " + std::to_string(o.fps) +
+                            " (resample one first)");
+  }
+}
+
+TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const TrackerOptions& options,
+                  const TrackProgress& progress) {
   std::string why;
   if (!options.IsValid(&why)) throw InvalidArgument("track: " + why);
   prior.validate();
-  observations.validate();
-  if (observations.num_frames() == 0) throw InvalidArgument("track: the observations have no frame");
+  validate_views(views);
   const bool auto_sigma = options.sigma_e == 0.0;
   const bool style = options.estimate_style && prior.pose && options.mode == TrackMode::Full;
   auto clamp_sigma = [&](double s) { return std::clamp(s, options.sigma_e_min, options.sigma_e_max); };
   if (!auto_sigma && !options.estimate_proportions && !style) {
-    Engine engine(prior, observations, options);
+    Engine engine(prior, views, options);
     TrackResult r = engine.run(progress);
     r.sigma_e = r.sigma_e_first = options.sigma_e;
+    r.views = static_cast<int>(views.size());
     return r;
   }
   // Pass 1: calibration.
   const auto t0 = Clock::now();
   TrackerOptions first = options;
-  first.sigma_e = auto_sigma ? clamp_sigma(track_noise_px(observations)) : options.sigma_e;
+  double track_noise = 0;  // the views' mean track noise
+  int noisy_views = 0;
+  for (const ObservationSequence& o : views)
+    if (const double n = track_noise_px(o); n > 0) track_noise += n, ++noisy_views;
+  first.sigma_e = auto_sigma ? clamp_sigma(noisy_views ? track_noise / noisy_views : 0.0) : options.sigma_e;
   if (!(first.sigma_e > 0)) first.sigma_e = options.sigma_e_max;
-  Engine calibration(prior, observations, first);
+  Engine calibration(prior, views, first);
   // The calibration pass reports its frames too (a long run shows progress, and a callback
   // that throws, e.g. on Ctrl-C in Python, stops it).
   calibration.run(progress);
@@ -833,8 +898,9 @@ TrackResult track(const TrackingPrior& prior, const ObservationSequence& observa
   // Pass 2: the final track.
   TrackerOptions second = options;
   second.sigma_e = sigma;
-  Engine engine(rescaled, observations, second);
+  Engine engine(rescaled, views, second);
   TrackResult r = engine.run(progress);
+  r.views = static_cast<int>(views.size());
   r.sigma_e = sigma;
   r.sigma_e_first = first.sigma_e;
   r.passes = 2;
@@ -888,6 +954,7 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
     j["proportions"] = p;
   }
   j["window"] = options.window;
+  j["views"] = r.views;
   j["frames"] = static_cast<int>(r.frames.size());
   j["tracked_frames"] = tracked;
   j["frame_step"] = r.frame_step;

@@ -125,8 +125,13 @@ Eigen::Matrix3d FrameKinematics::J_phi(int i) const {
 // ---- JointObservationCost ----------------------------------------------------------------
 
 JointObservationCost::JointObservationCost(FrameKinematics* frame, int index, Eigen::Vector2d measurement, double weight,
-                                           bool with_proportions)
-    : frame_(frame), index_(index), m_(std::move(measurement)), w_(weight), with_proportions_(with_proportions) {
+                                           bool with_proportions, const PinholeCamera* camera)
+    : frame_(frame),
+      index_(index),
+      m_(std::move(measurement)),
+      w_(weight),
+      with_proportions_(with_proportions),
+      camera_(camera ? camera : frame->body().camera) {
   set_num_residuals(2);
   mutable_parameter_block_sizes()->push_back(3);
   mutable_parameter_block_sizes()->push_back(3);
@@ -139,7 +144,7 @@ bool JointObservationCost::Evaluate(double const* const* parameters, double* res
                       with_proportions_ ? parameters[3] : nullptr))
     return false;
   const Eigen::Vector3d p = frame_->positions().col(index_);
-  const PinholeCamera& cam = *frame_->body().camera;
+  const PinholeCamera& cam = *camera_;
   const Eigen::Vector3d pc = cam.to_camera(p);
   if (!(pc.z() > 1.0)) {
     // Behind (or in) the focal plane: a large, smooth penalty that pushes the point forward,

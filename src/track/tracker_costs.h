@@ -35,7 +35,7 @@
 
 namespace priortrack::detail {
 
-/// What the observation costs of one tracking run share.
+/// What the observation costs of one tracking run share. `camera` is the first (or only) view.
 struct BodyModel {
   BodyModel(const PoseLayout& layout, const Eigen::VectorXd& template_dofs, const PinholeCamera& camera,
             const gp::PosePrior* mean_pose_prior);
@@ -101,9 +101,10 @@ class FrameKinematics {
 class JointObservationCost final : public ceres::CostFunction {
  public:
   /// `index`: position of the joint in frame->joints(); weight = sqrt(confidence) / sigma_e.
-  /// With `with_proportions`, a fourth parameter block holds the log proportions.
+  /// With `with_proportions`, a fourth parameter block holds the log proportions. `camera`: the
+  /// view of the measurement (null: the body's camera); it must outlive the cost.
   JointObservationCost(FrameKinematics* frame, int index, Eigen::Vector2d measurement, double weight,
-                       bool with_proportions = false);
+                       bool with_proportions = false, const PinholeCamera* camera = nullptr);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
@@ -112,6 +113,7 @@ class JointObservationCost final : public ceres::CostFunction {
   Eigen::Vector2d m_;
   double w_;
   bool with_proportions_;
+  const PinholeCamera* camera_;
 };
 
 /// L(x, y) of eq. 5.11 as one block: the D whitened residuals W (y - mu_Y(x)) / sigma(x), then

@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "priortrack/body/camera.h"
+
 namespace priortrack::detail {
 
 /// State of one tracked frame: global translation z (mm, world position of the root), global
@@ -19,12 +21,15 @@ struct FrameVars {
   bool initialized = false;
 };
 
-/// The observed joints of one frame: skeleton joint indices, measurements (px), confidences.
+/// The observed joints of one frame: skeleton joint indices, measurements (px), confidences and
+/// the camera of each measurement (several views: the same joint once per view that sees it).
 struct FrameObservations {
   std::vector<int> joints;
   std::vector<Eigen::Vector2d> m;
   std::vector<double> confidence;
+  std::vector<const PinholeCamera*> camera;  ///< per measurement; empty or null: BodyModel::camera
   int size() const { return static_cast<int>(joints.size()); }
+  const PinholeCamera* camera_of(int k) const { return static_cast<size_t>(k) < camera.size() ? camera[static_cast<size_t>(k)] : nullptr; }
 };
 
 }  // namespace priortrack::detail

@@ -234,3 +234,31 @@ void write_viewer_html(const std::filesystem::path& path, const ViewerInput& inp
 }
 
 }  // namespace priortrack
+
+namespace priortrack {
+
+ViewerInput track_viewer_input(const TrackResult& result, const TrackingPrior& prior, const ObservationSequence& observations,
+                               const std::string& label, const std::string& video, const Motion* truth) {
+  ViewerInput in;
+  in.motions.push_back({label, result.motion, ""});
+  if (truth) {
+    in.truth_index = 1;
+    in.motions.push_back({"truth", *truth, ""});
+  }
+  in.observations = observations;
+  in.video = video;
+  if (prior.pose && prior.latent_dim() > 0) {
+    in.training_latent = prior.pose->latent_positions();
+    if (result.latent.rows() > 0 && result.latent.cols() == prior.latent_dim()) in.tracked_latent = result.latent;
+  }
+  in.title = "priortrack: " + label + " (" + prior.model_type + " prior)";
+  return in;
+}
+
+std::filesystem::path track_view_path(const std::filesystem::path& bvh) {
+  std::filesystem::path p = bvh;
+  p.replace_extension(".view.html");
+  return p;
+}
+
+}  // namespace priortrack

@@ -1,5 +1,6 @@
 #include "priortrack/video/track_video.h"
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -74,8 +75,7 @@ bool VideoTrackOptions::IsValid(std::string* error) const {
   return person.IsValid(error);
 }
 
-VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions& o, const TrackerOptions& tracker_options,
-                             const VideoProgress& progress) {
+VideoTrackResult detect_video(const VideoTrackOptions& o, const VideoProgress& progress) {
   std::string error;
   if (!o.IsValid(&error)) throw InvalidArgument("track-video: " + error);
   const auto t_start = Clock::now();
@@ -197,13 +197,16 @@ VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions
                               .dump();
   const double detect_total = r.decode_seconds + r.detect_seconds;
   r.detector_fps = detect_total > 0 ? r.frames / detect_total : 0.0;
+  r.total_seconds = seconds_since(t_start);
+  return r;
+}
 
-  // ---- 3D ----
-  const auto t2 = Clock::now();
-  r.track = track(prior, r.keypoints, tracker_options, [&](int f, int n, const FrameReport&) {
-    if (progress) progress("track", f + 1, n);
-  });
-  r.track_seconds = seconds_since(t2);
+namespace {
+
+/// The tracked joints projected into the view and their distance from its detections.
+void finish_view(VideoTrackResult& r, const VideoTrackOptions& o) {
+  const std::string name = o.video.string();
+  const double fps = r.keypoints.fps;
   SynthOptions so;
   so.joints = "all";
   so.camera = r.camera.camera;
@@ -233,9 +236,70 @@ VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions
     }
   }
   r.mean_reprojection_px = n ? sum / n : 0.0;
-  r.total_seconds = seconds_since(t_start);
   r.fps = r.total_seconds > 0 ? r.frames / r.total_seconds : 0.0;
+}
+
+std::string normalised_name(const std::string& s) {
+  std::string out;
+  for (unsigned char c : s)
+    if (std::isalnum(c)) out += static_cast<char>(std::tolower(c));
+  return out;
+}
+
+}  // namespace
+
+VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions& o, const TrackerOptions& tracker_options,
+                             const VideoProgress& progress) {
+  VideoTrackResult r = detect_video(o, progress);
+  const auto t2 = Clock::now();
+  r.track = track(prior, r.keypoints, tracker_options, [&](int f, int n, const FrameReport&) {
+    if (progress) progress("track", f + 1, n);
+  });
+  r.track_seconds = seconds_since(t2);
+  r.total_seconds += r.track_seconds;
+  finish_view(r, o);
   return r;
+}
+
+std::vector<VideoTrackResult> track_videos(const TrackingPrior& prior, const std::vector<VideoTrackOptions>& views,
+                                           const TrackerOptions& tracker_options, const VideoProgress& progress) {
+  if (views.empty()) throw InvalidArgument("track-video: expected at least one video, found none");
+  for (const VideoTrackOptions& o : views)
+    if (!o.camera && views.size() > 1)
+      throw InvalidArgument("track-video: '" + o.video.string() + "' has no camera; several videos need their calibration (--camera CALIB)");
+  std::vector<VideoTrackResult> out;
+  for (size_t i = 0; i < views.size(); ++i) {
+    const std::string tag = views.size() > 1 ? "detect " + std::to_string(i + 1) + "/" + std::to_string(views.size()) : "detect";
+    out.push_back(detect_video(views[i], [&](const std::string&, int done, int total) {
+      if (progress) progress(tag, done, total);
+    }));
+  }
+  std::vector<ObservationSequence> keypoints;
+  for (const VideoTrackResult& r : out) keypoints.push_back(r.keypoints);
+  const auto t2 = Clock::now();
+  TrackResult track_result = track(prior, keypoints, tracker_options, [&](int f, int n, const FrameReport&) {
+    if (progress) progress("track", f + 1, n);
+  });
+  const double track_seconds = seconds_since(t2);
+  for (size_t i = 0; i < out.size(); ++i) {
+    out[i].track = track_result;
+    out[i].track_seconds = track_seconds;
+    out[i].total_seconds += track_seconds;
+    finish_view(out[i], views[i]);
+  }
+  return out;
+}
+
+CalibratedCamera camera_for_video(const std::vector<CalibratedCamera>& cameras, const std::filesystem::path& video,
+                                  const std::string& calibration_file) {
+  const std::string want = normalised_name(video.stem().string());
+  std::string names;
+  for (const CalibratedCamera& c : cameras) {
+    if (normalised_name(c.name) == want) return c;
+    names += (names.empty() ? "" : ", ") + c.name;
+  }
+  throw InvalidArgument("'" + calibration_file + "' has no camera named like video '" + video.string() + "' (cameras: " + names +
+                        "; name each with --camera-name, in the order of the videos)");
 }
 
 std::string video_report_json(const VideoTrackResult& r, const TrackingPrior& prior, const TrackerOptions& t, const VideoTrackOptions& o) {

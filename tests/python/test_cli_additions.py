@@ -64,3 +64,27 @@ def test_view_links_the_video_relative_to_the_page(run_cli, tmp_path, fixtures):
     html = page.read_text()
     assert '"video":"../media/clip.mp4"' in html, "the page links the video relative to itself"
     assert '"observations":' in html and '"camera":' in html
+
+
+def test_track_writes_a_viewer_page_beside_the_bvh(model, run_cli, cmu07, tmp_path):
+    path, _ = model
+    obs = tmp_path / "obs.json"
+    run_cli("synth", "--mocap", str(cmu07 / "07_11.amc") + ":0:120", "--joints", "thesis9", "--noise-px", "1",
+            "--no-global-motion", "--subsample", "4", "--out", obs)
+    out = tmp_path / "run1.bvh"
+    r = run_cli("track", "--prior", path, "--obs", obs, "--sigma-e", "1", "--fixed-proportions", "--out", out)
+    page = tmp_path / "run1.view.html"
+    assert page.is_file(), "track writes RESULT.view.html beside the BVH:\n" + r.stderr
+    assert str(page) in r.stderr, "and says so: " + r.stderr
+    html = page.read_text()
+    assert '"label":"run1.bvh"' in html and '"observations":' in html, "the tracked motion and its observations"
+    assert '"latent":' in html and '"tracked":' in html, "the prior's latent space and the tracked path"
+    # --view chooses the page, --no-view writes none.
+    other = tmp_path / "pages" / "mine.html"
+    other.parent.mkdir()
+    run_cli("track", "--prior", path, "--obs", obs, "--sigma-e", "1", "--fixed-proportions", "--out", tmp_path / "run2.bvh",
+            "--view", other, "--quiet")
+    assert other.is_file() and not (tmp_path / "run2.view.html").exists()
+    run_cli("track", "--prior", path, "--obs", obs, "--sigma-e", "1", "--fixed-proportions", "--out", tmp_path / "run3.bvh",
+            "--no-view", "--quiet")
+    assert (tmp_path / "run3.bvh").is_file() and not (tmp_path / "run3.view.html").exists()

@@ -160,6 +160,47 @@ def test_learn_and_track_give_the_cli_numbers(learned, cmu07, run_cli):
     assert np.nanmax(np.abs(pt.load_motion(str(mine)).joint_positions() - pt.load_motion(str(tracked_path)).joint_positions())) < 0.5
 
 
+def test_pca_motion_learn_and_track_give_the_cli_numbers(cmu07, run_cli, tmp_path):
+    """pt.learn("pca-motion") is `learn --model pca-motion`: the same eigen-motions, and tracking
+    with it gives the CLI's error to 0.1 mm."""
+    files = [str(cmu07 / f) for f in TRAIN]
+    prior = pt.learn("pca-motion", files)
+    assert prior.type == "pca-motion" and prior.extra["param"] == "euler" and prior.extra["kind"] == "cyclic"
+    assert prior.latent.shape[1] == prior.latent_dim >= 1 and prior.latent.shape[0] >= 2, "one row per gait cycle"
+    assert prior.training_files == files
+    cli_model = tmp_path / "cli_pca.model"
+    run_cli("learn", "--model", "pca-motion", "--out", cli_model, *files)
+    cli_prior = pt.load_prior(str(cli_model))
+    assert cli_prior.type == "pca-motion" and cli_prior.latent.shape == prior.latent.shape
+    # The coefficients of one training set: same up to the sign of each eigen-motion.
+    assert np.max(np.abs(np.abs(cli_prior.latent) - np.abs(prior.latent))) < 1e-6
+    mine = tmp_path / "py_pca.model"
+    prior.save(str(mine))
+    assert pt.load_prior(str(mine)).latent.shape == prior.latent.shape
+    clone = pickle.loads(pickle.dumps(prior))
+    assert np.array_equal(clone.latent, prior.latent)
+
+    held_out = str(cmu07 / "07_11.amc") + HELD_OUT_RANGE
+    obs_path, truth_path = tmp_path / "obs.json", tmp_path / "truth.bvh"
+    run_cli("synth", "--mocap", held_out, "--joints", SYNTH["joints"], "--noise-px", SYNTH["noise_px"],
+            "--no-global-motion", "--subsample", SYNTH["subsample"], "--seed", SYNTH["seed"],
+            "--out", obs_path, "--truth-out", truth_path)
+    tracked_path = tmp_path / "tracked.bvh"
+    run_cli("track", "--prior", cli_model, "--obs", obs_path, "--sigma-e", SIGMA_E, "--out", tracked_path, "--no-view")
+    cli_eval = json.loads(run_cli("eval", "--truth", truth_path, "--result", tracked_path, "--json").stdout)
+    obs, truth = pt.synth(pt.load_motion(held_out), with_truth=True, **SYNTH)
+    res = pt.track(prior, obs, sigma_e=SIGMA_E)
+    assert res.motion.frames == obs.frames and res.latent.shape == (obs.frames, prior.latent_dim)
+    assert "sigma_e" in res.report
+    ours = pt.evaluate(truth, res.motion)
+    print(f"pca-motion: CLI {cli_eval['mpjpe_mm']:.3f} mm, Python {ours['mpjpe_mm']:.3f} mm")
+    assert abs(ours["mpjpe_mm"] - cli_eval["mpjpe_mm"]) <= 0.1, (ours["mpjpe_mm"], cli_eval["mpjpe_mm"])
+    with pytest.raises(TypeError, match="unknown option 'alternations' for a pca-motion prior"):
+        pt.track(prior, obs, alternations=2)
+    with pytest.raises(ValueError, match="samples"):
+        pt.learn("pca-motion", files, samples=1)
+
+
 def test_track_options_are_checked(learned, fixtures):
     prior = learned[0]
     obs = pt.synth(pt.load_motion(str(fixtures / "bvh" / "cmu_motionbuilder_style.bvh")), joints="thesis9")

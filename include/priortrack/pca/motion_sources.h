@@ -43,6 +43,9 @@ struct MotionSourceOptions {
 /// argument is the segment (key frames = its first and last frame).
 std::vector<MotionSource> load_motion_sources(const std::vector<std::string>& arguments, const MotionSourceOptions& options);
 
+/// The same from motions already loaded (Python): roots canonicalised, `names[i]` (default the
+/// motion's source) the report name, its CMU subject id the label.
+std::vector<MotionSource> motion_sources_from_motions(const std::vector<Motion>& motions, const std::vector<std::string>& names = {});
 /// Cyclic when every source has at least one complete gait cycle (motion/cycles.h), acyclic
 /// when none has (each source then is one segment: its whole [START, END) range). A mix is an
 /// InvalidArgument naming the sources of each kind.
@@ -51,5 +54,7 @@ MotionKind infer_motion_kind(const std::vector<MotionSource>& sources, const Cyc
 /// load_motion_sources(), infer_motion_kind() (overriding options.kind), build_motion_database().
 MotionDatabase database_from_files(const std::vector<std::string>& arguments, const MotionSourceOptions& sources,
                                    MotionDatabaseOptions options);
+/// infer_motion_kind() (overriding options.kind) and build_motion_database() of given sources.
+MotionDatabase database_from_sources(const std::vector<MotionSource>& sources, MotionDatabaseOptions options);
 
 }  // namespace priortrack::pca

@@ -49,6 +49,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <span>
 #include <optional>
 #include <string>
 #include <vector>
@@ -139,6 +140,7 @@ struct TrackResult {
   BodyProportions proportions;    ///< estimated (identity when not estimated)
   std::array<bool, kNumBodySegments> proportions_estimated{};  ///< segments the observations delimited
   double calibration_seconds = 0; ///< first pass + estimation
+  int views = 1;                  ///< cameras whose observations were tracked together
   Eigen::VectorXd style_offset;   ///< the mean shift of mu_Y applied (empty: none)
   double fps() const { return seconds > 0 ? frames.size() / seconds : 0.0; }
   double mean_iterations() const;
@@ -148,6 +150,14 @@ struct TrackResult {
 using TrackProgress = std::function<void(int, int, const FrameReport&)>;
 
 TrackResult track(const TrackingPrior& prior, const ObservationSequence& observations, const TrackerOptions& options,
+                  const TrackProgress& progress = {});
+
+/// Several calibrated cameras at once (thesis ch. 4.4): the observation term is summed over the
+/// views, each projected by its own camera (ObservationSequence::camera, a common world frame)
+/// and weighted by its own confidences; one body, so the result is in the cameras' world frame
+/// (mm when the calibration is). The views must have the same frames and rate (InvalidArgument
+/// naming both files otherwise). One view is the monocular tracker above.
+TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const TrackerOptions& options,
                   const TrackProgress& progress = {});
 
 /// REPORT.json: fps, seconds, frames, failed_frames, iterations per frame, time per frame,

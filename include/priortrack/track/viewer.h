@@ -33,6 +33,7 @@
 
 #include "priortrack/motion/motion.h"
 #include "priortrack/track/observations.h"
+#include "priortrack/track/tracker.h"
 
 namespace priortrack {
 
@@ -63,5 +64,17 @@ std::string viewer_html(const ViewerInput& input);
 
 /// viewer_html written atomically to `path`; the video path is made relative to its folder.
 void write_viewer_html(const std::filesystem::path& path, const ViewerInput& input);
+
+/// The page of one tracking run (what `track` and `track-video` write beside their BVH): the
+/// tracked motion, the observations it was tracked from (camera view; `video` as its
+/// background when given) and, for a GP prior, the prior's training latent positions with the
+/// tracked latent path. `truth` (optional) adds the true motion and the per-frame error.
+ViewerInput track_viewer_input(const TrackResult& result, const TrackingPrior& prior,
+                               const ObservationSequence& observations, const std::string& label,
+                               const std::string& video = "", const Motion* truth = nullptr);
+
+/// Where `track` writes the page of a result `bvh`: beside it, named after it
+/// (out/run.bvh -> out/run.view.html).
+std::filesystem::path track_view_path(const std::filesystem::path& bvh);
 
 }  // namespace priortrack

@@ -69,6 +69,24 @@ struct VideoTrackResult {
 VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions& options,
                              const TrackerOptions& tracker_options, const VideoProgress& progress = {});
 
+/// The first stage alone: decoding and 2D keypoints, undistorted into the pinhole camera
+/// (`keypoints`, `camera`, frames, timings; no `track` nor `projections`).
+VideoTrackResult detect_video(const VideoTrackOptions& options, const VideoProgress& progress = {});
+
+/// Several synchronised, calibrated videos (thesis ch. 4.4): each is detected as above (progress
+/// stage "detect i/n"), then all are tracked together by the multi-view tracker (track/tracker.h);
+/// every view's result holds the same `track` and its own projections and reprojection error.
+/// Videos with different frame counts or rates are refused (naming both), as are videos without
+/// a camera.
+std::vector<VideoTrackResult> track_videos(const TrackingPrior& prior, const std::vector<VideoTrackOptions>& views,
+                                           const TrackerOptions& tracker_options, const VideoProgress& progress = {});
+
+/// The camera of a calibration whose name matches the video's file stem, ignoring case and
+/// everything but letters and digits (cam01.mp4 <-> cam_01). InvalidArgument listing the
+/// calibration's cameras otherwise.
+CalibratedCamera camera_for_video(const std::vector<CalibratedCamera>& cameras, const std::filesystem::path& video,
+                                  const std::string& calibration_file);
+
 /// REPORT.json of a run: frames, fps, detector_fps, detector_share, failed_frames,
 /// mean_reprojection_px, person_missing_frames, the camera, and the tracker's own report.
 std::string video_report_json(const VideoTrackResult& result, const TrackingPrior& prior, const TrackerOptions& tracker_options,

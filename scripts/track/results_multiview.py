@@ -1,0 +1,227 @@
+#!/usr/bin/env python3
+"""Issue 11 results: several calibrated cameras (docs/results/multiview.md).
+
+Real multi-view capture (PRIORTRACK_DATA/real/pose2sim-balance: 4 calibrated phone views, OpenPose
+BODY_25B detections, 60 fps, 100 frames). The four views are imported with their calibration
+(`import-openpose`, lens distortion removed) and then
+  * triangulated linearly (`priortrack triangulate`: DLT with per-view confidences, RANSAC over
+    views), the `none` reference;
+  * tracked together by the multi-view tracker (`priortrack track --obs cam1 ... --obs cam4`,
+    defaults: automatic sigma_e, estimated body proportions) with the `none` prior on CMU
+    subject 49's skeleton and with a Balanced GPDM of subject 49's balance trials.
+Everything is compared with the peer's 4-view triangulation (reference/Balancing_for_IK.trc,
+Pose2Sim's own, TRC (x, y, z) = lab (z, x, y), m): mean 3D distance per joint in the lab frame
+(no alignment), reprojection into each view against the OpenPose detections, and bone-length
+variation over time.
+
+Usage: /usr/bin/python3 scripts/track/results_multiview.py [--build build]
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, ".."))
+sys.path.insert(0, os.path.join(HERE, "..", "video"))
+from results_common import machine  # noqa: E402
+from results_video import JOINTS, read_fk, read_trc  # noqa: E402  (issue 10's readers of the same capture)
+
+ROOT = os.path.dirname(os.path.dirname(HERE))
+DATA = os.environ.get("PRIORTRACK_DATA", os.path.join(ROOT, "..", "shared", "data"))
+CAPTURE = os.path.join(DATA, "real", "pose2sim-balance")
+VIEWS = ["cam01", "cam02", "cam03", "cam04"]
+# Bones whose length a skeleton keeps constant (common keypoint pairs).
+BONES = [("left_hip", "left_knee"), ("right_hip", "right_knee"), ("left_knee", "left_ankle"),
+         ("right_knee", "right_ankle"), ("left_shoulder", "left_elbow"), ("right_shoulder", "right_elbow"),
+         ("left_elbow", "left_wrist"), ("right_elbow", "right_wrist")]
+TRC_NAME = {kp: n for n, kp in JOINTS}
+
+
+def run(cmd, log):
+    log.append(" ".join(os.path.relpath(c, ROOT) if os.path.isabs(c) and c.startswith(ROOT) else c for c in map(str, cmd)))
+    print("+", log[-1], flush=True)
+    t0 = time.time()
+    r = subprocess.run(list(map(str, cmd)), capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"{log[-1]} exited {r.returncode}:\n{r.stderr[-3000:]}")
+    return r, time.time() - t0
+
+
+def read_points_csv(path):
+    """fk / triangulate CSV -> {name: frames x 3} (NaN where empty)."""
+    lines = open(path).read().splitlines()
+    head = lines[0].split(",")
+    names = [h[:-2] for h in head[2::3]]
+    rows = [[float(x) if x else np.nan for x in l.split(",")[2:]] for l in lines[1:] if l.strip()]
+    a = np.array(rows).reshape(len(rows), len(names), 3)
+    return {n: a[:, i, :] for i, n in enumerate(names)}
+
+
+def read_obs(path):
+    j = json.load(open(path))
+    c = j["camera"]
+    K = np.array([[c["fx"], 0, c["cx"]], [0, c["fy"], c["cy"]], [0, 0, 1.0]])
+    R, t = np.array(c["camera_R_world"]), np.array(c["camera_t_world"])
+    names = j["joints"]
+    frames = []
+    for fr in j["frames"]:
+        frames.append([(p if p is not None else [np.nan, np.nan, 0.0]) for p in fr])
+    pts = np.array([[(p + [1.0])[:3] if len(p) == 2 else p for p in fr] for fr in frames], dtype=float)
+    return {"K": K, "R": R, "t": t, "names": names, "points": pts, "set": j["joint_set"]}
+
+
+def project(obs, X):
+    """World points (n x 3, mm) -> pixels (n x 2)."""
+    Xc = X @ obs["R"].T + obs["t"]
+    uv = Xc @ obs["K"].T
+    return uv[:, :2] / uv[:, 2:3]
+
+
+def common_columns(obs):
+    """Observation column of each JOINTS keypoint in a body25b observation file (import-openpose)."""
+    # import-openpose writes the body25b names; map them to the common keypoints used here.
+    b25b = {"LHip": "left_hip", "RHip": "right_hip", "LKnee": "left_knee", "RKnee": "right_knee", "LAnkle": "left_ankle",
+            "RAnkle": "right_ankle", "LBigToe": "left_toe", "RBigToe": "right_toe", "Neck": "neck", "Head": "head",
+            "LShoulder": "left_shoulder", "RShoulder": "right_shoulder", "LElbow": "left_elbow", "RElbow": "right_elbow",
+            "LWrist": "left_wrist", "RWrist": "right_wrist"}
+    out = {}
+    for c, n in enumerate(obs["names"]):
+        kp = b25b.get(n, n)
+        out[kp] = c
+    return out
+
+
+def reprojection(obs, pts3d, frames):
+    """Mean px distance of projected 3D keypoints from the detections, over observed points."""
+    cols = common_columns(obs)
+    errs = []
+    for _, kp in JOINTS:
+        if kp not in pts3d or kp not in cols:
+            continue
+        P = pts3d[kp][:frames]
+        det = obs["points"][:frames, cols[kp], :]
+        ok = np.isfinite(P).all(1) & (det[:, 2] > 0)
+        if ok.any():
+            errs.append(np.linalg.norm(project(obs, P[ok]) - det[ok, :2], axis=1))
+    return float(np.mean(np.concatenate(errs))) if errs else float("nan")
+
+
+def distances(pts, ref, frames):
+    """Per-joint mean 3D distance (mm) in the lab frame, over frames where both have the joint."""
+    out = {}
+    for n, kp in JOINTS:
+        if kp not in pts:
+            continue
+        d = np.linalg.norm(pts[kp][:frames] - ref[n][:frames], axis=1)
+        d = d[np.isfinite(d)]
+        out[kp] = float(d.mean()) if len(d) else float("nan")
+    return out
+
+
+def bone_variation(pts, frames, names=None):
+    """Per bone: mean length (mm) and its standard deviation over frames (mm)."""
+    out = {}
+    for a, b in BONES:
+        pa, pb = (pts[names[a]] if names else pts[a]), (pts[names[b]] if names else pts[b])
+        L = np.linalg.norm(pa[:frames] - pb[:frames], axis=1)
+        L = L[np.isfinite(L)]
+        out[f"{a.split('_')[0][0].upper()} {a.split('_', 1)[1]}-{b.split('_', 1)[1]}"] = (float(L.mean()), float(L.std()))
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default="build")
+    args = ap.parse_args()
+    cli = os.path.join(ROOT, args.build, "priortrack")
+    out = os.path.join(ROOT, "build", "results_multiview")
+    os.makedirs(out, exist_ok=True)
+    calib = os.path.join(CAPTURE, "calibration", "Calib_qualisys.toml")
+    ref = read_trc(os.path.join(CAPTURE, "reference", "Balancing_for_IK.trc"))
+    cmu49 = os.path.join(DATA, "cmu", "49")
+    log = []
+    obs_files = []
+    for view in VIEWS:
+        obs = os.path.join(out, f"{view}.json")
+        run([cli, "import-openpose", os.path.join(CAPTURE, "pose", view), "--model", "body25b", "--camera", calib,
+             "--camera-name", "cam_0" + view[-1], "--fps", "60", "--out", obs], log)
+        obs_files.append(obs)
+    views = [read_obs(f) for f in obs_files]
+    frames = min(len(views[0]["points"]), len(ref["Head"]))
+    obs_args = [a for f in obs_files for a in ("--obs", f)]
+
+    rows = []  # (label, per-joint distance dict, reprojection per view, bone variation, seconds)
+    # 1. the linear triangulation
+    tri_csv, tri_report = os.path.join(out, "dlt.csv"), os.path.join(out, "dlt.json")
+    _, sec = run([cli, "triangulate"] + obs_args + ["--out", tri_csv, "--report", tri_report], log)
+    tri = read_points_csv(tri_csv)
+    rows.append(("DLT triangulation (ours, RANSAC over views)", distances(tri, ref, frames),
+                 [reprojection(v, tri, frames) for v in views], bone_variation(tri, frames), sec,
+                 json.load(open(tri_report))["coverage"]))
+    # 2. the multi-view tracker
+    prior = os.path.join(out, "cmu49_bgpdm.model")
+    run([cli, "learn", "--model", "bgpdm", "--latent-dim", "3", "--param", "expmap", "--subsample", "4", "--quiet",
+         "--out", prior, os.path.join(cmu49, "49_18.amc"), os.path.join(cmu49, "49_19.amc")], log)
+    for label, prior_args, tag in [("multi-view tracker, prior none (CMU 49 skeleton)",
+                                    ["--prior", "none", "--skeleton", os.path.join(cmu49, "49_18.amc")], "none"),
+                                   ("multi-view tracker, B-GPDM CMU 49 balance", ["--prior", prior], "b49")]:
+        bvh, report = os.path.join(out, f"mv_{tag}.bvh"), os.path.join(out, f"mv_{tag}.report.json")
+        _, sec = run([cli, "track"] + prior_args + obs_args + ["--out", bvh, "--report", report, "--quiet", "--no-view"], log)
+        fk = os.path.join(out, f"mv_{tag}.csv")
+        run([cli, "fk", bvh, "--out", fk], log)
+        pts = read_fk(fk)
+        rep = json.load(open(report))
+        rows.append((label, distances(pts, ref, frames), [reprojection(v, pts, frames) for v in views],
+                     bone_variation(pts, frames), sec, 1.0, rep))
+    # 3. the peer's triangulation itself
+    peer = {kp: ref[n] for n, kp in JOINTS}
+    peer_row = ("peer triangulation (Pose2Sim, reference)", None, [reprojection(v, peer, frames) for v in views],
+                bone_variation(peer, frames), float("nan"), 1.0)
+    write_md(rows, peer_row, frames, log, args)
+
+
+def write_md(rows, peer, frames, log, args):
+    L = ["# Several calibrated cameras (issue 11)", "",
+         f"Generated by `/usr/bin/python3 scripts/track/results_multiview.py --build {args.build}` on "
+         f"{time.strftime('%Y-%m-%d')} ({machine()}).", "",
+         "Pose2Sim's balance capture (`real/pose2sim-balance`): 4 calibrated phone views (1088x1920, 60 fps, "
+         f"{frames} frames) with OpenPose BODY_25B detections, imported with the Qualisys calibration "
+         "(`import-openpose --camera Calib_qualisys.toml --camera-name cam_0N`: lens distortion removed, world = the lab "
+         "frame in mm). The reference is the peer's own 4-view triangulation (`reference/Balancing_for_IK.trc`), "
+         "not ground truth. Distances are in the lab frame, without any alignment, on 16 joints (hips, knees, ankles, "
+         "big toes, neck, head top, shoulders, elbows, wrists).", "",
+         "## Against the peer's triangulation", "",
+         "| method | mean distance to the peer, mm | coverage | seconds |", "|---|---|---|---|"]
+    for r in rows:
+        d = [x for x in r[1].values() if x == x]
+        L.append(f"| {r[0]} | {np.mean(d):.1f} | {100 * r[5]:.0f} % | {r[4]:.1f} |")
+    L += ["", "Per joint (mm):", "", "| joint | " + " | ".join(r[0] for r in rows) + " |", "|---|" + "---|" * len(rows)]
+    for _, kp in JOINTS:
+        L.append(f"| {kp} | " + " | ".join(f"{r[1].get(kp, float('nan')):.1f}" for r in rows) + " |")
+    L += ["", "## Reprojection into each view (mean px from the OpenPose detections)", "",
+          "| method | " + " | ".join(VIEWS) + " | mean |", "|---|" + "---|" * (len(VIEWS) + 1)]
+    for r in rows + [peer]:
+        L.append(f"| {r[0]} | " + " | ".join(f"{x:.1f}" for x in r[2]) + f" | {np.mean(r[2]):.1f} |")
+    L += ["", "## Bone lengths over time (mean length / standard deviation over the frames, mm)", "",
+          "A skeleton keeps its bones constant by construction; triangulations do not.", "",
+          "| bone | " + " | ".join(r[0] for r in rows + [peer]) + " |", "|---|" + "---|" * (len(rows) + 1)]
+    for b in peer[3]:
+        L.append(f"| {b} | " + " | ".join(f"{r[3][b][0]:.0f} / {r[3][b][1]:.1f}" for r in rows + [peer]) + " |")
+    tracked = [r for r in rows if len(r) > 6]
+    if tracked:
+        L += ["", "Tracker reports: " + "; ".join(
+            f"{r[0]}: sigma_e {r[6]['sigma_e']:.2f} px, body scale {r[6]['proportions']['scale']:.3f}, "
+            f"{r[6]['failed_frames']} failed frames, {r[6]['iterations_per_frame']:.1f} iterations/frame" for r in tracked) + "."]
+    L += ["", "Commands:", "", "```"] + log + ["```", ""]
+    path = os.path.join(ROOT, "docs", "results", "multiview.md")
+    open(path, "w").write("\n".join(L))
+    print("wrote", path)
+
+
+if __name__ == "__main__":
+    main()
