@@ -30,6 +30,9 @@ struct TrackCliOptions {
   double switch_margin = 0.1;
   bool fixed_style = false;
   double dynamics_lambda = 0.5;
+  double proportion_sigma_scale = TrackerOptions{}.proportion_sigma_scale;
+  double proportion_sigma_segment = TrackerOptions{}.proportion_sigma_segment;
+  int proportion_frames = TrackerOptions{}.proportion_frames;
   std::string init_motion, latent_csv;
   int alternations = 1, max_iterations = 30, frame_step = 0;
   double sigma_z = 20.0, sigma_o = 0.05, sigma_y = 0.2;
@@ -81,6 +84,9 @@ void run_track(TrackCliOptions& o) {
   t.estimate_proportions = !a.fixed_proportions;
   t.estimate_style = !o.fixed_style;
   t.dynamics_lambda = o.dynamics_lambda;
+  t.proportion_sigma_scale = o.proportion_sigma_scale;
+  t.proportion_sigma_segment = o.proportion_sigma_segment;
+  t.proportion_frames = o.proportion_frames;
   t.window = a.window;
   t.mode = a.mode == "mean-pose" ? TrackMode::MeanPose : TrackMode::Full;
   t.robust = a.robust == "huber" ? RobustLoss::Huber : a.robust == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
@@ -205,6 +211,14 @@ void add_track(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_flag("--fixed-proportions", a.fixed_proportions,
                 "keep the skeleton's proportions as given (default: estimate a global scale and segment lengths)");
+  sub->add_option("--proportion-sigma-scale", o->proportion_sigma_scale,
+                  "prior sd of the body's global log scale (default 0.03)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--proportion-sigma-segment", o->proportion_sigma_segment,
+                  "prior sd of each segment's log length factor (default 0.10)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--proportion-frames", o->proportion_frames, "frames of the first pass in the proportion batch (default 60)")
+      ->check(CLI::Range(1, 100000));
   sub->add_option("--window", a.window, "frames optimised together, tau + 1 (default 3)")->check(CLI::Range(1, 50));
   sub->add_option("--mode", a.mode, "full (default) or mean-pose (y = mu_Y(x))")->check(CLI::IsMember({"full", "mean-pose"}));
   sub->add_option("--robust", a.robust, "none (default), huber or cauchy loss on the 2D residuals")

@@ -106,5 +106,47 @@ TEST(VideoCli, BadInputNamesTheFileAndWritesNothing) {
   }
 }
 
+TEST(VideoCli, SeveralCalibratedVideosAreTrackedTogether) {
+  PRIORTRACK_DATA_OR_SKIP(clip1, "real/pose2sim-balance/videos/cam01.mp4");
+  PRIORTRACK_DATA_OR_SKIP(clip3, "real/pose2sim-balance/videos/cam03.mp4");
+  PRIORTRACK_DATA_OR_SKIP(calib, "real/pose2sim-balance/calibration/Calib_qualisys.toml");
+  PRIORTRACK_DATA_OR_SKIP(skeleton, "cmu/49/49_18.amc");
+  PRIORTRACK_SKIP_UNLESS(detector_installed()) << "MoveNet packages not installed: bash scripts/setup.sh";
+  const fs::path dir = testing::temp_dir("video_cli_views");
+  const std::string out = (dir / "both.bvh").string();
+  // Cameras matched to the videos by name: cam01.mp4 -> cam_01, cam03.mp4 -> cam_03.
+  const auto r = run_cli({"track-video", "--video", clip1.string(), "--video", clip3.string(), "--frames", "20:26", "--camera",
+                          calib.string(), "--prior", "none", "--skeleton", skeleton.string(), "--out", out, "--report",
+                          (dir / "report.json").string(), "--keypoints-out", (dir / "obs.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("detect 2/2: frame"), std::string::npos) << "progress per view:\n" << r.err;
+  const auto rep = read_json(dir / "report.json");
+  ASSERT_EQ(rep.at("views").size(), 2u);
+  EXPECT_EQ(rep.at("views")[0].at("camera"), "cam_01");
+  EXPECT_EQ(rep.at("views")[1].at("camera"), "cam_03");
+  EXPECT_EQ(rep.at("tracker").at("views"), 2);
+  for (const auto& v : rep.at("views"))
+    EXPECT_LT(v.at("mean_reprojection_px").get<double>(), 80.0) << "view " << v.at("camera");
+  EXPECT_TRUE(fs::exists(dir / "obs.cam_01.json") && fs::exists(dir / "obs.cam_03.json")) << "one keypoint file per view";
+  EXPECT_TRUE(fs::exists(dir / "both.view.html") || r.err.find("no viewer page") != std::string::npos);
+
+  // Bad input: no calibration, a camera name that is not in it, two videos on one camera.
+  const std::string bad = (dir / "bad.bvh").string();
+  auto e = run_cli({"track-video", "--video", clip1.string(), "--video", clip3.string(), "--prior", "none", "--skeleton",
+                    skeleton.string(), "--out", bad});
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.err.find("--camera CALIB"), std::string::npos) << e.err;
+  e = run_cli({"track-video", "--video", clip1.string(), "--video", clip3.string(), "--camera", calib.string(), "--camera-name",
+               "cam_01", "--camera-name", "cam_09", "--prior", "none", "--skeleton", skeleton.string(), "--out", bad});
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.err.find("cam_09"), std::string::npos) << e.err;
+  EXPECT_NE(e.err.find("cam_02"), std::string::npos) << "the calibration's names are listed: " << e.err;
+  e = run_cli({"track-video", "--video", clip1.string(), "--video", clip3.string(), "--camera", calib.string(), "--camera-name",
+               "cam_01", "--camera-name", "cam_01", "--prior", "none", "--skeleton", skeleton.string(), "--out", bad});
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.err.find("both map to camera 'cam_01'"), std::string::npos) << e.err;
+  EXPECT_FALSE(fs::exists(bad));
+}
+
 }  // namespace
 }  // namespace priortrack
