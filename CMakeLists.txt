@@ -40,15 +40,16 @@ find_package(Threads REQUIRED)
 
 # ---- libraries ---------------------------------------------------------------
 # One static library per area (src/<area>/*.cpp), linked along the dependency order
-#   core <- body <- motion <- io <- gp <- track <- pca
+#   core <- body <- motion <- io <- gp <- track <- pca (render, too, builds on track)
 # and one umbrella target priortrack::priortrack that links them all.
-set(PRIORTRACK_AREAS core body motion io gp track pca video)
+set(PRIORTRACK_AREAS core body motion io gp track render pca video)
 set(PRIORTRACK_DEPS_core "")
 set(PRIORTRACK_DEPS_body core)
 set(PRIORTRACK_DEPS_motion body)
 set(PRIORTRACK_DEPS_io motion)
 set(PRIORTRACK_DEPS_gp io)
 set(PRIORTRACK_DEPS_track gp)
+set(PRIORTRACK_DEPS_render track)
 set(PRIORTRACK_DEPS_pca track)
 set(PRIORTRACK_DEPS_video pca)
 set(PRIORTRACK_AREA_TARGETS "")
@@ -96,6 +97,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCH
   set_source_files_properties(src/gp/dense_core.cpp PROPERTIES COMPILE_DEFINITIONS PRIORTRACK_GP_DISPATCH_X86=1)
 endif()
 
+# render: the synthetic videos of the volumetric body (videoio for the mp4 writer).
+if(TARGET priortrack_render)
+  target_link_libraries(priortrack_render PRIVATE opencv_videoio)
+endif()
 # video: decoding (videoio) and the Lucas-Kanade point tracker (video).
 if(TARGET priortrack_video)
   target_link_libraries(priortrack_video PRIVATE opencv_videoio opencv_video)

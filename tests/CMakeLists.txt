@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 # One test executable per area keeps incremental builds cheap on small machines.
-set(PRIORTRACK_TEST_AREAS core body io motion gp pca track video data cli)
+set(PRIORTRACK_TEST_AREAS core body io motion gp pca track render video data cli)
 foreach(area IN LISTS PRIORTRACK_TEST_AREAS)
   file(GLOB area_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(area_sources)
@@ -24,6 +24,11 @@ foreach(area IN LISTS PRIORTRACK_TEST_AREAS)
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
   endif()
 endforeach()
+
+# The renderer's tests read its PNGs and videos back.
+if(TARGET test_render)
+  target_link_libraries(test_render PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+endif()
 
 # find_package(priortrack) from an installed tree, by a downstream project (tests/install).
 add_test(NAME install.find_package_consumer

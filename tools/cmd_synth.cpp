@@ -1,4 +1,4 @@
-// priortrack synth --mocap FILE [--asf SKEL] [--camera CAM.json | --auto-camera] [--joints all|thesis9|...]
+// priortrack synth --mocap FILE [--asf SKEL] [--camera CAM.json | --auto-camera] [--joints all|thesis9|KEYPOINT,...]
 //   [--noise-px s] [--drop-prob p] [--occlude START:END[:JOINTS]]... [--no-global-motion] [--seed s]
 //   --out OBS.json — synthetic 2D joint tracks from mocap (thesis ch. 7.2.1).
 #include "cli_common.h"
@@ -39,7 +39,9 @@ void add_synth(CLI::App& app) {
   auto* cam = sub->add_option("--camera", o->camera, "camera JSON (docs/camera_format.md)");
   sub->add_flag("--auto-camera", o->auto_camera, "640x480 camera with every joint in view, root at the centre (default)")
       ->excludes(cam);
-  sub->add_option("--joints", o->synth.joints, "all (every common keypoint, default), thesis9, coco17, body25, mediapipe33");
+  sub->add_option("--joints", o->synth.joints,
+                  "all (every common keypoint, default), thesis9, coco17, body25, mediapipe33, or a comma list of common "
+                  "keypoints (left_knee,right_knee,left_ankle,right_ankle,head,left_wrist)");
   sub->add_option("--noise-px", o->synth.noise_px, "Gaussian noise per coordinate (px)")->check(CLI::NonNegativeNumber);
   sub->add_option("--drop-prob", o->synth.drop_prob, "probability that a point is missing")->check(CLI::Range(0.0, 1.0));
   sub->add_option("--occlude", o->occlusions, "START:END[:JOINT,...] frames with the joints (default all) missing");

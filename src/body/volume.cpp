@@ -90,12 +90,13 @@ bool BodyVolumeOptions::IsValid(std::string* error) const {
 
 namespace {
 
-// Builds metaballs from rest-pose world geometry and converts them into the joints' frames.
+// Builds metaballs from the world geometry of the reference pose and converts them into the joints' frames.
 class VolumeBuilder {
  public:
-  VolumeBuilder(const Skeleton& s, const BodyVolumeOptions& o) : s_(s), o_(o), kp_(resolve_keypoints(s)) {
+  VolumeBuilder(const Skeleton& s, const BodyVolumeOptions& o, const Eigen::VectorXd& pose)
+      : s_(s), o_(o), kp_(resolve_keypoints(s)) {
     Kinematics fk(s);
-    fk.forward(Eigen::VectorXd::Zero(s.num_dofs()), &rest_);
+    fk.forward(pose, &rest_);
   }
 
   const SkeletonKeypoints& kp() const { return kp_; }
@@ -184,7 +185,7 @@ class VolumeBuilder {
 
   // n overlapping metaballs along a polyline, cross radii tapering from r_top to r_bottom.
   void along(BodyPart part, int segment, const Polyline& line, int n, double r_top, double r_bottom,
-             const Eigen::Vector3d& hint, double depth_ratio = 1.0, double overlap = 1.4) {
+             const Eigen::Vector3d& hint, double depth_ratio = 1.0, double overlap = 2.0) {
     if (line.empty()) return;
     for (int k = 0; k < n; ++k) {
       const double t = (k + 0.5) / n;
@@ -212,11 +213,15 @@ double distance(const VolumeBuilder& b, Keypoint x, Keypoint y) {
 
 }  // namespace
 
-BodyVolume default_body_volume(const Skeleton& skeleton, const BodyVolumeOptions& options) {
+BodyVolume default_body_volume(const Skeleton& skeleton, const BodyVolumeOptions& options,
+                               const Eigen::VectorXd* reference_pose) {
   std::string why;
   if (!options.IsValid(&why)) throw InvalidArgument("body volume: " + why);
   if (skeleton.num_joints() == 0) throw InvalidArgument("body volume: skeleton '" + skeleton.name + "' has no joints");
-  VolumeBuilder b(skeleton, options);
+  if (reference_pose && (reference_pose->size() != skeleton.num_dofs() || !reference_pose->allFinite()))
+    throw InvalidArgument("body volume: reference pose of " + std::to_string(reference_pose->size()) + " values for skeleton '" +
+                          skeleton.name + "' of " + std::to_string(skeleton.num_dofs()) + " DOFs (finite values expected)");
+  VolumeBuilder b(skeleton, options, reference_pose ? *reference_pose : Eigen::VectorXd(Eigen::VectorXd::Zero(skeleton.num_dofs())));
   using K = Keypoint;
   const bool hips = b.has(K::LeftHip) && b.has(K::RightHip);
   const bool shoulders = b.has(K::LeftShoulder) && b.has(K::RightShoulder);
@@ -263,7 +268,7 @@ BodyVolume default_body_volume(const Skeleton& skeleton, const BodyVolumeOptions
       int carrier = 0;
       torso.sample(fractions[k], &p, &carrier, &dir);
       b.add(BodyPart::Torso, carrier, static_cast<int>(BodySegment::Torso), p, dir, side,
-            Eigen::Vector3d(0.24 * torso_l, lateral_r[k] * shoulder_w * t, depth_r[k] * shoulder_w * t));
+            Eigen::Vector3d(0.3 * torso_l, lateral_r[k] * shoulder_w * t, depth_r[k] * shoulder_w * t));
     }
   }
   for (K shoulder : {K::LeftShoulder, K::RightShoulder}) {
@@ -277,7 +282,7 @@ BodyVolume default_body_volume(const Skeleton& skeleton, const BodyVolumeOptions
   }
   // Head and neck. When the head keypoint is a leaf (the CMU end site at the top of the head)
   // the head spans up to it; otherwise (iClone: the skull base) the head's height is guessed
-  // from the torso's length (CMU ASF: neck base to top of head ~0.68 of pelvis to neck).
+  // from the thigh's length (CMU ASF: neck base to top of head ~0.6 of the thigh).
   if (b.has(K::Neck) && b.has(K::Head)) {
     const VolumeBuilder::Polyline neck_head = b.path(K::Neck, K::Head);
     if (!neck_head.empty()) {
@@ -285,7 +290,7 @@ BodyVolume default_body_volume(const Skeleton& skeleton, const BodyVolumeOptions
       const bool leaf = skeleton.children(head_joint).empty();
       const Eigen::Vector3d base = b.at(K::Neck);
       const Eigen::Vector3d dir = (b.at(K::Head) - base).normalized();
-      const double h = leaf ? neck_head.length : std::max(neck_head.length, 0.68 * torso_l);
+      const double h = leaf ? neck_head.length : std::max(neck_head.length, thigh_l > 0 ? 0.56 * thigh_l : 0.68 * torso_l);
       const Eigen::Vector3d top = base + h * dir;
       const int carrier = leaf ? skeleton.joint(head_joint).parent : head_joint;
       const double rv = 0.45 * h;

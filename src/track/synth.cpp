@@ -1,6 +1,8 @@
 #include "priortrack/track/synth.h"
 
+#include <algorithm>
 #include <charconv>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -17,6 +19,36 @@ int parse_int(const std::string& s, const std::string& whole) {
   if (ec != std::errc() || p != s.data() + s.size())
     throw InvalidArgument("occlusion '" + whole + "': expected START:END[:JOINTS] with integer frames, found '" + s + "'");
   return value;
+}
+
+// --joints: "all", a joint-set name, or a comma list of common keypoint names. Returns the
+// keypoints of a list (nullopt for "all" and set names); InvalidArgument naming the bad entry
+// and the valid spellings otherwise.
+std::optional<std::vector<Keypoint>> keypoint_list(const std::string& joints) {
+  if (joints == "all") return std::nullopt;
+  try {
+    (void)joint_set_by_name(joints);
+    return std::nullopt;
+  } catch (const InvalidArgument&) {
+  }
+  std::vector<Keypoint> out;
+  std::stringstream ss(joints);
+  for (std::string item; std::getline(ss, item, ',');) {
+    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    item = b == std::string::npos ? std::string() : item.substr(b, e - b + 1);
+    const auto k = item.empty() ? std::nullopt : parse_keypoint(item);
+    if (!k) {
+      std::string valid;
+      for (Keypoint c : all_keypoints()) valid += (valid.empty() ? "" : ", ") + std::string(keypoint_name(c));
+      throw InvalidArgument("joints '" + joints + "': " + (item.empty() ? std::string("empty entry") : "unknown keypoint '" + item + "'") +
+                            "; expected all, a joint set (thesis9, coco17, body25, mediapipe33, common) or a comma list of " +
+                            valid);
+    }
+    if (std::find(out.begin(), out.end(), *k) != out.end())
+      throw InvalidArgument("joints '" + joints + "': keypoint '" + std::string(keypoint_name(*k)) + "' listed twice");
+    out.push_back(*k);
+  }
+  return out;
 }
 
 int pelvis_or_root(const Skeleton& s) {
@@ -51,12 +83,10 @@ bool SynthOptions::IsValid(std::string* error) const {
   if (!(noise_px >= 0) || !std::isfinite(noise_px)) return fail("noise must be a finite value >= 0 px");
   if (!(drop_prob >= 0 && drop_prob <= 1)) return fail("drop probability must be in [0, 1]");
   if (subsample < 1) return fail("subsample must be >= 1");
-  if (joints != "all") {
-    try {
-      (void)joint_set_by_name(joints);
-    } catch (const InvalidArgument& e) {
-      return fail(e.what());
-    }
+  try {
+    (void)keypoint_list(joints);
+  } catch (const InvalidArgument& e) {
+    return fail(e.what());
   }
   std::string why;
   if (camera && !camera->IsValid(&why)) return fail("camera: " + why);
@@ -94,7 +124,16 @@ ObservationSequence synthesize_observations(const Motion& input, const SynthOpti
   ObservationSequence obs;
   std::vector<int> joint_of_column;
   const SkeletonKeypoints kp = resolve_keypoints(s);
-  if (options.joints == "all") {
+  if (const auto list = keypoint_list(options.joints)) {
+    obs.joint_set = "common";
+    for (Keypoint k : *list) {
+      if (!kp.has(k))
+        throw InvalidArgument("synth: skeleton '" + s.name + "' has no joint for keypoint '" + std::string(keypoint_name(k)) +
+                              "' (naming " + std::string(naming_name(kp.naming)) + ")");
+      obs.joint_names.emplace_back(keypoint_name(k));
+      joint_of_column.push_back(kp[k]);
+    }
+  } else if (options.joints == "all") {
     obs.joint_set = "common";
     for (Keypoint k : all_keypoints()) {
       if (!kp.has(k)) continue;

@@ -13,7 +13,18 @@ namespace priortrack {
 namespace {
 
 void check_body(const Motion& m, const std::string& what) {
-  const BodyVolume v = default_body_volume(m.skeleton);
+  const Eigen::VectorXd frame0 = m.frame(0);
+  const BodyVolume v = default_body_volume(m.skeleton, {}, &frame0);
+  // Human widths: the chest 220-400 mm across, the thigh's top 100-200 mm.
+  double chest = 0, thigh = 0;
+  for (const Metaball& mb : v.metaballs) {
+    if (mb.part == BodyPart::Torso) chest = std::max(chest, 2 * mb.radii[1]);
+    if (mb.part == BodyPart::LeftThigh) thigh = std::max(thigh, 2 * mb.radii[1]);
+  }
+  EXPECT_GT(chest, 220.0) << what;
+  EXPECT_LT(chest, 400.0) << what;
+  EXPECT_GT(thigh, 100.0) << what;
+  EXPECT_LT(thigh, 200.0) << what;
   const auto parts = v.part_metaballs();
   for (int b = 0; b < kNumBodyParts; ++b)
     EXPECT_FALSE(parts[static_cast<size_t>(b)].empty()) << what << ": no " << body_part_name(static_cast<BodyPart>(b));

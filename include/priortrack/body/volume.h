@@ -140,10 +140,15 @@ struct BodyVolumeOptions {
   bool IsValid(std::string* error) const;
 };
 
-/// The default body of `skeleton` from its bone lengths (rest pose), found through the common
-/// keypoints: parts whose keypoints the skeleton lacks are left out. Throws InvalidArgument
-/// when the skeleton has neither hips nor shoulders (nothing to size a body from).
-BodyVolume default_body_volume(const Skeleton& skeleton, const BodyVolumeOptions& options = {});
+/// The default body of `skeleton` from its bone lengths, found through the common keypoints:
+/// parts whose keypoints the skeleton lacks are left out. Widths across branches (shoulders,
+/// hips) and the left-right direction are measured in `reference_pose` (a DOF vector; default
+/// the rest pose, all DOFs zero). Pass a frame of the motion for skeletons whose rest pose is
+/// not a standing pose: the iClone retargets' zero pose folds the clavicles together, their
+/// frame 0 is a T-pose. Throws InvalidArgument when the skeleton has neither hips nor
+/// shoulders (nothing to size a body from) or the pose has the wrong size.
+BodyVolume default_body_volume(const Skeleton& skeleton, const BodyVolumeOptions& options = {},
+                               const Eigen::VectorXd* reference_pose = nullptr);
 
 /// The volume of the skeleton rescaled by apply_proportions(skeleton, proportions): centres
 /// and radii[0] times s f_segment, radii[1], radii[2] times s. Proportions must be > 0.

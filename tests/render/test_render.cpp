@@ -1,0 +1,215 @@
+// The renderer (render/renderer.h) on a bundled CMU walk: the silhouettes contain the
+// projected joints of the observation file, the depth maps hold the body's distance, the
+// video reads back with the right frame count and size, outputs are deterministic, and bad
+// input leaves no partial output.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+
+#include "priortrack/core/error.h"
+#include "priortrack/io/motion_file.h"
+#include "priortrack/render/renderer.h"
+#include "priortrack/track/observations.h"
+#include "support/test_support.h"
+
+namespace priortrack {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+RenderOptions small_options(int w, int h) {
+  RenderOptions o;
+  o.synth.camera_options.width = w;
+  o.synth.camera_options.height = h;
+  o.synth.camera_options.margin_px = 4;
+  o.synth.subsample = 8;
+  o.synth.seed = 3;
+  return o;
+}
+
+// Largest distance (px) from an observed joint to the nearest silhouette pixel, over the frames.
+double worst_joint_outside(const fs::path& dir, const std::string& name, const ObservationSequence& obs) {
+  double worst = 0;
+  for (int f = 0; f < obs.num_frames(); ++f) {
+    char file[32];
+    std::snprintf(file, sizeof file, "%06d.png", f);
+    const cv::Mat sil = cv::imread((dir / (name + "_silhouette") / file).string(), cv::IMREAD_UNCHANGED);
+    EXPECT_EQ(sil.type(), CV_8UC1) << file;
+    if (sil.empty()) return 1e9;
+    // Distance of every background pixel to the body.
+    cv::Mat inverted = sil == 0, distance;
+    cv::distanceTransform(inverted, distance, cv::DIST_L2, 3);
+    for (int k = 0; k < obs.num_joints(); ++k) {
+      if (obs.confidence(f, k) <= 0) continue;
+      const int u = static_cast<int>(std::floor(obs.u(f, k))), v = static_cast<int>(std::floor(obs.v(f, k)));
+      if (u < 0 || v < 0 || u >= sil.cols || v >= sil.rows) continue;
+      worst = std::max(worst, static_cast<double>(distance.at<float>(v, u)));
+    }
+  }
+  return worst;
+}
+
+TEST(Render, CmuWalkSilhouettesDepthVideoAndJoints) {
+  PRIORTRACK_DATA_OR_SKIP(amc, "cmu/07/07_11.amc");
+  const Motion m = load_motion(amc.string() + ":0:48");
+  const auto dir = testing::temp_dir("render_walk") / "out";
+  RenderOptions o = small_options(160, 120);
+  const auto start = std::chrono::steady_clock::now();
+  const RenderSummary s = render_motion(m, o, dir);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(s.frames, 6) << "48 frames, every 8th";
+  ASSERT_EQ(s.cameras.size(), 1u);
+  EXPECT_EQ(s.cameras[0].name, "cam");
+  std::cout << "[ render ] 6 frames 160x120: " << seconds << " s in all, " << 1e3 * s.seconds_per_frame
+            << " ms per frame for projection + shading\n";
+  for (const char* f : {"cam.mp4", "cam.obs.json", "truth.bvh", "cam_silhouette/000005.png", "cam_depth/000000.png"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  EXPECT_FALSE(fs::exists(dir / "cam_silhouette/000006.png"));
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_NE(e.path().filename().string().rfind(".render-tmp", 0), 0u) << "temporary folder left: " << e.path();
+
+  // The observation file: the synth format, the rendered camera, every joint inside (or within
+  // 2 px of) its frame's silhouette.
+  const ObservationSequence obs = read_observations(dir / "cam.obs.json");
+  EXPECT_EQ(obs.num_frames(), 6);
+  EXPECT_EQ(obs.camera.width, 160);
+  EXPECT_EQ(obs.camera.height, 120);
+  EXPECT_EQ(obs.joint_set, "common");
+  EXPECT_GT(obs.num_joints(), 15);
+  EXPECT_LE(worst_joint_outside(dir, "cam", obs), 2.0) << "a projected joint lies outside the silhouette";
+
+  // Depth: 16-bit mm, non-zero exactly on the silhouette, near the camera-to-body distance.
+  const cv::Mat depth = cv::imread((dir / "cam_depth/000002.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat sil = cv::imread((dir / "cam_silhouette/000002.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(depth.type(), CV_16UC1);
+  const double distance = obs.camera.to_camera(Kinematics(m.skeleton).positions(m.frame(16)).col(0)).z();
+  int foreground = 0;
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) {
+      const int d = depth.at<std::uint16_t>(v, u);
+      ASSERT_EQ(d > 0, sil.at<std::uint8_t>(v, u) == 255) << "pixel " << u << "," << v;
+      if (d == 0) continue;
+      ++foreground;
+      EXPECT_NEAR(d, distance, 600.0) << "pixel " << u << "," << v << ": depth far from the body";
+    }
+  EXPECT_GT(foreground, 300) << "the body covers a fair part of the small image";
+
+  // The video: 6 frames of 160x120; the body's pixels differ from the background, the rest
+  // is the static clutter (mp4v is lossy: mean absolute differences).
+  cv::VideoCapture cap((dir / "cam.mp4").string(), cv::CAP_FFMPEG);
+  ASSERT_TRUE(cap.isOpened());
+  int frames = 0;
+  cv::Mat frame, first;
+  while (cap.read(frame)) {
+    EXPECT_EQ(frame.cols, 160);
+    EXPECT_EQ(frame.rows, 120);
+    if (frames == 2) first = frame.clone();
+    ++frames;
+  }
+  EXPECT_EQ(frames, 6);
+  ASSERT_FALSE(first.empty());
+  const RgbImage background = clutter_background(160, 120, o.synth.seed);
+  const cv::Mat bg(120, 160, CV_8UC3, const_cast<std::uint8_t*>(background.bgr.data()));
+  cv::Mat diff;
+  cv::absdiff(first, bg, diff);
+  cv::Mat grey;
+  cv::cvtColor(diff, grey, cv::COLOR_BGR2GRAY);
+  const double outside = cv::mean(grey, sil == 0)[0], inside = cv::mean(grey, sil == 255)[0];
+  EXPECT_LT(outside, 12.0) << "the background is not the clutter";
+  EXPECT_GT(inside, 2.0 * outside + 10.0) << "the body is not drawn";
+
+  // truth.bvh is the rendered (subsampled) motion.
+  const Motion truth = load_motion((dir / "truth.bvh").string());
+  EXPECT_EQ(truth.num_frames(), 6);
+
+  // Deterministic: a second run writes the same joints and masks.
+  const auto again = testing::temp_dir("render_walk_again") / "out";
+  render_motion(m, o, again);
+  EXPECT_EQ(slurp(dir / "cam.obs.json"), slurp(again / "cam.obs.json"));
+  EXPECT_EQ(slurp(dir / "cam_silhouette/000003.png"), slurp(again / "cam_silhouette/000003.png"));
+  // And re-rendering into the same folder replaces the outputs.
+  EXPECT_NO_THROW(render_motion(m, o, dir));
+  EXPECT_TRUE(fs::exists(dir / "cam.mp4"));
+}
+
+TEST(Render, SeveralNamedCamerasAndAnIClonBody) {
+  PRIORTRACK_DATA_OR_SKIP(bvh, "cmu-bvh-iclone/07/007_01.bvh");
+  const Motion m = load_motion(bvh.string() + ":1:13");
+  // Two cameras from the automatic one: the second turned about the vertical.
+  RenderOptions o = small_options(96, 72);
+  o.synth.subsample = 4;
+  const ObservationSequence auto_obs = synthesize_observations(m, o.synth);
+  PinholeCamera left = auto_obs.camera, right = auto_obs.camera;
+  right.cx -= 10;
+  o.cameras = {{"left", left}, {"right", right}};
+  const auto dir = testing::temp_dir("render_two") / "out";
+  const RenderSummary s = render_motion(m, o, dir);
+  EXPECT_EQ(s.frames, 3);
+  for (const std::string name : {"left", "right"}) {
+    EXPECT_TRUE(fs::exists(dir / (name + ".mp4"))) << name;
+    const ObservationSequence obs = read_observations(dir / (name + ".obs.json"));
+    EXPECT_EQ(obs.camera.cx, (name == "left" ? left : right).cx);
+    EXPECT_LE(worst_joint_outside(dir, name, obs), 2.5) << name << ": iClone joints outside the silhouette";
+  }
+}
+
+TEST(Render, BadInputLeavesNothing) {
+  PRIORTRACK_DATA_OR_SKIP(amc, "cmu/07/07_11.amc");
+  const Motion m = load_motion(amc.string() + ":0:8");
+  const auto base = testing::temp_dir("render_bad");
+  RenderOptions o = small_options(64, 48);
+  EXPECT_THROW(render_motion(m, o, ""), InvalidArgument);
+  RenderOptions bad_name = o;
+  bad_name.cameras = {{"../up", PinholeCamera{}}};
+  EXPECT_THROW(render_motion(m, bad_name, base / "a"), InvalidArgument);
+  RenderOptions twice = o;
+  twice.cameras = {{"c", PinholeCamera{}}, {"c", PinholeCamera{}}};
+  EXPECT_THROW(render_motion(m, twice, base / "a"), InvalidArgument);
+  RenderOptions missing_bg = o;
+  missing_bg.background = base / "no_such.png";
+  EXPECT_THROW(render_motion(m, missing_bg, base / "b"), IoError);
+  EXPECT_FALSE(fs::exists(base / "b")) << "a failed run left its folder";
+  RenderOptions bad_joints = o;
+  bad_joints.synth.joints = "left_knee,left_tail";
+  EXPECT_THROW(render_motion(m, bad_joints, base / "c"), InvalidArgument);
+  EXPECT_FALSE(fs::exists(base / "c"));
+  std::ofstream(base / "file") << "x";
+  EXPECT_THROW(render_motion(m, o, base / "file"), IoError);
+}
+
+TEST(Render, BackgroundImageAndSpeedAt640x480) {
+  PRIORTRACK_DATA_OR_SKIP(amc, "cmu/07/07_11.amc");
+  const Motion m = load_motion(amc.string() + ":0:3");
+  const auto base = testing::temp_dir("render_vga");
+  // A background image of another size is resized to the camera's.
+  cv::Mat img(50, 70, CV_8UC3, cv::Scalar(10, 200, 30));
+  ASSERT_TRUE(cv::imwrite((base / "bg.png").string(), img));
+  RenderOptions o = small_options(640, 480);
+  o.synth.subsample = 1;
+  o.background = base / "bg.png";
+  const RenderSummary s = render_motion(m, o, base / "out");
+  EXPECT_EQ(s.frames, 3);
+  std::cout << "[ render ] 640x480: " << 1e3 * s.seconds_per_frame << " ms per frame for projection + shading, "
+            << 1e3 * s.seconds_total / s.frames << " ms per frame with the files\n";
+  EXPECT_LT(s.seconds_per_frame, 1.0) << "rendering a VGA frame must stay well under a second";
+  cv::VideoCapture cap((base / "out/cam.mp4").string(), cv::CAP_FFMPEG);
+  cv::Mat frame;
+  ASSERT_TRUE(cap.read(frame));
+  EXPECT_EQ(frame.cols, 640);
+  EXPECT_NEAR(frame.at<cv::Vec3b>(2, 2)[1], 200, 12) << "the corner shows the (green) background image";
+}
+
+}  // namespace
+}  // namespace priortrack
