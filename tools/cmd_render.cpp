@@ -69,6 +69,7 @@ void run_render(RenderCliOptions& o) {
   const RenderSummary s = render_motion(m, o.render, o.out, [&](int f, int n) {
     if (n >= 100 && (f + 1) % 100 == 0) progress("render: frame " + std::to_string(f + 1) + " / " + std::to_string(n));
   });
+  for (const std::string& w : s.warnings) std::cerr << "render: warning: " << w << "\n";
   if (!o.volume_out.empty())
     write_body_volume(o.volume_out, o.render.volume ? *o.render.volume : default_body_volume(m.skeleton), m.skeleton);
   std::cerr << "wrote " << o.out << ": " << s.frames << " frames (of " << frames << ") x " << s.cameras.size() << " camera(s) (";

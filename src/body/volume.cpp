@@ -708,6 +708,17 @@ PosedVolume pose_volume(const BodyVolume& volume, std::span<const Eigen::Isometr
   return out;
 }
 
+Eigen::Matrix<double, 6, Eigen::Dynamic> subtree_twists(const VolumeGradient& gradient, const Skeleton& skeleton) {
+  const int n = skeleton.num_joints();
+  if (gradient.twist.cols() != n)
+    throw InvalidArgument("subtree_twists: gradient of " + std::to_string(gradient.twist.cols()) + " joints for skeleton '" +
+                          skeleton.name + "' of " + std::to_string(n));
+  Eigen::Matrix<double, 6, Eigen::Dynamic> S = gradient.twist;
+  // Joints are in topological order: children after their parents.
+  for (int j = n - 1; j >= 1; --j) S.col(skeleton.joint(j).parent) += S.col(j);
+  return S;
+}
+
 // ---- VolumeKinematics --------------------------------------------------------------------------
 
 VolumeKinematics::VolumeKinematics(const Skeleton& skeleton, BodyVolume volume, const BodyProportions& proportions)
@@ -745,9 +756,7 @@ void VolumeKinematics::chain(const VolumeGradient& g, Eigen::RowVectorXd* J_dofs
   const int n = scaled_.num_joints();
   ensure(g.twist.cols() == n, "VolumeKinematics: gradient of another skeleton");
   ensure(!posed_.world_T_joint.empty(), "VolumeKinematics: update() not called");
-  // Subtree sums S(j) = sum over j's subtree of the twist gradients.
-  Eigen::Matrix<double, 6, Eigen::Dynamic> S = g.twist;
-  for (int j = n - 1; j >= 1; --j) S.col(scaled_.joint(j).parent) += S.col(j);
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> S = subtree_twists(g, scaled_);
   if (J_dofs) {
     J_dofs->setZero(scaled_.num_dofs());
     for (int j = 0; j < n; ++j) {

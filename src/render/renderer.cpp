@@ -238,6 +238,7 @@ RenderSummary render_motion(const Motion& motion, const RenderOptions& options, 
 
   // The 2D joints (and, for the automatic camera, the camera) come from synth.
   std::vector<CameraOutput> outputs;
+  std::vector<std::string> warnings;
   Motion truth;
   const std::vector<NamedCamera> cameras = options.cameras.empty() ? std::vector<NamedCamera>{{"cam", PinholeCamera{}}} : options.cameras;
   for (size_t k = 0; k < cameras.size(); ++k) {
@@ -250,6 +251,8 @@ RenderSummary render_motion(const Motion& motion, const RenderOptions& options, 
     CameraOutput o;
     o.obs = synthesize_observations(motion, s, &truth);
     o.named = NamedCamera{cameras[k].name, o.obs.camera};
+    if ((o.obs.confidence.array() > 0).count() == 0)
+      warnings.push_back("camera '" + o.named.name + "' sees none of the joints (check its pose and the mocap's world frame)");
     outputs.push_back(std::move(o));
   }
   // Widths measured in the first frame (the iClone retargets' zero pose is not a standing one).
@@ -311,6 +314,7 @@ RenderSummary render_motion(const Motion& motion, const RenderOptions& options, 
     }
     save_motion(tmp / "truth.bvh", truth);
     summary.frames = nf;
+    summary.warnings = warnings;
     summary.seconds_per_frame = nf > 0 ? shading_seconds / (static_cast<double>(nf) * static_cast<double>(outputs.size())) : 0.0;
     summary.seconds_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // Into place: each output replaces its earlier version (and only that).

@@ -314,6 +314,26 @@ TEST(BodyVolume, ScaledVolumeFollowsTheRescaledSkeleton) {
     EXPECT_GT(posed.part_field(BodyPart::LeftThigh, hip + t * (knee - hip)), posed.level) << "t " << t;
 }
 
+// h^b in the point p (one block of 3).
+class PointFieldCost final : public ceres::SizedCostFunction<1, 3> {
+ public:
+  PointFieldCost(const PosedVolume* volume, BodyPart part) : volume_(volume), part_(part) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const Eigen::Vector3d p = Eigen::Map<const Eigen::Vector3d>(parameters[0]);
+    Eigen::Vector3d J;
+    residuals[0] = volume_->part_field(part_, p, jacobians && jacobians[0] ? &J : nullptr);
+    if (jacobians && jacobians[0]) {
+      Eigen::Map<Eigen::RowVector3d> out(jacobians[0]);
+      out = J.transpose();
+    }
+    return true;
+  }
+
+ private:
+  const PosedVolume* volume_;
+  BodyPart part_;
+};
+
 TEST(BodyVolumeJacobians, FieldGradientInThePoint) {
   const Skeleton s = full_asf_body();
   VolumeKinematics vk(s, default_body_volume(s));
@@ -324,14 +344,44 @@ TEST(BodyVolumeJacobians, FieldGradientInThePoint) {
     const int i = posed.part_metaballs[static_cast<size_t>(b)][0];
     for (double reach : {0.6, 1.0, 1.3}) {
       const Eigen::Vector3d p = point_near(posed.metaballs[static_cast<size_t>(i)], rng, reach);
-      Eigen::Vector3d J;
-      posed.part_field(part, p, &J);
-      const Eigen::MatrixXd N = testing::numeric_jacobian(
-          [&](const Eigen::VectorXd& x) { return Eigen::VectorXd::Constant(1, posed.part_field(part, x)); }, p, 1e-7);
-      EXPECT_TRUE(testing::jacobians_match(J.transpose(), N, 1e-6, std::string(body_part_name(part)) + " reach " + std::to_string(reach),
-                                           1e-12));
+      PointFieldCost cost(&posed, part);
+      // Points ~1 m from the origin: a step of 1e-7 x |p| ~ 0.1 um keeps truncation below 1e-6.
+      EXPECT_TRUE(testing::cost_jacobians_match(cost, {Eigen::VectorXd(p)}, testing::CostJacobianCheck{1e-6, 1e-7}))
+          << body_part_name(part) << " reach " << reach;
     }
   }
+}
+
+TEST(BodyVolumeJacobians, SubtreeTwistsChainLikeTheDofs) {
+  // A rotation of the root about a world axis through the root: d h / d angle from the
+  // subtree sums equals the central difference of the rotated body.
+  const Skeleton s = full_asf_body();
+  VolumeKinematics vk(s, default_body_volume(s));
+  std::mt19937 rng(29);
+  const PosedVolume& posed = vk.update(walk_like_dofs(s, rng));
+  const Eigen::Vector3d p = point_near(posed.metaballs[5], rng, 0.95);
+  VolumeGradient g;
+  g.reset(s.num_joints());
+  const double h0 = posed.part_field(posed.metaballs[5].part, p, nullptr, &g);
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> S = subtree_twists(g, s);
+  const Eigen::Vector3d a = Eigen::Vector3d(0.3, 1.0, -0.2).normalized(), pivot = posed.world_T_joint[0].translation();
+  const double analytic = S.col(0).head<3>().dot(a) + S.col(0).tail<3>().dot(pivot.cross(a));
+  auto rotated = [&](double angle) {
+    Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+    turn.linear() = Eigen::AngleAxisd(angle, a).toRotationMatrix();
+    turn.translation() = pivot - turn.linear() * pivot;
+    std::vector<Eigen::Isometry3d> frames = posed.world_T_joint;
+    for (auto& f : frames) f = turn * f;
+    BodyVolume scaled = vk.base_volume();
+    return pose_volume(scaled, frames).part_field(posed.metaballs[5].part, p);
+  };
+  const double numeric = (rotated(1e-6) - rotated(-1e-6)) / 2e-6;
+  EXPECT_GT(std::abs(analytic), 1e-3) << "the test point must be sensitive to the turn";
+  EXPECT_NEAR(analytic, numeric, 1e-6 * std::max(1.0, std::abs(numeric)));
+  EXPECT_NEAR(h0, rotated(0.0), 1e-12);
+  VolumeGradient wrong;
+  wrong.reset(3);
+  EXPECT_THROW(subtree_twists(wrong, s), InvalidArgument);
 }
 
 TEST(BodyVolumeJacobians, PartFieldAndStereoResidualInDofsAndProportions) {

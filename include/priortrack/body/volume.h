@@ -250,6 +250,15 @@ struct PosedVolume {
   std::optional<std::pair<double, int>> intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;
 };
 
+/// Subtree sums of a gradient's twist columns (6 x num_joints): S(j) = the sum of the twist
+/// gradients of j and every joint below it, i.e. d value / d (omega; v) when joint j's frame
+/// and everything it carries moves rigidly. Any parameter that turns joint j's subtree about
+/// the world axis a through the joint's origin p_j then has d value / d param =
+/// S(j).head(3) . a + S(j).tail(3) . (p_j x a); one that translates it by v has S(j).tail(3) . v.
+/// (VolumeKinematics chains the skeleton's DOFs and proportions this way; a tracker with its own
+/// parameterisation, e.g. body/kinematics.h JointGenerators, chains the same way.)
+Eigen::Matrix<double, 6, Eigen::Dynamic> subtree_twists(const VolumeGradient& gradient, const Skeleton& skeleton);
+
 /// The volume in the world: metaball m on joint j gets world_T_joint[j] * (center, rotation).
 /// `volume` should already be scaled (scale_body_volume) for `proportions`, which is only
 /// recorded for the size derivatives. Throws InvalidArgument if a joint is out of range.

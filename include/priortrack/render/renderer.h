@@ -102,6 +102,7 @@ struct RenderSummary {
   std::vector<NamedCamera> cameras;  ///< as rendered (the automatic one filled in)
   double seconds_per_frame = 0.0;    ///< rendering and shading per camera frame (no file writing)
   double seconds_total = 0.0;
+  std::vector<std::string> warnings;  ///< e.g. a camera that sees none of the joints
 };
 
 /// Renders `motion` into `out_dir` (see the file comment). `progress` (optional) is called
