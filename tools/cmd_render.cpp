@@ -1,5 +1,6 @@
 // priortrack render --mocap M [--asf A] (--camera CAM.json | --cameras CALIB.toml [--camera-names a,b] | --auto-camera)
-//   --out DIR [--background IMG] [--seed s] [--joints all|thesis9|KEYPOINT,...] [--noise-px s] [--subsample k]
+//   --out DIR [--background IMG] [--seed s] [--joints all|thesis9|KEYPOINT,...] [--noise-px s] [--drop-prob p]
+//   [--no-global-motion] [--subsample k]
 //   [--width W --height H] [--volume BODY.json] [--volume-out BODY.json]
 // — synthetic videos of the volumetric body with ground truth (render/renderer.h): per camera
 // NAME.mp4, NAME.obs.json, NAME_silhouette/, NAME_depth/, and truth.bvh.
@@ -86,6 +87,10 @@ void add_render(CLI::App& app) {
   auto* cams = sub->add_option("--cameras", o->cameras, "calibration with named cameras (Pose2Sim TOML, OpenCV YAML)");
   sub->add_option("--camera-names", o->camera_names, "comma list of the calibration's cameras to render (default: all)")->needs(cams);
   auto* autoc = sub->add_flag("--auto-camera", o->auto_camera, "the synth camera (thesis 7.2.1), named 'cam' (default)");
+  auto* stereo = sub->add_option("--stereo-baseline", o->render.stereo_baseline_mm,
+                                 "with the automatic camera: a rectified pair 'left'/'right' this far apart (mm)")
+                     ->check(CLI::PositiveNumber);
+  stereo->excludes(cam)->excludes(cams);
   cam->excludes(cams)->excludes(autoc);
   cams->excludes(autoc);
   sub->add_option("--out", o->out, "output folder")->required();
@@ -95,6 +100,8 @@ void add_render(CLI::App& app) {
                   "2D joints: all (default), thesis9, coco17, body25, mediapipe33, or a comma list of common keypoints");
   sub->add_option("--noise-px", o->render.synth.noise_px, "Gaussian noise of the 2D joints per coordinate (px)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--no-global-motion", o->render.synth.no_global_motion, "hold the root's horizontal position (treadmill)");
+  sub->add_option("--drop-prob", o->render.synth.drop_prob, "probability that a 2D joint is missing")->check(CLI::Range(0.0, 1.0));
   sub->add_option("--subsample", o->render.synth.subsample, "keep every k-th mocap frame (4: 120 Hz -> 30 Hz)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--width", o->width, "image width (px; auto camera: its size, else the camera is rescaled)")

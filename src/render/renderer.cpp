@@ -189,6 +189,8 @@ bool RenderOptions::IsValid(std::string* error) const {
     std::string why;
     if (!c.camera.IsValid(&why)) return fail("camera '" + c.name + "': " + why);
   }
+  if (!(stereo_baseline_mm >= 0) || !std::isfinite(stereo_baseline_mm)) return fail("stereo baseline must be >= 0 mm");
+  if (stereo_baseline_mm > 0 && !cameras.empty()) return fail("a stereo baseline needs the automatic camera (no cameras given)");
   SynthOptions s = synth;
   s.camera.reset();
   std::string why;
@@ -240,13 +242,23 @@ RenderSummary render_motion(const Motion& motion, const RenderOptions& options, 
   std::vector<CameraOutput> outputs;
   std::vector<std::string> warnings;
   Motion truth;
-  const std::vector<NamedCamera> cameras = options.cameras.empty() ? std::vector<NamedCamera>{{"cam", PinholeCamera{}}} : options.cameras;
+  std::vector<NamedCamera> cameras = options.cameras;
+  if (cameras.empty()) {
+    SynthOptions s = options.synth;
+    s.camera.reset();
+    const PinholeCamera automatic = synthesize_observations(motion, s).camera;
+    if (options.stereo_baseline_mm > 0) {
+      PinholeCamera left = automatic, right = automatic;
+      left.camera_t_world.x() += 0.5 * options.stereo_baseline_mm;   // centre at -B/2 along the camera's x
+      right.camera_t_world.x() -= 0.5 * options.stereo_baseline_mm;  // centre at +B/2
+      cameras = {{"left", left}, {"right", right}};
+    } else {
+      cameras = {{"cam", automatic}};
+    }
+  }
   for (size_t k = 0; k < cameras.size(); ++k) {
     SynthOptions s = options.synth;
-    if (options.cameras.empty())
-      s.camera.reset();
-    else
-      s.camera = cameras[k].camera;
+    s.camera = cameras[k].camera;
     s.seed = options.synth.seed + k;
     CameraOutput o;
     o.obs = synthesize_observations(motion, s, &truth);

@@ -165,6 +165,46 @@ TEST(Render, SeveralNamedCamerasAndAnIClonBody) {
   }
 }
 
+TEST(Render, StereoPairHasTheDisparityOfItsBaseline) {
+  PRIORTRACK_DATA_OR_SKIP(amc, "cmu/07/07_11.amc");
+  const Motion m = load_motion(amc.string() + ":0:8");
+  RenderOptions o = small_options(160, 120);
+  o.stereo_baseline_mm = 150;
+  const auto dir = testing::temp_dir("render_stereo") / "out";
+  const RenderSummary s = render_motion(m, o, dir);
+  ASSERT_EQ(s.cameras.size(), 2u);
+  EXPECT_EQ(s.cameras[0].name, "left");
+  EXPECT_EQ(s.cameras[1].name, "right");
+  const PinholeCamera& left = s.cameras[0].camera;
+  EXPECT_NEAR((s.cameras[1].camera.center_world() - left.center_world()).norm(), 150.0, 1e-9);
+  EXPECT_NEAR((s.cameras[1].camera.center_world() - left.center_world()).dot(left.camera_R_world.row(0).transpose()), 150.0, 1e-9)
+      << "the right camera sits along the left one's +x";
+  // Row by row, the body's pixels shift left in the right image by fx B / Z (mean over the mask).
+  const cv::Mat l = cv::imread((dir / "left_silhouette/000000.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat r = cv::imread((dir / "right_silhouette/000000.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat d = cv::imread((dir / "left_depth/000000.png").string(), cv::IMREAD_UNCHANGED);
+  double shift = 0, expected = 0;
+  int rows = 0;
+  for (int v = 0; v < l.rows; ++v) {
+    double sl = 0, sr = 0, z = 0;
+    int nl = 0, nr = 0;
+    for (int u = 0; u < l.cols; ++u) {
+      if (l.at<std::uint8_t>(v, u)) sl += u, ++nl, z += d.at<std::uint16_t>(v, u);
+      if (r.at<std::uint8_t>(v, u)) sr += u, ++nr;
+    }
+    if (nl < 3 || nr < 3) continue;
+    shift += sl / nl - sr / nr;
+    expected += left.fx * 150.0 / (z / nl);
+    ++rows;
+  }
+  ASSERT_GT(rows, 20);
+  std::cout << "[ render ] stereo: mean silhouette shift " << shift / rows << " px, fx B / Z " << expected / rows << " px\n";
+  EXPECT_NEAR(shift / rows, expected / rows, 0.25 * expected / rows + 0.5) << "disparity of the rendered pair";
+  RenderOptions bad = o;
+  bad.cameras = {{"c", left}};
+  EXPECT_THROW(render_motion(m, bad, dir), InvalidArgument) << "a baseline with explicit cameras";
+}
+
 TEST(Render, BadInputLeavesNothing) {
   PRIORTRACK_DATA_OR_SKIP(amc, "cmu/07/07_11.amc");
   const Motion m = load_motion(amc.string() + ":0:8");

@@ -341,9 +341,9 @@ struct VolumeImage {
 /// are searched over the whole image. Depth is exact to float rounding.
 VolumeImage project_volume(const PosedVolume& volume, const PinholeCamera& camera);
 
-/// Bounding box [u0, u1) x [v0, v1) of the metaball's projection (clipped to the image;
-/// empty when it projects outside). `conservative` false when the metaball straddles the
-/// camera plane (the box is then the whole image).
+/// Bounding box [u0, u1) x [v0, v1) of the pixels whose centres the metaball may cover: the
+/// extent of its outline conic plus a pixel of slack, clipped to the image. Empty when it lies
+/// behind the camera; the whole image when it straddles the camera plane.
 struct PixelBox {
   int u0 = 0, v0 = 0, u1 = 0, v1 = 0;
   bool empty() const noexcept { return u1 <= u0 || v1 <= v0; }

@@ -88,6 +88,10 @@ struct NamedCamera {
 struct RenderOptions {
   /// The cameras; empty = the automatic camera of `synth` (track/synth.h, thesis 7.2.1), named "cam".
   std::vector<NamedCamera> cameras;
+  /// With the automatic camera: > 0 renders a rectified stereo pair instead, "left" and "right",
+  /// the automatic camera moved by -/+ half this baseline (mm) along its x axis (same K and
+  /// orientation, so disparity = fx * baseline / depth).
+  double stereo_baseline_mm = 0.0;
   /// 2D joints: joints, noise, subsample, seed and the automatic camera's options (its
   /// `camera` field is ignored: the cameras above are used).
   SynthOptions synth;
