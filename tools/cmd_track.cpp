@@ -33,6 +33,8 @@ struct TrackCliOptions {
   double proportion_sigma_scale = TrackerOptions{}.proportion_sigma_scale;
   double proportion_sigma_segment = TrackerOptions{}.proportion_sigma_segment;
   int proportion_frames = TrackerOptions{}.proportion_frames;
+  std::string keypoint_offsets = "auto";
+  double keypoint_offset_sigma = TrackerOptions{}.keypoint_offset_sigma_mm;
   std::string init_motion, latent_csv;
   int alternations = 1, max_iterations = 30, frame_step = 0;
   double sigma_z = 20.0, sigma_o = 0.05, sigma_y = 0.2;
@@ -87,6 +89,8 @@ void run_track(TrackCliOptions& o) {
   t.proportion_sigma_scale = o.proportion_sigma_scale;
   t.proportion_sigma_segment = o.proportion_sigma_segment;
   t.proportion_frames = o.proportion_frames;
+  t.keypoint_offsets = o.keypoint_offsets == "auto" ? -1 : o.keypoint_offsets == "on" ? 1 : 0;
+  t.keypoint_offset_sigma_mm = o.keypoint_offset_sigma;
   t.window = a.window;
   t.mode = a.mode == "mean-pose" ? TrackMode::MeanPose : TrackMode::Full;
   t.robust = a.robust == "huber" ? RobustLoss::Huber : a.robust == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
@@ -219,6 +223,12 @@ void add_track(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--proportion-frames", o->proportion_frames, "frames of the first pass in the proportion batch (default 60)")
       ->check(CLI::Range(1, 100000));
+  sub->add_option("--keypoint-offsets", o->keypoint_offsets,
+                  "with the proportions, also correct where each observed keypoint sits on the body: auto (default: with "
+                  "two or more views), on, off")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
+  sub->add_option("--keypoint-offset-sigma", o->keypoint_offset_sigma, "prior sd of each keypoint offset correction, mm (default 25)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--window", a.window, "frames optimised together, tau + 1 (default 3)")->check(CLI::Range(1, 50));
   sub->add_option("--mode", a.mode, "full (default) or mean-pose (y = mu_Y(x))")->check(CLI::IsMember({"full", "mean-pose"}));
   sub->add_option("--robust", a.robust, "none (default), huber or cauchy loss on the 2D residuals")

@@ -167,9 +167,11 @@ def main():
     prior = os.path.join(out, "cmu49_bgpdm.model")
     run([cli, "learn", "--model", "bgpdm", "--latent-dim", "3", "--param", "expmap", "--subsample", "4", "--quiet",
          "--out", prior, os.path.join(cmu49, "49_18.amc"), os.path.join(cmu49, "49_19.amc")], log)
-    for label, prior_args, tag in [("multi-view tracker, prior none (CMU 49 skeleton)",
-                                    ["--prior", "none", "--skeleton", os.path.join(cmu49, "49_18.amc")], "none"),
-                                   ("multi-view tracker, B-GPDM CMU 49 balance", ["--prior", prior], "b49")]:
+    none = ["--prior", "none", "--skeleton", os.path.join(cmu49, "49_18.amc")]
+    for label, prior_args, tag in [("multi-view tracker, prior none (CMU 49 skeleton)", none, "none"),
+                                   ("multi-view tracker, B-GPDM CMU 49 balance", ["--prior", prior], "b49"),
+                                   ("ablation: prior none, keypoint offsets off", none + ["--keypoint-offsets", "off"], "none_nooff"),
+                                   ("ablation: prior none, proportions fixed", none + ["--fixed-proportions"], "none_fixed")]:
         bvh, report = os.path.join(out, f"mv_{tag}.bvh"), os.path.join(out, f"mv_{tag}.report.json")
         _, sec = run([cli, "track"] + prior_args + obs_args + ["--out", bvh, "--report", report, "--quiet", "--no-view"], log)
         fk = os.path.join(out, f"mv_{tag}.csv")
@@ -217,6 +219,17 @@ def write_md(rows, peer, frames, log, args):
         L += ["", "Tracker reports: " + "; ".join(
             f"{r[0]}: sigma_e {r[6]['sigma_e']:.2f} px, body scale {r[6]['proportions']['scale']:.3f}, "
             f"{r[6]['failed_frames']} failed frames, {r[6]['iterations_per_frame']:.1f} iterations/frame" for r in tracked) + "."]
+    L += ["", "## Notes", "",
+          "- Defaults: automatic sigma_e (two passes), body proportions (global scale + 9 segments) and, with two or more "
+          "views, keypoint offsets: a 3D correction of where the hip, shoulder, neck, head and chest keypoints sit on the "
+          "skeleton (prior sd 25 mm), estimated with the proportions in the calibration batch. An OpenPose hip is not a "
+          "mocap hip centre; the ablation rows show what each adds.",
+          "- The DLT rows and the peer's reprojection are the triangulations' own consistency with the detections; the "
+          "tracker's skeleton keeps its bones constant, so it cannot follow the detections' frame-to-frame jitter and "
+          "reprojects a few pixels worse.",
+          "- The B-GPDM is learned from CMU subject 49's balance trials (another person, other balance poses); the `none` "
+          "prior (joint limits and smoothness) does better with four views, as the views leave the pose little freedom.",
+          ]
     L += ["", "Commands:", "", "```"] + log + ["```", ""]
     path = os.path.join(ROOT, "docs", "results", "multiview.md")
     open(path, "w").write("\n".join(L))

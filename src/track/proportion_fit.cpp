@@ -13,22 +13,25 @@ namespace priortrack::detail {
 
 namespace {
 
-/// l_i / sigma_i: the Gaussian prior of the log proportions.
-class ProportionPriorCost final : public ceres::SizedCostFunction<kNumProportionParams, kNumProportionParams> {
+/// l_i / sigma_i: the Gaussian prior of the calibration block (log proportions, offsets).
+class ProportionPriorCost final : public ceres::CostFunction {
  public:
-  explicit ProportionPriorCost(std::array<double, kNumProportionParams> inv_sigma) : inv_sigma_(inv_sigma) {}
+  explicit ProportionPriorCost(std::vector<double> inv_sigma) : inv_sigma_(std::move(inv_sigma)) {
+    set_num_residuals(static_cast<int>(inv_sigma_.size()));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(inv_sigma_.size()));
+  }
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    for (int i = 0; i < kNumProportionParams; ++i) residuals[i] = parameters[0][i] * inv_sigma_[static_cast<size_t>(i)];
+    const int n = static_cast<int>(inv_sigma_.size());
+    for (int i = 0; i < n; ++i) residuals[i] = parameters[0][i] * inv_sigma_[static_cast<size_t>(i)];
     if (jacobians && jacobians[0]) {
-      for (int i = 0; i < kNumProportionParams * kNumProportionParams; ++i) jacobians[0][i] = 0.0;
-      for (int i = 0; i < kNumProportionParams; ++i)
-        jacobians[0][i * kNumProportionParams + i] = inv_sigma_[static_cast<size_t>(i)];
+      std::fill(jacobians[0], jacobians[0] + static_cast<size_t>(n) * static_cast<size_t>(n), 0.0);
+      for (int i = 0; i < n; ++i) jacobians[0][i * n + i] = inv_sigma_[static_cast<size_t>(i)];
     }
     return true;
   }
 
  private:
-  std::array<double, kNumProportionParams> inv_sigma_;
+  std::vector<double> inv_sigma_;
 };
 
 }  // namespace
@@ -49,7 +52,9 @@ ProportionFitResult fit_proportions(const BodyModel& body, const TrackingPrior& 
     chosen.push_back(usable[static_cast<size_t>(std::lround(i * (usable.size() - 1.0) / std::max(1, n - 1)))]);
   chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
 
-  double l[kNumProportionParams] = {};
+  const int K = body.calibration_size();
+  std::vector<double> calibration(static_cast<size_t>(K), 0.0);
+  double* l = calibration.data();
   ceres::Problem problem;
   std::vector<std::unique_ptr<FrameKinematics>> kinematics;
   const int D = body.layout->size();
@@ -89,7 +94,7 @@ ProportionFitResult fit_proportions(const BodyModel& body, const TrackingPrior& 
     for (int s = 0; s < kNumBodySegments; ++s)
       if (segment_observable(static_cast<BodySegment>(s), seen)) ++seen_frames[static_cast<size_t>(s)];
   }
-  std::array<double, kNumProportionParams> inv_sigma{};
+  std::vector<double> inv_sigma(static_cast<size_t>(K), 1.0 / options.sigma_offset_mm);
   inv_sigma[0] = 1.0 / options.sigma_scale;
   for (int s = 0; s < kNumBodySegments; ++s) {
     const bool estimable = body.segments.present[static_cast<size_t>(s)] &&
@@ -120,11 +125,13 @@ ProportionFitResult fit_proportions(const BodyModel& body, const TrackingPrior& 
   result.initial_cost = summary.initial_cost;
   result.final_cost = summary.final_cost;
   bool finite = std::isfinite(summary.final_cost);
-  for (double v : l) finite = finite && std::isfinite(v);
+  for (double v : calibration) finite = finite && std::isfinite(v);
   result.solved = summary.termination_type != ceres::FAILURE && finite;
   if (!result.solved) return result;
   result.proportions.scale = std::exp(l[0]);
   for (int s = 0; s < kNumBodySegments; ++s) result.proportions.factor[static_cast<size_t>(s)] = std::exp(l[1 + s]);
+  for (size_t i = 0; i < body.offset_joints.size(); ++i)
+    result.offsets.emplace_back(l[kNumProportionParams + 3 * i], l[kNumProportionParams + 3 * i + 1], l[kNumProportionParams + 3 * i + 2]);
   return result;
 }
 

@@ -9,7 +9,10 @@
 //                         + sum_f L(x_f, y_f)                       (the prior's pose term, GP priors)
 //                         + l_0^2 / (2 sigma_scale^2) + sum_s l_s^2 / (2 sigma_segment^2)
 //
-// with rho Cauchy at 3 sigma_e. Only segments whose two end keypoints are observed (in a
+// with rho Cauchy at 3 sigma_e. With BodyModel::offset_joints, the block also holds a 3D
+// correction of each of those joints' rest offsets (parent frame, mm, prior sd sigma_offset_mm):
+// where this detector's keypoints sit on this body (an OpenPose hip is not a mocap hip centre);
+// the tracker frees them when several calibrated views pin the keypoints in 3D. Only segments whose two end keypoints are observed (in a
 // third of the frames at least; body/proportions.h segment_observable) get the prior
 // sigma_segment; the others are held at the global scale. The frames are not consecutive, so no temporal term enters.
 // Left and right share a factor (body/proportions.h). The global scale is nearly unobservable
@@ -30,6 +33,7 @@ struct ProportionFitOptions {
   double sigma_e = 1.0;         ///< px, the observation noise of the pass
   double sigma_scale = 0.03;    ///< prior sd of the global log scale
   double sigma_segment = 0.10;  ///< prior sd of each segment's log factor
+  double sigma_offset_mm = 25.0;  ///< prior sd of each offset correction (BodyModel::offset_joints), mm per axis
   int max_frames = 60;
   int max_iterations = 50;
   std::vector<double> lower, upper;  ///< bounds of the pose entries (the `none` prior's joint limits)
@@ -38,6 +42,7 @@ struct ProportionFitOptions {
 struct ProportionFitResult {
   BodyProportions proportions;
   std::array<bool, kNumBodySegments> estimated{};  ///< segments the observations delimit
+  std::vector<Eigen::Vector3d> offsets;           ///< per BodyModel::offset_joints, mm, parent frame
   int frames = 0;
   int iterations = 0;
   double initial_cost = 0.0, final_cost = 0.0;

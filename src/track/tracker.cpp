@@ -33,6 +33,8 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(proportion_sigma_scale > 0) || !(proportion_sigma_segment > 0))
     return fail("proportion prior sds must be positive");
   if (proportion_frames < 1) return fail("proportion_frames must be >= 1");
+  if (keypoint_offsets < -1 || keypoint_offsets > 1) return fail("keypoint_offsets must be -1 (auto), 0 or 1");
+  if (!(keypoint_offset_sigma_mm > 0)) return fail("keypoint_offset_sigma_mm must be positive");
   if (window < 1 || window > 50) return fail("window must be 1..50 frames");
   if (!(dynamics_lambda > 0)) return fail("dynamics_lambda must be positive");
   if (!(dynamics_step_ratio >= 0)) return fail("dynamics_step_ratio must be >= 0");
@@ -159,6 +161,26 @@ class Engine {
     return out;
   }
   const detail::BodyModel& body() const { return body_; }
+  /// Joints (not the root) of the observed keypoints where detectors and mocap skeletons
+  /// disagree across the bone, not along it: the hips, shoulders, neck, head and chest. The
+  /// limbs' keypoints (knees, elbows, ankles, wrists, feet) are left out: their placement along
+  /// the limb is the segment's length, and across it a correction trades against the joint
+  /// angles and their limits (measured: with them, a synthetic walk's ankles drifted 35 mm).
+  std::vector<int> observed_keypoint_joints() const {
+    const Skeleton& skeleton = prior_.skeleton();
+    std::vector<char> seen(static_cast<size_t>(skeleton.num_joints()), 0);
+    for (const FrameObservations& fo : all_frame_obs_)
+      for (int j : fo.joints) seen[static_cast<size_t>(j)] = 1;
+    std::vector<int> out;
+    for (size_t j = 1; j < seen.size(); ++j) {
+      if (!seen[j]) continue;
+      const auto k = keypoint_of_joint(skeleton, static_cast<int>(j));
+      if (k && (*k == Keypoint::LeftHip || *k == Keypoint::RightHip || *k == Keypoint::LeftShoulder ||
+                *k == Keypoint::RightShoulder || *k == Keypoint::Neck || *k == Keypoint::Head || *k == Keypoint::Chest))
+        out.push_back(static_cast<int>(j));
+    }
+    return out;
+  }
   /// Mean of y_t - mu_Y(x_t) over the tracked frames with observations (Full mode, GP priors):
   /// how the person's poses differ from the prior's manifold on average; empty otherwise.
   Eigen::VectorXd mean_pose_offset() {
@@ -865,6 +887,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   const double sigma = auto_sigma ? clamp_sigma(residual_noise_px(calibration.normalised_residuals())) : options.sigma_e;
   BodyProportions proportions;
   std::array<bool, kNumBodySegments> estimated{};
+  std::vector<std::pair<std::string, Eigen::Vector3d>> keypoint_offsets;
   Eigen::VectorXd style_offset;
   TrackingPrior rescaled = prior;
   if (options.estimate_proportions) {
@@ -875,13 +898,22 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
     po.max_frames = options.proportion_frames;
     po.lower = calibration.lower_bounds();
     po.upper = calibration.upper_bounds();
+    po.sigma_offset_mm = options.keypoint_offset_sigma_mm;
+    detail::BodyModel body = calibration.body();
+    const bool offsets = options.keypoint_offsets > 0 || (options.keypoint_offsets < 0 && views.size() >= 2);
+    if (offsets) body.offset_joints = calibration.observed_keypoint_joints();
     const detail::ProportionFitResult fit =
-        detail::fit_proportions(calibration.body(), prior, calibration.states(), calibration.tracked_observations(), po);
+        detail::fit_proportions(body, prior, calibration.states(), calibration.tracked_observations(), po);
     if (fit.solved) {
       proportions = fit.proportions;
       estimated = fit.estimated;
-      rescaled.layout = std::make_shared<const PoseLayout>(
-          prior.layout->with_skeleton(apply_proportions(prior.skeleton(), proportions)));
+      Skeleton skeleton = apply_proportions(prior.skeleton(), proportions);
+      for (size_t i = 0; i < body.offset_joints.size() && i < fit.offsets.size(); ++i) {
+        Joint& j = skeleton.mutable_joint(body.offset_joints[i]);
+        j.offset += fit.offsets[i];
+        keypoint_offsets.emplace_back(j.name, fit.offsets[i]);
+      }
+      rescaled.layout = std::make_shared<const PoseLayout>(prior.layout->with_skeleton(skeleton));
     }
   }
   if (style) {
@@ -906,6 +938,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   r.passes = 2;
   r.proportions = proportions;
   r.proportions_estimated = estimated;
+  r.keypoint_offsets = keypoint_offsets;
   r.style_offset = style_offset;
   r.calibration_seconds = calibration_seconds;
   r.seconds += calibration_seconds;
@@ -952,6 +985,11 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
       p["length_mm"][name] = after[static_cast<size_t>(s)];
     }
     j["proportions"] = p;
+  }
+  {
+    nlohmann::json k = nlohmann::json::object();
+    for (const auto& [name, d] : r.keypoint_offsets) k[name] = {d.x(), d.y(), d.z()};
+    j["keypoint_offsets_mm"] = k;
   }
   j["window"] = options.window;
   j["views"] = r.views;

@@ -34,12 +34,13 @@ BodyModel::BodyModel(const PoseLayout& layout_in, const Eigen::VectorXd& templat
       segments(segment_map(layout_in.skeleton())) {}
 
 int BodyModel::pose_block_size() const { return mean_pose_prior ? mean_pose_prior->latent_dim() : layout->size(); }
+int BodyModel::calibration_size() const { return kNumProportionParams + 3 * static_cast<int>(offset_joints.size()); }
 
 // ---- FrameKinematics ---------------------------------------------------------------------
 
 FrameKinematics::FrameKinematics(const BodyModel& body, std::vector<int> joints, const Eigen::Matrix3d* Q_ref)
     : body_(&body), joints_(std::move(joints)), Q_ref_(Q_ref) {
-  cached_.assign(static_cast<size_t>(6 + body.pose_block_size() + kNumProportionParams), 0.0);
+  cached_.assign(static_cast<size_t>(6 + body.pose_block_size() + body.calibration_size()), 0.0);
   if (body.mean_pose_prior) {
     gp_ws_ = std::make_unique<gp::PosePrior::Workspace>(*body.mean_pose_prior);
     y_.resize(body.layout->size());
@@ -59,7 +60,7 @@ bool FrameKinematics::update(const double* z, const double* phi, const double* p
                              const double* log_proportions) {
   const int n = body_->pose_block_size();
   const bool with_props = log_proportions != nullptr;
-  const int K = with_props ? kNumProportionParams : 0;
+  const int K = with_props ? body_->calibration_size() : 0;
   const bool same = have_values_ && have_proportions_ == with_props && cached_Q_ref_ == *Q_ref_ &&
                     std::memcmp(cached_.data(), z, 3 * sizeof(double)) == 0 &&
                     std::memcmp(cached_.data() + 3, phi, 3 * sizeof(double)) == 0 &&
@@ -99,6 +100,16 @@ bool FrameKinematics::update(const double* z, const double* phi, const double* p
         if (seg >= 0) generators_.push_back(JointGenerator{j, L + 1 + seg, Eigen::Vector3d::Zero(), m * offset});
       }
     }
+    // Offset corrections: a translation of joint j (and its subtree) in its parent's frame.
+    for (size_t i = 0; i < body_->offset_joints.size(); ++i) {
+      const int j = body_->offset_joints[i];
+      const double* d = log_proportions + kNumProportionParams + 3 * i;
+      states_[static_cast<size_t>(j)].translation += Eigen::Vector3d(d[0], d[1], d[2]);
+      if (need_jacobian)
+        for (int a = 0; a < 3; ++a)
+          generators_.push_back(JointGenerator{j, L + kNumProportionParams + 3 * static_cast<int>(i) + a, Eigen::Vector3d::Zero(),
+                                               Eigen::Vector3d::Unit(a)});
+    }
   }
   root_state(*body_, *Q_ref_, z, phi, &states_[0], nullptr, &J_left_);
   z_ = Eigen::Vector3d(z[0], z[1], z[2]);
@@ -136,7 +147,7 @@ JointObservationCost::JointObservationCost(FrameKinematics* frame, int index, Ei
   mutable_parameter_block_sizes()->push_back(3);
   mutable_parameter_block_sizes()->push_back(3);
   mutable_parameter_block_sizes()->push_back(frame->body().pose_block_size());
-  if (with_proportions) mutable_parameter_block_sizes()->push_back(kNumProportionParams);
+  if (with_proportions) mutable_parameter_block_sizes()->push_back(frame->body().calibration_size());
 }
 
 bool JointObservationCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
@@ -171,7 +182,7 @@ bool JointObservationCost::Evaluate(double const* const* parameters, double* res
         J.row(1).setZero();
       }
       if (with_proportions_ && jacobians[3]) {
-        Eigen::Map<RowMatrix> J(jacobians[3], 2, kNumProportionParams);
+        Eigen::Map<RowMatrix> J(jacobians[3], 2, frame_->body().calibration_size());
         J.row(0) = g * frame_->J_proportions().middleRows(3 * index_, 3);
         J.row(1).setZero();
       }
@@ -191,7 +202,8 @@ bool JointObservationCost::Evaluate(double const* const* parameters, double* res
       Eigen::Map<RowMatrix>(jacobians[2], 2, n) = A * frame_->J_pose().middleRows(3 * index_, 3);
     }
     if (with_proportions_ && jacobians[3])
-      Eigen::Map<RowMatrix>(jacobians[3], 2, kNumProportionParams) = A * frame_->J_proportions().middleRows(3 * index_, 3);
+      Eigen::Map<RowMatrix>(jacobians[3], 2, frame_->body().calibration_size()) =
+          A * frame_->J_proportions().middleRows(3 * index_, 3);
   }
   return true;
 }

@@ -48,7 +48,12 @@ struct BodyModel {
   Eigen::Matrix3d root_C;        ///< dof_frame of the root
   Eigen::Vector3d root_offset;   ///< rest offset of the root (world)
   SegmentMap segments;           ///< segment of every joint, for proportion blocks
+  /// Joints whose rest offset the calibration block also corrects (3 values each, mm, parent
+  /// frame, after the proportion factors): where the detector's keypoints sit on this body.
+  std::vector<int> offset_joints;
   int pose_block_size() const;   ///< D (Full) or d (MeanPose)
+  /// Size of the calibration block: kNumProportionParams, then 3 per offset joint.
+  int calibration_size() const;
 };
 
 /// Size of the proportion block: the global log scale and one log factor per body segment.
@@ -60,14 +65,15 @@ class FrameKinematics {
  public:
   FrameKinematics(const BodyModel& body, std::vector<int> joints, const Eigen::Matrix3d* Q_ref);
   /// Recomputes when (z, phi, pose[, log_proportions]) differ from the cached ones or a
-  /// Jacobian is needed and missing. `log_proportions` (kNumProportionParams values, or null
-  /// for the skeleton as it is) rescales the bones. Returns false when the state is not finite.
+  /// Jacobian is needed and missing. `log_proportions` (BodyModel::calibration_size() values:
+  /// the log proportions, then the offset corrections; or null for the skeleton as it is)
+  /// rescales the bones. Returns false when the state is not finite.
   bool update(const double* z, const double* phi, const double* pose, bool need_jacobian,
               const double* log_proportions = nullptr);
   const Eigen::Matrix3Xd& positions() const { return P_; }
   /// Rows 3i..3i+2: d p_i / d pose (3 x pose_block_size()).
   const Eigen::MatrixXd& J_pose() const { return J_; }
-  /// Rows 3i..3i+2: d p_i / d log_proportions (3 x kNumProportionParams; after an update with
+  /// Rows 3i..3i+2: d p_i / d calibration block (3 x calibration_size(); after an update with
   /// proportions and a Jacobian).
   const Eigen::MatrixXd& J_proportions() const { return J_prop_; }
   /// d p_i / d phi (3 x 3) for joint i.

@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 
+#include "priortrack/body/joint_sets.h"
 #include "priortrack/body/kinematics.h"
 #include "priortrack/core/error.h"
 #include "priortrack/io/convert.h"
@@ -238,6 +240,53 @@ TEST(MultiViewTracking, DefaultsWorkWithSeveralViews) {
   const double with_truth_settings = evaluate_motion(w.truth, track(none, views, known).motion).world_mpjpe_mm;
   EXPECT_LT(with_defaults, 30.0) << "two views, 1 px, defaults";
   EXPECT_LT(with_defaults, 1.3 * with_truth_settings) << "defaults against the true sigma_e and proportions";
+}
+
+TEST(MultiViewTracking, KeypointOffsetsOfTheDetectorAreLearned) {
+  // The "detector" sees hips 40 mm above and 20 mm outside the mocap hip centres, and shoulders
+  // 30 mm low: the observed body is the skeleton with those joints moved. Tracked on the
+  // unmodified skeleton, three views pin the keypoints in 3D and the offsets are recovered.
+  const Walk& w = walk();
+  if (!w.ok) GTEST_SKIP() << "bundled mocap cmu/07 not found: set PRIORTRACK_DATA to the folder holding cmu/";
+  Motion observed = w.truth;
+  const SkeletonKeypoints kp = resolve_keypoints(observed.skeleton);
+  ASSERT_TRUE(kp.has(Keypoint::LeftHip) && kp.has(Keypoint::RightHip) && kp.has(Keypoint::LeftShoulder));
+  const int lhip = kp[Keypoint::LeftHip], rhip = kp[Keypoint::RightHip], lsh = kp[Keypoint::LeftShoulder];
+  const Eigen::Vector3d up(0, 40, 0);
+  // Outward: along the hip's own rest offset, horizontally.
+  auto outward = [&](int j) {
+    Eigen::Vector3d o = observed.skeleton.joint(j).offset;
+    o.y() = 0;
+    return Eigen::Vector3d(20.0 * o.normalized());
+  };
+  const Eigen::Vector3d dl = up + outward(lhip), dr = up + outward(rhip), ds(0, -30, 0);
+  observed.skeleton.mutable_joint(lhip).offset += dl;
+  observed.skeleton.mutable_joint(rhip).offset += dr;
+  observed.skeleton.mutable_joint(lsh).offset += ds;
+  Walk seen = w;
+  seen.truth = observed;
+  const auto views = walk_views(seen, 3, 0.5);
+  const TrackingPrior none = make_none_prior(w.truth.skeleton, w.truth.frame(0));
+  TrackerOptions on, off;
+  on.keypoint_offsets = 1;
+  off.keypoint_offsets = 0;
+  const TrackResult with = track(none, views, on), without = track(none, views, off);
+  ASSERT_TRUE(with.motion.frames.allFinite());
+  std::map<std::string, Eigen::Vector3d> found(with.keypoint_offsets.begin(), with.keypoint_offsets.end());
+  ASSERT_TRUE(found.count(w.truth.skeleton.joint(lhip).name)) << "the left hip's joint is corrected";
+  // A shift common to every corrected joint is a shift of the root (the pelvis is not
+  // observed), so what the views determine is the difference between the joints: the hips' width.
+  const Eigen::Vector3d hips_found = found[w.truth.skeleton.joint(lhip).name] - found[w.truth.skeleton.joint(rhip).name];
+  EXPECT_LT((hips_found - (dl - dr)).norm(), 10.0) << "left minus right hip offset found " << hips_found.transpose()
+                                                    << ", true " << (dl - dr).transpose();
+  // Against the observed keypoints (what a triangulation of the detector would give).
+  const double e_with = evaluate_motion(observed, with.motion).world_mpjpe_mm;
+  const double e_without = evaluate_motion(observed, without.motion).world_mpjpe_mm;
+  EXPECT_LT(e_with, e_without) << "offsets on " << e_with << " mm, off " << e_without << " mm";
+  const double r_with = evaluate_motion(observed, with.motion).mpjpe_mm;
+  const double r_without = evaluate_motion(observed, without.motion).mpjpe_mm;
+  EXPECT_LT(r_with, 0.7 * r_without) << "root aligned: offsets on " << r_with << " mm, off " << r_without << " mm";
+  EXPECT_EQ(TrackerOptions{}.keypoint_offsets, -1) << "default: only with several views";
 }
 
 TEST(MultiViewTracking, ViewsThatDoNotFitAreRefused) {

@@ -62,6 +62,29 @@ TEST(ProportionCosts, ObservationJacobianWithProportions) {
   }
 }
 
+TEST(ProportionCosts, ObservationJacobianWithKeypointOffsets) {
+  Body b = make_body();
+  detail::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);
+  for (int j = 1; j < b.skeleton.num_joints(); j += 4) body.offset_joints.push_back(j);
+  ASSERT_EQ(body.calibration_size(), detail::kNumProportionParams + 3 * static_cast<int>(body.offset_joints.size()));
+  std::vector<int> joints;
+  for (int j = 0; j < b.skeleton.num_joints(); j += 2) joints.push_back(j);
+  std::mt19937 rng(9);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
+    detail::FrameKinematics kin(body, joints, &Q);
+    const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
+    const Eigen::VectorXd y = random_vector(b.layout->size(), rng, 0.3);
+    Eigen::VectorXd l = random_vector(body.calibration_size(), rng, 0.1);
+    l.tail(body.calibration_size() - detail::kNumProportionParams) *= 300.0;  // offsets of ~30 mm
+    for (int k = 0; k < static_cast<int>(joints.size()); k += 3) {
+      detail::JointObservationCost cost(&kin, k, Eigen::Vector2d(300, 200), 0.7, true);
+      EXPECT_COST_JACOBIANS(cost, {z, phi, y, l}, 1e-6) << "keypoint offsets trial " + std::to_string(trial) + " joint " +
+                                                                 std::to_string(k);
+    }
+  }
+}
+
 TEST(ProportionCosts, ZeroLogProportionsAreTheSkeleton) {
   Body b = make_body();
   detail::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);

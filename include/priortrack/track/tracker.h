@@ -76,6 +76,13 @@ struct TrackerOptions {
   double proportion_sigma_scale = 0.03;    ///< prior sd of the global log scale (see proportion_fit.h)
   double proportion_sigma_segment = 0.10;  ///< prior sd of each segment's log length factor
   int proportion_frames = 60;              ///< frames of pass 1 in the proportion batch
+  /// With the proportions, also correct where the observed hip, shoulder, neck, head and chest
+  /// keypoints' joints sit on the body (a 3D change of the joint's rest offset, mm, in its
+  /// parent's frame, prior sd keypoint_offset_sigma_mm): a detector's keypoints (an OpenPose
+  /// hip, neck or shoulder) are not a mocap skeleton's joint centres. -1: only with two or more views, where the keypoints
+  /// are pinned in 3D; 0: never; 1: always (one view leaves them to the prior along the depth).
+  int keypoint_offsets = -1;
+  double keypoint_offset_sigma_mm = 25.0;
   /// GP priors, Full mode: shift the pose prior's mean mu_Y(x) by the person's mean deviation
   /// from it in pass 1 (the mean of y_t - mu_Y(x_t)), so that a consistent style (posture, arm
   /// carriage) is not pulled back to the training subjects' in every frame.
@@ -139,6 +146,9 @@ struct TrackResult {
   int passes = 1;
   BodyProportions proportions;    ///< estimated (identity when not estimated)
   std::array<bool, kNumBodySegments> proportions_estimated{};  ///< segments the observations delimited
+  /// Keypoint joints whose rest offset was corrected (the joint's name, the change in mm in its
+  /// parent's frame; already in `motion`'s skeleton). Empty when not estimated.
+  std::vector<std::pair<std::string, Eigen::Vector3d>> keypoint_offsets;
   double calibration_seconds = 0; ///< first pass + estimation
   int views = 1;                  ///< cameras whose observations were tracked together
   Eigen::VectorXd style_offset;   ///< the mean shift of mu_Y applied (empty: none)
