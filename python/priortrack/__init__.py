@@ -34,6 +34,7 @@ from ._priortrack import (  # noqa: F401  (re-exported)
     evaluate,
     load_motion,
     load_prior,
+    none_prior,
     read_observations,
     save_motion,
     synth,
@@ -44,7 +45,7 @@ from . import _priortrack
 __version__ = "0.1.0"
 __all__ = [
     "Error", "IoError", "ParseError", "Motion", "Observations", "Prior", "TrackResult",
-    "load_motion", "save_motion", "read_observations", "synth", "learn", "load_prior", "track",
+    "load_motion", "save_motion", "read_observations", "synth", "learn", "load_prior", "none_prior", "track",
     "evaluate", "write_viewer", "viewer_available",
 ]
 
@@ -94,17 +95,23 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     """Tracks 3D motion from 2D joint observations with a learned prior (thesis ch. 5.2, 6.2;
     a pca-motion prior: ch. 4.2, as ``priortrack track`` with such a model).
 
-    observations: an Observations object or the path of an observation JSON file.
+    observations: an Observations object or the path of an observation JSON file; a list of
+    them tracks several calibrated cameras together (one world frame, same frames and rate).
     options: TrackerOptions fields (track/tracker.h; for pca-motion the PcaTrackerOptions fields
     sigma_e, window, mode, robust, robust_scale_px, sigma_z, sigma_o, max_iterations,
     initial_motion): sigma_e (px, default automatic), window (tau + 1,
     default 3), mode ("full" / "mean-pose"), robust ("none" / "huber" / "cauchy"),
     robust_scale_px, dynamics_lambda, dynamics_step_ratio, sigma_z, sigma_o, sigma_y,
     alternations, max_solver_iterations, function_tolerance, joint_limits, frame_step,
-    init_candidates, initial_motion (a Motion). progress(frame, frames) is called after every
+    init_candidates, initial_motion (a Motion), estimate_proportions, estimate_style,
+    proportion_sigma_scale, proportion_sigma_segment, proportion_frames, keypoint_offsets
+    ("auto" / "on" / "off"), keypoint_offset_sigma_mm. progress(frame, frames) is called after every
     tracked frame. Returns a TrackResult: .motion (Motion), .latent (ndarray frames x d) and
     .report (dict, as REPORT.json). The GIL is released; Ctrl-C raises KeyboardInterrupt.
     """
+    if isinstance(observations, (list, tuple)):
+        views = [o if isinstance(o, Observations) else read_observations(_os.fspath(o)) for o in observations]
+        return _priortrack._track_views(prior, views, progress, **options)
     if not isinstance(observations, Observations):
         observations = read_observations(_os.fspath(observations))
     return _priortrack._track(prior, observations, progress, **options)

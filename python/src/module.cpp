@@ -33,6 +33,7 @@
 #include "priortrack/gp/model_file.h"
 #include "priortrack/gp/sequences.h"
 #include "priortrack/gp/sgplvm.h"
+#include "priortrack/io/convert.h"
 #include "priortrack/io/model_context.h"
 #include "priortrack/io/motion_file.h"
 #include "priortrack/io/training_set.h"
@@ -214,15 +215,19 @@ struct Prior {
   gp::LearnSummary summary;                       ///< learning summary (learn() only)
 
   const Eigen::MatrixXd& latent() const {
-    return pca ? pca->training_coefficients() : gpdm ? gpdm->latent_positions() : sgplvm->latent_positions();
+    static const Eigen::MatrixXd none;  // the `none` prior has no latent space
+    return pca ? pca->training_coefficients() : gpdm ? gpdm->latent_positions() : sgplvm ? sgplvm->latent_positions() : none;
   }
   std::vector<int> sequence_lengths() const {
     if (pca) return std::vector<int>(static_cast<size_t>(pca->training_coefficients().rows()), 1);  // one vector per motion
-    return gpdm ? gpdm->sequence_lengths() : sgplvm->sequence_lengths();
+    return gpdm ? gpdm->sequence_lengths() : sgplvm ? sgplvm->sequence_lengths() : std::vector<int>{};
   }
   int latent_dim() const { return static_cast<int>(latent().cols()); }
-  int pose_dim() const { return pca ? pca->pose_size() : gpdm ? gpdm->pose_dim() : sgplvm->pose_dim(); }
+  int pose_dim() const {
+    return pca ? pca->pose_size() : gpdm ? gpdm->pose_dim() : sgplvm ? sgplvm->pose_dim() : tracking ? tracking->pose_dim() : 0;
+  }
   void save(const std::filesystem::path& path) const {
+    if (!pca && !gpdm && !sgplvm) throw InvalidArgument("the 'none' prior has no model file (use --prior none --skeleton)");
     if (pca) {
       pca::write_motion_pca(path, *pca);
       return;
@@ -473,13 +478,30 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     else if (key == "joint_limits") t.joint_limits = v.cast<bool>();
     else if (key == "frame_step") t.frame_step = v.cast<int>();
     else if (key == "init_candidates") t.init_candidates = v.cast<int>();
+    else if (key == "estimate_proportions") t.estimate_proportions = v.cast<bool>();
+    else if (key == "estimate_style") t.estimate_style = v.cast<bool>();
+    else if (key == "proportion_sigma_scale") t.proportion_sigma_scale = v.cast<double>();
+    else if (key == "proportion_sigma_segment") t.proportion_sigma_segment = v.cast<double>();
+    else if (key == "proportion_frames") t.proportion_frames = v.cast<int>();
+    else if (key == "keypoint_offsets") {
+      if (py::isinstance<py::str>(v)) {
+        const std::string k = v.cast<std::string>();
+        if (k != "auto" && k != "on" && k != "off")
+          throw InvalidArgument("track: keypoint_offsets must be 'auto', 'on' or 'off', found '" + k + "'");
+        t.keypoint_offsets = k == "auto" ? -1 : k == "on" ? 1 : 0;
+      } else {
+        t.keypoint_offsets = v.cast<bool>() ? 1 : 0;
+      }
+    } else if (key == "keypoint_offset_sigma_mm") t.keypoint_offset_sigma_mm = v.cast<double>();
     else if (key == "initial_motion") {
       if (!v.is_none()) t.initial_motion = v.cast<Motion>();
     } else
       throw py::type_error("track: unknown option '" + key +
                            "' (TrackerOptions fields: sigma_e, window, mode, robust, robust_scale_px, dynamics_lambda, "
                            "dynamics_step_ratio, sigma_z, sigma_o, sigma_y, alternations, max_solver_iterations, "
-                           "function_tolerance, joint_limits, frame_step, init_candidates, initial_motion)");
+                           "function_tolerance, joint_limits, frame_step, init_candidates, initial_motion, "
+                           "estimate_proportions, estimate_style, proportion_sigma_scale, proportion_sigma_segment, "
+                           "proportion_frames, keypoint_offsets, keypoint_offset_sigma_mm)");
   }
   std::string error;
   if (!t.IsValid(&error)) throw InvalidArgument("track: " + error);
@@ -537,13 +559,13 @@ TrackOutput run_track_pca(const pca::MotionPca& model, const ObservationSequence
   return out;
 }
 
-TrackOutput run_track(const TrackingPrior& prior, const ObservationSequence& obs, const TrackerOptions& options,
+TrackOutput run_track(const TrackingPrior& prior, const std::vector<ObservationSequence>& views, const TrackerOptions& options,
                       const std::function<void(int, int)>& progress) {
   TrackOutput out;
   TrackResult r;
   {
     py::gil_scoped_release release;
-    r = track(prior, obs, options, [&](int f, int n, const FrameReport&) {
+    r = track(prior, views, options, [&](int f, int n, const FrameReport&) {
       poll_python(progress ? std::function<void()>([&] { progress(f, n); }) : std::function<void()>());
     });
   }
@@ -707,6 +729,20 @@ PYBIND11_MODULE(_priortrack, mod) {
         return "<priortrack.Prior " + p.type + ": N = " + std::to_string(p.latent().rows()) + ", D = " +
                std::to_string(p.pose_dim()) + ", d = " + std::to_string(p.latent_dim()) + ">";
       });
+  mod.def(
+      "none_prior",
+      [](const Motion& body) {
+        Prior p;
+        p.type = "none";
+        const Motion m = canonicalize_root(body);
+        if (m.num_frames() == 0) throw InvalidArgument("none_prior: the motion has no frame (its first frame starts the tracker)");
+        p.tracking = std::make_shared<const TrackingPrior>(make_none_prior(m.skeleton, m.frame(0)));
+        p.context.fps = 0.0;
+        return p;
+      },
+      py::arg("body"),
+      "The `none` prior of `priortrack track --prior none --skeleton`: the body's skeleton, its first frame as the "
+      "initial pose, joint limits and smoothness only (no learned model).");
   mod.def("load_prior", &load_prior, py::arg("path"), "Loads an sgplvm / gpdm / bgpdm / pca-motion model file.");
   mod.def(
       "_learn",
@@ -745,9 +781,17 @@ PYBIND11_MODULE(_priortrack, mod) {
       "_track",
       [](const Prior& prior, const ObservationSequence& obs, const std::function<void(int, int)>& progress, const py::kwargs& kw) {
         if (prior.pca) return run_track_pca(*prior.pca, obs, pca_tracker_options(kw), progress);
-        return run_track(prior.tracking_prior(), obs, tracker_options(kw), progress);
+        return run_track(prior.tracking_prior(), {obs}, tracker_options(kw), progress);
       },
       py::arg("prior"), py::arg("observations"), py::arg("progress"));
+  mod.def(
+      "_track_views",
+      [](const Prior& prior, const std::vector<ObservationSequence>& views, const std::function<void(int, int)>& progress,
+         const py::kwargs& kw) {
+        if (prior.pca) throw InvalidArgument("track: a pca-motion prior tracks one view; give one Observations");
+        return run_track(prior.tracking_prior(), views, tracker_options(kw), progress);
+      },
+      py::arg("prior"), py::arg("views"), py::arg("progress"));
 
   // ---- evaluation
   mod.def(

@@ -250,3 +250,30 @@ except KeyboardInterrupt:
         out, _ = p.communicate(timeout=60)
         assert out.strip() == "interrupted", f"{which}: {out!r}"
         assert time.monotonic() - t0 < 20, f"{which}: took {time.monotonic() - t0:.1f} s to stop"
+
+
+def test_several_calibrated_views_give_the_cli_numbers(cmu07, run_cli, tmp_path):
+    """pt.track(prior, [obs1, obs2]) is `track --obs A --obs B`: two real calibrated views."""
+    import os
+    data = str(cmu07.parent.parent)  # PRIORTRACK_DATA (the fixture finds it)
+    capture = os.path.join(data, "real", "pose2sim-balance")
+    skeleton = os.path.join(data, "cmu", "49", "49_18.amc")
+    files = []
+    for cam in ("01", "03"):
+        out = tmp_path / f"cam{cam}.json"
+        run_cli("import-openpose", os.path.join(capture, "pose", f"cam{cam}"), "--model", "body25b", "--camera",
+                os.path.join(capture, "calibration", "Calib_qualisys.toml"), "--camera-name", f"cam_{cam}", "--fps", "60",
+                "--out", out)
+        files.append(out)
+    bvh = tmp_path / "both.bvh"
+    run_cli("track", "--prior", "none", "--skeleton", skeleton, "--obs", files[0], "--obs", files[1], "--out", bvh,
+            "--report", tmp_path / "report.json", "--no-view", "--quiet")
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["views"] == 2 and report["keypoint_offsets_mm"], "two views: keypoint offsets estimated"
+    prior = pt.none_prior(pt.load_motion(skeleton))
+    assert prior.type == "none" and prior.latent.shape[0] == 0 and prior.pose_dim > 0
+    res = pt.track(prior, [pt.read_observations(str(f)) for f in files])
+    assert res.report["views"] == 2
+    cli = pt.load_motion(str(bvh)).joint_positions()
+    ours = res.motion.joint_positions()
+    assert np.nanmax(np.abs(cli - ours)) < 0.5, "the same motion as the CLI's (to the BVH's text precision)"
