@@ -449,6 +449,21 @@ struct TrackOutput {
   std::string report_json;
 };
 
+/// track(mode=...): true for "full", false for "mean-pose".
+bool parse_mode(const py::handle& v) {
+  const std::string m = v.cast<std::string>();
+  if (m != "full" && m != "mean-pose" && m != "mean_pose")
+    throw InvalidArgument("track: mode must be 'full' or 'mean-pose', found '" + m + "'");
+  return m == "full";
+}
+
+RobustLoss parse_robust(const py::handle& v) {
+  const std::string r = v.cast<std::string>();
+  if (r != "none" && r != "huber" && r != "cauchy")
+    throw InvalidArgument("track: robust must be 'none', 'huber' or 'cauchy', found '" + r + "'");
+  return r == "huber" ? RobustLoss::Huber : r == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
+}
+
 TrackerOptions tracker_options(const py::kwargs& kw) {
   TrackerOptions t;
   for (const auto& item : kw) {
@@ -456,17 +471,9 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     const py::handle v = item.second;
     if (key == "sigma_e") t.sigma_e = v.cast<double>();
     else if (key == "window") t.window = v.cast<int>();
-    else if (key == "mode") {
-      const std::string m = v.cast<std::string>();
-      if (m != "full" && m != "mean-pose" && m != "mean_pose")
-        throw InvalidArgument("track: mode must be 'full' or 'mean-pose', found '" + m + "'");
-      t.mode = m == "full" ? TrackMode::Full : TrackMode::MeanPose;
-    } else if (key == "robust") {
-      const std::string r = v.cast<std::string>();
-      if (r != "none" && r != "huber" && r != "cauchy")
-        throw InvalidArgument("track: robust must be 'none', 'huber' or 'cauchy', found '" + r + "'");
-      t.robust = r == "huber" ? RobustLoss::Huber : r == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
-    } else if (key == "robust_scale_px") t.robust_scale_px = v.cast<double>();
+    else if (key == "mode") t.mode = parse_mode(v) ? TrackMode::Full : TrackMode::MeanPose;
+    else if (key == "robust") t.robust = parse_robust(v);
+    else if (key == "robust_scale_px") t.robust_scale_px = v.cast<double>();
     else if (key == "dynamics_lambda") t.dynamics_lambda = v.cast<double>();
     else if (key == "dynamics_step_ratio") t.dynamics_step_ratio = v.cast<double>();
     else if (key == "sigma_z") t.sigma_z = v.cast<double>();
@@ -516,17 +523,9 @@ pca::PcaTrackerOptions pca_tracker_options(const py::kwargs& kw) {
     const py::handle v = item.second;
     if (key == "sigma_e") o.sigma_e = v.cast<double>();
     else if (key == "window") o.window = v.cast<int>();
-    else if (key == "mode") {
-      const std::string m = v.cast<std::string>();
-      if (m != "full" && m != "mean-pose" && m != "mean_pose")
-        throw InvalidArgument("track: mode must be 'full' or 'mean-pose', found '" + m + "'");
-      o.fix_coefficients = m != "full";
-    } else if (key == "robust") {
-      const std::string r = v.cast<std::string>();
-      if (r != "none" && r != "huber" && r != "cauchy")
-        throw InvalidArgument("track: robust must be 'none', 'huber' or 'cauchy', found '" + r + "'");
-      o.robust = r == "huber" ? RobustLoss::Huber : r == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
-    } else if (key == "robust_scale_px") o.robust_scale_px = v.cast<double>();
+    else if (key == "mode") o.fix_coefficients = !parse_mode(v);
+    else if (key == "robust") o.robust = parse_robust(v);
+    else if (key == "robust_scale_px") o.robust_scale_px = v.cast<double>();
     else if (key == "sigma_z") o.sigma_z = v.cast<double>();
     else if (key == "sigma_o") o.sigma_o = v.cast<double>();
     else if (key == "max_iterations" || key == "max_solver_iterations") o.max_iterations = v.cast<int>();

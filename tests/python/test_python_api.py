@@ -66,7 +66,7 @@ def test_bad_shapes_and_files_raise_with_the_library_message(fixtures, tmp_path)
     bad_obs.write_text('{"format": "priortrack-observations", "version": 1, "frames": 3}')
     with pytest.raises(pt.Error, match="obs.json"):
         pt.read_observations(str(bad_obs))
-    with pytest.raises(ValueError, match="model must be sgplvm, gpdm or bgpdm"):
+    with pytest.raises(ValueError, match="model must be sgplvm, gpdm, bgpdm or pca-motion"):
         pt.learn("nonsense", [m])
     assert issubclass(pt.ParseError, pt.Error) and issubclass(pt.Error, RuntimeError)
 

@@ -1,0 +1,111 @@
+#include "silhouette_cost.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace priortrack::detail {
+
+namespace {
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+Eigen::Vector3d ray_direction(const PinholeCamera& cam, const Eigen::Vector2d& px) {
+  const Eigen::Vector3d d_cam((px.x() - cam.cx) / cam.fx, (px.y() - cam.cy) / cam.fy, 1.0);
+  return (cam.camera_R_world.transpose() * d_cam).normalized();
+}
+
+/// psi(s) = c sqrt(ln(1 + s^2/c^2)) (sign of s) and d psi / d s.
+double robust(double s, double c, double* d) {
+  const double q = s / c;
+  if (std::abs(q) < 1e-6) {
+    *d = 1.0;
+    return s;
+  }
+  const double psi = std::copysign(c * std::sqrt(std::log1p(q * q)), s);
+  *d = s / ((1.0 + q * q) * psi);
+  return psi;
+}
+}  // namespace
+
+std::vector<int> volume_joints(const BodyVolume& volume) {
+  std::vector<int> j;
+  for (const Metaball& m : volume.metaballs) j.push_back(m.joint);
+  std::sort(j.begin(), j.end());
+  j.erase(std::unique(j.begin(), j.end()), j.end());
+  return j;
+}
+
+SilhouetteCost::SilhouetteCost(FrameKinematics* frame, const BodyVolume* volume, const PinholeCamera* camera,
+                               std::vector<Eigen::Vector2d> foreground, std::vector<Eigen::Vector2d> background,
+                               const SilhouetteCostOptions& options)
+    : frame_(frame), volume_(volume), camera_(camera), origin_(camera->center_world()), opt_(options) {
+  for (const auto& p : foreground) fg_.push_back(ray_direction(*camera, p));
+  for (const auto& p : background) bg_.push_back(ray_direction(*camera, p));
+  const int N = static_cast<int>(fg_.size() + bg_.size());
+  scale_ = N > 0 ? std::sqrt(opt_.weight / N) : 0.0;
+  set_num_residuals(std::max(1, N));
+  mutable_parameter_block_sizes()->push_back(3);
+  mutable_parameter_block_sizes()->push_back(3);
+  mutable_parameter_block_sizes()->push_back(frame->body().pose_block_size());
+}
+
+bool SilhouetteCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  if (!frame_->update(parameters[0], parameters[1], parameters[2], jacobians != nullptr)) return false;
+  const int N = static_cast<int>(fg_.size() + bg_.size());
+  const int n = frame_->body().pose_block_size();
+  const int P = 6 + n;
+  if (N == 0) {
+    residuals[0] = 0;
+    if (jacobians)
+      for (int b = 0; b < 3; ++b)
+        if (jacobians[b]) std::fill(jacobians[b], jacobians[b] + (b < 2 ? 3 : n), 0.0);
+    return true;
+  }
+  frame_->world_frames(&frames_);
+  const PosedVolume posed = pose_volume(*volume_, frames_);
+  const auto& ws = frame_->workspace();
+  const int nj = static_cast<int>(frames_.size());
+  if (jacobians) frame_->joint_twists(&twists_);
+  Eigen::RowVectorXd row(P);
+  const double inv_sigma = 1.0 / opt_.sigma_mm;
+  for (int k = 0; k < N; ++k) {
+    const bool fg = k < static_cast<int>(fg_.size());
+    const Eigen::Vector3d& u = fg ? fg_[static_cast<size_t>(k)] : bg_[static_cast<size_t>(k - fg_.size())];
+    if (jacobians) gradient_.reset(nj);
+    double e = 0, de = 0;  // e and the factor of the volume gradient
+    if (fg) {
+      e = posed.line_of_sight_distance(origin_, u, jacobians ? &gradient_ : nullptr);
+      de = 1.0;
+    } else {
+      const RayApproach a = posed.ray_approach(origin_, u, jacobians ? &gradient_ : nullptr);
+      if (a.metaball >= 0 && a.distance < 1.0) {
+        const double r_eff = posed.metaballs[static_cast<size_t>(a.metaball)].radii.minCoeff();
+        e = 0.5 * r_eff * (1.0 - a.distance);
+        de = -0.5 * r_eff;
+      } else {
+        de = 0.0;
+      }
+    }
+    double dpsi = 0;
+    const double psi = robust(e * inv_sigma, opt_.cauchy_scale, &dpsi);
+    residuals[k] = scale_ * psi;
+    if (!jacobians) continue;
+    row.setZero();
+    const double f = scale_ * dpsi * inv_sigma * de;
+    if (f != 0.0) {
+      for (int j : ws.evaluated) {
+        const auto g = gradient_.twist.col(j);
+        if (g.isZero(0.0)) continue;
+        const Eigen::Vector3d gw = g.head<3>(), gv = g.tail<3>();
+        const Eigen::Vector3d& pj = ws.world_p_joint[static_cast<size_t>(j)];
+        const Eigen::Vector3d cw = gw - pj.cross(gv);
+        row.noalias() += f * (cw.transpose() * twists_.middleRows(6 * j, 3) + gv.transpose() * twists_.middleRows(6 * j + 3, 3));
+      }
+    }
+    if (jacobians[0]) Eigen::Map<RowMatrix>(jacobians[0], N, 3).row(k) = row.segment(0, 3);
+    if (jacobians[1]) Eigen::Map<RowMatrix>(jacobians[1], N, 3).row(k) = row.segment(3, 3);
+    if (jacobians[2]) Eigen::Map<RowMatrix>(jacobians[2], N, n).row(k) = row.segment(6, n);
+  }
+  return true;
+}
+
+}  // namespace priortrack::detail

@@ -1,0 +1,222 @@
+// The foreground/background term (src/track/silhouette_cost.h): its Jacobian through the shared
+// checker (EXPECT_COST_JACOBIANS) at random poses, the joint twists of FrameKinematics against
+// finite differences of the joint frames, the value's meaning, and the mask reader's errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <unistd.h>
+#include <random>
+
+#include "../../src/track/silhouette_cost.h"
+#include "priortrack/body/rotation.h"
+#include "priortrack/core/error.h"
+#include "priortrack/io/asf_amc.h"
+#include "priortrack/track/silhouettes.h"
+#include "support/cost_jacobians.h"
+#include "support/test_support.h"
+
+namespace priortrack {
+namespace {
+
+struct Fixture {
+  Skeleton skeleton;
+  std::unique_ptr<PoseLayout> layout;
+  Eigen::VectorXd template_dofs;
+  PinholeCamera camera;
+  std::unique_ptr<gp::PosePrior> pose;
+  BodyVolume volume;
+};
+
+Fixture make_fixture() {
+  Fixture f;
+  const auto asf = testing::data_file("cmu/07/07.asf");
+  f.skeleton = read_asf(asf ? *asf : testing::fixture("asf/tiny.asf"));
+  PoseLayoutOptions lo;
+  lo.parameterization = Parameterization::ExpMap;
+  f.layout = std::make_unique<PoseLayout>(f.skeleton, lo);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 0.3);
+  const int N = 25, d = 3;
+  Motion m;
+  m.skeleton = f.skeleton;
+  m.frames = FrameMatrix::Zero(N, f.skeleton.num_dofs());
+  for (int i = 0; i < N; ++i)
+    for (int k = 6; k < f.skeleton.num_dofs(); ++k) m.frames(i, k) = n(rng);
+  f.layout->fit(f.layout->encode_full(m));
+  const Eigen::MatrixXd Y = f.layout->encode(m);
+  const Eigen::VectorXd mean = Y.colwise().mean().transpose();
+  Eigen::MatrixXd X(N, d);
+  for (int i = 0; i < N; ++i)
+    for (int c = 0; c < d; ++c) X(i, c) = n(rng) * 3;
+  Eigen::VectorXd W = Eigen::VectorXd::Constant(Y.cols(), 1.3);
+  f.pose = std::make_unique<gp::PosePrior>(X, Y.rowwise() - mean.transpose(), mean, W, gp::RbfKernel{0.8, 0.7, 50.0});
+  f.template_dofs = Eigen::VectorXd::Zero(f.skeleton.num_dofs());
+  f.camera.camera_t_world = Eigen::Vector3d(0, 0, 5000);
+  f.camera.fx = f.camera.fy = 800;
+  f.volume = default_body_volume(f.skeleton);
+  return f;
+}
+
+Eigen::VectorXd random_vector(int n, std::mt19937& rng, double scale) {
+  std::normal_distribution<double> g(0.0, scale);
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v[i] = g(rng);
+  return v;
+}
+
+/// Silhouette pixels (centres) of the body at (z, phi, pose), every `stride`-th.
+std::vector<Eigen::Vector2d> silhouette_pixels(detail::FrameKinematics& kin, const BodyVolume& volume,
+                                               const PinholeCamera& cam, const Eigen::VectorXd& z,
+                                               const Eigen::VectorXd& phi, const Eigen::VectorXd& pose, int stride,
+                                               bool inside) {
+  EXPECT_TRUE(kin.update(z.data(), phi.data(), pose.data(), false));
+  std::vector<Eigen::Isometry3d> frames;
+  kin.world_frames(&frames);
+  const VolumeImage im = project_volume(pose_volume(volume, frames), cam);
+  std::vector<Eigen::Vector2d> out;
+  int k = 0;
+  for (int v = 0; v < im.height; ++v)
+    for (int u = 0; u < im.width; ++u)
+      if (im.foreground(u, v) == inside && (++k % stride) == 0) out.emplace_back(u + 0.5, v + 0.5);
+  return out;
+}
+
+TEST(SilhouetteCost, JointTwistsMatchFiniteDifferencesOfTheFrames) {
+  Fixture f = make_fixture();
+  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  std::mt19937 rng(21);
+  const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
+  std::vector<int> joints = detail::volume_joints(f.volume);
+  detail::FrameKinematics kin(body, joints, &Q);
+  Eigen::VectorXd params(6 + f.layout->size());
+  params << random_vector(3, rng, 300), random_vector(3, rng, 0.3), f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
+  auto frames_at = [&](const Eigen::VectorXd& p) {
+    detail::FrameKinematics k2(body, joints, &Q);
+    EXPECT_TRUE(k2.update(p.data(), p.data() + 3, p.data() + 6, false));
+    std::vector<Eigen::Isometry3d> fr;
+    k2.world_frames(&fr);
+    return fr;
+  };
+  ASSERT_TRUE(kin.update(params.data(), params.data() + 3, params.data() + 6, true));
+  Eigen::MatrixXd T;
+  kin.joint_twists(&T);
+  const double h = 1e-6;
+  for (int c = 0; c < params.size(); c += 3) {
+    Eigen::VectorXd a = params, b = params;
+    a[c] += h;
+    b[c] -= h;
+    const auto fa = frames_at(a), fb = frames_at(b);
+    for (int j : joints) {
+      const Eigen::Vector3d v = (fa[j].translation() - fb[j].translation()) / (2 * h);
+      const Eigen::Matrix3d dR = (fa[j].linear() - fb[j].linear()) / (2 * h);
+      const Eigen::Matrix3d W = dR * frames_at(params)[j].linear().transpose();
+      const Eigen::Vector3d w(W(2, 1), W(0, 2), W(1, 0));
+      EXPECT_LT((T.block<3, 1>(6 * j, c) - w).norm(), 1e-5 * (1 + w.norm())) << "omega joint " << j << " param " << c;
+      EXPECT_LT((T.block<3, 1>(6 * j + 3, c) - v).norm(), 1e-4 * (1 + v.norm())) << "velocity joint " << j << " param " << c;
+    }
+  }
+}
+
+TEST(SilhouetteCost, JacobiansFullModeSeveralFrames) {
+  Fixture f = make_fixture();
+  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  std::mt19937 rng(22);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
+    detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+    const Eigen::VectorXd z = random_vector(3, rng, 200), phi = random_vector(3, rng, 0.3);
+    const Eigen::VectorXd y = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
+    // Foreground pixels of another pose (many rays miss the body at this one) and background
+    // pixels inside this pose's silhouette (rays that enter the body).
+    const Eigen::VectorXd y2 = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.3);
+    const Eigen::VectorXd z2 = z + random_vector(3, rng, 80);
+    auto fg = silhouette_pixels(kin, f.volume, f.camera, z2, phi, y2, 97, true);
+    auto bg = silhouette_pixels(kin, f.volume, f.camera, z, phi, y, 89, true);
+    ASSERT_GT(fg.size(), 10u);
+    ASSERT_GT(bg.size(), 10u);
+    detail::SilhouetteCostOptions so;
+    so.weight = 3.0;
+    detail::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, so);
+    // The term is not trivially zero: some foreground rays miss, some background rays enter.
+    Eigen::VectorXd r(cost.num_residuals());
+    const double* p[] = {z.data(), phi.data(), y.data()};
+    ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
+    EXPECT_GT((r.head(fg.size()).array() > 0).count(), 0);
+    EXPECT_GT((r.tail(bg.size()).array() > 0).count(), 0);
+    EXPECT_COST_JACOBIANS(cost, {z, phi, y}, 1e-5) << "silhouette trial " << trial;
+  }
+}
+
+TEST(SilhouetteCost, JacobiansMeanPoseMode) {
+  Fixture f = make_fixture();
+  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
+  std::mt19937 rng(23);
+  const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
+  detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+  const Eigen::VectorXd z = random_vector(3, rng, 200), phi = random_vector(3, rng, 0.3);
+  const Eigen::VectorXd x = f.pose->latent_positions().row(4).transpose() + random_vector(3, rng, 0.3);
+  const Eigen::VectorXd x2 = f.pose->latent_positions().row(9).transpose();
+  auto fg = silhouette_pixels(kin, f.volume, f.camera, z + random_vector(3, rng, 60), phi, x2, 97, true);
+  auto bg = silhouette_pixels(kin, f.volume, f.camera, z, phi, x, 89, true);
+  detail::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, {});
+  EXPECT_COST_JACOBIANS(cost, {z, phi, x}, 1e-5) << "silhouette mean-pose";
+}
+
+TEST(SilhouetteCost, ZeroAtTheTruePose) {
+  Fixture f = make_fixture();
+  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+  detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+  const Eigen::VectorXd z = Eigen::Vector3d(0, 0, 0), phi = Eigen::Vector3d::Zero(), y = f.pose->pose_mean();
+  auto fg = silhouette_pixels(kin, f.volume, f.camera, z, phi, y, 7, true);
+  auto bg = silhouette_pixels(kin, f.volume, f.camera, z, phi, y, 301, false);
+  detail::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, {});
+  Eigen::VectorXd r(cost.num_residuals());
+  const double* p[] = {z.data(), phi.data(), y.data()};
+  ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
+  EXPECT_LT(r.cwiseAbs().maxCoeff(), 1e-9);
+  // Moved sideways by 100 mm the foreground rays miss and the cost grows.
+  const Eigen::VectorXd z2 = Eigen::Vector3d(100, 0, 0);
+  const double* p2[] = {z2.data(), phi.data(), y.data()};
+  ASSERT_TRUE(cost.Evaluate(p2, r.data(), nullptr));
+  EXPECT_GT(r.squaredNorm(), 1e-3);
+}
+
+TEST(Silhouettes, FolderReaderAndChecks) {
+  const auto dir = std::filesystem::temp_directory_path() / ("pt_sil_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  EXPECT_THROW(read_silhouette_folder(dir), IoError);  // empty folder
+  SilhouetteMask m;
+  m.width = 64;
+  m.height = 48;
+  m.pixels.assign(64 * 48, 0);
+  for (int v = 10; v < 14; ++v)
+    for (int u = 10; u < 15; ++u) m.pixels[static_cast<size_t>(v * 64 + u)] = 1;
+  write_silhouette_mask(dir / "000000.png", m);
+  write_silhouette_mask(dir / "000001.png", m);
+  const SilhouetteSequence s = read_silhouette_folder(dir);
+  ASSERT_EQ(s.num_frames(), 2);
+  EXPECT_EQ(s.frames[0].area(), 20);
+  EXPECT_TRUE(s.frames[0].foreground(10, 10));
+  EXPECT_FALSE(s.frames[0].foreground(9, 10));
+  ObservationSequence obs;
+  obs.camera.width = 64;
+  obs.camera.height = 48;
+  obs.u = obs.v = obs.confidence = Eigen::MatrixXd::Zero(2, 0);
+  EXPECT_NO_THROW(check_silhouettes(s, obs));
+  obs.camera.width = 640;
+  try {
+    check_silhouettes(s, obs);
+    ADD_FAILURE() << "size mismatch not detected";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("000000.png"), std::string::npos) << e.what();
+  }
+  obs.camera.width = 64;
+  obs.u = obs.v = obs.confidence = Eigen::MatrixXd::Zero(3, 0);
+  EXPECT_THROW(check_silhouettes(s, obs), InvalidArgument);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace priortrack
