@@ -133,6 +133,53 @@ Eigen::Matrix3d FrameKinematics::J_phi(int i) const {
   return -skew(P_.col(i) - z_) * J_left_;
 }
 
+void FrameKinematics::world_frames(std::vector<Eigen::Isometry3d>* out) const {
+  const int nj = body_->layout->skeleton().num_joints();
+  out->assign(static_cast<size_t>(nj), Eigen::Isometry3d::Identity());
+  for (int i : ws_.evaluated) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = ws_.world_R_joint[static_cast<size_t>(i)];
+    T.translation() = ws_.world_p_joint[static_cast<size_t>(i)];
+    (*out)[static_cast<size_t>(i)] = T;
+  }
+}
+
+void FrameKinematics::joint_twists(Eigen::MatrixXd* T_out) const {
+  const Skeleton& skeleton = body_->layout->skeleton();
+  const int nj = skeleton.num_joints();
+  const int L = body_->layout->size();
+  const int n = body_->pose_block_size();
+  // Pose columns in y space first.
+  Eigen::MatrixXd Ty = Eigen::MatrixXd::Zero(6 * nj, L);
+  for (const JointGenerator& g : generators_) {
+    if (g.param < 0 || g.param >= L) continue;  // calibration parameters: not included
+    const int j = g.joint;
+    const int parent = skeleton.joint(j).parent;
+    const Eigen::Vector3d a = ws_.world_R_dof[static_cast<size_t>(j)] * g.omega;
+    const Eigen::Vector3d vel =
+        parent >= 0 ? Eigen::Vector3d(ws_.world_R_joint[static_cast<size_t>(parent)] * g.velocity) : g.velocity;
+    const Eigen::Vector3d& pj = ws_.world_p_joint[static_cast<size_t>(j)];
+    for (int i : ws_.evaluated) {
+      if (!body_->fk.is_ancestor_or_self(j, i)) continue;
+      Ty.block<3, 1>(6 * i, g.param) += a;
+      Ty.block<3, 1>(6 * i + 3, g.param) += a.cross(ws_.world_p_joint[static_cast<size_t>(i)] - pj) + vel;
+    }
+  }
+  Eigen::MatrixXd& T = *T_out;
+  T.setZero(6 * nj, 6 + n);
+  if (body_->mean_pose_prior) T.rightCols(n).noalias() = Ty * J_mean_x_;
+  else T.rightCols(n) = Ty;
+  for (int i : ws_.evaluated) {
+    const Eigen::Vector3d r = ws_.world_p_joint[static_cast<size_t>(i)] - z_;
+    for (int c = 0; c < 3; ++c) {
+      T(6 * i + 3 + c, c) = 1.0;
+      const Eigen::Vector3d a = J_left_.col(c);
+      T.block<3, 1>(6 * i, 3 + c) = a;
+      T.block<3, 1>(6 * i + 3, 3 + c) = a.cross(r);
+    }
+  }
+}
+
 // ---- JointObservationCost ----------------------------------------------------------------
 
 JointObservationCost::JointObservationCost(FrameKinematics* frame, int index, Eigen::Vector2d measurement, double weight,

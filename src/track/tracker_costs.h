@@ -80,6 +80,21 @@ class FrameKinematics {
   Eigen::Matrix3d J_phi(int i) const;
   const std::vector<int>& joints() const { return joints_; }
   const BodyModel& body() const { return *body_; }
+  /// The FK buffers of the last update: world_R_joint / world_p_joint of the evaluated joints
+  /// (ws.evaluated: the joints given and their ancestors).
+  const FkWorkspace& workspace() const { return ws_; }
+  /// World frames of every skeleton joint after update() (identity for joints not evaluated).
+  void world_frames(std::vector<Eigen::Isometry3d>* world_T_joint) const;
+  /// How each evaluated joint's frame moves with the frame's parameters (after an update with a
+  /// Jacobian): rows 6i..6i+5 of T (6 num_joints x (6 + pose_block_size())) are, for skeleton
+  /// joint i, d(frame of i) / d(z, phi, pose) as (world angular velocity, rad per unit; world
+  /// linear velocity of the joint's origin, mm per unit). Columns 0-2: z, 3-5: phi, 6...: the
+  /// pose block (through mu_Y(x) in MeanPose mode). Rows of joints not evaluated are zero. From
+  /// the generators the FK used: a generator (omega, velocity) of joint j turns the subtree of
+  /// j about the world axis a = A_j omega through p_j (K.3-K.4) and translates it by
+  /// world_R_parent(j) velocity; z translates everything, phi turns everything about z with
+  /// axis J_l(phi) e_c. The calibration block, when given, is not included.
+  void joint_twists(Eigen::MatrixXd* T) const;
 
   /// Root JointState of (z, phi): rotation C^T exp(phi) Q_ref C, translation z - offset.
   static void root_state(const BodyModel& body, const Eigen::Matrix3d& Q_ref, const double* z, const double* phi,
