@@ -1,7 +1,8 @@
 // priortrack track --prior MODEL|none [--skeleton SKEL] --obs OBS.json [--obs OBS2.json ...] --out RESULT.bvh [--sigma-e px|auto]
 //   [--fixed-proportions]
 //   [--window n] [--mode full|mean-pose] [--robust none|huber|cauchy] [--init-motion FILE]
-//   [--report REPORT.json] [--view VIEW.html | --no-view] — sliding-window MAP tracking (thesis ch. 5.2, 6.2).
+//   [--report REPORT.json] [--view VIEW.html | --no-view]
+//   [--cues joints,silhouette --silhouettes DIR ...] — sliding-window MAP tracking (thesis ch. 5.2, 6.2).
 //   Writes a 3D viewer page beside the BVH (RESULT.view.html) unless told otherwise.
 #include <cmath>
 #include <iomanip>
@@ -26,6 +27,10 @@ struct TrackCliOptions {
   TrackArgs args;
   std::vector<std::string> priors;
   std::vector<std::string> obs;  ///< --obs, one per camera
+  std::vector<std::string> silhouettes;  ///< --silhouettes, one per --obs
+  std::string cues = "joints";
+  double silhouette_weight = TrackerOptions{}.silhouette_weight;
+  int silhouette_samples = TrackerOptions{}.silhouette_samples;
   int segment_frames = 30;
   double switch_margin = 0.1;
   bool fixed_style = false;
@@ -81,6 +86,29 @@ void run_track(TrackCliOptions& o) {
   std::vector<ObservationSequence> views;
   for (const std::string& file : o.obs) views.push_back(read_observations(file));
   const ObservationSequence& obs = views.front();
+  // --cues: joints (always) and silhouette (needs --silhouettes, one folder per --obs).
+  bool use_silhouettes = false;
+  {
+    std::stringstream ss(o.cues);
+    std::string cue;
+    while (std::getline(ss, cue, ',')) {
+      if (cue == "silhouette" || cue == "silhouettes") use_silhouettes = true;
+      else if (cue != "joints")
+        throw InvalidArgument("track: unknown cue '" + cue + "' in --cues (known: joints, silhouette)");
+    }
+  }
+  std::vector<SilhouetteSequence> silhouettes;
+  if (use_silhouettes) {
+    if (o.silhouettes.size() != o.obs.size())
+      throw InvalidArgument("track: --cues silhouette needs one --silhouettes DIR per --obs (" + std::to_string(o.obs.size()) +
+                            " --obs, " + std::to_string(o.silhouettes.size()) + " --silhouettes)");
+    for (size_t i = 0; i < o.silhouettes.size(); ++i) {
+      silhouettes.push_back(read_silhouette_folder(o.silhouettes[i]));
+      check_silhouettes(silhouettes.back(), views[i]);
+    }
+  } else if (!o.silhouettes.empty()) {
+    throw InvalidArgument("track: --silhouettes given without --cues joints,silhouette");
+  }
   TrackerOptions t;
   t.sigma_e = a.sigma_e;
   t.estimate_proportions = !a.fixed_proportions;
@@ -100,12 +128,15 @@ void run_track(TrackCliOptions& o) {
   t.sigma_z = o.sigma_z;
   t.sigma_o = o.sigma_o;
   t.sigma_y = o.sigma_y;
+  t.silhouette_weight = o.silhouette_weight;
+  t.silhouette_samples = o.silhouette_samples;
   if (!o.init_motion.empty()) {
     Motion init = load_motion(o.init_motion, a.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.asf), bvh);
     t.initial_motion = init;
   }
   if (o.priors.size() > 1) {
     if (multi_view) throw InvalidArgument("track: several priors track one view; give one --obs (or one --prior)");
+    if (use_silhouettes) throw InvalidArgument("track: the silhouette cue needs one --prior (several priors track joints only)");
     std::vector<TrackingPrior> priors{prior};
     std::vector<std::string> names{std::filesystem::path(o.priors[0]).stem().string()};
     for (size_t i = 1; i < o.priors.size(); ++i) {
@@ -141,7 +172,7 @@ void run_track(TrackCliOptions& o) {
              (a.sigma_e > 0 ? std::to_string(a.sigma_e) + " px" : std::string("automatic")) +
              (a.fixed_proportions ? ", fixed proportions" : ", proportions estimated") + ", window " + std::to_string(a.window));
   const auto every = std::max(1, obs.num_frames() / 10);
-  const TrackResult r = track(prior, views, t, [&](int f, int n, const FrameReport& rep) {
+  const TrackResult r = track(prior, views, silhouettes, t, [&](int f, int n, const FrameReport& rep) {
     if (o.quiet || (f % every != 0 && !rep.failed)) return;
     std::ostringstream line;
     line << "  frame " << f << "/" << n << ": cost " << std::setprecision(4) << rep.cost << ", reprojection "
@@ -188,6 +219,13 @@ void add_track(CLI::App& app) {
                   "observation JSON (docs/observation_format.md); repeat it for several calibrated cameras tracked together "
                   "(each file's camera, one world frame; same frames and rate)")
       ->required();
+  sub->add_option("--silhouettes", o->silhouettes,
+                  "folder of PNG foreground masks (one per frame, file-name order; e.g. render's cam_silhouette/), one per --obs in order");
+  sub->add_option("--cues", o->cues, "image terms: joints (default) or joints,silhouette (needs --silhouettes)");
+  sub->add_option("--silhouette-weight", o->silhouette_weight, "weight of the silhouette term per frame and view (default 20)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--silhouette-samples", o->silhouette_samples, "foreground pixels sampled per frame and view (default 150)")
+      ->check(CLI::Range(1, 100000));
   sub->add_option("--out", a.out, "tracked motion (.bvh)")->required();
   sub->add_option_function<std::string>(
          "--sigma-e",

@@ -16,6 +16,8 @@
 #include "priortrack/io/convert.h"
 #include "priortrack/motion/resample.h"
 #include "tracker_costs.h"
+#include "silhouette_cost.h"
+#include <random>
 #include "tracker_state.h"
 #include "proportion_fit.h"
 #include "priortrack/track/noise_estimate.h"
@@ -44,6 +46,9 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (frame_step < 0) return fail("frame_step must be >= 0 (0: automatic)");
   if (robust_scale_px < 0) return fail("robust_scale_px must be >= 0");
   if (init_candidates < 1) return fail("init_candidates must be >= 1");
+  if (!(silhouette_weight >= 0) || !std::isfinite(silhouette_weight)) return fail("silhouette_weight must be >= 0");
+  if (!(silhouette_sigma_mm > 0) || !std::isfinite(silhouette_sigma_mm)) return fail("silhouette_sigma_mm must be positive");
+  if (silhouette_samples < 0 || silhouette_background_samples < 0) return fail("silhouette sample counts must be >= 0");
   return true;
 }
 
@@ -69,9 +74,11 @@ using detail::FrameVars;
 class Engine {
  public:
   /// `views`: one observation sequence per camera (at least one), same frames and rate.
-  Engine(const TrackingPrior& prior, std::span<const ObservationSequence> views, const TrackerOptions& options)
+  Engine(const TrackingPrior& prior, std::span<const ObservationSequence> views, const TrackerOptions& options,
+         std::span<const SilhouetteSequence> silhouettes = {})
       : prior_(prior),
         views_(views),
+        silhouettes_(silhouettes),
         obs_(views.front()),
         opt_(options),
         mean_pose_(options.mode == TrackMode::MeanPose),
@@ -86,6 +93,7 @@ class Engine {
     for (int f = 0; f < obs_.num_frames(); f += step_) tracked_.push_back(f);
     if (opt_.pool_observations && step_ > 1) pool_observations();
     vars_.resize(tracked_.size());
+    prepare_silhouettes();
     for (auto& v : vars_) {
       v.y = Eigen::VectorXd::Zero(D_);
       v.x = Eigen::VectorXd::Zero(d_);
@@ -614,9 +622,22 @@ class Engine {
       if (!mean_pose_) problem.AddParameterBlock(v.y.data(), D_);
       if (d_ > 0) problem.AddParameterBlock(v.x.data(), d_);
     }
+    std::vector<ceres::ResidualBlockId> joint_blocks, silhouette_blocks;
     for (int j = s; j < end; ++j) {
       FrameVars& v = vars_[static_cast<size_t>(j)];
       const FrameObservations& fo = obs_of(j);
+      if (has_silhouettes(j)) {
+        kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, volume_joints_, &v.Q));
+        detail::SilhouetteCostOptions so;
+        so.weight = opt_.silhouette_weight;
+        so.sigma_mm = opt_.silhouette_sigma_mm;
+        for (size_t view = 0; view < samples_[static_cast<size_t>(j)].size(); ++view) {
+          const PixelSamples& ps = samples_[static_cast<size_t>(j)][view];
+          if (ps.fg.empty()) continue;
+          auto* cost = new detail::SilhouetteCost(kinematics.back().get(), &volume_, &views_[view].camera, ps.fg, ps.bg, so);
+          silhouette_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
+        }
+      }
       if (fo.size() > 0) {
         kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, fo.joints, &v.Q));
         for (int k = 0; k < fo.size(); ++k) {
@@ -626,7 +647,7 @@ class Engine {
           ceres::LossFunction* loss = nullptr;
           if (opt_.robust == RobustLoss::Huber) loss = new ceres::HuberLoss(robust_scale);
           if (opt_.robust == RobustLoss::Cauchy) loss = new ceres::CauchyLoss(robust_scale);
-          problem.AddResidualBlock(cost, loss, v.z, v.phi, pose_param(v));
+          joint_blocks.push_back(problem.AddResidualBlock(cost, loss, v.z, v.phi, pose_param(v)));
         }
       }
       if (j >= 2) {
@@ -744,6 +765,21 @@ class Engine {
       for (int j = s; j < end; ++j) vars_[static_cast<size_t>(j)].y = pose_of(vars_[static_cast<size_t>(j)]);
     rep->iterations = iterations;
     rep->cost = final_cost;
+    // The share of each term (at the final state; the history frames are fixed, so only this
+    // window's blocks vary).
+    auto block_sum = [&](const std::vector<ceres::ResidualBlockId>& ids) {
+      double sum = 0;
+      for (ceres::ResidualBlockId id : ids) {
+        double c = 0;
+        if (problem.EvaluateResidualBlock(id, true, &c, nullptr, nullptr)) sum += c;
+      }
+      return sum;
+    };
+    if (!failed) {
+      rep->joint_cost = block_sum(joint_blocks);
+      rep->silhouette_cost = block_sum(silhouette_blocks);
+      rep->prior_cost = std::max(0.0, final_cost - rep->joint_cost - rep->silhouette_cost);
+    }
   }
 
   double reprojection(int s) {
@@ -812,8 +848,68 @@ class Engine {
     return out;
   }
 
+  // ---- the foreground/background term ---------------------------------------------------------
+  struct PixelSamples {
+    std::vector<Eigen::Vector2d> fg, bg;
+  };
+  /// Draws the pixel samples of every tracked frame and view (fixed seed) and builds the body volume.
+  void prepare_silhouettes() {
+    bool any = false;
+    for (const SilhouetteSequence& s : silhouettes_) any = any || s.num_frames() > 0;
+    if (!any || !(opt_.silhouette_weight > 0)) return;
+    const Skeleton& skeleton = prior_.skeleton();
+    const Eigen::VectorXd* reference =
+        prior_.template_dofs.size() == skeleton.num_dofs() ? &prior_.template_dofs : nullptr;
+    volume_ = default_body_volume(skeleton, {}, reference);
+    volume_joints_ = detail::volume_joints(volume_);
+    samples_.assign(tracked_.size(), std::vector<PixelSamples>(silhouettes_.size()));
+    for (size_t s = 0; s < tracked_.size(); ++s) {
+      const int f = tracked_[s];
+      for (size_t view = 0; view < silhouettes_.size(); ++view) {
+        if (silhouettes_[view].num_frames() == 0) continue;
+        const SilhouetteMask& m = silhouettes_[view].frames[static_cast<size_t>(f)];
+        std::mt19937 rng(opt_.silhouette_seed * 7919u + static_cast<unsigned>(f) * 31u + static_cast<unsigned>(view));
+        std::vector<Eigen::Vector2d> fg;
+        int u0 = m.width, v0 = m.height, u1 = -1, v1 = -1;
+        for (int v = 0; v < m.height; ++v)
+          for (int u = 0; u < m.width; ++u)
+            if (m.foreground(u, v)) {
+              fg.emplace_back(u + 0.5, v + 0.5);
+              u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+            }
+        if (fg.empty()) continue;  // an empty mask: no evidence in this frame
+        PixelSamples& ps = samples_[s][view];
+        const size_t nf = std::min(fg.size(), static_cast<size_t>(opt_.silhouette_samples));
+        for (size_t i = 0; i < nf; ++i) {
+          std::uniform_int_distribution<size_t> pick(i, fg.size() - 1);
+          std::swap(fg[i], fg[pick(rng)]);
+        }
+        ps.fg.assign(fg.begin(), fg.begin() + static_cast<long>(nf));
+        const int gu = (u1 - u0 + 1) / 2, gv = (v1 - v0 + 1) / 2;
+        std::uniform_int_distribution<int> du(std::max(0, u0 - gu), std::min(m.width - 1, u1 + gu));
+        std::uniform_int_distribution<int> dv(std::max(0, v0 - gv), std::min(m.height - 1, v1 + gv));
+        for (int tries = 0; tries < 20 * opt_.silhouette_background_samples &&
+                            static_cast<int>(ps.bg.size()) < opt_.silhouette_background_samples;
+             ++tries) {
+          const int u = du(rng), v = dv(rng);
+          if (!m.foreground(u, v)) ps.bg.emplace_back(u + 0.5, v + 0.5);
+        }
+      }
+    }
+  }
+  bool has_silhouettes(int s) const {
+    if (samples_.empty()) return false;
+    for (const PixelSamples& p : samples_[static_cast<size_t>(s)])
+      if (!p.fg.empty()) return true;
+    return false;
+  }
+
   const TrackingPrior& prior_;
   std::span<const ObservationSequence> views_;
+  std::span<const SilhouetteSequence> silhouettes_;
+  BodyVolume volume_;
+  std::vector<int> volume_joints_;
+  std::vector<std::vector<PixelSamples>> samples_;  ///< per tracked frame, per view
   const ObservationSequence& obs_;  ///< views_.front(): frames and rate of every view
   TrackerOptions opt_;
   bool mean_pose_;
@@ -857,15 +953,28 @@ static void validate_views(std::span<const ObservationSequence> views) {
 
 TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const TrackerOptions& options,
                   const TrackProgress& progress) {
+  return track(prior, views, std::span<const SilhouetteSequence>(), options, progress);
+}
+
+TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views,
+                  std::span<const SilhouetteSequence> silhouettes, const TrackerOptions& options,
+                  const TrackProgress& progress) {
   std::string why;
   if (!options.IsValid(&why)) throw InvalidArgument("track: " + why);
   prior.validate();
   validate_views(views);
+  if (!silhouettes.empty()) {
+    if (silhouettes.size() != views.size())
+      throw InvalidArgument("track: expected one silhouette sequence per view (" + std::to_string(views.size()) +
+                            "), found " + std::to_string(silhouettes.size()));
+    for (size_t i = 0; i < views.size(); ++i)
+      if (silhouettes[i].num_frames() > 0) check_silhouettes(silhouettes[i], views[i]);
+  }
   const bool auto_sigma = options.sigma_e == 0.0;
   const bool style = options.estimate_style && prior.pose && options.mode == TrackMode::Full;
   auto clamp_sigma = [&](double s) { return std::clamp(s, options.sigma_e_min, options.sigma_e_max); };
   if (!auto_sigma && !options.estimate_proportions && !style) {
-    Engine engine(prior, views, options);
+    Engine engine(prior, views, options, silhouettes);
     TrackResult r = engine.run(progress);
     r.sigma_e = r.sigma_e_first = options.sigma_e;
     r.views = static_cast<int>(views.size());
@@ -880,7 +989,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
     if (const double n = track_noise_px(o); n > 0) track_noise += n, ++noisy_views;
   first.sigma_e = auto_sigma ? clamp_sigma(noisy_views ? track_noise / noisy_views : 0.0) : options.sigma_e;
   if (!(first.sigma_e > 0)) first.sigma_e = options.sigma_e_max;
-  Engine calibration(prior, views, first);
+  Engine calibration(prior, views, first, silhouettes);
   // The calibration pass reports its frames too (a long run shows progress, and a callback
   // that throws, e.g. on Ctrl-C in Python, stops it).
   calibration.run(progress);
@@ -930,7 +1039,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   // Pass 2: the final track.
   TrackerOptions second = options;
   second.sigma_e = sigma;
-  Engine engine(rescaled, views, second);
+  Engine engine(rescaled, views, second, silhouettes);
   TrackResult r = engine.run(progress);
   r.views = static_cast<int>(views.size());
   r.sigma_e = sigma;
@@ -1005,7 +1114,19 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["cost_per_frame"] = tracked ? cost / tracked : 0.0;
   j["failed_frames"] = r.failed_frames;
   j["failed_frame_indices"] = failed;
-  j["per_frame"] = {{"cost", per_cost}, {"seconds", per_time}, {"reprojection_px", per_reproj}, {"iterations", per_iter}};
+  std::vector<double> per_joint, per_sil, per_prior;
+  double sil_total = 0, joint_total = 0;
+  for (const FrameReport& fr : r.frames) {
+    per_joint.push_back(fr.joint_cost);
+    per_sil.push_back(fr.silhouette_cost);
+    per_prior.push_back(fr.prior_cost);
+    if (fr.tracked) sil_total += fr.silhouette_cost, joint_total += fr.joint_cost;
+  }
+  j["cost_terms_per_frame"] = {{"joints", tracked ? joint_total / tracked : 0.0},
+                               {"silhouette", tracked ? sil_total / tracked : 0.0}};
+  j["per_frame"] = {{"cost", per_cost},         {"seconds", per_time},         {"reprojection_px", per_reproj},
+                    {"iterations", per_iter},   {"joint_cost", per_joint},     {"silhouette_cost", per_sil},
+                    {"prior_cost", per_prior}};
   return j.dump(2);
 }
 

@@ -13,6 +13,16 @@
 //       + [sgplvm, none] sum_j |y_j - 2y_j-1 + y_j-2|^2 / (2 sigma_y^2)        (5.22)
 //       + [gp]  sum_j L(x_j, y_j)                                             (5.11, 6.24-6.25)
 //       + [gpdm] lambda E_dyn(x_t..x_t+tau | x_t-1)                            (6.14-6.17)
+//       + [silhouettes] sum_j sum_views w_s / N sum_i rho_C(e_ji / sigma_s) / 2    (O^fg/bg, 4.3.2)
+//
+// The foreground/background term (when silhouettes are given, track(prior, views, silhouettes,
+// ...)): per tracked frame and view, silhouette_samples foreground pixels of the mask and
+// silhouette_background_samples background pixels near it (the mask's bounding box grown by
+// half its size) are drawn once (fixed seed); e is the 3D distance (mm) between a foreground
+// pixel's line of sight and the volumetric body (0 when the ray meets it), or how deep a
+// background pixel's ray goes into the body; rho_C the Cauchy loss (scale 1, in units of
+// sigma_s). The body is default_body_volume of the tracked skeleton (rescaled by the estimated
+// proportions in the final pass). src/track/silhouette_cost.h has the details.
 //
 // with c_jk the observation confidence, rho a robust loss (identity by default), lambda = 0.5
 // (ch. 6.2). Least squares (Ceres Levenberg–Marquardt, analytic Jacobians): the non-square
@@ -57,6 +67,7 @@
 #include "priortrack/body/proportions.h"
 #include "priortrack/motion/motion.h"
 #include "priortrack/track/observations.h"
+#include "priortrack/track/silhouettes.h"
 #include "priortrack/track/tracking_prior.h"
 
 namespace priortrack {
@@ -119,6 +130,15 @@ struct TrackerOptions {
   /// the automatic initialisation.
   std::optional<Motion> initial_motion;
   int init_candidates = 120; ///< training poses tried by the automatic initialisation
+  // ---- the foreground/background term (only when silhouettes are given) ----
+  /// w_s: weight of the term per frame and view (the cost of a frame whose every sample is one
+  /// sigma_s off is about 0.35 w_s: rho_C(1) / 2). Default 20: of the order of ten joints at one
+  /// sigma_e, so the masks matter as much as a handful of points.
+  double silhouette_weight = 20.0;
+  double silhouette_sigma_mm = 20.0;          ///< sigma_s, mm
+  int silhouette_samples = 150;               ///< foreground pixels per frame and view
+  int silhouette_background_samples = 100;    ///< background pixels per frame and view
+  unsigned silhouette_seed = 1;               ///< of the pixel samples
   bool IsValid(std::string* error) const;
 };
 
@@ -131,6 +151,11 @@ struct FrameReport {
   bool tracked = true;         ///< false: interpolated between tracked frames
   bool failed = false;         ///< a solve failed or gave a non-finite state (prediction kept)
   std::string message;
+  /// F_t split by term (they sum to `cost`): the 2D joints, the silhouettes, and the rest
+  /// (smoothness, pose prior, dynamics).
+  double joint_cost = 0.0;
+  double silhouette_cost = 0.0;
+  double prior_cost = 0.0;
 };
 
 struct TrackResult {
@@ -168,6 +193,14 @@ TrackResult track(const TrackingPrior& prior, const ObservationSequence& observa
 /// (mm when the calibration is). The views must have the same frames and rate (InvalidArgument
 /// naming both files otherwise). One view is the monocular tracker above.
 TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const TrackerOptions& options,
+                  const TrackProgress& progress = {});
+
+/// With silhouettes: `silhouettes` is empty (no image term, as above) or holds one sequence per
+/// view, in the views' order; a sequence with no frame leaves that view out of the term, the
+/// others must have one mask per frame of the camera's size (check_silhouettes; InvalidArgument
+/// naming the file otherwise).
+TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views,
+                  std::span<const SilhouetteSequence> silhouettes, const TrackerOptions& options,
                   const TrackProgress& progress = {});
 
 /// REPORT.json: fps, seconds, frames, failed_frames, iterations per frame, time per frame,
