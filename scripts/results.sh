@@ -6,6 +6,7 @@
 #   docs/results/generalise.md  (issue 9: the user's defaults on new people, proportions, several priors)
 #   docs/results/pca.md         (issue 5: PCA motion models)
 #   docs/results/multiview.md   (issue 11: several calibrated cameras, triangulation, on the real 4-view capture)
+#   docs/results/cues.md        (issue 11: image cues, Fig. 4.19 as a measurement: joints vs joints + silhouette)
 # Usage: bash scripts/results.sh [--quick]   (--quick: tracking headline figures only)
 # Takes roughly half an hour on a 2-core machine; needs the bundled data (PRIORTRACK_DATA).
 set -euo pipefail
@@ -28,4 +29,5 @@ bash scripts/results_pca.sh
 bash scripts/fuzz.sh || echo "results: fuzz.sh reports crashes: see docs/results/health.md" >&2  # issue 12
 /usr/bin/python3 scripts/video/results_video.py --build build  # issue 10
 /usr/bin/python3 scripts/track/results_multiview.py --build build  # issue 11
+python3 scripts/track/results_cues.py --build build  # issue 11: image cues (Fig. 4.19)
 python3 scripts/assemble_results.py
