@@ -6,7 +6,11 @@
 // motion, 30 Hz). Each benchmark iteration tracks the whole sequence with track() — the same
 // code path as `priortrack track` — and the counter `frames/s` is tracked frames per second.
 // BM_TrackNone tracks the same input with the `none` prior (same skeleton, same solver) as the
-// in-process baseline of the ratio. Skips when PRIORTRACK_DATA is missing.
+// in-process baseline of the ratio. BM_TrackJointsRendered / BM_TrackSilhouette track the
+// rendered 07_11 walk (render_motion: automatic camera, 6 points — knees, ankles, head, left
+// wrist — 1 px noise, 30 Hz) with the B-GPDM, joints only and joints + the silhouette term
+// (the true masks; TrackerOptions defaults for the term): their frames/s ratio is the cost of
+// the image cue. Skips when PRIORTRACK_DATA is missing.
 //
 // Run: build/bench/bench_tracking [--benchmark_repetitions=3]
 #include <benchmark/benchmark.h>
@@ -18,6 +22,10 @@
 #include "priortrack/gp/gpdm.h"
 #include "priortrack/io/model_context.h"
 #include "priortrack/io/motion_file.h"
+#include "priortrack/render/renderer.h"
+#include "priortrack/track/silhouettes.h"
+#include <filesystem>
+#include <unistd.h>
 #include "priortrack/track/prior_file.h"
 #include "priortrack/track/synth.h"
 #include "priortrack/track/tracker.h"
@@ -28,6 +36,8 @@ using namespace priortrack;
 struct Setup {
   TrackingPrior bgpdm, none;
   ObservationSequence obs;
+  ObservationSequence rendered_obs;
+  std::vector<SilhouetteSequence> silhouettes;
   int training_poses = 0;
   bool ok = false;
 };
@@ -58,6 +68,17 @@ const Setup& setup() {
     so.no_global_motion = true;
     so.subsample = 4;
     s->obs = synthesize_observations(load_motion(test->string()), so);
+    {
+      RenderOptions ro;
+      ro.synth.joints = "left_knee,right_knee,left_ankle,right_ankle,head,left_wrist";
+      ro.synth.noise_px = 1.0;
+      ro.synth.subsample = 4;
+      const auto dir = std::filesystem::temp_directory_path() / ("pt_bench_render_" + std::to_string(::getpid()));
+      render_motion(load_motion(test->string()), ro, dir);
+      s->rendered_obs = read_observations(dir / "cam.obs.json");
+      s->silhouettes.push_back(read_silhouette_folder(dir / "cam_silhouette"));
+      std::filesystem::remove_all(dir);
+    }
     s->ok = true;
     return s;
   }();
@@ -67,7 +88,8 @@ const Setup& setup() {
 /// `defaults`: the user's defaults (automatic sigma_e, estimated proportions: two passes and a
 /// proportion batch); otherwise one pass at sigma_e = 1 px on the prior's skeleton (the speed
 /// of the sliding-window tracker itself).
-void run(benchmark::State& state, const TrackingPrior& prior, const ObservationSequence& obs, bool defaults = false) {
+void run(benchmark::State& state, const TrackingPrior& prior, const ObservationSequence& obs, bool defaults = false,
+         std::span<const SilhouetteSequence> silhouettes = {}) {
   TrackerOptions o;
   if (!defaults) {
     o.sigma_e = 1.0;
@@ -75,7 +97,7 @@ void run(benchmark::State& state, const TrackingPrior& prior, const ObservationS
   }
   int frames = 0, iterations = 0;
   for (auto _ : state) {
-    const TrackResult r = track(prior, obs, o);
+    const TrackResult r = track(prior, std::span<const ObservationSequence>(&obs, 1), silhouettes, o);
     frames += static_cast<int>(r.frames.size());
     iterations += static_cast<int>(r.mean_iterations() * r.frames.size());
     benchmark::DoNotOptimize(r.motion.frames.data());
@@ -112,6 +134,26 @@ void BM_TrackBalancedGpdmDefaults(benchmark::State& state) {
   run(state, s.bgpdm, s.obs, true);
 }
 
+void BM_TrackJointsRendered(benchmark::State& state) {
+  const Setup& s = setup();
+  if (!s.ok) {
+    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
+    return;
+  }
+  run(state, s.bgpdm, s.rendered_obs);
+}
+
+void BM_TrackSilhouette(benchmark::State& state) {
+  const Setup& s = setup();
+  if (!s.ok) {
+    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
+    return;
+  }
+  run(state, s.bgpdm, s.rendered_obs, false, s.silhouettes);
+}
+
+BENCHMARK(BM_TrackJointsRendered)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TrackSilhouette)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackBalancedGpdm)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackBalancedGpdmDefaults)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackNone)->Unit(benchmark::kMillisecond)->Iterations(3);

@@ -222,7 +222,7 @@ void add_track(CLI::App& app) {
   sub->add_option("--silhouettes", o->silhouettes,
                   "folder of PNG foreground masks (one per frame, file-name order; e.g. render's cam_silhouette/), one per --obs in order");
   sub->add_option("--cues", o->cues, "image terms: joints (default) or joints,silhouette (needs --silhouettes)");
-  sub->add_option("--silhouette-weight", o->silhouette_weight, "weight of the silhouette term per frame and view (default 20)")
+  sub->add_option("--silhouette-weight", o->silhouette_weight, "weight of the silhouette term per frame and view (default 100)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--silhouette-samples", o->silhouette_samples, "foreground pixels sampled per frame and view (default 150)")
       ->check(CLI::Range(1, 100000));

@@ -68,12 +68,13 @@ def main():
     none = ["--prior", "none", "--skeleton", os.path.join(CMU, "07_01.amc"), "--init-motion", truth]
     runs = [
         ("bgpdm", "joints", bg, []),
-        ("bgpdm", "joints + silhouette (default weight 20)", bg, sil),
-        ("bgpdm", "joints + silhouette, weight 100", bg, sil + ["--silhouette-weight", 100]),
+        ("bgpdm", "joints + silhouette (default weight 100)", bg, sil),
+        ("bgpdm", "joints + silhouette, weight 20", bg, sil + ["--silhouette-weight", 20]),
         ("bgpdm", "joints + silhouette, weight 300, 600 samples", bg, sil + ["--silhouette-weight", 300, "--silhouette-samples", 600]),
+        ("bgpdm", "joints + silhouette, weight 1000, 600 samples", bg, sil + ["--silhouette-weight", 1000, "--silhouette-samples", 600]),
         ("none", "joints", none, []),
-        ("none", "joints + silhouette (default weight 20)", none, sil),
-        ("none", "joints + silhouette, weight 100", none, sil + ["--silhouette-weight", 100]),
+        ("none", "joints + silhouette (default weight 100)", none, sil),
+        ("none", "joints + silhouette, weight 20", none, sil + ["--silhouette-weight", 20]),
     ]
     rows = []
     for i, (prior, cues, p_args, c_args) in enumerate(runs):
@@ -114,15 +115,15 @@ def main():
         md.append(f"| {r['prior']} | {r['cues']} | {r['mpjpe']:.1f} | {r['world']:.1f} | {r['reproj']:.2f} | "
                   f"{100 * share:.0f}% of data terms | {r['fps']:.1f} |")
     base, best_default = rows[0], rows[1]
-    best = min(rows[1:4], key=lambda r: r["mpjpe"])
+    best = min(rows[1:5], key=lambda r: r["mpjpe"])
     md += ["", "## Against the target",
            "", f"Target: the image cues cut the 3D error by at least 25%. Measured with the B-GPDM: "
-           f"{base['mpjpe']:.1f} -> {best_default['mpjpe']:.1f} mm at the default weight "
+           f"{base['mpjpe']:.1f} -> {best_default['mpjpe']:.1f} mm at the default weight (100) "
            f"({reduction(base['mpjpe'], best_default['mpjpe']):.0f}%), best of the weights tried "
            f"{best['mpjpe']:.1f} mm ({reduction(base['mpjpe'], best['mpjpe']):.0f}%; world error "
            f"{base['world']:.1f} -> {best['world']:.1f} mm, {reduction(base['world'], best['world']):.0f}%). "
-           f"With the `none` prior: {rows[4]['mpjpe']:.1f} -> {rows[5]['mpjpe']:.1f} mm "
-           f"({reduction(rows[4]['mpjpe'], rows[5]['mpjpe']):.0f}%). "
+           f"With the `none` prior: {rows[5]['mpjpe']:.1f} -> {rows[6]['mpjpe']:.1f} mm "
+           f"({reduction(rows[5]['mpjpe'], rows[6]['mpjpe']):.0f}%). "
            + ("**The target is met.**" if reduction(base["mpjpe"], best["mpjpe"]) >= 25 else
               "**The target is not met** by the silhouette term alone."),
            "", "Per joint (mm, B-GPDM, joints only vs joints + silhouette at the default weight):", "",

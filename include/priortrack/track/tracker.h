@@ -132,9 +132,10 @@ struct TrackerOptions {
   int init_candidates = 120; ///< training poses tried by the automatic initialisation
   // ---- the foreground/background term (only when silhouettes are given) ----
   /// w_s: weight of the term per frame and view (the cost of a frame whose every sample is one
-  /// sigma_s off is about 0.35 w_s: rho_C(1) / 2). Default 20: of the order of ten joints at one
-  /// sigma_e, so the masks matter as much as a handful of points.
-  double silhouette_weight = 20.0;
+  /// sigma_s off is about 0.35 w_s: rho_C(1) / 2). Default 100, measured (docs/results/cues.md:
+  /// on a rendered walk with 6 points, 20 changed nothing, 100 cut the 3D error most at the same
+  /// speed, 1000 overrides the joints and drifts).
+  double silhouette_weight = 100.0;
   double silhouette_sigma_mm = 20.0;          ///< sigma_s, mm
   int silhouette_samples = 150;               ///< foreground pixels per frame and view
   int silhouette_background_samples = 100;    ///< background pixels per frame and view
