@@ -19,6 +19,7 @@
 #include "priortrack/track/multi_prior.h"
 #include "priortrack/track/tracker.h"
 #include "priortrack/track/viewer.h"
+#include "priortrack/video/background_subtraction.h"
 
 namespace priortrack::cli {
 namespace {
@@ -29,6 +30,7 @@ struct TrackCliOptions {
   std::vector<std::string> obs;  ///< --obs, one per camera
   std::vector<std::string> silhouettes;  ///< --silhouettes, one per --obs
   std::string cues = "joints";
+  std::string background = "median";  ///< --background: for --silhouettes VIDEO
   double silhouette_weight = TrackerOptions{}.silhouette_weight;
   int silhouette_samples = TrackerOptions{}.silhouette_samples;
   int segment_frames = 30;
@@ -103,7 +105,16 @@ void run_track(TrackCliOptions& o) {
       throw InvalidArgument("track: --cues silhouette needs one --silhouettes DIR per --obs (" + std::to_string(o.obs.size()) +
                             " --obs, " + std::to_string(o.silhouettes.size()) + " --silhouettes)");
     for (size_t i = 0; i < o.silhouettes.size(); ++i) {
-      silhouettes.push_back(read_silhouette_folder(o.silhouettes[i]));
+      if (std::filesystem::is_regular_file(o.silhouettes[i])) {
+        // A video: masks by background subtraction (--background median|mog2|knn|IMAGE).
+        video::BackgroundSubtractionOptions bo;
+        if (const auto m = video::parse_background_method(o.background)) bo.method = *m;
+        else bo.method = video::BackgroundMethod::Given, bo.background = o.background;
+        bo.folder_fps = views[i].fps;
+        silhouettes.push_back(video::silhouettes_from_video(o.silhouettes[i], bo));
+      } else {
+        silhouettes.push_back(read_silhouette_folder(o.silhouettes[i]));
+      }
       check_silhouettes(silhouettes.back(), views[i]);
     }
   } else if (!o.silhouettes.empty()) {
@@ -220,7 +231,10 @@ void add_track(CLI::App& app) {
                   "(each file's camera, one world frame; same frames and rate)")
       ->required();
   sub->add_option("--silhouettes", o->silhouettes,
-                  "folder of PNG foreground masks (one per frame, file-name order; e.g. render's cam_silhouette/), one per --obs in order");
+                  "folder of PNG foreground masks (one per frame, file-name order; e.g. render's cam_silhouette/), or a "
+                  "video of a static camera (masks by background subtraction, --background); one per --obs in order");
+  sub->add_option("--background", o->background,
+                  "for a --silhouettes VIDEO: background subtraction by median (default), mog2, knn, or a background IMAGE");
   sub->add_option("--cues", o->cues, "image terms: joints (default) or joints,silhouette (needs --silhouettes)");
   sub->add_option("--silhouette-weight", o->silhouette_weight, "weight of the silhouette term per frame and view (default 100)")
       ->check(CLI::NonNegativeNumber);

@@ -44,6 +44,22 @@ def run(cmd, log):
     return r, time.time() - t0
 
 
+def bench_line(bench):
+    """frames/s of BM_TrackJointsRendered and BM_TrackSilhouette (one pass, sigma_e 1 px, fixed proportions)."""
+    if not os.path.exists(bench):
+        return "`bench/bench_tracking` (BM_TrackJointsRendered vs BM_TrackSilhouette) was not built (-DBUILD_BENCHMARKS=ON)."
+    r = subprocess.run([bench, "--benchmark_filter=TrackJointsRendered|TrackSilhouette", "--benchmark_format=json"],
+                       capture_output=True, text=True)
+    try:
+        fps = {b["name"].split("/")[0]: b["frames/s"] for b in json.loads(r.stdout)["benchmarks"]}
+        j, s = fps["BM_TrackJointsRendered"], fps["BM_TrackSilhouette"]
+    except (ValueError, KeyError):
+        return "`bench/bench_tracking` failed: " + r.stderr[-300:]
+    return (f"In process (`bench/bench_tracking`, one pass at sigma_e = 1 px, fixed proportions, one core): joints only "
+            f"{j:.1f} frames/s, joints + silhouette {s:.1f} frames/s: **ratio {s / j:.2f}** (the term costs "
+            f"{j / s:.1f}x the joints-only time: 250 rays per frame against ~40 metaballs, each with its gradient).")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default="build")
@@ -72,6 +88,8 @@ def main():
         ("bgpdm", "joints + silhouette, weight 20", bg, sil + ["--silhouette-weight", 20]),
         ("bgpdm", "joints + silhouette, weight 300, 600 samples", bg, sil + ["--silhouette-weight", 300, "--silhouette-samples", 600]),
         ("bgpdm", "joints + silhouette, weight 1000, 600 samples", bg, sil + ["--silhouette-weight", 1000, "--silhouette-samples", 600]),
+        ("bgpdm", "joints + silhouette from the video (median background subtraction, noisy masks)", bg,
+         ["--cues", "joints,silhouette", "--silhouettes", os.path.join(walk, "cam.mp4"), "--background", "median"]),
         ("none", "joints", none, []),
         ("none", "joints + silhouette (default weight 100)", none, sil),
         ("none", "joints + silhouette, weight 20", none, sil + ["--silhouette-weight", 20]),
@@ -122,8 +140,10 @@ def main():
            f"({reduction(base['mpjpe'], best_default['mpjpe']):.0f}%), best of the weights tried "
            f"{best['mpjpe']:.1f} mm ({reduction(base['mpjpe'], best['mpjpe']):.0f}%; world error "
            f"{base['world']:.1f} -> {best['world']:.1f} mm, {reduction(base['world'], best['world']):.0f}%). "
-           f"With the `none` prior: {rows[5]['mpjpe']:.1f} -> {rows[6]['mpjpe']:.1f} mm "
-           f"({reduction(rows[5]['mpjpe'], rows[6]['mpjpe']):.0f}%). "
+           f"Masks from the video by background subtraction instead of the true ones: {rows[5]['mpjpe']:.1f} mm "
+           f"({reduction(base['mpjpe'], rows[5]['mpjpe']):.0f}%). "
+           f"With the `none` prior: {rows[6]['mpjpe']:.1f} -> {rows[7]['mpjpe']:.1f} mm "
+           f"({reduction(rows[6]['mpjpe'], rows[7]['mpjpe']):.0f}%). "
            + ("**The target is met.**" if reduction(base["mpjpe"], best["mpjpe"]) >= 25 else
               "**The target is not met** by the silhouette term alone."),
            "", "Per joint (mm, B-GPDM, joints only vs joints + silhouette at the default weight):", "",
@@ -136,14 +156,17 @@ def main():
            "does pin the width of the limbs' outlines and the unobserved hips, shoulders, elbows and right wrist. "
            "Without a motion prior (`none`) six points leave the pose free and the tracker drifts whatever the cue; "
            "the silhouette term does not rescue it (the samples are drawn once per frame and a body far from its "
-           "silhouette has a flat, robustified cost).",
+           "silhouette has a flat, robustified cost). The automatic camera frames the whole walk, so the body is small "
+           "in the image (see the overlays: limbs a few pixels wide), which limits what a mask can tell. A strong "
+           "weight (1000) overrides the joints and drifts. Correspondences (O^corr, 4.3.3) are not implemented; the "
+           "thesis's Fig. 4.19 combines both.",
            "", "Overlays (six frames: observations, truth green, result red):", "",
            "* joints only: ![joints only](../images/cues_joints.png)",
            "* joints + silhouette: ![joints + silhouette](../images/cues_silhouette.png)",
            "", "## Speed", "",
            f"Whole-run frames/s of `priortrack track` (two passes, same machine): joints only {base['fps']:.1f}, "
            f"with the silhouette term {best_default['fps']:.1f} (ratio {best_default['fps'] / base['fps']:.2f}). "
-           "`bench/bench_tracking` (BM_TrackJointsRendered vs BM_TrackSilhouette) measures the same ratio in process.",
+           + bench_line(os.path.join(ROOT, args.build, "bench", "bench_tracking")),
            "", "Commands:", "", "```"] + log + ["```", ""]
     md = [l.replace(work, "WORK") for l in md]
     out = os.path.join(ROOT, "docs", "results", "cues.md")
