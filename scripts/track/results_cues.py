@@ -57,7 +57,7 @@ def bench_line(bench):
         return "`bench/bench_tracking` failed: " + r.stderr[-300:]
     return (f"In process (`bench/bench_tracking`, one pass at sigma_e = 1 px, fixed proportions, one core): joints only "
             f"{j:.1f} frames/s, joints + silhouette {s:.1f} frames/s: **ratio {s / j:.2f}** (the term costs "
-            f"{j / s:.1f}x the joints-only time: 250 rays per frame against ~40 metaballs, each with its gradient).")
+            f"{j / s:.1f}x the joints-only time: 250 rays per frame, each tested against every metaball, with its gradient).")
 
 
 def main():
