@@ -6,6 +6,7 @@ parts = [("Foundation (issue 2)", "foundation.md"), ("Gaussian-process priors (i
          ("Tracking people the prior has never seen (issue 9)", "generalise.md"), ("PCA motion models (issue 5)", "pca.md"),
          ("Python package and 3D viewer (issue 13)", "python.md"), ("Scale and speed (issue 14)", "scale.md")]
 parts.append(("Real video to 3D (issue 10)", "video.md"))
+parts.append(("A rendered video with ground truth, pixels to BVH (issue 10)", "video_rendered.md"))
 parts.append(("Several calibrated cameras (issue 11)", "multiview.md"))
 parts.append(("Image cues: Fig. 4.19 as a measurement (issue 11)", "cues.md"))
 parts.append(("Code health: fuzzing (issue 12)", "health.md"))

@@ -28,6 +28,7 @@ bash scripts/results_pca.sh
 /usr/bin/python3 scripts/scale/results_scale.py --build build
 bash scripts/fuzz.sh || echo "results: fuzz.sh reports crashes: see docs/results/health.md" >&2  # issue 12
 /usr/bin/python3 scripts/video/results_video.py --build build  # issue 10
+/usr/bin/python3 scripts/video/results_rendered.py --build build  # issue 10: a rendered video, pixels to BVH
 /usr/bin/python3 scripts/track/results_multiview.py --build build  # issue 11
 python3 scripts/track/results_cues.py --build build  # issue 11: image cues (Fig. 4.19)
 python3 scripts/assemble_results.py

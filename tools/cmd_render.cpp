@@ -1,5 +1,5 @@
 // priortrack render --mocap M [--asf A] (--camera CAM.json | --cameras CALIB.toml [--camera-names a,b] | --auto-camera)
-//   --out DIR [--background IMG] [--seed s] [--joints all|thesis9|KEYPOINT,...] [--noise-px s] [--drop-prob p]
+//   --out DIR [--background IMG|VIDEO] [--seed s] [--joints all|thesis9|KEYPOINT,...] [--noise-px s] [--drop-prob p]
 //   [--no-global-motion] [--subsample k]
 //   [--width W --height H] [--volume BODY.json] [--volume-out BODY.json]
 // — synthetic videos of the volumetric body with ground truth (render/renderer.h): per camera
@@ -94,7 +94,7 @@ void add_render(CLI::App& app) {
   cam->excludes(cams)->excludes(autoc);
   cams->excludes(autoc);
   sub->add_option("--out", o->out, "output folder")->required();
-  sub->add_option("--background", o->background, "background image (resized); default: generated clutter");
+  sub->add_option("--background", o->background, "background: an image, or a video (its first frame, e.g. a real empty scene); default: generated clutter");
   sub->add_option("--seed", o->render.synth.seed, "random seed (noise, texture, clutter)");
   sub->add_option("--joints", o->render.synth.joints,
                   "2D joints: all (default), thesis9, coco17, body25, mediapipe33, or a comma list of common keypoints");

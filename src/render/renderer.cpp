@@ -112,11 +112,26 @@ RgbImage clutter_background(int width, int height, std::uint64_t seed) {
 }
 
 RgbImage load_background(const fs::path& path, int width, int height) {
-  const cv::Mat raw = cv::imread(path.string(), cv::IMREAD_COLOR);
-  if (raw.empty()) throw IoError("'" + path.string() + "': cannot read the background image");
+  cv::Mat raw = cv::imread(path.string(), cv::IMREAD_COLOR);
+  if (raw.empty() && fs::is_regular_file(path)) {
+    // A video: its first frame (a real scene behind the rendered body).
+    cv::VideoCapture video(path.string());
+    if (video.isOpened()) video.read(raw);
+  }
+  if (raw.empty()) throw IoError("'" + path.string() + "': cannot read the background (an image, or a video's first frame)");
+  // The largest centred region of the output's aspect ratio, scaled: no distortion.
+  const double want = static_cast<double>(width) / height, have = static_cast<double>(raw.cols) / raw.rows;
+  cv::Rect crop(0, 0, raw.cols, raw.rows);
+  if (have > want) {
+    crop.width = std::max(1, static_cast<int>(std::lround(raw.rows * want)));
+    crop.x = (raw.cols - crop.width) / 2;
+  } else {
+    crop.height = std::max(1, static_cast<int>(std::lround(raw.cols / want)));
+    crop.y = (raw.rows - crop.height) / 2;
+  }
   RgbImage image(width, height);
   cv::Mat m = as_mat(image);
-  cv::resize(raw, m, m.size(), 0, 0, cv::INTER_AREA);
+  cv::resize(raw(crop), m, m.size(), 0, 0, cv::INTER_AREA);
   return image;
 }
 

@@ -41,6 +41,14 @@ double iou(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
   return uni > 0 ? inter / uni : 0.0;
 }
 
+/// Fraction of box a (x0, y0, x1, y1) that lies inside box b.
+double inside_fraction(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
+  const double w = std::min(a[2], b[2]) - std::max(a[0], b[0]);
+  const double h = std::min(a[3], b[3]) - std::max(a[1], b[1]);
+  const double area = (a[2] - a[0]) * (a[3] - a[1]);
+  return w > 0 && h > 0 && area > 0 ? w * h / area : 0.0;
+}
+
 /// Median pixel distance over the points both hold confidently; box-centre distance if none.
 double person_distance(const PersonKeypoints& a, const PersonKeypoints& b, double min_confidence) {
   std::vector<double> d;
@@ -110,9 +118,12 @@ int PersonFollower::first(const std::vector<PersonKeypoints>& people) const {
         break;
       }
       case PersonSelection::Mode::Box: {
+        // "The person in this box": at least half of the person's own box inside it; of
+        // several, the best overlap. A larger person who merely reaches into the box is not it.
         const Eigen::Vector4d& s = selection_.box;
-        value = iou(b, Eigen::Vector4d(s[0], s[1], s[0] + s[2], s[1] + s[3]));
-        if (value <= 0) continue;
+        const Eigen::Vector4d given(s[0], s[1], s[0] + s[2], s[1] + s[3]);
+        value = iou(b, given);
+        if (value <= 0 || inside_fraction(b, given) < 0.5) continue;
         break;
       }
     }

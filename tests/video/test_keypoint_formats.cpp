@@ -200,6 +200,17 @@ TEST(PersonSelection, ClickOnNobodyIsAClearError) {
   EXPECT_THROW(parse_person_box("1,2,0,4", "--person-box"), InvalidArgument);
   const std::vector<int> by_box = select_person(frames, parse_person_box("60,150,80,300", "--person-box"), "clip.mp4");
   EXPECT_EQ(by_box[0], 0);
+  // A large person near the box who only reaches into it is not "the person in the box": the
+  // small one inside is (rendered walker in front of a real person, docs/results/video_rendered.md).
+  std::vector<std::vector<PersonKeypoints>> two{{person_at(350, 300, 500), person_at(390, 420, 120)}};
+  EXPECT_EQ(select_person(two, parse_person_box("340,340,100,160", "--person-box"), "clip.mp4")[0], 1);
+  std::vector<std::vector<PersonKeypoints>> big_only{{person_at(350, 300, 500)}};  // IoU 0.15, a quarter inside
+  try {
+    select_person(big_only, parse_person_box("340,340,100,160", "--person-box"), "clip.mp4");
+    ADD_FAILURE() << "a person mostly outside the box was taken for the one in it";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("person not found in the first frame"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -59,7 +59,8 @@ Eigen::Vector3d part_colour(BodyPart part) noexcept;
 
 /// A cluttered background: blurred colour noise and random rectangles (fixed `seed`).
 RgbImage clutter_background(int width, int height, std::uint64_t seed);
-/// An image file resized to width x height. Throws IoError if unreadable.
+/// An image file, or a video file's first frame, cut to the aspect ratio of width x height
+/// (centred) and resized to it. Throws IoError if unreadable.
 RgbImage load_background(const std::filesystem::path& path, int width, int height);
 
 struct ShadingOptions {

@@ -7,7 +7,9 @@
 //   * Largest (the default): the person with the largest keypoint bounding box;
 //   * Point (--person X,Y): the person whose box, grown by 10 %, contains the pixel; of
 //     several, the one whose box centre is nearest;
-//   * Box (--person-box X,Y,W,H): the person whose box overlaps the given box most (IoU > 0).
+//   * Box (--person-box X,Y,W,H): of the people with at least half of their keypoint box inside
+//     the given box, the one whose box overlaps it most (IoU); a larger person who only reaches
+//     into the box is not chosen.
 // Then frame after frame the candidate nearest to the person's last seen keypoints is taken
 // when it is close enough: distance = median over the points both confidently hold of the
 // pixel distance (box-centre distance when they share none), accepted below

@@ -32,7 +32,7 @@ struct Occlusion {
 Occlusion parse_occlusion(const std::string& text);
 
 struct SynthOptions {
-  std::string joints = "all";      ///< "all" (every common keypoint of the skeleton) or a joint-set name
+  std::string joints = "all";      ///< "all" (every common keypoint of the skeleton), a joint-set name, or a comma list of common keypoint names (left_knee,head,...)
   double noise_px = 0.0;           ///< standard deviation of the Gaussian noise per coordinate
   double drop_prob = 0.0;          ///< probability that a point is missing, independently
   std::vector<Occlusion> occlusions;

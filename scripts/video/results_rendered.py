@@ -1,0 +1,178 @@
+#!/usr/bin/env python3
+"""Issue 10 results: a rendered video with ground truth, pixels to BVH (docs/results/video_rendered.md).
+
+The held-out CMU walk 07_11 (30 Hz) is drawn by `priortrack render` (the volumetric body of issue
+11, shaded and textured) over a real background, the first frame of one of the bundled Pose2Sim
+phone videos (a lab with a person standing in it, so the detector sees two people and must follow
+the right one: `--person-box` around the rendered walker's first-frame joints), and over a plain
+generated background. Then the whole pipeline runs from the pixels: `track-video` (MoveNet
+Thunder, the tracker's defaults) with a Balanced GPDM of subject 07's other walks and with `none`.
+Beside it: the same tracker on the noise-free synthetic 2D of the same walk and camera (every
+common keypoint, and the thesis's 9), so the difference is what the 2D front end costs.
+
+Usage: /usr/bin/python3 scripts/video/results_rendered.py [--build build]
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, ".."))
+from results_common import machine  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(HERE))
+DATA = os.environ.get("PRIORTRACK_DATA", os.path.join(ROOT, "..", "shared", "data"))
+
+
+def run(cmd, log):
+    log.append(" ".join(os.path.relpath(c, ROOT) if os.path.isabs(c) and c.startswith(ROOT) else c for c in map(str, cmd)))
+    print("+", log[-1], flush=True)
+    r = subprocess.run(list(map(str, cmd)), capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"{log[-1]} exited {r.returncode}:\n{r.stderr[-3000:]}")
+    return r
+
+
+def evaluate(cli, truth, result, log):
+    j = json.loads(run([cli, "eval", "--truth", truth, "--result", result, "--json"], log).stdout)
+    return j["mpjpe_mm"], j["world_mpjpe_mm"]
+
+
+def detections_vs_truth(det_path, obs_path):
+    """2D distance (px) of the detected keypoints from the true projections, common names only."""
+    d, c = json.load(open(det_path)), json.load(open(obs_path))
+    # The detections are COCO-17 names; the truth file holds common keypoint names.
+    coco = {"left_shoulder": "left_shoulder", "right_shoulder": "right_shoulder", "left_elbow": "left_elbow",
+            "right_elbow": "right_elbow", "left_wrist": "left_wrist", "right_wrist": "right_wrist", "left_hip": "left_hip",
+            "right_hip": "right_hip", "left_knee": "left_knee", "right_knee": "right_knee", "left_ankle": "left_ankle",
+            "right_ankle": "right_ankle"}
+    errs, seen, total = [], 0, 0
+    for name, common in coco.items():
+        if name not in d["joints"] or common not in c["joints"]:
+            continue
+        i, k = d["joints"].index(name), c["joints"].index(common)
+        for fd, fc in zip(d["frames"], c["clean"]):
+            total += 1
+            p, q = fd[i], fc[k]
+            if p is None or q is None or (len(p) > 2 and p[2] <= 0):
+                continue
+            seen += 1
+            errs.append(np.hypot(p[0] - q[0], p[1] - q[1]))
+    return float(np.median(errs)) if errs else float("nan"), float(np.mean(errs)) if errs else float("nan"), seen / max(total, 1)
+
+
+def person_box(obs_path, margin=0.35):
+    j = json.load(open(obs_path))
+    pts = [p for p in j["clean"][0] if p is not None]
+    us, vs = [p[0] for p in pts], [p[1] for p in pts]
+    w, h = max(us) - min(us), max(vs) - min(vs)
+    m = margin * max(w, h)
+    return f"{int(min(us) - m)},{int(min(vs) - m)},{int(w + 2 * m)},{int(h + 2 * m)}"
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default="build")
+    args = ap.parse_args()
+    cli = os.path.join(ROOT, args.build, "priortrack")
+    out = os.path.join(ROOT, "build", "results_rendered")
+    os.makedirs(out, exist_ok=True)
+    log = []
+    cmu07 = os.path.join(DATA, "cmu", "07")
+    train = [os.path.join(cmu07, f"07_{n}.amc") for n in ("01", "02", "09", "10")]
+    prior = os.path.join(out, "walk07.model")
+    run([cli, "learn", "--model", "bgpdm", "--latent-dim", "3", "--param", "expmap", "--subsample", "4", "--iters", "300",
+         "--quiet", "--out", prior] + train, log)
+    walk = os.path.join(cmu07, "07_11.amc")
+    real_bg = os.path.join(DATA, "real", "pose2sim-balance", "videos", "cam02.mp4")
+    plain_bg = os.path.join(out, "plain.png")
+    from PIL import Image  # Debian python3-pil
+    h, w = 960, 1280
+    y = np.linspace(0, 1, h)[:, None, None]
+    img = np.broadcast_to((0.75 - 0.2 * y) * np.array([200, 195, 185]), (h, w, 3)).copy()
+    img[int(h * 0.62):] = [120, 110, 100]
+    Image.fromarray(np.clip(img, 0, 255).astype(np.uint8)).save(plain_bg)
+    rows = []
+    for bg_label, bg in [("real (first frame of Pose2Sim cam02.mp4: a lab, a person in it)", real_bg),
+                         ("plain (generated wall and floor)", plain_bg)]:
+        tag = "real" if bg == real_bg else "plain"
+        d = os.path.join(out, tag)
+        run([cli, "render", "--mocap", walk, "--subsample", "4", "--auto-camera", "--width", w, "--height", h, "--background", bg,
+             "--joints", "all", "--noise-px", "0", "--seed", "1", "--out", d], log)
+        obs = os.path.join(d, "cam.obs.json")
+        cam = os.path.join(d, "camera.json")
+        json.dump(json.load(open(obs))["camera"], open(cam, "w"))
+        truth = os.path.join(d, "truth.bvh")
+        box = person_box(obs)
+        for prior_label, prior_args in [("B-GPDM, 07's other walks", ["--prior", prior]),
+                                        ("none", ["--prior", "none", "--skeleton", train[0]])]:
+            ptag = "b07" if prior_args[1] == prior else "none"
+            bvh = os.path.join(d, f"video_{ptag}.bvh")
+            det = os.path.join(d, f"video_{ptag}.det.json")
+            report = os.path.join(d, f"video_{ptag}.report.json")
+            png = os.path.join(ROOT, "docs", "images", f"rendered_{tag}_{ptag}.png")
+            if tag == "plain":  # the same walk and camera for both backgrounds: the baseline once
+                for joints in ("all", "thesis9"):
+                    sobs = os.path.join(d, f"synth_{joints}.json")
+                    run([cli, "synth", "--mocap", walk, "--subsample", "4", "--camera", cam, "--joints", joints, "--noise-px", "0",
+                         "--out", sobs], log)
+                    sb = os.path.join(d, f"synth_{joints}_{ptag}.bvh")
+                    run([cli, "track"] + prior_args + ["--obs", sobs, "--out", sb, "--no-view", "--quiet"], log)
+                    r2, w2 = evaluate(cli, truth, sb, log)
+                    rows.append(("(same walk and camera)", prior_label, f"noise-free synthetic 2D, {joints}", r2, w2, "", None))
+            try:
+                run([cli, "track-video", "--video", os.path.join(d, "cam.mp4"), "--camera", cam, "--person-box", box] + prior_args +
+                    ["--out", bvh, "--keypoints-out", det, "--report", report, "--overlay-png", png, "--no-view", "--quiet"], log)
+            except RuntimeError as e:
+                rows.append((bg_label, prior_label, "pixels (MoveNet Thunder)", None, None, str(e).splitlines()[-1], None))
+                continue
+            med, mean, rate = detections_vs_truth(det, obs)
+            rep = json.load(open(report))
+            r, wd = evaluate(cli, truth, bvh, log)
+            rows.append((bg_label, prior_label, "pixels (MoveNet Thunder)", r, wd,
+                         f"detector vs true 2D: median {med:.1f} px, mean {mean:.1f} px, {100 * rate:.0f} % of the limb points found; "
+                         f"{rep['detector_fps']:.1f} detector frames/s", png))
+    write_md(rows, log, args)
+
+
+def write_md(rows, log, args):
+    L = ["# A rendered video with ground truth: pixels to BVH (issue 10)", "",
+         f"Generated by `/usr/bin/python3 scripts/video/results_rendered.py --build {args.build}` on {time.strftime('%Y-%m-%d')} "
+         f"({machine()}).", "",
+         "The held-out CMU walk 07_11 (30 Hz, 79 frames) drawn by `priortrack render` (volumetric body, shaded, per-part colours, "
+         "texture) at 1280x960 with the automatic camera, over a real background (the first frame of a bundled Pose2Sim video: "
+         "a lab with a real person standing in it, so two people are in view and the rendered walker is picked with "
+         "`--person-box` around its first-frame joints) and over a plain one. `track-video` then runs the whole pipeline from the "
+         "pixels with the defaults (MoveNet Thunder, automatic sigma_e, estimated proportions). Errors against the rendered "
+         "truth: root-aligned mean per-joint error and world error (no alignment: the depth of one camera), mm.", "",
+         "| background | prior | 2D input | root-aligned mm | world mm | notes |", "|---|---|---|---|---|---|"]
+    for bg, pr, inp, r, wd, note, _ in rows:
+        if r is None:
+            L.append(f"| {bg} | {pr} | {inp} | failed | — | {note} |")
+        else:
+            L.append(f"| {bg} | {pr} | {inp} | {r:.1f} | {wd:.0f} | {note} |")
+    pics = [(bg, pr, p) for bg, pr, _, r, _, _, p in rows if p]
+    if pics:
+        L += ["", "Overlays of the middle frame (detections yellow, tracked skeleton red):", ""]
+        for bg, pr, p in pics:
+            L.append(f"* {bg.split(' (')[0]} background, {pr}: ![{bg} {pr}](../images/{os.path.basename(p)})")
+    L += ["", "Reading: the gap between the pixel rows and the synthetic-2D rows is what the 2D front end costs. On the plain "
+          "background MoveNet finds the rendered walker's limbs within a few pixels in almost every frame, yet the 3D error "
+          "grows several-fold: its keypoints are not the skeleton's joint centres (a detector's hip is not a mocap hip; the "
+          "multi-view tracker estimates that offset, one view cannot), it misses or swaps limbs in some frames, and one view "
+          "does not undo that in depth. On the real lab frame MoveNet does not find the small rendered walker beside the real "
+          "person standing there; the person follower then refuses the real person that only reaches into the given box "
+          "(it used to take any overlap), so the run stops with a clear error instead of tracking the wrong person.", "",
+          "Commands:", "", "```"] + log + ["```", ""]
+    path = os.path.join(ROOT, "docs", "results", "video_rendered.md")
+    open(path, "w").write("\n".join(L))
+    print("wrote", path)
+
+
+if __name__ == "__main__":
+    main()
