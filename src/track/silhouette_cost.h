@@ -13,8 +13,9 @@
 //                metaball at the ray's closest point (< 1: the ray enters it), r_eff its
 //                smallest radius. For a sphere, 1 - d_min = 1 - (gap/r)^2 ~ 2 (r - gap)/r near the
 //                surface, so e is how deep (mm) the ray goes into the metaball; smooth in the
-//                pose everywhere (no square root at the centre), 0 with zero slope... only at
-//                d_min = 1 is it continuous but not differentiable (as the foreground term).
+//                pose inside (no square root at the centre: at most r_eff / 2 there), 0 outside;
+//                continuous but not differentiable at d_min = 1 and where the closest metaball
+//                changes (as the foreground term).
 //
 // The residual is robustified inside the block (a mask's errors are sparse and large):
 //   r = sqrt(w / N) psi(e / sigma),  psi(s) = c sqrt(ln(1 + s^2 / c^2))   (Cauchy: psi^2 = rho)
@@ -51,9 +52,8 @@ class SilhouetteCost final : public ceres::CostFunction {
                  std::vector<Eigen::Vector2d> foreground, std::vector<Eigen::Vector2d> background,
                  const SilhouetteCostOptions& options);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+  /// Residuals 0 .. num_foreground() - 1 are the foreground samples, the rest the background ones.
   int num_foreground() const { return static_cast<int>(fg_.size()); }
-  /// The 2 x 1 pre-loss sums (sum over foreground e / sigma robustified, background) of the last
-  /// evaluation are not kept: compute costs from the residuals.
 
  private:
   FrameKinematics* frame_;
