@@ -22,3 +22,17 @@ def machine():
     """One line for a results file: '2 cores, AMD EPYC, Linux 6.x'."""
     m = machine_facts()
     return f"{m['nproc']} cores, {m['cpu']}, {m['system']}"
+
+
+def run_logged(cmd, log, root):
+    """Runs a command (arguments of any type), records it in `log` with paths relative to `root`,
+    and returns (CompletedProcess, seconds). Raises RuntimeError with the end of stderr on failure."""
+    import subprocess
+    import time
+    log.append(" ".join(os.path.relpath(c, root) if os.path.isabs(c) and c.startswith(root) else c for c in map(str, cmd)))
+    print("+", log[-1], flush=True)
+    t0 = time.time()
+    r = subprocess.run(list(map(str, cmd)), capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"{log[-1]} exited {r.returncode}:\n{r.stderr[-3000:]}")
+    return r, time.time() - t0

@@ -26,7 +26,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
-from results_common import machine  # noqa: E402
+from results_common import machine, run_logged  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(HERE))
 DATA = os.environ.get("PRIORTRACK_DATA", os.path.join(ROOT, "..", "shared", "data"))
@@ -35,13 +35,8 @@ JOINTS = "left_knee,right_knee,left_ankle,right_ankle,head,left_wrist"
 
 
 def run(cmd, log):
-    log.append(" ".join(os.path.relpath(c, ROOT) if os.path.isabs(c) and c.startswith(ROOT) else c for c in map(str, cmd)))
-    print("+", log[-1], flush=True)
-    t0 = time.time()
-    r = subprocess.run(list(map(str, cmd)), capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"{log[-1]} exited {r.returncode}:\n{r.stderr[-3000:]}")
-    return r, time.time() - t0
+    """results_common.run_logged with this script's root."""
+    return run_logged(cmd, log, ROOT)
 
 
 def bench_line(bench):

@@ -28,7 +28,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
 sys.path.insert(0, os.path.join(HERE, "..", "video"))
-from results_common import machine  # noqa: E402
+from results_common import machine, run_logged  # noqa: E402
 from results_video import JOINTS, read_fk, read_trc  # noqa: E402  (issue 10's readers of the same capture)
 
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -43,13 +43,8 @@ TRC_NAME = {kp: n for n, kp in JOINTS}
 
 
 def run(cmd, log):
-    log.append(" ".join(os.path.relpath(c, ROOT) if os.path.isabs(c) and c.startswith(ROOT) else c for c in map(str, cmd)))
-    print("+", log[-1], flush=True)
-    t0 = time.time()
-    r = subprocess.run(list(map(str, cmd)), capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"{log[-1]} exited {r.returncode}:\n{r.stderr[-3000:]}")
-    return r, time.time() - t0
+    """results_common.run_logged with this script's root."""
+    return run_logged(cmd, log, ROOT)
 
 
 def read_points_csv(path):
