@@ -23,11 +23,7 @@ using namespace priortrack::testing;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
-json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  EXPECT_TRUE(in.good()) << "missing " << p;
-  return json::parse(in);
-}
+using testing::read_json;
 
 std::string describe(const CliResult& r) { return "exit " + std::to_string(r.exit_code) + "\nstdout:\n" + r.out + "\nstderr:\n" + r.err; }
 

@@ -15,10 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::run_cli;
 
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
+using testing::read_json;
 
 std::vector<std::string> joint_names(const fs::path& obs) {
   std::vector<std::string> names;

@@ -15,12 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::run_cli;
 
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return nlohmann::json::parse(ss.str());
-}
+using testing::read_json;
 
 bool detector_installed() {
   return fs::is_directory(testing::source_dir() / "detector" / "node_modules" / "@vladmandic" / "human-models");

@@ -146,4 +146,10 @@ CliResult run_cli(const std::vector<std::string>& args) {
   return r;
 }
 
+nlohmann::json read_json(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << "missing " << path;
+  return nlohmann::json::parse(in);
+}
+
 }  // namespace priortrack::testing

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -65,6 +66,9 @@ struct CliResult {
 /// Runs the built `priortrack` executable with `args` (no shell quoting issues: each arg is
 /// quoted). Environment is inherited.
 CliResult run_cli(const std::vector<std::string>& args);
+
+/// A JSON file the CLI wrote (a failed expectation names a missing file; parse errors throw).
+nlohmann::json read_json(const std::filesystem::path& path);
 
 }  // namespace priortrack::testing
 

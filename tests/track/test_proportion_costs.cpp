@@ -11,16 +11,12 @@
 #include "priortrack/io/asf_amc.h"
 #include "support/cost_jacobians.h"
 #include "support/test_support.h"
+#include "track_fixture.h"
 
 namespace priortrack {
 namespace {
 
-Eigen::VectorXd random_vector(int n, std::mt19937& rng, double scale) {
-  std::normal_distribution<double> g(0.0, scale);
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v[i] = g(rng);
-  return v;
-}
+using testing::random_vector;
 
 struct Body {
   Skeleton skeleton;
