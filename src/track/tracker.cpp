@@ -19,6 +19,7 @@
 #include "silhouette_cost.h"
 #include <random>
 #include "tracker_state.h"
+#include "views.h"
 #include "proportion_fit.h"
 #include "priortrack/track/noise_estimate.h"
 
@@ -933,23 +934,6 @@ TrackResult track(const TrackingPrior& prior, const ObservationSequence& observa
   return track(prior, std::span<const ObservationSequence>(&observations, 1), options, progress);
 }
 
-static void validate_views(std::span<const ObservationSequence> views) {
-  if (views.empty()) throw InvalidArgument("track: expected at least one observation sequence, found none");
-  for (const ObservationSequence& o : views) o.validate();
-  const ObservationSequence& first = views.front();
-  if (first.num_frames() == 0) throw InvalidArgument("track: the observations have no frame");
-  auto name = [](const ObservationSequence& o) { return o.source.empty() ? std::string("(in memory)") : "'" + o.source + "'"; };
-  for (const ObservationSequence& o : views.subspan(1)) {
-    if (o.num_frames() != first.num_frames())
-      throw InvalidArgument("track: the views must have the same frames: " + name(first) + " has " +
-                            std::to_string(first.num_frames()) + ", " + name(o) + " has " + std::to_string(o.num_frames()) +
-                            " (cut them to a common range first)");
-    if (std::abs(o.fps - first.fps) > 1e-6 * first.fps)
-      throw InvalidArgument("track: the views must have the same frame rate: " + name(first) + " is at " +
-                            std::to_string(first.fps) + " frames/s, " + name(o) + " at " + std::to_string(o.fps) +
-                            " (resample one first)");
-  }
-}
 
 TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const TrackerOptions& options,
                   const TrackProgress& progress) {
@@ -962,7 +946,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   std::string why;
   if (!options.IsValid(&why)) throw InvalidArgument("track: " + why);
   prior.validate();
-  validate_views(views);
+  detail::validate_views(views, "track");
   if (!silhouettes.empty()) {
     if (silhouettes.size() != views.size())
       throw InvalidArgument("track: expected one silhouette sequence per view (" + std::to_string(views.size()) +

@@ -10,6 +10,7 @@
 
 #include "priortrack/core/atomic_file.h"
 #include "priortrack/core/error.h"
+#include "views.h"
 
 namespace priortrack {
 
@@ -136,17 +137,8 @@ Triangulation triangulate(std::span<const ObservationSequence> views, const Tria
   std::string why;
   if (!options.IsValid(&why)) throw InvalidArgument("triangulate: " + why);
   if (views.size() < 2) throw InvalidArgument("triangulate: expected at least 2 views, found " + std::to_string(views.size()));
-  auto name = [](const ObservationSequence& o) { return o.source.empty() ? std::string("(in memory)") : "'" + o.source + "'"; };
-  for (const ObservationSequence& o : views) o.validate();
+  detail::validate_views(views, "triangulate");
   const ObservationSequence& first = views.front();
-  for (const ObservationSequence& o : views.subspan(1)) {
-    if (o.num_frames() != first.num_frames())
-      throw InvalidArgument("triangulate: the views must have the same frames: " + name(first) + " has " +
-                            std::to_string(first.num_frames()) + ", " + name(o) + " has " + std::to_string(o.num_frames()));
-    if (std::abs(o.fps - first.fps) > 1e-6 * first.fps)
-      throw InvalidArgument("triangulate: the views must have the same frame rate: " + name(first) + " is at " +
-                            std::to_string(first.fps) + " frames/s, " + name(o) + " at " + std::to_string(o.fps));
-  }
   // Column of every keypoint in every view (-1: not observed there).
   std::vector<std::array<int, kNumKeypoints>> column(views.size());
   std::array<int, kNumKeypoints> seen{};

@@ -1,0 +1,28 @@
+// The multi-view checks of the track area (views.h).
+#include "views.h"
+
+#include <cmath>
+
+#include "priortrack/core/error.h"
+
+namespace priortrack::detail {
+
+void validate_views(std::span<const ObservationSequence> views, const std::string& who) {
+  if (views.empty()) throw InvalidArgument(who + ": expected at least one observation sequence, found none");
+  for (const ObservationSequence& o : views) o.validate();
+  const ObservationSequence& first = views.front();
+  if (first.num_frames() == 0) throw InvalidArgument(who + ": the observations have no frame");
+  auto name = [](const ObservationSequence& o) { return o.source.empty() ? std::string("(in memory)") : "'" + o.source + "'"; };
+  for (const ObservationSequence& o : views.subspan(1)) {
+    if (o.num_frames() != first.num_frames())
+      throw InvalidArgument(who + ": the views must have the same frames: " + name(first) + " has " +
+                            std::to_string(first.num_frames()) + ", " + name(o) + " has " + std::to_string(o.num_frames()) +
+                            " (cut them to a common range first)");
+    if (std::abs(o.fps - first.fps) > 1e-6 * first.fps)
+      throw InvalidArgument(who + ": the views must have the same frame rate: " + name(first) + " is at " +
+                            std::to_string(first.fps) + " frames/s, " + name(o) + " at " + std::to_string(o.fps) +
+                            " (resample one first)");
+  }
+}
+
+}  // namespace priortrack::detail

@@ -1,0 +1,16 @@
+// src/track/views.h — the checks every multi-view entry point of the track area makes
+// (track(prior, views, ...), triangulate()). Private to src/track.
+#pragma once
+
+#include <span>
+#include <string>
+
+#include "priortrack/track/observations.h"
+
+namespace priortrack::detail {
+
+/// Each view is valid (ObservationSequence::validate) and has the frames and rate of the first;
+/// otherwise InvalidArgument "<who>: ..." naming both files. At least one view, with frames.
+void validate_views(std::span<const ObservationSequence> views, const std::string& who);
+
+}  // namespace priortrack::detail
