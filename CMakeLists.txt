@@ -35,7 +35,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d)
 find_package(Threads REQUIRED)
 
 # ---- libraries ---------------------------------------------------------------
@@ -101,9 +101,9 @@ endif()
 if(TARGET priortrack_render)
   target_link_libraries(priortrack_render PRIVATE opencv_videoio)
 endif()
-# video: decoding (videoio) and the Lucas-Kanade point tracker (video).
+# video: decoding (videoio), the Lucas-Kanade point tracker (video) and stereo matching (calib3d).
 if(TARGET priortrack_video)
-  target_link_libraries(priortrack_video PRIVATE opencv_videoio opencv_video)
+  target_link_libraries(priortrack_video PRIVATE opencv_videoio opencv_video opencv_calib3d)
   target_compile_definitions(priortrack_video PRIVATE PRIORTRACK_DETECTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}/detector")
 endif()
 add_library(priortrack INTERFACE)

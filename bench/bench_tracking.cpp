@@ -10,7 +10,10 @@
 // rendered 07_11 walk (render_motion: automatic camera, 6 points — knees, ankles, head, left
 // wrist — 1 px noise, 30 Hz) with the B-GPDM, joints only and joints + the silhouette term
 // (the true masks; TrackerOptions defaults for the term): their frames/s ratio is the cost of
-// the image cue. Skips when PRIORTRACK_DATA is missing.
+// the image cue. BM_TrackStereo tracks the left view of the same walk rendered as a rectified
+// pair (300 mm baseline) with joints + the stereo term, clouds from StereoSGBM
+// (video/stereo.h, the joints' box region); BM_TrackJointsStereoLeft is its joints-only
+// baseline on the same view. Skips when PRIORTRACK_DATA is missing.
 //
 // Run: build/bench/bench_tracking [--benchmark_repetitions=3]
 #include <benchmark/benchmark.h>
@@ -29,6 +32,7 @@
 #include "priortrack/track/prior_file.h"
 #include "priortrack/track/synth.h"
 #include "priortrack/track/tracker.h"
+#include "priortrack/video/stereo.h"
 
 namespace {
 using namespace priortrack;
@@ -38,6 +42,8 @@ struct Setup {
   ObservationSequence obs;
   ObservationSequence rendered_obs;
   std::vector<SilhouetteSequence> silhouettes;
+  ObservationSequence stereo_left_obs;
+  std::vector<StereoSequence> stereo;
   int training_poses = 0;
   bool ok = false;
 };
@@ -78,6 +84,14 @@ const Setup& setup() {
       s->rendered_obs = read_observations(dir / "cam.obs.json");
       s->silhouettes.push_back(read_silhouette_folder(dir / "cam_silhouette"));
       std::filesystem::remove_all(dir);
+      ro.stereo_baseline_mm = 300.0;
+      render_motion(load_motion(test->string()), ro, dir);
+      s->stereo_left_obs = read_observations(dir / "left.obs.json");
+      const ObservationSequence right = read_observations(dir / "right.obs.json");
+      s->stereo.push_back(video::stereo_clouds_from_videos(dir / "left.mp4", dir / "right.mp4", s->stereo_left_obs.camera,
+                                                           right.camera, {}, &s->stereo_left_obs,
+                                                           s->stereo_left_obs.num_frames()));
+      std::filesystem::remove_all(dir);
     }
     s->ok = true;
     return s;
@@ -89,7 +103,7 @@ const Setup& setup() {
 /// proportion batch); otherwise one pass at sigma_e = 1 px on the prior's skeleton (the speed
 /// of the sliding-window tracker itself).
 void run(benchmark::State& state, const TrackingPrior& prior, const ObservationSequence& obs, bool defaults = false,
-         std::span<const SilhouetteSequence> silhouettes = {}) {
+         const ImageCues& cues = {}) {
   TrackerOptions o;
   if (!defaults) {
     o.sigma_e = 1.0;
@@ -97,7 +111,7 @@ void run(benchmark::State& state, const TrackingPrior& prior, const ObservationS
   }
   int frames = 0, iterations = 0;
   for (auto _ : state) {
-    const TrackResult r = track(prior, std::span<const ObservationSequence>(&obs, 1), silhouettes, o);
+    const TrackResult r = track(prior, std::span<const ObservationSequence>(&obs, 1), cues, o);
     frames += static_cast<int>(r.frames.size());
     iterations += static_cast<int>(r.mean_iterations() * r.frames.size());
     benchmark::DoNotOptimize(r.motion.frames.data());
@@ -149,11 +163,35 @@ void BM_TrackSilhouette(benchmark::State& state) {
     state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
     return;
   }
-  run(state, s.bgpdm, s.rendered_obs, false, s.silhouettes);
+  ImageCues cues;
+  cues.silhouettes = s.silhouettes;
+  run(state, s.bgpdm, s.rendered_obs, false, cues);
+}
+
+void BM_TrackJointsStereoLeft(benchmark::State& state) {
+  const Setup& s = setup();
+  if (!s.ok) {
+    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
+    return;
+  }
+  run(state, s.bgpdm, s.stereo_left_obs);
+}
+
+void BM_TrackStereo(benchmark::State& state) {
+  const Setup& s = setup();
+  if (!s.ok) {
+    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
+    return;
+  }
+  ImageCues cues;
+  cues.stereo = s.stereo;
+  run(state, s.bgpdm, s.stereo_left_obs, false, cues);
 }
 
 BENCHMARK(BM_TrackJointsRendered)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackSilhouette)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TrackJointsStereoLeft)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TrackStereo)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackBalancedGpdm)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackBalancedGpdmDefaults)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackNone)->Unit(benchmark::kMillisecond)->Iterations(3);

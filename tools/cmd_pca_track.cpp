@@ -2,7 +2,9 @@
 // (cmd_track.cpp dispatches here): sliding-window tracking with the PCA motion model (thesis
 // ch. 4.2, 7.2.1.2). --mode full tracks style, phase and global pose; --mode mean-pose holds
 // the style at the mean motion (the first step of ch. 4.4.3). --skeleton: the observed body's
-// own bone lengths (a skeleton with the model's joint and DOF names).
+// own bone lengths (a skeleton with the model's joint and DOF names). --phase-init key-postures
+// or silhouettes (--silhouettes: the masks' leg width, thesis 4.3.4.1, fig. 4.14) starts the
+// phases from the legs-together frames; --cues joints,stereo --stereo CLOUDS adds the stereo term.
 #include <iostream>
 
 #include "model_commands.h"
@@ -11,10 +13,14 @@
 #include "priortrack/io/convert.h"
 #include "priortrack/io/motion_file.h"
 #include "priortrack/pca/pca_tracker.h"
+#include "priortrack/track/silhouettes.h"
 
 namespace priortrack::cli {
 
-void track_pca_motion(const TrackArgs& a) {
+void track_pca_motion(const TrackArgs& a, const ImageCues& cues) {
+  if (!cues.silhouettes.empty() && a.phase_init != "silhouettes")
+    throw InvalidArgument("track: the pca-motion tracker takes the joints and stereo cues; the silhouette term needs a GP "
+                          "prior or 'none' (silhouettes serve a pca-motion prior with --phase-init silhouettes)");
   pca::MotionPca model = pca::read_motion_pca(a.prior);
   if (!a.skeleton.empty()) {
     BvhReadOptions bvh;
@@ -29,7 +35,9 @@ void track_pca_motion(const TrackArgs& a) {
   o.window = a.window;
   o.fix_coefficients = a.mode == "mean-pose";
   o.robust = a.robust == "huber" ? RobustLoss::Huber : a.robust == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
-  const pca::PcaTrackResult r = pca::track_pca(model, obs, o, [](int t, int n, const pca::PcaFrameReport& f) {
+  if (a.phase_init != "linear") o.phase.method = pca::PhaseInitMethod::KeyPostures;
+  if (a.phase_init == "silhouettes") o.phase.leg_spread = silhouette_leg_widths(cues.silhouettes.front());
+  const pca::PcaTrackResult r = pca::track_pca(model, obs, cues.stereo, o, [](int t, int n, const pca::PcaFrameReport& f) {
     if ((t + 1) % 50 == 0 || t + 1 == n)
       std::cerr << "frame " << t + 1 << "/" << n << ": " << f.iterations << " iterations, cost " << f.cost << ", "
                 << f.reprojection_px << " px\n";

@@ -2,7 +2,7 @@
 //   [--fixed-proportions]
 //   [--window n] [--mode full|mean-pose] [--robust none|huber|cauchy] [--init-motion FILE]
 //   [--report REPORT.json] [--view VIEW.html | --no-view]
-//   [--cues joints,silhouette --silhouettes DIR ...] — sliding-window MAP tracking (thesis ch. 5.2, 6.2).
+//   [--cues joints,silhouette,stereo --silhouettes DIR ... --stereo CLOUDS.ply] — sliding-window MAP tracking (thesis ch. 5.2, 6.2).
 //   Writes a 3D viewer page beside the BVH (RESULT.view.html) unless told otherwise.
 #include <cmath>
 #include <iomanip>
@@ -29,10 +29,13 @@ struct TrackCliOptions {
   std::vector<std::string> priors;
   std::vector<std::string> obs;  ///< --obs, one per camera
   std::vector<std::string> silhouettes;  ///< --silhouettes, one per --obs
+  std::vector<std::string> stereo;  ///< --stereo, clouds files (any number of rigs)
   std::string cues = "joints";
   std::string background = "median";  ///< --background: for --silhouettes VIDEO
   double silhouette_weight = TrackerOptions{}.silhouette_weight;
   int silhouette_samples = TrackerOptions{}.silhouette_samples;
+  double stereo_weight = TrackerOptions{}.stereo_weight;
+  int stereo_points = TrackerOptions{}.stereo_points;
   int segment_frames = 30;
   double switch_margin = 0.1;
   bool fixed_style = false;
@@ -71,36 +74,48 @@ void run_track(TrackCliOptions& o) {
   BvhReadOptions bvh;
   bvh.length_unit_mm = a.bvh_unit_mm;
   TrackingPrior prior;
+  bool pca_motion = false;
   if (a.prior == "none") {
     if (a.skeleton.empty()) throw InvalidArgument("--prior none needs --skeleton SKEL (.asf, .bvh or a motion file)");
     // A motion file's first frame is the initial pose; a bare ASF starts from zero angles.
     Motion m = canonicalize_root(load_motion(a.skeleton, a.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.asf), bvh));
     prior = make_none_prior(m.skeleton, m.frame(0));
   } else {
-    const std::string type = gp::model_file_type(a.prior);
-    if (type == "pca-motion") {
-      if (multi_view) throw InvalidArgument("track: a pca-motion prior tracks one view; give one --obs");
-      track_pca_motion(a);
-      return;
-    }
-    prior = load_tracking_prior(a.prior);
+    pca_motion = gp::model_file_type(a.prior) == "pca-motion";
+    if (pca_motion && multi_view) throw InvalidArgument("track: a pca-motion prior tracks one view; give one --obs");
+    if (!pca_motion) prior = load_tracking_prior(a.prior);
   }
   std::vector<ObservationSequence> views;
   for (const std::string& file : o.obs) views.push_back(read_observations(file));
   const ObservationSequence& obs = views.front();
-  // --cues: joints (always) and silhouette (needs --silhouettes, one folder per --obs).
-  bool use_silhouettes = false;
+  // --cues: joints (always), silhouette (needs --silhouettes, one folder per --obs) and stereo
+  // (needs --stereo, clouds files).
+  bool use_silhouettes = false, use_stereo = false;
   {
     std::stringstream ss(o.cues);
     std::string cue;
     while (std::getline(ss, cue, ',')) {
       if (cue == "silhouette" || cue == "silhouettes") use_silhouettes = true;
+      else if (cue == "stereo") use_stereo = true;
       else if (cue != "joints")
-        throw InvalidArgument("track: unknown cue '" + cue + "' in --cues (known: joints, silhouette)");
+        throw InvalidArgument("track: unknown cue '" + cue + "' in --cues (known: joints, silhouette, stereo)");
     }
   }
+  std::vector<StereoSequence> stereo;
+  if (use_stereo) {
+    if (o.stereo.empty()) throw InvalidArgument("track: --cues stereo needs --stereo CLOUDS.ply (from `priortrack stereo`)");
+    for (const std::string& f : o.stereo) {
+      stereo.push_back(read_stereo_clouds(f));
+      check_stereo_clouds(stereo.back(), obs);
+    }
+  } else if (!o.stereo.empty()) {
+    throw InvalidArgument("track: --stereo given without --cues joints,stereo");
+  }
   std::vector<SilhouetteSequence> silhouettes;
-  if (use_silhouettes) {
+  const bool phase_masks = pca_motion && a.phase_init == "silhouettes";
+  if (phase_masks && o.silhouettes.empty())
+    throw InvalidArgument("track: --phase-init silhouettes needs --silhouettes DIR|VIDEO (the view's masks)");
+  if (use_silhouettes || phase_masks) {
     if (o.silhouettes.size() != o.obs.size())
       throw InvalidArgument("track: --cues silhouette needs one --silhouettes DIR per --obs (" + std::to_string(o.obs.size()) +
                             " --obs, " + std::to_string(o.silhouettes.size()) + " --silhouettes)");
@@ -117,8 +132,15 @@ void run_track(TrackCliOptions& o) {
       }
       check_silhouettes(silhouettes.back(), views[i]);
     }
-  } else if (!o.silhouettes.empty()) {
+  } else if (!o.silhouettes.empty() && !(pca_motion && a.phase_init == "silhouettes")) {
     throw InvalidArgument("track: --silhouettes given without --cues joints,silhouette");
+  }
+  ImageCues cues;
+  cues.silhouettes = silhouettes;
+  cues.stereo = stereo;
+  if (pca_motion) {
+    track_pca_motion(a, cues);
+    return;
   }
   TrackerOptions t;
   t.sigma_e = a.sigma_e;
@@ -141,13 +163,16 @@ void run_track(TrackCliOptions& o) {
   t.sigma_y = o.sigma_y;
   t.silhouette_weight = o.silhouette_weight;
   t.silhouette_samples = o.silhouette_samples;
+  t.stereo_weight = o.stereo_weight;
+  t.stereo_points = o.stereo_points;
   if (!o.init_motion.empty()) {
     Motion init = load_motion(o.init_motion, a.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.asf), bvh);
     t.initial_motion = init;
   }
   if (o.priors.size() > 1) {
     if (multi_view) throw InvalidArgument("track: several priors track one view; give one --obs (or one --prior)");
-    if (use_silhouettes) throw InvalidArgument("track: the silhouette cue needs one --prior (several priors track joints only)");
+    if (use_silhouettes || use_stereo)
+      throw InvalidArgument("track: the silhouette and stereo cues need one --prior (several priors track joints only)");
     std::vector<TrackingPrior> priors{prior};
     std::vector<std::string> names{std::filesystem::path(o.priors[0]).stem().string()};
     for (size_t i = 1; i < o.priors.size(); ++i) {
@@ -183,7 +208,7 @@ void run_track(TrackCliOptions& o) {
              (a.sigma_e > 0 ? std::to_string(a.sigma_e) + " px" : std::string("automatic")) +
              (a.fixed_proportions ? ", fixed proportions" : ", proportions estimated") + ", window " + std::to_string(a.window));
   const auto every = std::max(1, obs.num_frames() / 10);
-  const TrackResult r = track(prior, views, silhouettes, t, [&](int f, int n, const FrameReport& rep) {
+  const TrackResult r = track(prior, views, cues, t, [&](int f, int n, const FrameReport& rep) {
     if (o.quiet || (f % every != 0 && !rep.failed)) return;
     std::ostringstream line;
     line << "  frame " << f << "/" << n << ": cost " << std::setprecision(4) << rep.cost << ", reprojection "
@@ -235,7 +260,18 @@ void add_track(CLI::App& app) {
                   "video of a static camera (masks by background subtraction, --background); one per --obs in order");
   sub->add_option("--background", o->background,
                   "for a --silhouettes VIDEO: background subtraction by median (default), mog2, knn, or a background IMAGE");
-  sub->add_option("--cues", o->cues, "image terms: joints (default) or joints,silhouette (needs --silhouettes)");
+  sub->add_option("--stereo", o->stereo,
+                  "3D clouds per frame in the cameras' world frame (PLY from `priortrack stereo`); repeat for several rigs");
+  sub->add_option("--cues", o->cues,
+                  "image terms: joints (default), joints,silhouette (needs --silhouettes), joints,stereo (needs --stereo), "
+                  "or all three");
+  sub->add_option("--phase-init", a.phase_init,
+                  "pca-motion: initial phases linear (default), key-postures (legs-together frames from the ankles) or "
+                  "silhouettes (from the masks' leg width, thesis 4.3.4.1; needs --silhouettes)")
+      ->check(CLI::IsMember({"linear", "key-postures", "silhouettes"}));
+  sub->add_option("--stereo-weight", o->stereo_weight, "weight of the stereo term per frame (default 100)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--stereo-points", o->stereo_points, "cloud points used per frame (default 300)")->check(CLI::Range(1, 100000));
   sub->add_option("--silhouette-weight", o->silhouette_weight, "weight of the silhouette term per frame and view (default 100)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--silhouette-samples", o->silhouette_samples, "foreground pixels sampled per frame and view (default 150)")

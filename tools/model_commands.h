@@ -7,6 +7,7 @@
 #pragma once
 
 #include "priortrack/track/viewer.h"
+#include "priortrack/track/tracker.h"
 
 #include <string>
 #include <vector>
@@ -66,6 +67,9 @@ struct TrackArgs {
   bool fixed_proportions = false;
   std::string view;      ///< viewer page; empty: beside the BVH (track_view_path)
   bool no_view = false;  ///< --no-view
+  /// pca-motion: initial phases (pca/phase_init.h) linear, key-postures (legs-together frames from
+  /// the ankles' image distance) or silhouettes (from the masks' leg width, needs --silhouettes).
+  std::string phase_init = "linear";
 };
 
 /// Writes the viewer page of a tracking run (track/viewer.h) where `args` says, unless
@@ -77,6 +81,8 @@ std::string write_track_view(const TrackArgs& args, const ViewerInput& input);
 void learn_pca_motion(const LearnArgs& args);
 void sample_pca_motion(const SampleArgs& args);
 void eval_prior_pca_motion(const EvalPriorArgs& args);
-void track_pca_motion(const TrackArgs& args);
+/// `cues`: the stereo clouds join the joints; silhouettes (one view) serve the phase initialisation
+/// with --phase-init silhouettes (they are not a term of the PCA tracker).
+void track_pca_motion(const TrackArgs& args, const ImageCues& cues = {});
 
 }  // namespace priortrack::cli

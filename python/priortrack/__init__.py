@@ -30,12 +30,16 @@ from ._priortrack import (  # noqa: F401  (re-exported)
     Observations,
     ParseError,
     Prior,
+    Silhouettes,
+    StereoClouds,
     TrackResult,
     evaluate,
     load_motion,
     load_prior,
     none_prior,
     read_observations,
+    read_silhouettes,
+    read_stereo_clouds,
     save_motion,
     synth,
     viewer_available,
@@ -46,7 +50,8 @@ __version__ = "0.1.0"
 __all__ = [
     "Error", "IoError", "ParseError", "Motion", "Observations", "Prior", "TrackResult",
     "load_motion", "save_motion", "read_observations", "synth", "learn", "load_prior", "none_prior", "track",
-    "evaluate", "write_viewer", "viewer_available",
+    "evaluate", "write_viewer", "viewer_available", "Silhouettes", "StereoClouds", "read_silhouettes",
+    "read_stereo_clouds",
 ]
 
 MotionLike = Union[Motion, str, "_os.PathLike[str]"]
@@ -91,30 +96,39 @@ def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param:
 
 
 def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str]"],
-          progress: Optional[Callable[[int, int], None]] = None, **options) -> TrackResult:
+          progress: Optional[Callable[[int, int], None]] = None, silhouettes=None, stereo=None,
+          **options) -> TrackResult:
     """Tracks 3D motion from 2D joint observations with a learned prior (thesis ch. 5.2, 6.2;
     a pca-motion prior: ch. 4.2, as ``priortrack track`` with such a model).
 
     observations: an Observations object or the path of an observation JSON file; a list of
     them tracks several calibrated cameras together (one world frame, same frames and rate).
+    silhouettes: image cue O^fg/bg (ch. 4.3.2): one Silhouettes (or mask folder path) per view.
+    stereo: image cue O^stereo (ch. 4.4.1): a StereoClouds (or clouds PLY path), or a list of
+    them (several rigs), one cloud per frame in the cameras' world frame (mm).
     options: TrackerOptions fields (track/tracker.h; for pca-motion the PcaTrackerOptions fields
     sigma_e, window, mode, robust, robust_scale_px, sigma_z, sigma_o, max_iterations,
-    initial_motion): sigma_e (px, default automatic), window (tau + 1,
+    initial_motion, stereo_*): sigma_e (px, default automatic), window (tau + 1,
     default 3), mode ("full" / "mean-pose"), robust ("none" / "huber" / "cauchy"),
     robust_scale_px, dynamics_lambda, dynamics_step_ratio, sigma_z, sigma_o, sigma_y,
     alternations, max_solver_iterations, function_tolerance, joint_limits, frame_step,
     init_candidates, initial_motion (a Motion), estimate_proportions, estimate_style,
     proportion_sigma_scale, proportion_sigma_segment, proportion_frames, keypoint_offsets
-    ("auto" / "on" / "off"), keypoint_offset_sigma_mm. progress(frame, frames) is called after every
+    ("auto" / "on" / "off"), keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm,
+    silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma,
+    stereo_points, stereo_gate_mm. progress(frame, frames) is called after every
     tracked frame. Returns a TrackResult: .motion (Motion), .latent (ndarray frames x d) and
     .report (dict, as REPORT.json). The GIL is released; Ctrl-C raises KeyboardInterrupt.
     """
-    if isinstance(observations, (list, tuple)):
-        views = [o if isinstance(o, Observations) else read_observations(_os.fspath(o)) for o in observations]
-        return _priortrack._track_views(prior, views, progress, **options)
-    if not isinstance(observations, Observations):
-        observations = read_observations(_os.fspath(observations))
-    return _priortrack._track(prior, observations, progress, **options)
+    obs_list = list(observations) if isinstance(observations, (list, tuple)) else [observations]
+    views = [o if isinstance(o, Observations) else read_observations(_os.fspath(o)) for o in obs_list]
+    sil = [] if silhouettes is None else [
+        s if isinstance(s, Silhouettes) else read_silhouettes(_os.fspath(s))
+        for s in (silhouettes if isinstance(silhouettes, (list, tuple)) else [silhouettes])]
+    clouds = [] if stereo is None else [
+        c if isinstance(c, StereoClouds) else read_stereo_clouds(_os.fspath(c))
+        for c in (stereo if isinstance(stereo, (list, tuple)) else [stereo])]
+    return _priortrack._track(prior, views, sil, clouds, progress, **options)
 
 
 def write_viewer(path, motions: Sequence[Motion], labels: Sequence[str] = (), observations=None,

@@ -45,6 +45,8 @@
 #include "priortrack/track/observations.h"
 #include "priortrack/track/prior_file.h"
 #include "priortrack/track/synth.h"
+#include "priortrack/track/silhouettes.h"
+#include "priortrack/track/stereo_clouds.h"
 #include "priortrack/track/tracker.h"
 #include "priortrack/track/viewer.h"
 
@@ -500,6 +502,14 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
         t.keypoint_offsets = v.cast<bool>() ? 1 : 0;
       }
     } else if (key == "keypoint_offset_sigma_mm") t.keypoint_offset_sigma_mm = v.cast<double>();
+    else if (key == "silhouette_weight") t.silhouette_weight = v.cast<double>();
+    else if (key == "silhouette_sigma_mm") t.silhouette_sigma_mm = v.cast<double>();
+    else if (key == "silhouette_samples") t.silhouette_samples = v.cast<int>();
+    else if (key == "silhouette_background_samples") t.silhouette_background_samples = v.cast<int>();
+    else if (key == "stereo_weight") t.stereo_weight = v.cast<double>();
+    else if (key == "stereo_sigma") t.stereo_sigma = v.cast<double>();
+    else if (key == "stereo_points") t.stereo_points = v.cast<int>();
+    else if (key == "stereo_gate_mm") t.stereo_gate_mm = v.cast<double>();
     else if (key == "initial_motion") {
       if (!v.is_none()) t.initial_motion = v.cast<Motion>();
     } else
@@ -508,7 +518,9 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
                            "dynamics_step_ratio, sigma_z, sigma_o, sigma_y, alternations, max_solver_iterations, "
                            "function_tolerance, joint_limits, frame_step, init_candidates, initial_motion, "
                            "estimate_proportions, estimate_style, proportion_sigma_scale, proportion_sigma_segment, "
-                           "proportion_frames, keypoint_offsets, keypoint_offset_sigma_mm)");
+                           "proportion_frames, keypoint_offsets, keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm, "
+                           "silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma, stereo_points, "
+                           "stereo_gate_mm)");
   }
   std::string error;
   if (!t.IsValid(&error)) throw InvalidArgument("track: " + error);
@@ -529,12 +541,17 @@ pca::PcaTrackerOptions pca_tracker_options(const py::kwargs& kw) {
     else if (key == "sigma_z") o.sigma_z = v.cast<double>();
     else if (key == "sigma_o") o.sigma_o = v.cast<double>();
     else if (key == "max_iterations" || key == "max_solver_iterations") o.max_iterations = v.cast<int>();
+    else if (key == "stereo_weight") o.stereo_weight = v.cast<double>();
+    else if (key == "stereo_sigma") o.stereo_sigma = v.cast<double>();
+    else if (key == "stereo_points") o.stereo_points = v.cast<int>();
+    else if (key == "stereo_gate_mm") o.stereo_gate_mm = v.cast<double>();
     else if (key == "initial_motion") {
       if (!v.is_none()) o.initial_motion = v.cast<Motion>();
     } else
       throw py::type_error("track: unknown option '" + key +
                            "' for a pca-motion prior (PcaTrackerOptions fields: sigma_e, window, mode, robust, "
-                           "robust_scale_px, sigma_z, sigma_o, max_iterations, initial_motion)");
+                           "robust_scale_px, sigma_z, sigma_o, max_iterations, initial_motion, stereo_weight, stereo_sigma, "
+                           "stereo_points, stereo_gate_mm)");
   }
   std::string error;
   if (!o.IsValid(&error)) throw InvalidArgument("track: " + error);
@@ -543,12 +560,12 @@ pca::PcaTrackerOptions pca_tracker_options(const py::kwargs& kw) {
 
 /// As `priortrack track` with a pca-motion model: the latent path is the per-frame coefficients.
 TrackOutput run_track_pca(const pca::MotionPca& model, const ObservationSequence& obs, const pca::PcaTrackerOptions& options,
-                          const std::function<void(int, int)>& progress) {
+                          const std::vector<StereoSequence>& stereo, const std::function<void(int, int)>& progress) {
   TrackOutput out;
   pca::PcaTrackResult r;
   {
     py::gil_scoped_release release;
-    r = pca::track_pca(model, obs, options, [&](int f, int n, const pca::PcaFrameReport&) {
+    r = pca::track_pca(model, obs, stereo, options, [&](int f, int n, const pca::PcaFrameReport&) {
       poll_python(progress ? std::function<void()>([&] { progress(f, n); }) : std::function<void()>());
     });
   }
@@ -559,12 +576,16 @@ TrackOutput run_track_pca(const pca::MotionPca& model, const ObservationSequence
 }
 
 TrackOutput run_track(const TrackingPrior& prior, const std::vector<ObservationSequence>& views, const TrackerOptions& options,
+                      const std::vector<SilhouetteSequence>& silhouettes, const std::vector<StereoSequence>& stereo,
                       const std::function<void(int, int)>& progress) {
   TrackOutput out;
   TrackResult r;
   {
     py::gil_scoped_release release;
-    r = track(prior, views, options, [&](int f, int n, const FrameReport&) {
+    ImageCues cues;
+    cues.silhouettes = silhouettes;
+    cues.stereo = stereo;
+    r = track(prior, views, cues, options, [&](int f, int n, const FrameReport&) {
       poll_python(progress ? std::function<void()>([&] { progress(f, n); }) : std::function<void()>());
     });
   }
@@ -778,19 +799,84 @@ PYBIND11_MODULE(_priortrack, mod) {
                              "dict, as REPORT.json of `priortrack track --report`");
   mod.def(
       "_track",
-      [](const Prior& prior, const ObservationSequence& obs, const std::function<void(int, int)>& progress, const py::kwargs& kw) {
-        if (prior.pca) return run_track_pca(*prior.pca, obs, pca_tracker_options(kw), progress);
-        return run_track(prior.tracking_prior(), {obs}, tracker_options(kw), progress);
+      [](const Prior& prior, const std::vector<ObservationSequence>& views, const std::vector<SilhouetteSequence>& silhouettes,
+         const std::vector<StereoSequence>& stereo, const std::function<void(int, int)>& progress, const py::kwargs& kw) {
+        if (views.empty()) throw InvalidArgument("track: no observations given");
+        if (prior.pca) {
+          if (views.size() > 1) throw InvalidArgument("track: a pca-motion prior tracks one view; give one Observations");
+          if (!silhouettes.empty())
+            throw InvalidArgument("track: the pca-motion tracker takes the joints and stereo cues, not silhouettes");
+          return run_track_pca(*prior.pca, views.front(), pca_tracker_options(kw), stereo, progress);
+        }
+        return run_track(prior.tracking_prior(), views, tracker_options(kw), silhouettes, stereo, progress);
       },
-      py::arg("prior"), py::arg("observations"), py::arg("progress"));
+      py::arg("prior"), py::arg("views"), py::arg("silhouettes"), py::arg("stereo"), py::arg("progress"));
+
+  // ---- image cues
+  py::class_<SilhouetteSequence>(mod, "Silhouettes",
+                                 "Foreground masks of one view, one per frame (track/silhouettes.h): the evidence of the "
+                                 "silhouette term.")
+      .def_property_readonly("frames", &SilhouetteSequence::num_frames)
+      .def_readonly("source", &SilhouetteSequence::source)
+      .def(
+          "mask",
+          [](const SilhouetteSequence& s, int f) {
+            if (f < 0 || f >= s.num_frames()) throw py::index_error("frame out of range");
+            const SilhouetteMask& m = s.frames[static_cast<size_t>(f)];
+            py::array_t<bool> a({m.height, m.width});
+            auto v = a.mutable_unchecked<2>();
+            for (int r = 0; r < m.height; ++r)
+              for (int c = 0; c < m.width; ++c) v(r, c) = m.foreground(c, r);
+            return a;
+          },
+          py::arg("frame"), "ndarray (height, width) of bool, True = foreground")
+      .def("__repr__", [](const SilhouetteSequence& s) {
+        return "<priortrack.Silhouettes: " + std::to_string(s.num_frames()) + " masks from " + s.source + ">";
+      });
   mod.def(
-      "_track_views",
-      [](const Prior& prior, const std::vector<ObservationSequence>& views, const std::function<void(int, int)>& progress,
-         const py::kwargs& kw) {
-        if (prior.pca) throw InvalidArgument("track: a pca-motion prior tracks one view; give one Observations");
-        return run_track(prior.tracking_prior(), views, tracker_options(kw), progress);
-      },
-      py::arg("prior"), py::arg("views"), py::arg("progress"));
+      "read_silhouettes", [](const std::filesystem::path& p) { return read_silhouette_folder(p); }, py::arg("folder"),
+      "Reads a folder of PNG masks in file-name order (what `priortrack render` writes as NAME_silhouette/).");
+  py::class_<StereoSequence>(mod, "StereoClouds",
+                             "3D point clouds, one per frame, world mm (track/stereo_clouds.h): the evidence of the stereo "
+                             "term (thesis eq. 4.14).")
+      .def(py::init([](const std::vector<Array>& frames) {
+             StereoSequence s;
+             s.source = "arrays";
+             for (size_t f = 0; f < frames.size(); ++f) {
+               check_shape(frames[f], {-1, 3}, "StereoClouds frame " + std::to_string(f), "(points, 3)");
+               auto v = frames[f].unchecked<2>();
+               StereoCloud c;
+               for (py::ssize_t i = 0; i < v.shape(0); ++i) {
+                 const Eigen::Vector3d p(v(i, 0), v(i, 1), v(i, 2));
+                 if (!p.allFinite()) throw InvalidArgument("StereoClouds: a non-finite point in frame " + std::to_string(f));
+                 c.points.push_back(p);
+               }
+               s.frames.push_back(std::move(c));
+             }
+             return s;
+           }),
+           py::arg("frames"), "frames: one ndarray (points, 3) per frame, world mm")
+      .def_property_readonly("frames", &StereoSequence::num_frames)
+      .def_readonly("source", &StereoSequence::source)
+      .def(
+          "points",
+          [](const StereoSequence& s, int f) {
+            if (f < 0 || f >= s.num_frames()) throw py::index_error("frame out of range");
+            const auto& pts = s.frames[static_cast<size_t>(f)].points;
+            Eigen::MatrixXd m(static_cast<Eigen::Index>(pts.size()), 3);
+            for (size_t i = 0; i < pts.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+            return to_array(m);
+          },
+          py::arg("frame"), "ndarray (points, 3) of frame `frame`, world mm")
+      .def("save", [](const StereoSequence& s, const std::filesystem::path& p) { write_stereo_clouds(p, s); }, py::arg("path"),
+           "writes the clouds PLY (track/stereo_clouds.h), atomically")
+      .def("__repr__", [](const StereoSequence& s) {
+        return "<priortrack.StereoClouds: " + std::to_string(s.num_frames()) + " frames, " + std::to_string(s.num_points()) +
+               " points>";
+      });
+  mod.def(
+      "read_stereo_clouds", [](const std::filesystem::path& p) { return read_stereo_clouds(p); }, py::arg("path"),
+      "Reads a clouds PLY (`priortrack stereo --out`); errors name the file and line.");
 
   // ---- evaluation
   mod.def(

@@ -32,6 +32,15 @@ bool FramePose::update(const double* x, double mu, bool need_jacobian) {
   return pose_.allFinite();
 }
 
+namespace {
+/// eq. 4.9: d r / d x = (d r / d psi) Theta(mu) into jacobians[0], d r / d mu = (d r / d psi) d psi / d mu into jacobians[1].
+template <class M>
+void chain_pose(const M& J_psi, const FramePose& pose, double** jacobians, int rows, int d) {
+  if (jacobians[0]) Eigen::Map<RowMatrix>(jacobians[0], rows, d).noalias() = J_psi * pose.dpose_dx();
+  if (jacobians[1]) Eigen::Map<Eigen::VectorXd>(jacobians[1], rows).noalias() = J_psi * pose.dpose_dmu();
+}
+}  // namespace
+
 PcaJointObservationCost::PcaJointObservationCost(FramePose* pose, priortrack::detail::FrameKinematics* frame, int index,
                                                  const Eigen::Vector2d& measurement, double weight)
     : pose_(pose), inner_(frame, index, measurement, weight), d_(pose->model().dims()) {
@@ -50,14 +59,28 @@ bool PcaJointObservationCost::Evaluate(double const* const* parameters, double* 
   if (!jacobians) return inner_.Evaluate(inner_params, residuals, nullptr);
   double* inner_jac[3] = {jacobians[2], jacobians[3], want_pose ? J_psi_.data() : nullptr};
   if (!inner_.Evaluate(inner_params, residuals, inner_jac)) return false;
-  if (jacobians[0]) {
-    Eigen::Map<RowMatrix> J_x(jacobians[0], 2, d_);
-    J_x.noalias() = J_psi_ * pose_->dpose_dx();  // eq. 4.9: d theta / d x_i = Theta_i(mu)
-  }
-  if (jacobians[1]) {
-    Eigen::Map<Eigen::Vector2d> J_mu(jacobians[1]);
-    J_mu.noalias() = J_psi_ * pose_->dpose_dmu();  // eq. 4.9: d theta / d mu
-  }
+  chain_pose(J_psi_, *pose_, jacobians, 2, d_);
+  return true;
+}
+
+PcaChainCost::PcaChainCost(FramePose* pose, std::unique_ptr<ceres::CostFunction> inner)
+    : pose_(pose), inner_(std::move(inner)), d_(pose->model().dims()) {
+  set_num_residuals(inner_->num_residuals());
+  mutable_parameter_block_sizes()->push_back(d_);
+  mutable_parameter_block_sizes()->push_back(1);
+  mutable_parameter_block_sizes()->push_back(3);
+  mutable_parameter_block_sizes()->push_back(3);
+  J_psi_.resize(inner_->num_residuals(), pose->model().pose_size());
+}
+
+bool PcaChainCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const bool want_pose = jacobians && (jacobians[0] || jacobians[1]);
+  if (!pose_->update(parameters[0], parameters[1][0], want_pose)) return false;
+  const double* inner_params[3] = {parameters[2], parameters[3], pose_->pose().data()};
+  if (!jacobians) return inner_->Evaluate(inner_params, residuals, nullptr);
+  double* inner_jac[3] = {jacobians[2], jacobians[3], want_pose ? J_psi_.data() : nullptr};
+  if (!inner_->Evaluate(inner_params, residuals, inner_jac)) return false;
+  chain_pose(J_psi_, *pose_, jacobians, num_residuals(), d_);
   return true;
 }
 

@@ -3,6 +3,8 @@
 //   PcaJointObservationCost  2 residuals  sqrt(c)/sigma_e (P(p_k(x, mu, z, phi)) - m)   [x, mu, z, phi]
 //   CoefficientCost          d residuals  (x_i - x^_i) / (sigma sqrt(lambda_i))          [x]
 //   PhaseRateCost            1 residual   (mu_j - mu_j-1 - rate) / sigma                 [mu_j-1, mu_j]
+//   PcaChainCost             any frame cost of the track area on [z, phi, psi] (e.g. the
+//                            stereo term, track/stereo_cost.h) on                          [x, mu, z, phi]
 //
 // The observation cost wraps the track area's JointObservationCost (joint projection with the
 // generalised kinematic Jacobian, shared with the GP tracker) and chains its pose Jacobian to
@@ -56,6 +58,20 @@ class PcaJointObservationCost final : public ceres::CostFunction {
   priortrack::detail::JointObservationCost inner_;
   int d_;
   mutable Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor> J_psi_;
+};
+
+/// Wraps a frame cost whose blocks are (z, phi, pose psi) so that it acts on (x, mu, z, phi)
+/// through psi(mu; x), by the same chain rule (eq. 4.9). Owns `inner`.
+class PcaChainCost final : public ceres::CostFunction {
+ public:
+  PcaChainCost(FramePose* pose, std::unique_ptr<ceres::CostFunction> inner);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  FramePose* pose_;
+  std::unique_ptr<ceres::CostFunction> inner_;
+  int d_;
+  mutable Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J_psi_;
 };
 
 class CoefficientCost final : public ceres::CostFunction {

@@ -17,6 +17,7 @@
 #include "priortrack/core/error.h"
 #include "priortrack/core/statistics.h"
 #include "priortrack/track/noise_estimate.h"
+#include "track/stereo_cost.h"
 #include "track/tracker_costs.h"
 
 namespace priortrack::pca {
@@ -56,7 +57,8 @@ struct FrameObservations {
 // Everything a tracking run shares: model, body, observations, per-frame variables.
 class Session {
  public:
-  Session(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o)
+  Session(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o,
+          std::span<const StereoSequence> stereo = {})
       : model_(model),
         obs_(obs),
         o_(o),
@@ -81,6 +83,15 @@ class Session {
       const double a = (o.robust_scale_px > 0 ? o.robust_scale_px : 3 * sigma_e) / sigma_e;
       robust_scale_ = a;
     }
+    std::size_t points = 0;
+    for (const StereoSequence& c : stereo) points += c.num_points();
+    if (points > 0 && o.stereo_weight > 0 && o.stereo_points > 0) {
+      volume_ = default_body_volume(model.skeleton());
+      volume_joints_ = priortrack::detail::volume_joints(volume_);
+      std::vector<int> frames(static_cast<size_t>(obs.num_frames()));
+      for (int t = 0; t < obs.num_frames(); ++t) frames[static_cast<size_t>(t)] = t;
+      stereo_order_ = priortrack::detail::shuffled_stereo_points(stereo, frames, o.stereo_seed);
+    }
   }
 
   const MotionPca& model() const { return model_; }
@@ -94,6 +105,24 @@ class Session {
     std::vector<std::unique_ptr<priortrack::detail::FrameKinematics>> kinematics;
     std::vector<std::unique_ptr<detail::FramePose>> poses;
   };
+
+  /// The stereo term of frame t (gated around its current root position). Returns the points used.
+  int add_stereo(ceres::Problem* problem, ProblemParts* parts, int t, double* x, double* mu, double* z, double* phi,
+                 const Eigen::Matrix3d* Q) {
+    if (stereo_order_.empty()) return 0;
+    std::vector<Eigen::Vector3d> pts = priortrack::detail::gated_stereo_points(
+        stereo_order_[static_cast<size_t>(t)], Eigen::Vector3d(z[0], z[1], z[2]), o_.stereo_gate_mm, o_.stereo_points);
+    if (pts.empty()) return 0;
+    const int n = static_cast<int>(pts.size());
+    parts->kinematics.push_back(std::make_unique<priortrack::detail::FrameKinematics>(body_, volume_joints_, Q));
+    parts->poses.push_back(std::make_unique<detail::FramePose>(model_));
+    priortrack::detail::StereoCostOptions so;
+    so.weight = o_.stereo_weight;
+    so.sigma = o_.stereo_sigma;
+    auto inner = std::make_unique<priortrack::detail::StereoCost>(parts->kinematics.back().get(), &volume_, std::move(pts), so);
+    problem->AddResidualBlock(new detail::PcaChainCost(parts->poses.back().get(), std::move(inner)), nullptr, x, mu, z, phi);
+    return n;
+  }
 
   ceres::LossFunction* loss() const {
     if (o_.robust == RobustLoss::Huber) return new ceres::HuberLoss(robust_scale_);
@@ -190,6 +219,9 @@ class Session {
   std::vector<FrameVars> vars_;
   std::vector<FrameObservations> frames_;
   double robust_scale_ = 1.0;
+  BodyVolume volume_;
+  std::vector<int> volume_joints_;
+  std::vector<std::vector<Eigen::Vector3d>> stereo_order_;  ///< per frame (empty: no stereo term)
 };
 
 ceres::Solver::Options solver_options(int max_iterations, bool sparse) {
@@ -371,6 +403,9 @@ bool PcaTrackerOptions::IsValid(std::string* error) const {
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (!(robust_scale_px >= 0)) return fail("robust_scale_px must be >= 0 (0 = 3 sigma_e)");
   if (yaw_candidates < 1) return fail("yaw_candidates must be >= 1");
+  if (!(stereo_weight >= 0) || !std::isfinite(stereo_weight) || !(stereo_sigma > 0) || stereo_points < 0 ||
+      !(stereo_gate_mm > 0))
+    return fail("stereo_weight must be >= 0, stereo_sigma and stereo_gate_mm > 0, stereo_points >= 0");
   std::string why;
   if (!phase.IsValid(&why)) return fail("phase: " + why);
   return true;
@@ -405,14 +440,20 @@ MotionPca model_on_skeleton(const MotionPca& model, const Skeleton& skeleton) {
 }
 
 namespace {
-PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o,
-                              const PcaTrackProgress& progress);
+PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, std::span<const StereoSequence> stereo,
+                              const PcaTrackerOptions& o, const PcaTrackProgress& progress);
 }  // namespace
 
 PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o,
                          const PcaTrackProgress& progress) {
+  return track_pca(model, obs, std::span<const StereoSequence>(), o, progress);
+}
+
+PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs, std::span<const StereoSequence> stereo,
+                         const PcaTrackerOptions& o, const PcaTrackProgress& progress) {
+  for (const StereoSequence& c : stereo) check_stereo_clouds(c, obs);
   if (o.sigma_e != 0.0) {
-    PcaTrackResult r = track_pca_pass(model, obs, o, progress);
+    PcaTrackResult r = track_pca_pass(model, obs, stereo, o, progress);
     r.sigma_e = o.sigma_e;
     return r;
   }
@@ -421,22 +462,22 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs,
   PcaTrackerOptions first = o;
   first.sigma_e = std::clamp(track_noise_px(obs), o.sigma_e_min, o.sigma_e_max);
   if (!(first.sigma_e > 0)) first.sigma_e = o.sigma_e_max;
-  const PcaTrackResult r1 = track_pca_pass(model, obs, first, {});
+  const PcaTrackResult r1 = track_pca_pass(model, obs, stereo, first, {});
   std::vector<double> per_frame;
   for (const PcaFrameReport& f : r1.frames)
     if (f.observed > 0 && !f.failed && std::isfinite(f.reprojection_px)) per_frame.push_back(f.reprojection_px);
   PcaTrackerOptions second = o;
   second.sigma_e = per_frame.empty() ? first.sigma_e
                                      : std::clamp(percentile(per_frame, 0.5) / std::sqrt(M_PI / 2.0), o.sigma_e_min, o.sigma_e_max);
-  PcaTrackResult r = track_pca_pass(model, obs, second, progress);
+  PcaTrackResult r = track_pca_pass(model, obs, stereo, second, progress);
   r.sigma_e = second.sigma_e;
   r.seconds += r1.seconds;
   return r;
 }
 
 namespace {
-PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o,
-                              const PcaTrackProgress& progress) {
+PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, std::span<const StereoSequence> stereo,
+                              const PcaTrackerOptions& o, const PcaTrackProgress& progress) {
   std::string why;
   if (!o.IsValid(&why)) throw InvalidArgument("PCA tracking: " + why);
   if (!(o.sigma_e > 0)) throw InvalidArgument("PCA tracking: the pass needs sigma_e > 0");
@@ -449,7 +490,7 @@ PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence&
     throw InvalidArgument("PCA tracking: initial coefficients have " + std::to_string(x.size()) + " entries, expected " +
                           std::to_string(d));
   const auto t0 = Clock::now();
-  Session session(model, obs, o);
+  Session session(model, obs, o, stereo);
   const int T = session.num_frames();
   PcaTrackResult result;
   result.initial_phase = initialise(session, x).phase;
@@ -473,6 +514,9 @@ PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence&
     for (int j = t; j < end; ++j) {
       FrameVars& v = session.vars(j);
       terms += session.add_observations(&problem, &parts, j, x.data(), &v.mu, v.z, v.phi, &v.Q);
+      const int points = session.add_stereo(&problem, &parts, j, x.data(), &v.mu, v.z, v.phi, &v.Q);
+      if (j == t) result.frames[static_cast<size_t>(t)].stereo_points = points;
+      terms += points;
     }
     PcaFrameReport& report = result.frames[static_cast<size_t>(t)];
     report.observed = static_cast<int>(session.frame(t).joints.size());

@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "priortrack/body/joint_sets.h"
@@ -98,12 +99,22 @@ std::vector<double> spline_phases(const std::vector<double>& kf, const std::vect
 std::vector<double> legs_together_frames(const ObservationSequence& obs, double frames_per_cycle) {
   const int la = column_of(obs, Keypoint::LeftAnkle), ra = column_of(obs, Keypoint::RightAnkle);
   const int n = obs.num_frames();
-  if (la < 0 || ra < 0 || n < 5 || !(frames_per_cycle > 4)) return {};
-  // Ankle distance per frame; missing frames filled linearly from their observed neighbours.
-  std::vector<std::optional<double>> raw(static_cast<size_t>(n));
+  if (la < 0 || ra < 0) return {};
+  // Ankle distance per frame (NaN where either ankle is missing).
+  std::vector<double> spread(static_cast<size_t>(n), std::numeric_limits<double>::quiet_NaN());
   for (int t = 0; t < n; ++t)
     if (obs.observed(t, la) && obs.observed(t, ra))
-      raw[static_cast<size_t>(t)] = std::hypot(obs.u(t, la) - obs.u(t, ra), obs.v(t, la) - obs.v(t, ra));
+      spread[static_cast<size_t>(t)] = std::hypot(obs.u(t, la) - obs.u(t, ra), obs.v(t, la) - obs.v(t, ra));
+  return legs_together_frames(spread, frames_per_cycle);
+}
+
+std::vector<double> legs_together_frames(const std::vector<double>& spread, double frames_per_cycle) {
+  const int n = static_cast<int>(spread.size());
+  if (n < 5 || !(frames_per_cycle > 4)) return {};
+  // Missing frames filled linearly from their known neighbours.
+  std::vector<std::optional<double>> raw(static_cast<size_t>(n));
+  for (int t = 0; t < n; ++t)
+    if (std::isfinite(spread[static_cast<size_t>(t)])) raw[static_cast<size_t>(t)] = spread[static_cast<size_t>(t)];
   Eigen::VectorXd s(n);
   int last = -1;
   for (int t = 0; t < n; ++t) {
@@ -166,7 +177,11 @@ std::vector<std::vector<double>> phase_candidates(const MotionPca& model, const 
   const bool cyclic = model.kind() == MotionKind::Cyclic;
   std::vector<std::vector<double>> out;
   if (o.method == PhaseInitMethod::KeyPostures && cyclic) {
-    const std::vector<double> keys = legs_together_frames(obs, period);
+    if (!o.leg_spread.empty() && static_cast<int>(o.leg_spread.size()) != n)
+      throw InvalidArgument("phase initialisation: leg_spread has " + std::to_string(o.leg_spread.size()) +
+                            " values, the observations '" + obs.source + "' " + std::to_string(n) + " frames");
+    const std::vector<double> keys =
+        o.leg_spread.empty() ? legs_together_frames(obs, period) : legs_together_frames(o.leg_spread, period);
     if (keys.size() >= 2) {
       std::vector<double> together = model.legs_together_phases();
       if (together.size() != 2) together = {0.25, 0.75};

@@ -1,5 +1,7 @@
 #include "silhouette_cost.h"
 
+#include "volume_cost_common.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -13,17 +15,6 @@ Eigen::Vector3d ray_direction(const PinholeCamera& cam, const Eigen::Vector2d& p
   return (cam.camera_R_world.transpose() * d_cam).normalized();
 }
 
-/// psi(s) = c sqrt(ln(1 + s^2/c^2)) (sign of s) and d psi / d s.
-double robust(double s, double c, double* d) {
-  const double q = s / c;
-  if (std::abs(q) < 1e-6) {
-    *d = 1.0;
-    return s;
-  }
-  const double psi = std::copysign(c * std::sqrt(std::log1p(q * q)), s);
-  *d = s / ((1.0 + q * q) * psi);
-  return psi;
-}
 }  // namespace
 
 std::vector<int> volume_joints(const BodyVolume& volume) {
@@ -86,21 +77,12 @@ bool SilhouetteCost::Evaluate(double const* const* parameters, double* residuals
       }
     }
     double dpsi = 0;
-    const double psi = robust(e * inv_sigma, opt_.cauchy_scale, &dpsi);
+    const double psi = cauchy_psi(e * inv_sigma, opt_.cauchy_scale, &dpsi);
     residuals[k] = scale_ * psi;
     if (!jacobians) continue;
     row.setZero();
     const double f = scale_ * dpsi * inv_sigma * de;
-    if (f != 0.0) {
-      for (int j : ws.evaluated) {
-        const auto g = gradient_.twist.col(j);
-        if (g.isZero(0.0)) continue;
-        const Eigen::Vector3d gw = g.head<3>(), gv = g.tail<3>();
-        const Eigen::Vector3d& pj = ws.world_p_joint[static_cast<size_t>(j)];
-        const Eigen::Vector3d cw = gw - pj.cross(gv);
-        row.noalias() += f * (cw.transpose() * twists_.middleRows(6 * j, 3) + gv.transpose() * twists_.middleRows(6 * j + 3, 3));
-      }
-    }
+    add_volume_row(gradient_, ws, twists_, f, &row);
     if (jacobians[0]) Eigen::Map<RowMatrix>(jacobians[0], N, 3).row(k) = row.segment(0, 3);
     if (jacobians[1]) Eigen::Map<RowMatrix>(jacobians[1], N, 3).row(k) = row.segment(3, 3);
     if (jacobians[2]) Eigen::Map<RowMatrix>(jacobians[2], N, n).row(k) = row.segment(6, n);

@@ -35,6 +35,7 @@
 
 #include "priortrack/body/volume.h"
 #include "tracker_costs.h"
+#include "volume_cost_common.h"
 
 namespace priortrack::detail {
 
@@ -67,8 +68,5 @@ class SilhouetteCost final : public ceres::CostFunction {
   mutable Eigen::MatrixXd twists_;
   mutable VolumeGradient gradient_;
 };
-
-/// The joints that carry a metaball of `volume`, sorted (what the cost's FrameKinematics evaluates).
-std::vector<int> volume_joints(const BodyVolume& volume);
 
 }  // namespace priortrack::detail

@@ -1,6 +1,8 @@
 #include "priortrack/track/silhouettes.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -10,6 +12,32 @@ namespace priortrack {
 
 long long SilhouetteMask::area() const {
   return static_cast<long long>(std::count_if(pixels.begin(), pixels.end(), [](std::uint8_t p) { return p != 0; }));
+}
+
+std::vector<double> silhouette_leg_widths(const SilhouetteSequence& silhouettes, double fraction) {
+  if (!(fraction > 0 && fraction <= 1)) throw InvalidArgument("silhouette_leg_widths: fraction must be in (0, 1]");
+  std::vector<double> out;
+  out.reserve(silhouettes.frames.size());
+  for (const SilhouetteMask& m : silhouettes.frames) {
+    int v0 = m.height, v1 = -1;
+    for (int v = 0; v < m.height; ++v)
+      for (int u = 0; u < m.width; ++u)
+        if (m.foreground(u, v)) {
+          v0 = std::min(v0, v), v1 = std::max(v1, v);
+          break;
+        }
+    if (v1 < 0) {
+      out.push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    const int first = v1 - static_cast<int>(std::floor(fraction * (v1 - v0 + 1))) + 1;
+    int u0 = m.width, u1 = -1;
+    for (int v = std::max(v0, first); v <= v1; ++v)
+      for (int u = 0; u < m.width; ++u)
+        if (m.foreground(u, v)) u0 = std::min(u0, u), u1 = std::max(u1, u);
+    out.push_back(u1 >= u0 ? static_cast<double>(u1 - u0 + 1) : std::numeric_limits<double>::quiet_NaN());
+  }
+  return out;
 }
 
 SilhouetteSequence read_silhouette_folder(const std::filesystem::path& folder) {

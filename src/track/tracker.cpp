@@ -17,6 +17,7 @@
 #include "priortrack/motion/resample.h"
 #include "tracker_costs.h"
 #include "silhouette_cost.h"
+#include "stereo_cost.h"
 #include <random>
 #include "tracker_state.h"
 #include "views.h"
@@ -50,6 +51,10 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(silhouette_weight >= 0) || !std::isfinite(silhouette_weight)) return fail("silhouette_weight must be >= 0");
   if (!(silhouette_sigma_mm > 0) || !std::isfinite(silhouette_sigma_mm)) return fail("silhouette_sigma_mm must be positive");
   if (silhouette_samples < 0 || silhouette_background_samples < 0) return fail("silhouette sample counts must be >= 0");
+  if (!(stereo_weight >= 0) || !std::isfinite(stereo_weight)) return fail("stereo_weight must be >= 0");
+  if (!(stereo_sigma > 0) || !std::isfinite(stereo_sigma)) return fail("stereo_sigma must be positive");
+  if (stereo_points < 0) return fail("stereo_points must be >= 0");
+  if (!(stereo_gate_mm > 0)) return fail("stereo_gate_mm must be positive");
   return true;
 }
 
@@ -76,10 +81,11 @@ class Engine {
  public:
   /// `views`: one observation sequence per camera (at least one), same frames and rate.
   Engine(const TrackingPrior& prior, std::span<const ObservationSequence> views, const TrackerOptions& options,
-         std::span<const SilhouetteSequence> silhouettes = {})
+         const ImageCues& cues = {})
       : prior_(prior),
         views_(views),
-        silhouettes_(silhouettes),
+        silhouettes_(cues.silhouettes),
+        stereo_(cues.stereo),
         obs_(views.front()),
         opt_(options),
         mean_pose_(options.mode == TrackMode::MeanPose),
@@ -95,6 +101,7 @@ class Engine {
     if (opt_.pool_observations && step_ > 1) pool_observations();
     vars_.resize(tracked_.size());
     prepare_silhouettes();
+    prepare_stereo();
     for (auto& v : vars_) {
       v.y = Eigen::VectorXd::Zero(D_);
       v.x = Eigen::VectorXd::Zero(d_);
@@ -623,11 +630,27 @@ class Engine {
       if (!mean_pose_) problem.AddParameterBlock(v.y.data(), D_);
       if (d_ > 0) problem.AddParameterBlock(v.x.data(), d_);
     }
-    std::vector<ceres::ResidualBlockId> joint_blocks, silhouette_blocks;
+    std::vector<ceres::ResidualBlockId> joint_blocks, silhouette_blocks, stereo_blocks;
+    int stereo_points_s = 0;
     for (int j = s; j < end; ++j) {
       FrameVars& v = vars_[static_cast<size_t>(j)];
       const FrameObservations& fo = obs_of(j);
+      bool image_evidence = false;  // a frame without joints but with clouds is not held (orientation smoothness)
+      if (!stereo_order_.empty()) {
+        std::vector<Eigen::Vector3d> pts = gated_stereo_points(j, Eigen::Vector3d(v.z[0], v.z[1], v.z[2]));
+        if (j == s) stereo_points_s = static_cast<int>(pts.size());
+        image_evidence = !pts.empty();
+        if (!pts.empty()) {
+          kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, volume_joints_, &v.Q));
+          detail::StereoCostOptions so;
+          so.weight = opt_.stereo_weight;
+          so.sigma = opt_.stereo_sigma;
+          auto* cost = new detail::StereoCost(kinematics.back().get(), &volume_, std::move(pts), so);
+          stereo_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
+        }
+      }
       if (has_silhouettes(j)) {
+        image_evidence = true;
         kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, volume_joints_, &v.Q));
         detail::SilhouetteCostOptions so;
         so.weight = opt_.silhouette_weight;
@@ -655,7 +678,7 @@ class Engine {
         FrameVars& a = vars_[static_cast<size_t>(j - 2)];
         FrameVars& b = vars_[static_cast<size_t>(j - 1)];
         problem.AddResidualBlock(new detail::SecondDifferenceCost(3, opt_.sigma_z), nullptr, a.z, b.z, v.z);
-        problem.AddResidualBlock(detail::make_orientation_smoothness(&a.Q, &b.Q, &v.Q, opt_.sigma_o, fo.size() == 0), nullptr,
+        problem.AddResidualBlock(detail::make_orientation_smoothness(&a.Q, &b.Q, &v.Q, opt_.sigma_o, fo.size() == 0 && !image_evidence), nullptr,
                                  a.phi, b.phi, v.phi);
         if (!mean_pose_ && prior_.kind != PriorKind::Gpdm)
           problem.AddResidualBlock(new detail::SecondDifferenceCost(D_, opt_.sigma_y), nullptr, a.y.data(), b.y.data(),
@@ -779,7 +802,9 @@ class Engine {
     if (!failed) {
       rep->joint_cost = block_sum(joint_blocks);
       rep->silhouette_cost = block_sum(silhouette_blocks);
-      rep->prior_cost = std::max(0.0, final_cost - rep->joint_cost - rep->silhouette_cost);
+      rep->stereo_cost = block_sum(stereo_blocks);
+      rep->stereo_points = stereo_points_s;
+      rep->prior_cost = std::max(0.0, final_cost - rep->joint_cost - rep->silhouette_cost - rep->stereo_cost);
     }
   }
 
@@ -858,11 +883,7 @@ class Engine {
     bool any = false;
     for (const SilhouetteSequence& s : silhouettes_) any = any || s.num_frames() > 0;
     if (!any || !(opt_.silhouette_weight > 0)) return;
-    const Skeleton& skeleton = prior_.skeleton();
-    const Eigen::VectorXd* reference =
-        prior_.template_dofs.size() == skeleton.num_dofs() ? &prior_.template_dofs : nullptr;
-    volume_ = default_body_volume(skeleton, {}, reference);
-    volume_joints_ = detail::volume_joints(volume_);
+    prepare_volume();
     samples_.assign(tracked_.size(), std::vector<PixelSamples>(silhouettes_.size()));
     for (size_t s = 0; s < tracked_.size(); ++s) {
       const int f = tracked_[s];
@@ -898,6 +919,31 @@ class Engine {
       }
     }
   }
+  /// The body volume of the image terms: default_body_volume of the tracked skeleton.
+  void prepare_volume() {
+    if (!volume_joints_.empty()) return;
+    const Skeleton& skeleton = prior_.skeleton();
+    const Eigen::VectorXd* reference =
+        prior_.template_dofs.size() == skeleton.num_dofs() ? &prior_.template_dofs : nullptr;
+    volume_ = default_body_volume(skeleton, {}, reference);
+    volume_joints_ = detail::volume_joints(volume_);
+  }
+
+  // ---- the stereo term ----------------------------------------------------------------------
+  /// Per tracked frame, the clouds' points of its observation frame (every source pooled) in a
+  /// fixed-seed random order; the gate and the count are applied per solve.
+  void prepare_stereo() {
+    bool any = false;
+    for (const StereoSequence& s : stereo_) any = any || s.num_points() > 0;
+    if (!any || !(opt_.stereo_weight > 0) || opt_.stereo_points == 0) return;
+    prepare_volume();
+    stereo_order_ = detail::shuffled_stereo_points(stereo_, tracked_, opt_.stereo_seed);
+  }
+  /// The first stereo_points points of tracked frame s within the gate around `root` (world mm).
+  std::vector<Eigen::Vector3d> gated_stereo_points(int s, const Eigen::Vector3d& root) const {
+    return detail::gated_stereo_points(stereo_order_[static_cast<size_t>(s)], root, opt_.stereo_gate_mm, opt_.stereo_points);
+  }
+
   bool has_silhouettes(int s) const {
     if (samples_.empty()) return false;
     for (const PixelSamples& p : samples_[static_cast<size_t>(s)])
@@ -908,6 +954,8 @@ class Engine {
   const TrackingPrior& prior_;
   std::span<const ObservationSequence> views_;
   std::span<const SilhouetteSequence> silhouettes_;
+  std::span<const StereoSequence> stereo_;
+  std::vector<std::vector<Eigen::Vector3d>> stereo_order_;  ///< per tracked frame (empty: no stereo term)
   BodyVolume volume_;
   std::vector<int> volume_joints_;
   std::vector<std::vector<PixelSamples>> samples_;  ///< per tracked frame, per view
@@ -943,6 +991,14 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
 TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views,
                   std::span<const SilhouetteSequence> silhouettes, const TrackerOptions& options,
                   const TrackProgress& progress) {
+  ImageCues cues;
+  cues.silhouettes = silhouettes;
+  return track(prior, views, cues, options, progress);
+}
+
+TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
+                  const TrackerOptions& options, const TrackProgress& progress) {
+  const std::span<const SilhouetteSequence> silhouettes = cues.silhouettes;
   std::string why;
   if (!options.IsValid(&why)) throw InvalidArgument("track: " + why);
   prior.validate();
@@ -954,11 +1010,12 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
     for (size_t i = 0; i < views.size(); ++i)
       if (silhouettes[i].num_frames() > 0) check_silhouettes(silhouettes[i], views[i]);
   }
+  for (const StereoSequence& c : cues.stereo) check_stereo_clouds(c, views.front());
   const bool auto_sigma = options.sigma_e == 0.0;
   const bool style = options.estimate_style && prior.pose && options.mode == TrackMode::Full;
   auto clamp_sigma = [&](double s) { return std::clamp(s, options.sigma_e_min, options.sigma_e_max); };
   if (!auto_sigma && !options.estimate_proportions && !style) {
-    Engine engine(prior, views, options, silhouettes);
+    Engine engine(prior, views, options, cues);
     TrackResult r = engine.run(progress);
     r.sigma_e = r.sigma_e_first = options.sigma_e;
     r.views = static_cast<int>(views.size());
@@ -973,7 +1030,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
     if (const double n = track_noise_px(o); n > 0) track_noise += n, ++noisy_views;
   first.sigma_e = auto_sigma ? clamp_sigma(noisy_views ? track_noise / noisy_views : 0.0) : options.sigma_e;
   if (!(first.sigma_e > 0)) first.sigma_e = options.sigma_e_max;
-  Engine calibration(prior, views, first, silhouettes);
+  Engine calibration(prior, views, first, cues);
   // The calibration pass reports its frames too (a long run shows progress, and a callback
   // that throws, e.g. on Ctrl-C in Python, stops it).
   calibration.run(progress);
@@ -1023,7 +1080,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   // Pass 2: the final track.
   TrackerOptions second = options;
   second.sigma_e = sigma;
-  Engine engine(rescaled, views, second, silhouettes);
+  Engine engine(rescaled, views, second, cues);
   TrackResult r = engine.run(progress);
   r.views = static_cast<int>(views.size());
   r.sigma_e = sigma;
@@ -1098,18 +1155,23 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["cost_per_frame"] = tracked ? cost / tracked : 0.0;
   j["failed_frames"] = r.failed_frames;
   j["failed_frame_indices"] = failed;
-  std::vector<double> per_joint, per_sil, per_prior;
-  double sil_total = 0, joint_total = 0;
+  std::vector<double> per_joint, per_sil, per_stereo, per_prior;
+  std::vector<int> per_stereo_points;
+  double sil_total = 0, joint_total = 0, stereo_total = 0;
   for (const FrameReport& fr : r.frames) {
     per_joint.push_back(fr.joint_cost);
     per_sil.push_back(fr.silhouette_cost);
+    per_stereo.push_back(fr.stereo_cost);
+    per_stereo_points.push_back(fr.stereo_points);
     per_prior.push_back(fr.prior_cost);
-    if (fr.tracked) sil_total += fr.silhouette_cost, joint_total += fr.joint_cost;
+    if (fr.tracked) sil_total += fr.silhouette_cost, joint_total += fr.joint_cost, stereo_total += fr.stereo_cost;
   }
   j["cost_terms_per_frame"] = {{"joints", tracked ? joint_total / tracked : 0.0},
-                               {"silhouette", tracked ? sil_total / tracked : 0.0}};
+                               {"silhouette", tracked ? sil_total / tracked : 0.0},
+                               {"stereo", tracked ? stereo_total / tracked : 0.0}};
   j["per_frame"] = {{"cost", per_cost},         {"seconds", per_time},         {"reprojection_px", per_reproj},
                     {"iterations", per_iter},   {"joint_cost", per_joint},     {"silhouette_cost", per_sil},
+                    {"stereo_cost", per_stereo},     {"stereo_points", per_stereo_points},
                     {"prior_cost", per_prior}};
   return j.dump(2);
 }

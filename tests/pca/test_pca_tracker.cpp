@@ -15,7 +15,9 @@
 #include "priortrack/pca/pca_tracker.h"
 #include "priortrack/pca/phase_init.h"
 #include "priortrack/track/evaluation.h"
+#include "priortrack/track/silhouettes.h"
 #include "priortrack/track/synth.h"
+#include "priortrack/body/volume.h"
 
 namespace priortrack::pca {
 namespace {
@@ -151,6 +153,44 @@ TEST(PhaseInit, LegsTogetherFramesFromTheImageAnkles) {
   ASSERT_EQ(c.size(), 2u) << "both left/right assignments";
   const double together = model.legs_together_phases()[0];
   EXPECT_NEAR(c[0][static_cast<size_t>(std::lround(keys[0]))], together, 0.02);
+}
+
+TEST(PhaseInit, LegsTogetherFramesFromTheSilhouettesWidth) {
+  // Thesis 4.3.4.1 / fig. 4.14: the times of minimal mask width are the legs-together postures.
+  // Masks of the volumetric body of the truth through the observations' camera.
+  const Scene s = scene(0.5);
+  const MotionPca& model = synthetic_model();
+  const double period = synthetic_subjects()[1].period * s.obs.fps;
+  VolumeKinematics vk(s.truth.skeleton, default_body_volume(s.truth.skeleton));
+  SilhouetteSequence masks;
+  masks.source = "rendered synthetic subject B";
+  for (int f = 0; f < s.truth.num_frames(); ++f) {
+    const VolumeImage im = project_volume(vk.update(s.truth.frame(f)), s.obs.camera);
+    SilhouetteMask m;
+    m.width = im.width;
+    m.height = im.height;
+    m.pixels.resize(static_cast<size_t>(im.width) * static_cast<size_t>(im.height));
+    for (int v = 0; v < im.height; ++v)
+      for (int u = 0; u < im.width; ++u) m.pixels[static_cast<size_t>(v * im.width + u)] = im.foreground(u, v) ? 255 : 0;
+    masks.frames.push_back(std::move(m));
+  }
+  const std::vector<double> widths = silhouette_leg_widths(masks);
+  ASSERT_EQ(static_cast<int>(widths.size()), s.obs.num_frames());
+  const std::vector<double> from_masks = legs_together_frames(widths, period);
+  const std::vector<double> from_ankles = legs_together_frames(s.obs, period);
+  ASSERT_GE(from_masks.size(), 2u);
+  ASSERT_EQ(from_masks.size(), from_ankles.size()) << "one detection per crossing from either cue";
+  for (size_t i = 0; i < from_masks.size(); ++i)
+    EXPECT_NEAR(from_masks[i], from_ankles[i], 0.06 * period) << "crossing " << i << ": mask width vs ankle distance";
+  PhaseInitOptions o;
+  o.method = PhaseInitMethod::KeyPostures;
+  o.leg_spread = widths;
+  EXPECT_EQ(phase_candidates(model, s.obs, o).size(), 2u) << "both left/right assignments";
+  o.leg_spread.pop_back();
+  EXPECT_THROW(phase_candidates(model, s.obs, o), InvalidArgument) << "one value per frame";
+  // An empty mask is unknown, not zero.
+  masks.frames[3].pixels.assign(masks.frames[3].pixels.size(), 0);
+  EXPECT_TRUE(std::isnan(silhouette_leg_widths(masks)[3]));
 }
 
 // ---- tracking ------------------------------------------------------------------------------

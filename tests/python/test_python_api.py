@@ -277,3 +277,42 @@ def test_several_calibrated_views_give_the_cli_numbers(cmu07, run_cli, tmp_path)
     cli = pt.load_motion(str(bvh)).joint_positions()
     ours = res.motion.joint_positions()
     assert np.nanmax(np.abs(cli - ours)) < 0.5, "the same motion as the CLI's (to the BVH's text precision)"
+
+
+def test_stereo_cue_gives_the_cli_numbers(learned, cmu07, run_cli, tmp_path):
+    """pt.track(prior, obs, stereo=...) is `track --cues joints,stereo --stereo CLOUDS`, on clouds
+    that `priortrack stereo` made from a rendered rectified pair; StereoClouds round-trips NumPy."""
+    prior, _, _, folder = learned
+    model = folder / "stereo.model"
+    prior.save(str(model))
+    walk = tmp_path / "walk"
+    run_cli("render", "--mocap", str(cmu07 / "07_11.amc") + ":0:60", "--subsample", 4, "--auto-camera",
+            "--stereo-baseline", 500, "--joints", "thesis9", "--noise-px", 1, "--seed", 1, "--out", walk)
+    clouds_path = tmp_path / "clouds.ply"
+    run_cli("stereo", "--video", walk / "left.mp4", "--video", walk / "right.mp4", "--obs", walk / "left.obs.json",
+            "--obs", walk / "right.obs.json", "--out", clouds_path)
+    clouds = pt.read_stereo_clouds(str(clouds_path))
+    obs = pt.read_observations(str(walk / "left.obs.json"))
+    assert clouds.frames == obs.frames == 15
+    assert clouds.points(0).shape[1] == 3 and clouds.points(0).shape[0] > 50, "SGBM finds the body"
+    bvh, report = tmp_path / "cli.bvh", tmp_path / "report.json"
+    run_cli("track", "--prior", model, "--obs", walk / "left.obs.json", "--cues", "joints,stereo", "--stereo", clouds_path,
+            "--sigma-e", SIGMA_E, "--out", bvh, "--report", report, "--no-view", "--quiet")
+    cli_report = json.loads(report.read_text())
+    assert cli_report["cost_terms_per_frame"]["stereo"] > 0, "the stereo term took part"
+    res = pt.track(pt.load_prior(str(model)), obs, stereo=clouds, sigma_e=SIGMA_E)
+    assert res.report["cost_terms_per_frame"]["stereo"] > 0
+    assert max(res.report["per_frame"]["stereo_points"]) > 0
+    diff = np.nanmax(np.abs(res.motion.joint_positions() - pt.load_motion(str(bvh)).joint_positions()))
+    assert diff < 0.5, f"the CLI's motion to its text precision, {diff} mm"
+    again = pt.StereoClouds([clouds.points(f) for f in range(clouds.frames)])
+    assert again.frames == clouds.frames and np.array_equal(again.points(3), clouds.points(3))
+    with pytest.raises(ValueError, match=r"\(points, 3\)"):
+        pt.StereoClouds([np.zeros((4, 2))])
+    with pytest.raises(ValueError, match="non-finite"):
+        pt.StereoClouds([np.full((1, 3), np.nan)])
+    with pytest.raises(pt.ParseError, match="bad.ply"):
+        (tmp_path / "bad.ply").write_text("ply\nformat binary_little_endian 1.0\nend_header\n")
+        pt.read_stereo_clouds(str(tmp_path / "bad.ply"))
+    with pytest.raises(ValueError, match="frames"):
+        pt.track(prior, obs, stereo=pt.StereoClouds([clouds.points(0)]))

@@ -61,6 +61,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,7 @@
 #include "priortrack/pca/motion_pca.h"
 #include "priortrack/pca/phase_init.h"
 #include "priortrack/track/observations.h"
+#include "priortrack/track/stereo_clouds.h"
 #include "priortrack/track/tracker.h"
 
 namespace priortrack::pca {
@@ -91,6 +93,12 @@ struct PcaTrackerOptions {
   std::optional<Eigen::VectorXd> initial_coefficients;  ///< default 0: the mean motion
   bool fix_coefficients = false;               ///< x held at its initial value (ch. 4.4.3 step 1)
   int yaw_candidates = 8;
+  // The stereo term (only when clouds are given; as TrackerOptions's, track/tracker.h).
+  double stereo_weight = 100.0;
+  double stereo_sigma = 0.5;
+  int stereo_points = 300;
+  double stereo_gate_mm = 1200.0;
+  unsigned stereo_seed = 1;
 
   bool IsValid(std::string* error) const;
 };
@@ -101,6 +109,7 @@ struct PcaFrameReport {
   double cost = 0;             ///< final F_t of that window
   double reprojection_px = 0;  ///< mean image distance of the frame's observed joints
   int observed = 0;
+  int stereo_points = 0;       ///< cloud points in the term of this frame
   bool failed = false;         ///< the solve failed or went non-finite: the prediction was kept
   std::string message;
 };
@@ -128,6 +137,15 @@ using PcaTrackProgress = std::function<void(int frame, int frames, const PcaFram
 /// observation without frames, or a skeleton that shares no keypoint with the observations.
 PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& observations,
                          const PcaTrackerOptions& options, const PcaTrackProgress& progress = {});
+
+/// With 3D clouds (thesis ch. 4.4.2: the PCA motion model fitted to stereo data): the stereo
+/// term O^stereo (eq. 4.14, src/track/stereo_cost.h) of each frame's gated cloud points joins
+/// the window energy, through psi(mu; x) like the joints. `stereo`: any number of sources, each
+/// one cloud per observation frame (check_stereo_clouds). Frames without joints are tracked
+/// from the clouds (the initialisation still needs the first frames' joints).
+PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& observations,
+                         std::span<const StereoSequence> stereo, const PcaTrackerOptions& options,
+                         const PcaTrackProgress& progress = {});
 
 struct SequenceFit {
   Eigen::VectorXd coefficients;   ///< the one x of the whole sequence

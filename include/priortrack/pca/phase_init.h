@@ -16,7 +16,8 @@
 //   are the legs-together frames. They get the model's own legs-together phases alternately
 //   (MotionPca::legs_together_phases(), ~0.3 / ~0.8 for the CMU walks, 0.25 / 0.75 when
 //   unknown): which of the two comes first is ambiguous in the image, so both assignments are
-//   candidates. Between key frames mu_t is a natural cubic spline of the key phases over the
+//   candidates. With PhaseInitOptions::leg_spread (e.g. the silhouettes' leg width, which is
+//   what the thesis measured) that signal replaces the ankle distance. Between key frames mu_t is a natural cubic spline of the key phases over the
 //   frame index; before the first and after the last key frame it continues linearly with the
 //   slope of the neighbouring interval. Fewer than two key frames fall back to Linear.
 #pragma once
@@ -40,6 +41,10 @@ struct PhaseInitOptions {
   double end_phase = std::numeric_limits<double>::quiet_NaN();
   double frames_per_cycle = 0;  ///< P; 0 = model mean duration x observation fps
   int start_candidates = 8;
+  /// KeyPostures: the legs' spread per observation frame from another source (px; NaN =
+  /// unknown), e.g. the silhouettes' leg width (track/silhouettes.h silhouette_leg_widths, the
+  /// thesis's own cue); empty: the ankles' image distance. Must have one value per frame.
+  std::vector<double> leg_spread;
 
   bool IsValid(std::string* error) const;
 };
@@ -55,6 +60,8 @@ std::vector<double> spline_phases(const std::vector<double>& key_frames, const s
 /// locally minimal (see header). `frames_per_cycle` sets the smoothing and spacing. Empty when
 /// the observation lacks either ankle.
 std::vector<double> legs_together_frames(const ObservationSequence& observations, double frames_per_cycle);
+/// The same from any per-frame spread signal (NaN = unknown, filled linearly from the neighbours).
+std::vector<double> legs_together_frames(const std::vector<double>& spread, double frames_per_cycle);
 
 /// Candidate initial phase sequences (each of observations.num_frames() values).
 std::vector<std::vector<double>> phase_candidates(const MotionPca& model, const ObservationSequence& observations,

@@ -46,6 +46,12 @@ SilhouetteSequence read_silhouette_folder(const std::filesystem::path& folder);
 /// Writes the mask as an 8-bit grey PNG (255 = foreground). Throws IoError on failure.
 void write_silhouette_mask(const std::filesystem::path& path, const SilhouetteMask& mask);
 
+/// Per mask, the width (px) of its lowest `fraction` of rows (of the mask's bounding box): the
+/// spread of the legs of a walker seen from the side (thesis ch. 4.3.4.1, fig. 4.14: "times at
+/// which the mask width was minimal were taken to be the times at which the legs were
+/// together"). NaN for an empty mask. fraction in (0, 1].
+std::vector<double> silhouette_leg_widths(const SilhouetteSequence& silhouettes, double fraction = 0.3);
+
 /// Checks `silhouettes` against the view it belongs to: one mask per observation frame and the
 /// camera's image size. Throws InvalidArgument naming the folder / the mask's file and the view.
 void check_silhouettes(const SilhouetteSequence& silhouettes, const ObservationSequence& view);

@@ -14,6 +14,7 @@
 //       + [gp]  sum_j L(x_j, y_j)                                             (5.11, 6.24-6.25)
 //       + [gpdm] lambda E_dyn(x_t..x_t+tau | x_t-1)                            (6.14-6.17)
 //       + [silhouettes] sum_j sum_views w_s / N sum_i rho_C(e_ji / sigma_s) / 2    (O^fg/bg, 4.3.2)
+//       + [stereo] sum_j w_3 / N sum_i rho_C(((h^b(p_ji) - C) / C) / sigma_3) / 2       (O^stereo, 4.14-4.15)
 //
 // The foreground/background term (when silhouettes are given, track(prior, views, silhouettes,
 // ...)): per tracked frame and view, silhouette_samples foreground pixels of the mask and
@@ -23,6 +24,14 @@
 // background pixel's ray goes into the body; rho_C the Cauchy loss (scale 1, in units of
 // sigma_s). The body is default_body_volume of the tracked skeleton (rescaled by the estimated
 // proportions in the final pass). src/track/silhouette_cost.h has the details.
+//
+// The stereo term (when 3D clouds are given, ImageCues::stereo, track/stereo_clouds.h): per
+// tracked frame, up to stereo_points points of the frame's clouds (all rigs pooled, drawn in a
+// fixed-seed order) that lie within stereo_gate_mm of the frame's predicted root position; each
+// point's residual is the field of the body part it is attached to minus the level (eq. 4.14),
+// relative to the level; far points cost a constant and pull nothing (outliers), rho_C damps the
+// rest. src/track/stereo_cost.h has the details. Frames without 2D joints are tracked from the
+// image terms and the prior alone (the first window needs joints for the initialisation).
 //
 // with c_jk the observation confidence, rho a robust loss (identity by default), lambda = 0.5
 // (ch. 6.2). Least squares (Ceres Levenberg–Marquardt, analytic Jacobians): the non-square
@@ -68,6 +77,7 @@
 #include "priortrack/motion/motion.h"
 #include "priortrack/track/observations.h"
 #include "priortrack/track/silhouettes.h"
+#include "priortrack/track/stereo_clouds.h"
 #include "priortrack/track/tracking_prior.h"
 
 namespace priortrack {
@@ -140,6 +150,14 @@ struct TrackerOptions {
   int silhouette_samples = 150;               ///< foreground pixels per frame and view
   int silhouette_background_samples = 100;    ///< background pixels per frame and view
   unsigned silhouette_seed = 1;               ///< of the pixel samples
+  // ---- the stereo term (only when stereo clouds are given) ----
+  /// w_3: weight of the term per frame (all rigs together; a frame whose every point is one
+  /// sigma_3 off costs about 0.35 w_3). Default measured in docs/results/stereo.md.
+  double stereo_weight = 100.0;
+  double stereo_sigma = 0.5;       ///< sigma_3, in units of the level C ((h - C) / C)
+  int stereo_points = 300;         ///< points per frame (>= 0)
+  double stereo_gate_mm = 1200.0;  ///< points farther than this from the predicted root are left out (> 0)
+  unsigned stereo_seed = 1;        ///< of the point order
   bool IsValid(std::string* error) const;
 };
 
@@ -152,10 +170,12 @@ struct FrameReport {
   bool tracked = true;         ///< false: interpolated between tracked frames
   bool failed = false;         ///< a solve failed or gave a non-finite state (prediction kept)
   std::string message;
-  /// F_t split by term (they sum to `cost`): the 2D joints, the silhouettes, and the rest
+  /// F_t split by term (they sum to `cost`): the 2D joints, the silhouettes, the stereo clouds, and the rest
   /// (smoothness, pose prior, dynamics).
   double joint_cost = 0.0;
   double silhouette_cost = 0.0;
+  double stereo_cost = 0.0;
+  int stereo_points = 0;       ///< cloud points in the term of this frame
   double prior_cost = 0.0;
 };
 
@@ -203,6 +223,17 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
 TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views,
                   std::span<const SilhouetteSequence> silhouettes, const TrackerOptions& options,
                   const TrackProgress& progress = {});
+
+/// The image terms besides the 2D joints.
+struct ImageCues {
+  /// Empty, or one sequence per view in the views' order (as above).
+  std::span<const SilhouetteSequence> silhouettes;
+  /// 3D clouds in the views' world frame, any number of sources (rigs); each one cloud per
+  /// observation frame (check_stereo_clouds; InvalidArgument naming the file otherwise).
+  std::span<const StereoSequence> stereo;
+};
+TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
+                  const TrackerOptions& options, const TrackProgress& progress = {});
 
 /// REPORT.json: fps, seconds, frames, failed_frames, iterations per frame, time per frame,
 /// cost per frame (and per-frame arrays).

@@ -1,0 +1,49 @@
+// src/track/volume_cost_common.h — what the tracker's image terms on the body volume share
+// (the silhouette term, silhouette_cost.h, and the stereo term, stereo_cost.h): the robust
+// residual psi and the chain from a VolumeGradient (d e / d world twist of each joint frame) to
+// the frame's parameters (z, phi, pose).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <vector>
+
+#include "priortrack/body/volume.h"
+#include "tracker_costs.h"
+
+namespace priortrack::detail {
+
+/// The joints that carry a metaball of `volume`, sorted (what a volume cost's FrameKinematics evaluates).
+std::vector<int> volume_joints(const BodyVolume& volume);
+
+/// psi(s) = c sqrt(ln(1 + s^2 / c^2)) with the sign of s (so psi^2 = the Cauchy rho), and
+/// d psi / d s in *d.
+inline double cauchy_psi(double s, double c, double* d) {
+  const double q = s / c;
+  if (std::abs(q) < 1e-6) {
+    *d = 1.0;
+    return s;
+  }
+  const double psi = std::copysign(c * std::sqrt(std::log1p(q * q)), s);
+  *d = s / ((1.0 + q * q) * psi);
+  return psi;
+}
+
+/// row += f * d e / d (z, phi, pose) for a gradient of e computed on the volume posed with the
+/// frames of `ws`; `twists` from FrameKinematics::joint_twists. For a twist column (g_w, g_v)
+/// (points move by omega x x + v) and a frame moving with angular velocity omega and origin
+/// velocity v_j: d e = (g_w - p_j x g_v) . omega + g_v . v_j.
+inline void add_volume_row(const VolumeGradient& gradient, const FkWorkspace& ws, const Eigen::MatrixXd& twists,
+                           double f, Eigen::RowVectorXd* row) {
+  if (f == 0.0) return;
+  for (int j : ws.evaluated) {
+    const auto g = gradient.twist.col(j);
+    if (g.isZero(0.0)) continue;
+    const Eigen::Vector3d gw = g.head<3>(), gv = g.tail<3>();
+    const Eigen::Vector3d& pj = ws.world_p_joint[static_cast<size_t>(j)];
+    const Eigen::Vector3d cw = gw - pj.cross(gv);
+    row->noalias() += f * (cw.transpose() * twists.middleRows(6 * j, 3) + gv.transpose() * twists.middleRows(6 * j + 3, 3));
+  }
+}
+
+}  // namespace priortrack::detail
