@@ -46,7 +46,10 @@ long padded(long size) { return (size + 7) / 8 * 8; }
 bool cholesky_with_jitter(const MapM& K, MapM& L, double* jitter_out) {
   const long n = K.rows();
   if (n == 0) return true;
-  if (!K.allFinite()) return false;
+  // Only the lower triangle is read (and filled by the callers): the strict upper triangle is
+  // uninitialised workspace, whose bits may spell NaN.
+  for (long j = 0; j < n; ++j)
+    if (!K.col(j).tail(n - j).allFinite()) return false;
   const double mean_diag = std::max(K.diagonal().mean(), 1e-300);
   double jitter = 0.0;
   for (int attempt = 0; attempt < 7; ++attempt) {
