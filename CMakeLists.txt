@@ -97,6 +97,8 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCH
   set_source_files_properties(src/gp/dense_core.cpp PROPERTIES COMPILE_DEFINITIONS PRIORTRACK_GP_DISPATCH_X86=1)
 endif()
 
+# track: pyramidal Lucas-Kanade (video) for the correspondences of the flow term (src/track/flow_matching.h).
+target_link_libraries(priortrack_track PRIVATE opencv_video)
 # render: the synthetic videos of the volumetric body (videoio for the mp4 writer).
 if(TARGET priortrack_render)
   target_link_libraries(priortrack_render PRIVATE opencv_videoio)

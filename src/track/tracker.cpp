@@ -18,6 +18,8 @@
 #include "tracker_costs.h"
 #include "silhouette_cost.h"
 #include "stereo_cost.h"
+#include "flow_cost.h"
+#include "flow_matching.h"
 #include <random>
 #include "tracker_state.h"
 #include "views.h"
@@ -55,6 +57,12 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(stereo_sigma > 0) || !std::isfinite(stereo_sigma)) return fail("stereo_sigma must be positive");
   if (stereo_points < 0) return fail("stereo_points must be >= 0");
   if (!(stereo_gate_mm > 0)) return fail("stereo_gate_mm must be positive");
+  if (!(flow_weight >= 0) || !std::isfinite(flow_weight)) return fail("flow_weight must be >= 0");
+  if (!(flow_sigma_px > 0) || !std::isfinite(flow_sigma_px)) return fail("flow_sigma_px must be positive");
+  if (flow_points < 0) return fail("flow_points must be >= 0");
+  if (flow_window_px < 3 || flow_window_px % 2 == 0) return fail("flow_window_px must be odd and >= 3");
+  if (flow_levels < 1 || flow_levels > 8) return fail("flow_levels must be 1..8");
+  if (!(flow_max_forward_backward_px > 0)) return fail("flow_max_forward_backward_px must be positive");
   return true;
 }
 
@@ -86,6 +94,7 @@ class Engine {
         views_(views),
         silhouettes_(cues.silhouettes),
         stereo_(cues.stereo),
+        frames_(cues.frames),
         obs_(views.front()),
         opt_(options),
         mean_pose_(options.mode == TrackMode::MeanPose),
@@ -102,6 +111,7 @@ class Engine {
     vars_.resize(tracked_.size());
     prepare_silhouettes();
     prepare_stereo();
+    prepare_flow();
     for (auto& v : vars_) {
       v.y = Eigen::VectorXd::Zero(D_);
       v.x = Eigen::VectorXd::Zero(d_);
@@ -630,8 +640,10 @@ class Engine {
       if (!mean_pose_) problem.AddParameterBlock(v.y.data(), D_);
       if (d_ > 0) problem.AddParameterBlock(v.x.data(), d_);
     }
-    std::vector<ceres::ResidualBlockId> joint_blocks, silhouette_blocks, stereo_blocks;
-    int stereo_points_s = 0;
+    std::vector<ceres::ResidualBlockId> joint_blocks, silhouette_blocks, stereo_blocks, flow_blocks;
+    int stereo_points_s = 0, flow_points_s = 0;
+    // The correspondences into frame s (frame s - 1 is final now: it is fixed in this window).
+    if (!flow_.empty() && s >= 1) match_flow(s);
     for (int j = s; j < end; ++j) {
       FrameVars& v = vars_[static_cast<size_t>(j)];
       const FrameObservations& fo = obs_of(j);
@@ -647,6 +659,20 @@ class Engine {
           so.sigma = opt_.stereo_sigma;
           auto* cost = new detail::StereoCost(kinematics.back().get(), &volume_, std::move(pts), so);
           stereo_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
+        }
+      }
+      if (j == s && !flow_.empty()) {
+        detail::FlowCostOptions fo;
+        fo.weight = opt_.flow_weight;
+        fo.sigma_px = opt_.flow_sigma_px;
+        for (size_t view = 0; view < flow_[static_cast<size_t>(j)].size(); ++view) {
+          std::vector<detail::FlowPoint>& points = flow_[static_cast<size_t>(j)][view];
+          if (points.empty()) continue;
+          flow_points_s += static_cast<int>(points.size());
+          image_evidence = true;
+          kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, volume_joints_, &v.Q));
+          auto* cost = new detail::FlowCost(kinematics.back().get(), &views_[view].camera, points, fo);
+          flow_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
         }
       }
       if (has_silhouettes(j)) {
@@ -799,12 +825,15 @@ class Engine {
       }
       return sum;
     };
+    rep->flow_points = flow_points_s;
     if (!failed) {
       rep->joint_cost = block_sum(joint_blocks);
       rep->silhouette_cost = block_sum(silhouette_blocks);
       rep->stereo_cost = block_sum(stereo_blocks);
       rep->stereo_points = stereo_points_s;
-      rep->prior_cost = std::max(0.0, final_cost - rep->joint_cost - rep->silhouette_cost - rep->stereo_cost);
+      rep->flow_cost = block_sum(flow_blocks);
+      rep->prior_cost =
+          std::max(0.0, final_cost - rep->joint_cost - rep->silhouette_cost - rep->stereo_cost - rep->flow_cost);
     }
   }
 
@@ -944,6 +973,41 @@ class Engine {
     return detail::gated_stereo_points(stereo_order_[static_cast<size_t>(s)], root, opt_.stereo_gate_mm, opt_.stereo_points);
   }
 
+  // ---- the correspondence term --------------------------------------------------------------
+  /// Sets up the per-frame correspondences when some view has frames and the term is on.
+  void prepare_flow() {
+    bool any = false;
+    for (const GreyFrames& g : frames_) any = any || g.num_frames() > 0;
+    if (!any || !(opt_.flow_weight > 0) || opt_.flow_points == 0) return;
+    prepare_volume();
+    flow_.assign(tracked_.size(), std::vector<std::vector<detail::FlowPoint>>(frames_.size()));
+    flow_matched_.assign(tracked_.size(), 0);
+  }
+  /// The correspondences from tracked frame s - 1 (at its final estimate) into s, once per pair.
+  void match_flow(int s) {
+    if (flow_matched_[static_cast<size_t>(s)]) return;
+    flow_matched_[static_cast<size_t>(s)] = 1;
+    FrameVars& prev = vars_[static_cast<size_t>(s - 1)];
+    detail::FrameKinematics kin(body_, volume_joints_, &prev.Q);
+    if (!kin.update(prev.z, prev.phi, mean_pose_ ? prev.x.data() : prev.y.data(), false)) return;
+    std::vector<Eigen::Isometry3d> frames;
+    kin.world_frames(&frames);
+    const PosedVolume posed = pose_volume(volume_, frames);
+    detail::FlowMatchOptions mo;
+    mo.max_points = opt_.flow_points;
+    mo.lk_window_px = opt_.flow_window_px;
+    mo.lk_levels = opt_.flow_levels;
+    mo.max_forward_backward_px = opt_.flow_max_forward_backward_px;
+    const size_t a = static_cast<size_t>(tracked_[static_cast<size_t>(s - 1)]);
+    const size_t b = static_cast<size_t>(tracked_[static_cast<size_t>(s)]);
+    for (size_t view = 0; view < frames_.size(); ++view) {
+      const GreyFrames& g = frames_[view];
+      if (g.num_frames() == 0) continue;
+      flow_[static_cast<size_t>(s)][view] =
+          detail::match_flow_points(posed, views_[view].camera, g.frames[a], g.frames[b], mo).points;
+    }
+  }
+
   bool has_silhouettes(int s) const {
     if (samples_.empty()) return false;
     for (const PixelSamples& p : samples_[static_cast<size_t>(s)])
@@ -956,6 +1020,9 @@ class Engine {
   std::span<const SilhouetteSequence> silhouettes_;
   std::span<const StereoSequence> stereo_;
   std::vector<std::vector<Eigen::Vector3d>> stereo_order_;  ///< per tracked frame (empty: no stereo term)
+  std::span<const GreyFrames> frames_;
+  std::vector<std::vector<std::vector<detail::FlowPoint>>> flow_;  ///< per tracked frame, per view (empty: no flow term)
+  std::vector<char> flow_matched_;  ///< per tracked frame: its correspondences were made
   BodyVolume volume_;
   std::vector<int> volume_joints_;
   std::vector<std::vector<PixelSamples>> samples_;  ///< per tracked frame, per view
@@ -1011,6 +1078,13 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
       if (silhouettes[i].num_frames() > 0) check_silhouettes(silhouettes[i], views[i]);
   }
   for (const StereoSequence& c : cues.stereo) check_stereo_clouds(c, views.front());
+  if (!cues.frames.empty()) {
+    if (cues.frames.size() != views.size())
+      throw InvalidArgument("track: expected one video (grey frame sequence) per view (" + std::to_string(views.size()) +
+                            "), found " + std::to_string(cues.frames.size()));
+    for (size_t i = 0; i < views.size(); ++i)
+      if (cues.frames[i].num_frames() > 0) check_grey_frames(cues.frames[i], views[i]);
+  }
   const bool auto_sigma = options.sigma_e == 0.0;
   const bool style = options.estimate_style && prior.pose && options.mode == TrackMode::Full;
   auto clamp_sigma = [&](double s) { return std::clamp(s, options.sigma_e_min, options.sigma_e_max); };
@@ -1155,23 +1229,28 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["cost_per_frame"] = tracked ? cost / tracked : 0.0;
   j["failed_frames"] = r.failed_frames;
   j["failed_frame_indices"] = failed;
-  std::vector<double> per_joint, per_sil, per_stereo, per_prior;
-  std::vector<int> per_stereo_points;
-  double sil_total = 0, joint_total = 0, stereo_total = 0;
+  std::vector<double> per_joint, per_sil, per_stereo, per_flow, per_prior;
+  std::vector<int> per_stereo_points, per_flow_points;
+  double sil_total = 0, joint_total = 0, stereo_total = 0, flow_total = 0;
   for (const FrameReport& fr : r.frames) {
     per_joint.push_back(fr.joint_cost);
     per_sil.push_back(fr.silhouette_cost);
     per_stereo.push_back(fr.stereo_cost);
     per_stereo_points.push_back(fr.stereo_points);
+    per_flow.push_back(fr.flow_cost);
+    per_flow_points.push_back(fr.flow_points);
+    if (fr.tracked) flow_total += fr.flow_cost;
     per_prior.push_back(fr.prior_cost);
     if (fr.tracked) sil_total += fr.silhouette_cost, joint_total += fr.joint_cost, stereo_total += fr.stereo_cost;
   }
   j["cost_terms_per_frame"] = {{"joints", tracked ? joint_total / tracked : 0.0},
                                {"silhouette", tracked ? sil_total / tracked : 0.0},
-                               {"stereo", tracked ? stereo_total / tracked : 0.0}};
+                               {"stereo", tracked ? stereo_total / tracked : 0.0},
+                               {"flow", tracked ? flow_total / tracked : 0.0}};
   j["per_frame"] = {{"cost", per_cost},         {"seconds", per_time},         {"reprojection_px", per_reproj},
                     {"iterations", per_iter},   {"joint_cost", per_joint},     {"silhouette_cost", per_sil},
                     {"stereo_cost", per_stereo},     {"stereo_points", per_stereo_points},
+                    {"flow_cost", per_flow},         {"flow_points", per_flow_points},
                     {"prior_cost", per_prior}};
   return j.dump(2);
 }

@@ -15,6 +15,7 @@
 //       + [gpdm] lambda E_dyn(x_t..x_t+tau | x_t-1)                            (6.14-6.17)
 //       + [silhouettes] sum_j sum_views w_s / N sum_i rho_C(e_ji / sigma_s) / 2    (O^fg/bg, 4.3.2)
 //       + [stereo] sum_j w_3 / N sum_i rho_C(((h^b(p_ji) - C) / C) / sigma_3) / 2       (O^stereo, 4.14-4.15)
+//       + [flow] sum_j sum_views w_c / N sum_i rho_C(|P(world_T_joint_j x_i) - m_ji| / sigma_c) / 2  (O^corr, 4.3.3)
 //
 // The foreground/background term (when silhouettes are given, track(prior, views, silhouettes,
 // ...)): per tracked frame and view, silhouette_samples foreground pixels of the mask and
@@ -32,6 +33,17 @@
 // relative to the level; far points cost a constant and pull nothing (outliers), rho_C damps the
 // rest. src/track/stereo_cost.h has the details. Frames without 2D joints are tracked from the
 // image terms and the prior alone (the first window needs joints for the initialisation).
+//
+// The correspondence (optical-flow) term (when video frames are given, ImageCues::frames,
+// track/frames.h): when the window that starts at tracked frame j is solved, frame j-1's estimate
+// is final; the body at that estimate is projected into each view, up to flow_points textured
+// pixels inside one body part are followed from frame j-1's image into frame j's by pyramidal
+// Lucas-Kanade with a forward-backward check (points that fail it are dropped), back-projected
+// through the body's depth image to surface points x_i fixed in their metaball joint's frame,
+// and frame j pays the distance (px) between their reprojection and where LK found them, rho_C
+// in units of sigma_c. The matches are made once per frame pair and enter frame j's last solve
+// (the window starting at j), so the term never pulls on frame j-1, which is fixed.
+// src/track/flow_cost.h and src/track/flow_matching.h have the details.
 //
 // with c_jk the observation confidence, rho a robust loss (identity by default), lambda = 0.5
 // (ch. 6.2). Least squares (Ceres Levenberg–Marquardt, analytic Jacobians): the non-square
@@ -75,6 +87,7 @@
 
 #include "priortrack/body/proportions.h"
 #include "priortrack/motion/motion.h"
+#include "priortrack/track/frames.h"
 #include "priortrack/track/observations.h"
 #include "priortrack/track/silhouettes.h"
 #include "priortrack/track/stereo_clouds.h"
@@ -158,6 +171,21 @@ struct TrackerOptions {
   int stereo_points = 300;         ///< points per frame (>= 0)
   double stereo_gate_mm = 1200.0;  ///< points farther than this from the predicted root are left out (> 0)
   unsigned stereo_seed = 1;        ///< of the point order
+  // ---- the correspondence (optical-flow) term (only when video frames are given) ----
+  /// w_c: weight of the term per frame and view (a frame whose every point is one sigma_c off
+  /// costs about 0.35 w_c: rho_C(1) / 2). Default 100, measured on the rendered held-out walk of
+  /// docs/results/cues.md (6 points, B-GPDM, the user's defaults: 3D error 45.6 mm with the joints
+  /// only; 30: 40.2 mm, 100: 38.1 mm, 300: 52.1 mm, the flow then overrides the joints).
+  double flow_weight = 100.0;
+  /// sigma_c, px: LK's own error on a textured body is far below 1 px (tests/track/test_flow_cost.cpp);
+  /// 2 px leaves room for the body model's error (ellipsoids, not the person's surface).
+  double flow_sigma_px = 2.0;
+  /// Corners followed per frame and view (>= 0; 0 switches the term off). At most: the corners must
+  /// be 3 px apart inside one body part (the rendered walk's small body gives about 30).
+  int flow_points = 100;
+  int flow_window_px = 11;          ///< Lucas-Kanade window, px (odd, >= 3)
+  int flow_levels = 3;              ///< Lucas-Kanade pyramid levels (>= 1)
+  double flow_max_forward_backward_px = 1.0;  ///< a point whose frame t -> t+1 -> t round trip misses by more is dropped
   bool IsValid(std::string* error) const;
 };
 
@@ -170,12 +198,14 @@ struct FrameReport {
   bool tracked = true;         ///< false: interpolated between tracked frames
   bool failed = false;         ///< a solve failed or gave a non-finite state (prediction kept)
   std::string message;
-  /// F_t split by term (they sum to `cost`): the 2D joints, the silhouettes, the stereo clouds, and the rest
+  /// F_t split by term (they sum to `cost`): the 2D joints, the silhouettes, the stereo clouds, the flow, and the rest
   /// (smoothness, pose prior, dynamics).
   double joint_cost = 0.0;
   double silhouette_cost = 0.0;
   double stereo_cost = 0.0;
   int stereo_points = 0;       ///< cloud points in the term of this frame
+  double flow_cost = 0.0;
+  int flow_points = 0;         ///< correspondences in the term of this frame (all views)
   double prior_cost = 0.0;
 };
 
@@ -231,6 +261,11 @@ struct ImageCues {
   /// 3D clouds in the views' world frame, any number of sources (rigs); each one cloud per
   /// observation frame (check_stereo_clouds; InvalidArgument naming the file otherwise).
   std::span<const StereoSequence> stereo;
+  /// Grey video frames for the correspondence term: empty, or one sequence per view in the
+  /// views' order (a sequence with no frame leaves that view out); frame f is observation frame
+  /// f (check_grey_frames: the camera's size, at least one frame per observation frame;
+  /// InvalidArgument naming the video otherwise).
+  std::span<const GreyFrames> frames;
 };
 TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
                   const TrackerOptions& options, const TrackProgress& progress = {});

@@ -1,0 +1,53 @@
+// src/track/flow_matching.h — the correspondences of the flow term (thesis ch. 4.3.3; the cost is
+// src/track/flow_cost.h): model points of frame t matched into frame t+1.
+//
+//   1. project the body as posed in frame t (project_volume: per pixel the nearest metaball and
+//      its depth);
+//   2. take up to max_points pixels with texture (OpenCV goodFeaturesToTrack, Shi-Tomasi corners
+//      at least min_distance_px apart) among the pixels inside one body part (the pixel and its
+//      4 neighbours show the same part: no silhouette or occlusion edge, where the depth is
+//      ambiguous and the flow mixes two surfaces);
+//   3. follow them into frame t+1 with pyramidal Lucas-Kanade (cv::calcOpticalFlowPyrLK,
+//      window lk_window_px, lk_levels levels) and back into frame t; a point whose round trip
+//      misses its start by more than max_forward_backward_px, or that LK loses or leaves the
+//      image, is dropped;
+//   4. back-project each kept pixel centre through the depth image to the body surface and
+//      express it in the frame of its metaball's joint.
+// Deterministic (no random sampling). Pixel centres: OpenCV's pixel (u, v) is the camera's
+// (u + 0.5, v + 0.5) (body/camera.h, VolumeImage), which is how the measurements are returned.
+//
+// Why LK in the track area (src/track links OpenCV's video module) rather than a matcher callback
+// from the video area: the tracker, the benchmarks and the tests all need the same matcher, and
+// it works on GreyImage values (track/frames.h), not on a video; the video area only decodes.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "flow_cost.h"
+#include "priortrack/body/volume.h"
+#include "priortrack/track/frames.h"
+
+namespace priortrack::detail {
+
+struct FlowMatchOptions {
+  int max_points = 100;                  ///< corners sampled per frame and view
+  double min_distance_px = 3.0;          ///< between sampled corners
+  double corner_quality = 0.01;          ///< goodFeaturesToTrack quality level (of the best corner)
+  int lk_window_px = 11;                 ///< LK search window (odd)
+  int lk_levels = 3;                     ///< pyramid levels (1 = no pyramid)
+  double max_forward_backward_px = 1.0;  ///< round-trip error that drops a point
+};
+
+struct FlowMatches {
+  std::vector<FlowPoint> points;          ///< kept correspondences (measurement in frame t+1)
+  std::vector<Eigen::Vector2d> from_px;   ///< their pixel centres in frame t (camera coordinates)
+  int sampled = 0;                        ///< corners found in frame t before the check
+};
+
+/// `posed`: the body of frame t (its world_T_joint frames); `from`, `to`: frames t and t+1 of the
+/// view seen by `camera` (their size must be the camera's; InternalError otherwise).
+FlowMatches match_flow_points(const PosedVolume& posed, const PinholeCamera& camera, const GreyImage& from,
+                              const GreyImage& to, const FlowMatchOptions& options);
+
+}  // namespace priortrack::detail
