@@ -7,6 +7,7 @@
 #   docs/results/pca.md         (issue 5: PCA motion models)
 #   docs/results/multiview.md   (issue 11: several calibrated cameras, triangulation, on the real 4-view capture)
 #   docs/results/cues.md        (issue 11: image cues, Fig. 4.19 as a measurement: joints vs joints + silhouette)
+#   docs/results/stereo.md      (issue 11: the stereo term on a rendered camera pair, GP and PCA priors)
 # Usage: bash scripts/results.sh [--quick]   (--quick: tracking headline figures only)
 # Takes roughly half an hour on a 2-core machine; needs the bundled data (PRIORTRACK_DATA).
 set -euo pipefail
@@ -31,4 +32,5 @@ bash scripts/fuzz.sh || echo "results: fuzz.sh reports crashes: see docs/results
 /usr/bin/python3 scripts/video/results_rendered.py --build build  # issue 10: a rendered video, pixels to BVH
 /usr/bin/python3 scripts/track/results_multiview.py --build build  # issue 11
 python3 scripts/track/results_cues.py --build build  # issue 11: image cues (Fig. 4.19)
+python3 scripts/track/results_stereo.py --build build  # issue 11: stereo clouds (ch. 4.4)
 python3 scripts/assemble_results.py

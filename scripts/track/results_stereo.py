@@ -163,8 +163,9 @@ def main():
           f"(`--no-global-motion`, the camera 4 m away: {desc(T)}) and **through** the scene (the camera frames the "
           f"whole walk, about 10 m away: {desc(W)}). `priortrack stereo`: rectification, StereoSGBM, the left view's "
           "joints' box grown by 20% as the region. The stereo term (eq. 4.14: the field of the part a point is attached "
-          "to minus the level, Cauchy loss; 300 points per frame within 1.2 m of the predicted root) joins the 2D joints "
-          "of the left view. Priors: a B-GPDM and the PCA motion model (`learn --model pca-motion`), both from 07_01, "
+          "to minus the level, relative to the level, Cauchy loss at sigma 0.5; the field's sharpness a = 1, so a point "
+          "a few cm off a limb still pulls; 300 points per frame within 1.2 m of the predicted root) joins the 2D "
+          "joints of the left view. Priors: a B-GPDM and the PCA motion model (`learn --model pca-motion`), both from 07_01, "
           "07_02, 07_09, 07_10; the user's defaults otherwise (automatic initialisation, sigma_e and proportions). "
           f"'Stereo alone': the 2D joints of the first {INIT_FRAMES} frames only (the initialisation; the thesis places "
           "the first frame by hand), the clouds for every frame.", "",
@@ -186,12 +187,16 @@ def main():
            f"(world {rows[4]['world']:.1f}), PCA {rows[7]['mpjpe']:.1f} mm (world {rows[7]['world']:.1f}).",
            f"* The default weight (100) is checked on this sweep (30 / 100 / 300: {rows[2]['mpjpe']:.1f} / "
            f"{rows[1]['mpjpe']:.1f} / {rows[3]['mpjpe']:.1f} mm); it is the silhouette term's default, not tuned here.",
-           f"* Both views' joints (multi-view tracking): {rows[8]['mpjpe']:.1f} mm, + stereo {rows[9]['mpjpe']:.1f} mm.",
+           f"* Both views' joints (multi-view tracking): {rows[8]['mpjpe']:.1f} mm (world {rows[8]['world']:.1f}), + stereo "
+           f"{rows[9]['mpjpe']:.1f} mm (world {rows[9]['world']:.1f}). Two views pin the joints in 3D, so the clouds add "
+           "little; with two views the tracker also estimates the keypoints' offsets on the skeleton (`--keypoint-offsets "
+           "auto`), which these synthetic joints do not have.",
            f"* Walking through the scene, 10 m away (depth resolution Z^2 / (f B) per pixel of disparity is about 8x "
            f"worse than at 4 m): B-GPDM {rows[10]['mpjpe']:.1f} -> {rows[11]['mpjpe']:.1f} mm (world {rows[10]['world']:.1f} -> "
            f"{rows[11]['world']:.1f}), PCA {rows[12]['mpjpe']:.1f} -> {rows[13]['mpjpe']:.1f} mm (world "
            f"{rows[12]['world']:.1f} -> {rows[13]['world']:.1f}).",
-           "", "Stereo alone, B-GPDM, treadmill (six frames: left view's joints, truth green, result red):", "",
+           "", "Stereo alone, B-GPDM, treadmill (six frames: truth green, result red; yellow: the left view's joints, "
+           f"drawn for reference: the tracker saw them in the first {INIT_FRAMES} frames only):", "",
            "![stereo alone](../images/stereo_alone_bgpdm.png)",
            "", "## Speed", "", bench_line(os.path.join(ROOT, args.build, "bench", "bench_tracking")),
            "", "Commands:", "", "```"] + log + ["```", ""]

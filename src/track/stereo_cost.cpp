@@ -32,7 +32,12 @@ bool StereoCost::Evaluate(double const* const* parameters, double* residuals, do
     return true;
   }
   frame_->world_frames(&frames_);
-  const PosedVolume posed = pose_volume(*volume_, frames_);
+  PosedVolume posed = pose_volume(*volume_, frames_);
+  if (opt_.sharpness > 0)
+    for (PosedMetaball& m : posed.metaballs) {
+      m.sharpness = opt_.sharpness;
+      m.weight = posed.level * std::exp(opt_.sharpness);
+    }
   const auto& ws = frame_->workspace();
   const int nj = static_cast<int>(frames_.size());
   if (jacobians) frame_->joint_twists(&twists_);

@@ -8,7 +8,8 @@
 //   r_i = sqrt(w / N) psi(e_i / sigma),  psi(s) = c sqrt(ln(1 + s^2 / c^2))   (Cauchy: psi^2 = rho)
 //
 // e is 0 on the skin, about -2 a gap / r for a point `gap` mm outside a metaball of radius r and
-// sharpness a (a = 4, r = 50 mm: -0.16 per mm), and -1 far from the body, where its gradient
+// sharpness a (StereoCostOptions::sharpness; a = 1, r = 50 mm: -0.04 per mm, half the field
+// left at gap ~ 0.2 r), and -1 far from the body, where its gradient
 // vanishes: outliers (background, the other person, stereo mismatches) cost a constant and pull
 // nothing, which is why the thesis fits the field rather than distances. Points deep inside the
 // body (h >> C) are damped by the Cauchy loss. The block's cost is w / N sum rho(e / sigma) / 2:
@@ -35,6 +36,11 @@ struct StereoCostOptions {
   double weight = 1.0;        ///< w
   double sigma = 0.5;         ///< sigma, in units of the level C (see the file comment)
   double cauchy_scale = 1.0;  ///< c, in units of sigma
+  /// a_i of eq. 4.10 for this term (b_i = C exp(a_i), so the skin stays where it is); 0: the
+  /// volume's own. The field's reach outside a metaball of radius r is about r / a: the
+  /// renderer's a = 4 gives a point 2 cm off a limb almost no pull, so the term would see only
+  /// what the prediction already explains.
+  double sharpness = 1.0;
 };
 
 class StereoCost final : public ceres::CostFunction {
