@@ -103,10 +103,22 @@ TEST(StereoCost, ZeroOnTheSkinConstantFarAway) {
   // two metaballs adds.
   auto pts = surface_points(kin, f.volume, f.camera, z, phi, y, 11, 0.0);
   ASSERT_GT(pts.size(), 50u);
-  detail::StereoCost cost(&kin, &f.volume, pts, {});
+  detail::StereoCostOptions own;
+  own.sharpness = 0;  // the volume's own a = 4, whose skin is nearly the union of the ellipsoids
+  detail::StereoCost cost(&kin, &f.volume, pts, own);
   Eigen::VectorXd r(cost.num_residuals());
   const double* p[] = {z.data(), phi.data(), y.data()};
   ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
+  // The default a = 1 blends the metaballs of a part more: its skin lies outside the union, so
+  // the union's surface points are inside it (residual >= 0), but for the few attached to a
+  // neighbouring part at a junction (eq. 4.13).
+  {
+    detail::StereoCost wide(&kin, &f.volume, pts, {});
+    Eigen::VectorXd rw(wide.num_residuals());
+    ASSERT_TRUE(wide.Evaluate(p, rw.data(), nullptr));
+    const double inside = static_cast<double>((rw.array() > -1e-9).count()) / static_cast<double>(rw.size());
+    EXPECT_GT(inside, 0.75) << "share (0.83 when written) of the union's surface points inside the a = 1 skin";
+  }
   std::vector<double> a(r.data(), r.data() + r.size());
   for (double& v : a) v = std::abs(v);
   std::nth_element(a.begin(), a.begin() + static_cast<long>(a.size() / 2), a.end());
