@@ -2,7 +2,7 @@
 //   [--fixed-proportions]
 //   [--window n] [--mode full|mean-pose] [--robust none|huber|cauchy] [--init-motion FILE]
 //   [--report REPORT.json] [--view VIEW.html | --no-view]
-//   [--cues joints,silhouette,stereo --silhouettes DIR ... --stereo CLOUDS.ply] — sliding-window MAP tracking (thesis ch. 5.2, 6.2).
+//   [--cues joints,silhouette,stereo,flow --silhouettes DIR ... --stereo CLOUDS.ply --video V.mp4 ...] — sliding-window MAP tracking (thesis ch. 5.2, 6.2).
 //   Writes a 3D viewer page beside the BVH (RESULT.view.html) unless told otherwise.
 #include <cmath>
 #include <iomanip>
@@ -20,6 +20,7 @@
 #include "priortrack/track/tracker.h"
 #include "priortrack/track/viewer.h"
 #include "priortrack/video/background_subtraction.h"
+#include "priortrack/video/grey_frames.h"
 
 namespace priortrack::cli {
 namespace {
@@ -30,12 +31,15 @@ struct TrackCliOptions {
   std::vector<std::string> obs;  ///< --obs, one per camera
   std::vector<std::string> silhouettes;  ///< --silhouettes, one per --obs
   std::vector<std::string> stereo;  ///< --stereo, clouds files (any number of rigs)
+  std::vector<std::string> videos;  ///< --video, one per --obs (the flow term)
   std::string cues = "joints";
   std::string background = "median";  ///< --background: for --silhouettes VIDEO
   double silhouette_weight = TrackerOptions{}.silhouette_weight;
   int silhouette_samples = TrackerOptions{}.silhouette_samples;
   double stereo_weight = TrackerOptions{}.stereo_weight;
   int stereo_points = TrackerOptions{}.stereo_points;
+  double flow_weight = TrackerOptions{}.flow_weight;
+  int flow_points = TrackerOptions{}.flow_points;
   int segment_frames = 30;
   double switch_margin = 0.1;
   bool fixed_style = false;
@@ -90,15 +94,16 @@ void run_track(TrackCliOptions& o) {
   const ObservationSequence& obs = views.front();
   // --cues: joints (always), silhouette (needs --silhouettes, one folder per --obs) and stereo
   // (needs --stereo, clouds files).
-  bool use_silhouettes = false, use_stereo = false;
+  bool use_silhouettes = false, use_stereo = false, use_flow = false;
   {
     std::stringstream ss(o.cues);
     std::string cue;
     while (std::getline(ss, cue, ',')) {
       if (cue == "silhouette" || cue == "silhouettes") use_silhouettes = true;
       else if (cue == "stereo") use_stereo = true;
+      else if (cue == "flow") use_flow = true;
       else if (cue != "joints")
-        throw InvalidArgument("track: unknown cue '" + cue + "' in --cues (known: joints, silhouette, stereo)");
+        throw InvalidArgument("track: unknown cue '" + cue + "' in --cues (known: joints, silhouette, stereo, flow)");
     }
   }
   std::vector<StereoSequence> stereo;
@@ -135,9 +140,24 @@ void run_track(TrackCliOptions& o) {
   } else if (!o.silhouettes.empty() && !(pca_motion && a.phase_init == "silhouettes")) {
     throw InvalidArgument("track: --silhouettes given without --cues joints,silhouette");
   }
+  // flow: one --video per --obs (grey frames for Lucas-Kanade; frame f = observation frame f).
+  std::vector<GreyFrames> frames;
+  if (use_flow) {
+    if (o.videos.size() != o.obs.size())
+      throw InvalidArgument("track: --cues flow needs one --video V.mp4 per --obs (" + std::to_string(o.obs.size()) +
+                            " --obs, " + std::to_string(o.videos.size()) + " --video)");
+    if (pca_motion) throw InvalidArgument("track: the flow cue is not implemented for pca-motion priors (GP priors and none only)");
+    for (size_t i = 0; i < o.videos.size(); ++i) {
+      frames.push_back(video::read_grey_frames(o.videos[i], views[i].num_frames(), views[i].fps));
+      check_grey_frames(frames.back(), views[i]);
+    }
+  } else if (!o.videos.empty()) {
+    throw InvalidArgument("track: --video given without --cues joints,flow");
+  }
   ImageCues cues;
   cues.silhouettes = silhouettes;
   cues.stereo = stereo;
+  cues.frames = frames;
   if (pca_motion) {
     track_pca_motion(a, cues);
     return;
@@ -165,14 +185,16 @@ void run_track(TrackCliOptions& o) {
   t.silhouette_samples = o.silhouette_samples;
   t.stereo_weight = o.stereo_weight;
   t.stereo_points = o.stereo_points;
+  t.flow_weight = o.flow_weight;
+  t.flow_points = o.flow_points;
   if (!o.init_motion.empty()) {
     Motion init = load_motion(o.init_motion, a.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.asf), bvh);
     t.initial_motion = init;
   }
   if (o.priors.size() > 1) {
     if (multi_view) throw InvalidArgument("track: several priors track one view; give one --obs (or one --prior)");
-    if (use_silhouettes || use_stereo)
-      throw InvalidArgument("track: the silhouette and stereo cues need one --prior (several priors track joints only)");
+    if (use_silhouettes || use_stereo || use_flow)
+      throw InvalidArgument("track: the silhouette, stereo and flow cues need one --prior (several priors track joints only)");
     std::vector<TrackingPrior> priors{prior};
     std::vector<std::string> names{std::filesystem::path(o.priors[0]).stem().string()};
     for (size_t i = 1; i < o.priors.size(); ++i) {
@@ -262,9 +284,17 @@ void add_track(CLI::App& app) {
                   "for a --silhouettes VIDEO: background subtraction by median (default), mog2, knn, or a background IMAGE");
   sub->add_option("--stereo", o->stereo,
                   "3D clouds per frame in the cameras' world frame (PLY from `priortrack stereo`); repeat for several rigs");
+  sub->add_option("--video", o->videos,
+                  "the video of each --obs, in order (frame f = observation frame f; the camera's size), for --cues ...,flow");
+  sub->add_option("--flow-weight", o->flow_weight,
+                  "weight of the flow (correspondence) term per frame and view (default " +
+                      std::to_string(static_cast<int>(TrackerOptions{}.flow_weight)) + ")")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--flow-points", o->flow_points, "points followed by Lucas-Kanade per frame and view (default 100)")
+      ->check(CLI::Range(1, 100000));
   sub->add_option("--cues", o->cues,
                   "image terms: joints (default), joints,silhouette (needs --silhouettes), joints,stereo (needs --stereo), "
-                  "or all three");
+                  "joints,flow (needs --video), or any combination");
   sub->add_option("--phase-init", a.phase_init,
                   "pca-motion: initial phases linear (default), key-postures (legs-together frames from the ankles) or "
                   "silhouettes (from the masks' leg width, thesis 4.3.4.1; needs --silhouettes)")
