@@ -33,6 +33,7 @@ from ._priortrack import (  # noqa: F401  (re-exported)
     Silhouettes,
     StereoClouds,
     TrackResult,
+    VideoFrames,
     evaluate,
     load_motion,
     load_prior,
@@ -40,6 +41,7 @@ from ._priortrack import (  # noqa: F401  (re-exported)
     read_observations,
     read_silhouettes,
     read_stereo_clouds,
+    read_video_frames,
     save_motion,
     synth,
     viewer_available,
@@ -51,7 +53,7 @@ __all__ = [
     "Error", "IoError", "ParseError", "Motion", "Observations", "Prior", "TrackResult",
     "load_motion", "save_motion", "read_observations", "synth", "learn", "load_prior", "none_prior", "track",
     "evaluate", "write_viewer", "viewer_available", "Silhouettes", "StereoClouds", "read_silhouettes",
-    "read_stereo_clouds",
+    "read_stereo_clouds", "VideoFrames", "read_video_frames",
 ]
 
 MotionLike = Union[Motion, str, "_os.PathLike[str]"]
@@ -96,7 +98,7 @@ def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param:
 
 
 def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str]"],
-          progress: Optional[Callable[[int, int], None]] = None, silhouettes=None, stereo=None,
+          progress: Optional[Callable[[int, int], None]] = None, silhouettes=None, stereo=None, video=None,
           **options) -> TrackResult:
     """Tracks 3D motion from 2D joint observations with a learned prior (thesis ch. 5.2, 6.2;
     a pca-motion prior: ch. 4.2, as ``priortrack track`` with such a model).
@@ -106,6 +108,8 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     silhouettes: image cue O^fg/bg (ch. 4.3.2): one Silhouettes (or mask folder path) per view.
     stereo: image cue O^stereo (ch. 4.4.1): a StereoClouds (or clouds PLY path), or a list of
     them (several rigs), one cloud per frame in the cameras' world frame (mm).
+    video: image cue O^corr (ch. 4.3.3, optical flow): one VideoFrames (or video / image-folder
+    path) per view, frame f = observation frame f, of the camera's size.
     options: TrackerOptions fields (track/tracker.h; for pca-motion the PcaTrackerOptions fields
     sigma_e, window, mode, robust, robust_scale_px, sigma_z, sigma_o, max_iterations,
     initial_motion, stereo_*): sigma_e (px, default automatic), window (tau + 1,
@@ -116,7 +120,8 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     proportion_sigma_scale, proportion_sigma_segment, proportion_frames, keypoint_offsets
     ("auto" / "on" / "off"), keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm,
     silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma,
-    stereo_points, stereo_gate_mm. progress(frame, frames) is called after every
+    stereo_points, stereo_gate_mm, flow_weight, flow_sigma_px, flow_points, flow_window_px,
+    flow_levels, flow_max_forward_backward_px. progress(frame, frames) is called after every
     tracked frame. Returns a TrackResult: .motion (Motion), .latent (ndarray frames x d) and
     .report (dict, as REPORT.json). The GIL is released; Ctrl-C raises KeyboardInterrupt.
     """
@@ -128,7 +133,10 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     clouds = [] if stereo is None else [
         c if isinstance(c, StereoClouds) else read_stereo_clouds(_os.fspath(c))
         for c in (stereo if isinstance(stereo, (list, tuple)) else [stereo])]
-    return _priortrack._track(prior, views, sil, clouds, progress, **options)
+    frames = [] if video is None else [
+        v if isinstance(v, VideoFrames) else read_video_frames(_os.fspath(v), views[min(i, len(views) - 1)].frames)
+        for i, v in enumerate(video if isinstance(video, (list, tuple)) else [video])]
+    return _priortrack._track(prior, views, sil, clouds, frames, progress, **options)
 
 
 def write_viewer(path, motions: Sequence[Motion], labels: Sequence[str] = (), observations=None,

@@ -47,6 +47,8 @@
 #include "priortrack/track/synth.h"
 #include "priortrack/track/silhouettes.h"
 #include "priortrack/track/stereo_clouds.h"
+#include "priortrack/track/frames.h"
+#include "priortrack/video/grey_frames.h"
 #include "priortrack/track/tracker.h"
 #include "priortrack/track/viewer.h"
 
@@ -510,6 +512,12 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     else if (key == "stereo_sigma") t.stereo_sigma = v.cast<double>();
     else if (key == "stereo_points") t.stereo_points = v.cast<int>();
     else if (key == "stereo_gate_mm") t.stereo_gate_mm = v.cast<double>();
+    else if (key == "flow_weight") t.flow_weight = v.cast<double>();
+    else if (key == "flow_sigma_px") t.flow_sigma_px = v.cast<double>();
+    else if (key == "flow_points") t.flow_points = v.cast<int>();
+    else if (key == "flow_window_px") t.flow_window_px = v.cast<int>();
+    else if (key == "flow_levels") t.flow_levels = v.cast<int>();
+    else if (key == "flow_max_forward_backward_px") t.flow_max_forward_backward_px = v.cast<double>();
     else if (key == "initial_motion") {
       if (!v.is_none()) t.initial_motion = v.cast<Motion>();
     } else
@@ -520,7 +528,8 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
                            "estimate_proportions, estimate_style, proportion_sigma_scale, proportion_sigma_segment, "
                            "proportion_frames, keypoint_offsets, keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm, "
                            "silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma, stereo_points, "
-                           "stereo_gate_mm)");
+                           "stereo_gate_mm, flow_weight, flow_sigma_px, flow_points, flow_window_px, flow_levels, "
+                           "flow_max_forward_backward_px)");
   }
   std::string error;
   if (!t.IsValid(&error)) throw InvalidArgument("track: " + error);
@@ -577,7 +586,7 @@ TrackOutput run_track_pca(const pca::MotionPca& model, const ObservationSequence
 
 TrackOutput run_track(const TrackingPrior& prior, const std::vector<ObservationSequence>& views, const TrackerOptions& options,
                       const std::vector<SilhouetteSequence>& silhouettes, const std::vector<StereoSequence>& stereo,
-                      const std::function<void(int, int)>& progress) {
+                      const std::vector<GreyFrames>& frames, const std::function<void(int, int)>& progress) {
   TrackOutput out;
   TrackResult r;
   {
@@ -585,6 +594,7 @@ TrackOutput run_track(const TrackingPrior& prior, const std::vector<ObservationS
     ImageCues cues;
     cues.silhouettes = silhouettes;
     cues.stereo = stereo;
+    cues.frames = frames;
     r = track(prior, views, cues, options, [&](int f, int n, const FrameReport&) {
       poll_python(progress ? std::function<void()>([&] { progress(f, n); }) : std::function<void()>());
     });
@@ -800,17 +810,19 @@ PYBIND11_MODULE(_priortrack, mod) {
   mod.def(
       "_track",
       [](const Prior& prior, const std::vector<ObservationSequence>& views, const std::vector<SilhouetteSequence>& silhouettes,
-         const std::vector<StereoSequence>& stereo, const std::function<void(int, int)>& progress, const py::kwargs& kw) {
+         const std::vector<StereoSequence>& stereo, const std::vector<GreyFrames>& frames,
+         const std::function<void(int, int)>& progress, const py::kwargs& kw) {
         if (views.empty()) throw InvalidArgument("track: no observations given");
         if (prior.pca) {
           if (views.size() > 1) throw InvalidArgument("track: a pca-motion prior tracks one view; give one Observations");
           if (!silhouettes.empty())
             throw InvalidArgument("track: the pca-motion tracker takes the joints and stereo cues, not silhouettes");
+          if (!frames.empty()) throw InvalidArgument("track: the pca-motion tracker takes the joints and stereo cues, not flow");
           return run_track_pca(*prior.pca, views.front(), pca_tracker_options(kw), stereo, progress);
         }
-        return run_track(prior.tracking_prior(), views, tracker_options(kw), silhouettes, stereo, progress);
+        return run_track(prior.tracking_prior(), views, tracker_options(kw), silhouettes, stereo, frames, progress);
       },
-      py::arg("prior"), py::arg("views"), py::arg("silhouettes"), py::arg("stereo"), py::arg("progress"));
+      py::arg("prior"), py::arg("views"), py::arg("silhouettes"), py::arg("stereo"), py::arg("frames"), py::arg("progress"));
 
   // ---- image cues
   py::class_<SilhouetteSequence>(mod, "Silhouettes",
@@ -833,6 +845,31 @@ PYBIND11_MODULE(_priortrack, mod) {
       .def("__repr__", [](const SilhouetteSequence& s) {
         return "<priortrack.Silhouettes: " + std::to_string(s.num_frames()) + " masks from " + s.source + ">";
       });
+  py::class_<GreyFrames>(mod, "VideoFrames",
+                         "Grey frames of one view's video, frame f = observation frame f (track/frames.h): the evidence "
+                         "of the flow (correspondence) term.")
+      .def_property_readonly("frames", &GreyFrames::num_frames)
+      .def_readonly("source", &GreyFrames::source)
+      .def(
+          "frame",
+          [](const GreyFrames& s, int f) {
+            if (f < 0 || f >= s.num_frames()) throw py::index_error("frame out of range");
+            const GreyImage& g = s.frames[static_cast<size_t>(f)];
+            py::array_t<std::uint8_t> a({g.height, g.width});
+            std::copy(g.pixels.begin(), g.pixels.end(), a.mutable_data());
+            return a;
+          },
+          py::arg("frame"), "ndarray (height, width) of uint8")
+      .def("__repr__", [](const GreyFrames& s) {
+        return "<priortrack.VideoFrames: " + std::to_string(s.num_frames()) + " frames from " + s.source + ">";
+      });
+  mod.def(
+      "read_video_frames",
+      [](const std::filesystem::path& p, int max_frames, double folder_fps) {
+        return video::read_grey_frames(p, max_frames, folder_fps);
+      },
+      py::arg("path"), py::arg("max_frames") = -1, py::arg("folder_fps") = 30.0,
+      "Reads a video or image folder as grey frames (the first max_frames; all when < 0), e.g. render's cam.mp4.");
   mod.def(
       "read_silhouettes", [](const std::filesystem::path& p) { return read_silhouette_folder(p); }, py::arg("folder"),
       "Reads a folder of PNG masks in file-name order (what `priortrack render` writes as NAME_silhouette/).");

@@ -316,3 +316,33 @@ def test_stereo_cue_gives_the_cli_numbers(learned, cmu07, run_cli, tmp_path):
         pt.read_stereo_clouds(str(tmp_path / "bad.ply"))
     with pytest.raises(ValueError, match="frames"):
         pt.track(prior, obs, stereo=pt.StereoClouds([clouds.points(0)]))
+
+
+def test_flow_cue_gives_the_cli_numbers(learned, cmu07, run_cli, tmp_path):
+    """pt.track(prior, obs, video=...) is `track --cues joints,flow --video V.mp4` on a rendered
+    walk; VideoFrames gives the grey frames as NumPy; a video of the wrong size is refused."""
+    prior, _, _, folder = learned
+    model = folder / "flow.model"
+    prior.save(str(model))
+    walk = tmp_path / "walk"
+    run_cli("render", "--mocap", str(cmu07 / "07_11.amc") + ":0:60", "--subsample", 4, "--auto-camera",
+            "--joints", "thesis9", "--noise-px", 1, "--seed", 1, "--out", walk)
+    obs = pt.read_observations(str(walk / "cam.obs.json"))
+    frames = pt.read_video_frames(str(walk / "cam.mp4"))
+    assert frames.frames == obs.frames == 15
+    assert frames.frame(0).shape == (480, 640) and frames.frame(0).dtype == np.uint8
+    bvh, report = tmp_path / "cli.bvh", tmp_path / "report.json"
+    run_cli("track", "--prior", model, "--obs", walk / "cam.obs.json", "--cues", "joints,flow", "--video",
+            walk / "cam.mp4", "--sigma-e", SIGMA_E, "--out", bvh, "--report", report, "--no-view", "--quiet")
+    cli_report = json.loads(report.read_text())
+    assert cli_report["cost_terms_per_frame"]["flow"] > 0, "the flow term took part"
+    res = pt.track(pt.load_prior(str(model)), obs, video=str(walk / "cam.mp4"), sigma_e=SIGMA_E)
+    assert res.report["cost_terms_per_frame"]["flow"] > 0
+    assert max(res.report["per_frame"]["flow_points"]) > 0
+    diff = np.nanmax(np.abs(res.motion.joint_positions() - pt.load_motion(str(bvh)).joint_positions()))
+    assert diff < 0.5, f"the CLI's motion to its text precision, {diff} mm"
+    small = tmp_path / "small"
+    run_cli("render", "--mocap", str(cmu07 / "07_11.amc") + ":0:60", "--subsample", 4, "--auto-camera",
+            "--width", 80, "--height", 60, "--out", small)
+    with pytest.raises(ValueError, match="cam.mp4"):
+        pt.track(prior, obs, video=str(small / "cam.mp4"))
