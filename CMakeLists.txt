@@ -39,19 +39,36 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video c
 find_package(Threads REQUIRED)
 
 # ---- libraries ---------------------------------------------------------------
-# One static library per area (src/<area>/*.cpp), linked along the dependency order
-#   core <- body <- motion <- io <- gp <- track <- pca (render, too, builds on track)
-# and one umbrella target priortrack::priortrack that links them all.
-set(PRIORTRACK_AREAS core body motion io gp track render pca video)
+# One static library per area (src/<area>/*.cpp) on the areas it includes (PRIORTRACK_DEPS_*)
+#   core <- body <- motion <- io;  core <- gp;  body <- calibration;  gp, io, calibration <- track
+#   track <- pca <- video;  track <- render
+# and one umbrella target priortrack::priortrack that links them all. Each area links exactly
+# the third-party libraries its sources include (PRIORTRACK_LIBS_*; Eigen, in the public headers,
+# for all), so a user of priortrack::body needs neither Ceres nor OpenCV (cmake/priortrackConfig.cmake.in
+# finds per requested component only what the components need).
+set(PRIORTRACK_AREAS core body motion io gp calibration track render pca video)
 set(PRIORTRACK_DEPS_core "")
 set(PRIORTRACK_DEPS_body core)
 set(PRIORTRACK_DEPS_motion body)
 set(PRIORTRACK_DEPS_io motion)
-set(PRIORTRACK_DEPS_gp io)
-set(PRIORTRACK_DEPS_track gp)
+set(PRIORTRACK_DEPS_gp core)
+set(PRIORTRACK_DEPS_calibration body)
+set(PRIORTRACK_DEPS_track gp io calibration)
 set(PRIORTRACK_DEPS_render track)
 set(PRIORTRACK_DEPS_pca track)
 set(PRIORTRACK_DEPS_video pca)
+set(PRIORTRACK_JSON nlohmann_json::nlohmann_json)
+set(PRIORTRACK_LIBS_core ${PRIORTRACK_JSON})
+set(PRIORTRACK_LIBS_body ${PRIORTRACK_JSON})
+set(PRIORTRACK_LIBS_motion ${PRIORTRACK_JSON})
+set(PRIORTRACK_LIBS_io ${PRIORTRACK_JSON})
+set(PRIORTRACK_LIBS_gp Ceres::ceres ${PRIORTRACK_JSON} opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
+set(PRIORTRACK_LIBS_calibration ${PRIORTRACK_JSON} opencv_core)
+set(PRIORTRACK_LIBS_track Ceres::ceres ${PRIORTRACK_JSON} opencv_core opencv_imgproc opencv_imgcodecs opencv_video Threads::Threads)
+set(PRIORTRACK_LIBS_render ${PRIORTRACK_JSON} opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+set(PRIORTRACK_LIBS_pca Ceres::ceres ${PRIORTRACK_JSON} opencv_core opencv_imgproc opencv_imgcodecs)
+set(PRIORTRACK_LIBS_video ${PRIORTRACK_JSON} opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video
+    opencv_calib3d Threads::Threads)
 set(PRIORTRACK_AREA_TARGETS "")
 foreach(area IN LISTS PRIORTRACK_AREAS)
   file(GLOB area_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${area}/*.cpp)
@@ -66,9 +83,7 @@ foreach(area IN LISTS PRIORTRACK_AREAS)
       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
     PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_features(${target} PUBLIC cxx_std_20)
-  target_link_libraries(${target}
-    PUBLIC Eigen3::Eigen
-    PRIVATE Ceres::ceres nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
+  target_link_libraries(${target} PUBLIC Eigen3::Eigen PRIVATE ${PRIORTRACK_LIBS_${area}})
   foreach(dep IN LISTS PRIORTRACK_DEPS_${area})
     # walk down the chain to the nearest area that has sources
     set(d ${dep})
@@ -97,15 +112,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCH
   set_source_files_properties(src/gp/dense_core.cpp PROPERTIES COMPILE_DEFINITIONS PRIORTRACK_GP_DISPATCH_X86=1)
 endif()
 
-# track: pyramidal Lucas-Kanade (video) for the correspondences of the flow term (src/track/flow_matching.h).
-target_link_libraries(priortrack_track PRIVATE opencv_video)
-# render: the synthetic videos of the volumetric body (videoio for the mp4 writer).
-if(TARGET priortrack_render)
-  target_link_libraries(priortrack_render PRIVATE opencv_videoio)
-endif()
-# video: decoding (videoio), the Lucas-Kanade point tracker (video) and stereo matching (calib3d).
+# (track links OpenCV's video module for the Lucas-Kanade correspondences of the flow term,
+# src/track/flow_matching.h; render videoio for the mp4 writer; video decoding (videoio), the
+# point tracker (video) and stereo matching (calib3d).)
 if(TARGET priortrack_video)
-  target_link_libraries(priortrack_video PRIVATE opencv_videoio opencv_video opencv_calib3d)
   target_compile_definitions(priortrack_video PRIVATE PRIORTRACK_DETECTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}/detector")
 endif()
 add_library(priortrack INTERFACE)

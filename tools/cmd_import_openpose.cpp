@@ -3,7 +3,7 @@
 //   | --image-size WxH] [--person X,Y | --person-box X,Y,W,H] [--fps f] --out OBS.json
 #include "cli_common.h"
 #include "command_registry.h"
-#include "priortrack/body/calibration.h"
+#include "priortrack/calibration/calibration.h"
 #include "priortrack/core/error.h"
 #include "priortrack/track/openpose.h"
 

@@ -8,7 +8,7 @@
 
 #include "cli_common.h"
 #include "command_registry.h"
-#include "priortrack/body/calibration.h"
+#include "priortrack/calibration/calibration.h"
 #include "priortrack/core/error.h"
 #include "priortrack/render/renderer.h"
 

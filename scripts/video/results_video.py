@@ -306,7 +306,7 @@ def write_md(rows, agree, speed, log, learn_s, use_detector, args, bench=(), fai
           "person's last keypoints (median keypoint distance below half the box diagonal, growing with the frames "
           "since last seen, and not nearer another person): a result that jumped to someone else is a missing "
           "frame, not a swap (`track/person_selection.h`).",
-          "- Lens distortion is removed from the 2D detections (`body/calibration.h`, OpenCV's k1 k2 p1 p2 k3 model); "
+          "- Lens distortion is removed from the 2D detections (`calibration/calibration.h`, OpenCV's k1 k2 p1 p2 k3 model); "
           "the tracker projects with the pinhole camera. The phone calibration's codec-padded width (1088) against "
           "the decoded 1080 keeps the intrinsics.",
           "- Without a calibration the camera is guessed from the image size (65 degree diagonal field of view); the "

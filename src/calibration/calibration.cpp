@@ -1,4 +1,4 @@
-#include "priortrack/body/calibration.h"
+#include "priortrack/calibration/calibration.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -29,3 +29,14 @@ if(NOT last_output MATCHES "joints 24 frames 3 observed 3")
   message(FATAL_ERROR "install test: unexpected consumer output '${last_output}'")
 endif()
 message(STATUS "install test: ${last_output}")
+# The readers alone, on a machine as if Ceres, OpenCV and OpenMP were absent (issue 12: a user
+# of the body and file areas does not need the solver nor the image libraries).
+run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/tests/install/io_only" -B "${WORK_DIR}/io_consumer" -DCMAKE_BUILD_TYPE=Release
+    "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_DISABLE_FIND_PACKAGE_Ceres=ON -DCMAKE_DISABLE_FIND_PACKAGE_OpenCV=ON
+    -DCMAKE_DISABLE_FIND_PACKAGE_OpenMP=ON)
+run(${CMAKE_COMMAND} --build "${WORK_DIR}/io_consumer")
+run("${WORK_DIR}/io_consumer/io_consumer" "${SOURCE_DIR}/tests/fixtures/bvh/daz_style_crlf.bvh")
+if(NOT last_output MATCHES "io only: joints 24 frames 3")
+  message(FATAL_ERROR "install test: unexpected io consumer output '${last_output}'")
+endif()
+message(STATUS "install test: ${last_output}")

@@ -1,4 +1,4 @@
-// Camera calibrations (body/calibration.h): Pose2Sim TOML, OpenCV YAML, lens undistortion,
+// Camera calibrations (calibration/calibration.h): Pose2Sim TOML, OpenCV YAML, lens undistortion,
 // the guessed camera; the real Pose2Sim capture reprojected through its calibration.
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "priortrack/body/calibration.h"
+#include "priortrack/calibration/calibration.h"
 #include "priortrack/core/error.h"
 #include "priortrack/track/openpose.h"
 #include "support/test_support.h"

@@ -1,4 +1,4 @@
-// priortrack/body/calibration.h — real camera calibrations: Pose2Sim / AniPose / Sports2D TOML,
+// priortrack/calibration/calibration.h — real camera calibrations: Pose2Sim / AniPose / Sports2D TOML,
 // OpenCV YAML/XML, priortrack camera JSON, and a documented guess from the image size.
 //
 // The tracker projects with the ideal pinhole camera of body/camera.h. A real lens adds the

@@ -24,7 +24,7 @@
 // no partial output (and removes DIR if it created it). Frame numbers start at 0.
 //
 // Lens distortion of calibrated cameras is not rendered: the images are those of the ideal
-// pinhole camera (body/calibration.h's CalibratedCamera::camera), like the 2D joints.
+// pinhole camera (calibration/calibration.h's CalibratedCamera::camera), like the 2D joints.
 #pragma once
 
 #include <cstdint>

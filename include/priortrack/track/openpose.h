@@ -7,7 +7,7 @@
 // values, the only count that may be guessed). OpenPose does not track identities: one
 // person is chosen and followed by track/person_selection.h (default: the largest). Frames
 // where that person is absent are all-missing. With a calibrated lens the detections are
-// undistorted into the ideal pinhole camera the tracker projects with (body/calibration.h).
+// undistorted into the ideal pinhole camera the tracker projects with (calibration/calibration.h).
 #pragma once
 
 #include <filesystem>
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "priortrack/body/calibration.h"
+#include "priortrack/calibration/calibration.h"
 #include "priortrack/track/keypoint_formats.h"
 #include "priortrack/track/observations.h"
 #include "priortrack/track/person_selection.h"
@@ -36,7 +36,7 @@ struct OpenPoseImportOptions {
   PersonSelection person;        ///< who to follow (default: the largest person)
 };
 
-/// The camera assumed when none is known: guess_camera_from_image_size() (body/calibration.h).
+/// The camera assumed when none is known: guess_camera_from_image_size() (calibration/calibration.h).
 PinholeCamera default_video_camera(int width, int height);
 
 /// Imports the given per-frame files in the given order. Throws ParseError naming the file.

@@ -17,7 +17,7 @@
 #include <optional>
 #include <string>
 
-#include "priortrack/body/calibration.h"
+#include "priortrack/calibration/calibration.h"
 #include "priortrack/motion/motion.h"
 #include "priortrack/track/observations.h"
 #include "priortrack/track/person_selection.h"
