@@ -13,7 +13,10 @@
 // the image cue. BM_TrackStereo tracks the left view of the same walk rendered as a rectified
 // pair (300 mm baseline) with joints + the stereo term, clouds from StereoSGBM
 // (video/stereo.h, the joints' box region); BM_TrackJointsStereoLeft is its joints-only
-// baseline on the same view. Skips when PRIORTRACK_DATA is missing.
+// baseline on the same view. BM_TrackFlow tracks the rendered walk with joints + the
+// correspondence (optical-flow) term on the grey frames of its cam.mp4 (TrackerOptions defaults:
+// Lucas-Kanade on up to flow_points corners per frame); its ratio to BM_TrackJointsRendered is the
+// cost of that cue. Skips when PRIORTRACK_DATA is missing.
 //
 // Run: build/bench/bench_tracking [--benchmark_repetitions=3]
 #include <benchmark/benchmark.h>
@@ -32,6 +35,7 @@
 #include "priortrack/track/prior_file.h"
 #include "priortrack/track/synth.h"
 #include "priortrack/track/tracker.h"
+#include "priortrack/video/grey_frames.h"
 #include "priortrack/video/stereo.h"
 
 namespace {
@@ -42,6 +46,7 @@ struct Setup {
   ObservationSequence obs;
   ObservationSequence rendered_obs;
   std::vector<SilhouetteSequence> silhouettes;
+  std::vector<GreyFrames> frames;  ///< of the rendered cam.mp4, for the flow term
   ObservationSequence stereo_left_obs;
   std::vector<StereoSequence> stereo;
   int training_poses = 0;
@@ -83,6 +88,7 @@ const Setup& setup() {
       render_motion(load_motion(test->string()), ro, dir);
       s->rendered_obs = read_observations(dir / "cam.obs.json");
       s->silhouettes.push_back(read_silhouette_folder(dir / "cam_silhouette"));
+      s->frames.push_back(video::read_grey_frames(dir / "cam.mp4", s->rendered_obs.num_frames()));
       std::filesystem::remove_all(dir);
       ro.stereo_baseline_mm = 300.0;
       render_motion(load_motion(test->string()), ro, dir);
@@ -168,6 +174,17 @@ void BM_TrackSilhouette(benchmark::State& state) {
   run(state, s.bgpdm, s.rendered_obs, false, cues);
 }
 
+void BM_TrackFlow(benchmark::State& state) {
+  const Setup& s = setup();
+  if (!s.ok) {
+    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
+    return;
+  }
+  ImageCues cues;
+  cues.frames = s.frames;
+  run(state, s.bgpdm, s.rendered_obs, false, cues);
+}
+
 void BM_TrackJointsStereoLeft(benchmark::State& state) {
   const Setup& s = setup();
   if (!s.ok) {
@@ -190,6 +207,7 @@ void BM_TrackStereo(benchmark::State& state) {
 
 BENCHMARK(BM_TrackJointsRendered)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackSilhouette)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TrackFlow)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackJointsStereoLeft)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackStereo)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackBalancedGpdm)->Unit(benchmark::kMillisecond)->Iterations(3);

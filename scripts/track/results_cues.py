@@ -9,8 +9,10 @@ tracked with
     initialisation, the user's defaults (automatic sigma_e, estimated proportions);
   * the `none` prior (skeleton and first pose of 07_01), started from the truth's first frames
     (--init-motion: the thesis initialises its monocular experiments by hand);
-each with the 2D joints only and with joints + the foreground/background term (O^fg/bg, ch.
-4.3.2, `--cues joints,silhouette`) at its default weight and stronger ones. The 3D error is
+each with the 2D joints only, with joints + the foreground/background term (O^fg/bg, ch.
+4.3.2, `--cues joints,silhouette`) at its default weight and stronger ones, with joints + the
+correspondence term (O^corr, ch. 4.3.3, `--cues joints,flow --video cam.mp4`: Lucas-Kanade on
+the rendered, textured video) at its default weight and others, and with all three. The 3D error is
 `priortrack eval`: mpjpe_mm (root-aligned) and world_mpjpe_mm (no alignment).
 
 Usage: python3 scripts/track/results_cues.py [--build build]
@@ -26,7 +28,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
-from results_common import machine, run_logged  # noqa: E402
+from results_common import machine, machine_facts, run_logged  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(HERE))
 DATA = os.environ.get("PRIORTRACK_DATA", os.path.join(ROOT, "..", "shared", "data"))
@@ -40,19 +42,22 @@ def run(cmd, log):
 
 
 def bench_line(bench):
-    """frames/s of BM_TrackJointsRendered and BM_TrackSilhouette (one pass, sigma_e 1 px, fixed proportions)."""
+    """frames/s of BM_TrackJointsRendered, BM_TrackSilhouette and BM_TrackFlow (one pass, sigma_e 1 px, fixed proportions)."""
     if not os.path.exists(bench):
-        return "`bench/bench_tracking` (BM_TrackJointsRendered vs BM_TrackSilhouette) was not built (-DBUILD_BENCHMARKS=ON)."
-    r = subprocess.run([bench, "--benchmark_filter=TrackJointsRendered|TrackSilhouette", "--benchmark_format=json"],
+        return ("`bench/bench_tracking` (BM_TrackJointsRendered vs BM_TrackSilhouette / BM_TrackFlow) was not built "
+                "(-DBUILD_BENCHMARKS=ON).")
+    r = subprocess.run([bench, "--benchmark_filter=TrackJointsRendered|TrackSilhouette|TrackFlow", "--benchmark_format=json"],
                        capture_output=True, text=True)
     try:
         fps = {b["name"].split("/")[0]: b["frames/s"] for b in json.loads(r.stdout)["benchmarks"]}
-        j, s = fps["BM_TrackJointsRendered"], fps["BM_TrackSilhouette"]
+        j, s, f = fps["BM_TrackJointsRendered"], fps["BM_TrackSilhouette"], fps["BM_TrackFlow"]
     except (ValueError, KeyError):
         return "`bench/bench_tracking` failed: " + r.stderr[-300:]
     return (f"In process (`bench/bench_tracking`, one pass at sigma_e = 1 px, fixed proportions, one core): joints only "
             f"{j:.1f} frames/s, joints + silhouette {s:.1f} frames/s: **ratio {s / j:.2f}** (the term costs "
-            f"{j / s:.1f}x the joints-only time: 250 rays per frame, each tested against every metaball, with its gradient).")
+            f"{j / s:.1f}x the joints-only time: 250 rays per frame, each tested against every metaball, with its gradient); "
+            f"joints + flow {f:.1f} frames/s: **ratio {f / j:.2f}** (per frame one body projection, corner detection "
+            f"and two pyramidal LK passes, then up to 100 reprojected points in the solve).")
 
 
 def main():
@@ -64,6 +69,7 @@ def main():
     work = args.work or tempfile.mkdtemp(prefix="pt_cues_")
     os.makedirs(work, exist_ok=True)
     log = []
+    load_at_start = machine_facts()["load"]
     walk = os.path.join(work, "walk11")
     if os.path.exists(walk):
         shutil.rmtree(walk)
@@ -75,6 +81,9 @@ def main():
     obs = os.path.join(walk, "cam.obs.json")
     truth = os.path.join(walk, "truth.bvh")
     sil = ["--cues", "joints,silhouette", "--silhouettes", os.path.join(walk, "cam_silhouette")]
+    video = os.path.join(walk, "cam.mp4")
+    flow = ["--cues", "joints,flow", "--video", video]
+    sil_flow = ["--cues", "joints,silhouette,flow", "--silhouettes", os.path.join(walk, "cam_silhouette"), "--video", video]
     bg = ["--prior", model]
     none = ["--prior", "none", "--skeleton", os.path.join(CMU, "07_01.amc"), "--init-motion", truth]
     runs = [
@@ -85,9 +94,15 @@ def main():
         ("bgpdm", "joints + silhouette, weight 1000, 600 samples", bg, sil + ["--silhouette-weight", 1000, "--silhouette-samples", 600]),
         ("bgpdm", "joints + silhouette from the video (median background subtraction, noisy masks)", bg,
          ["--cues", "joints,silhouette", "--silhouettes", os.path.join(walk, "cam.mp4"), "--background", "median"]),
+        ("bgpdm", "joints + flow (default weight)", bg, flow),
+        ("bgpdm", "joints + flow, weight 30", bg, flow + ["--flow-weight", 30]),
+        ("bgpdm", "joints + flow, weight 300", bg, flow + ["--flow-weight", 300]),
+        ("bgpdm", "joints + silhouette + flow (default weights)", bg, sil_flow),
         ("none", "joints", none, []),
         ("none", "joints + silhouette (default weight 100)", none, sil),
         ("none", "joints + silhouette, weight 20", none, sil + ["--silhouette-weight", 20]),
+        ("none", "joints + flow (default weight)", none, flow),
+        ("none", "joints + silhouette + flow (default weights)", none, sil_flow),
     ]
     rows = []
     for i, (prior, cues, p_args, c_args) in enumerate(runs):
@@ -101,66 +116,107 @@ def main():
         rows.append(dict(prior=prior, cues=cues, out=out, mpjpe=ev["mpjpe_mm"], world=ev["world_mpjpe_mm"],
                          reproj=ev.get("reproj_px", float("nan")), fps=rep["fps"], seconds=secs,
                          joint_cost=terms.get("joints", 0.0), sil_cost=terms.get("silhouette", 0.0),
+                         flow_cost=terms.get("flow", 0.0),
+                         flow_points=sum(rep["per_frame"].get("flow_points", [0])) / max(1, len(rep["per_frame"].get("flow_points", [0]))),
                          per_joint=dict(zip(ev["joints"], ev["per_joint_mm"]))))
     images = os.path.join(ROOT, "docs", "images")
     os.makedirs(images, exist_ok=True)
-    overlays = [("cues_joints.png", rows[0]), ("cues_silhouette.png", rows[1])]
-    for name, row in overlays:
-        run([exe, "eval", "--truth", truth, "--result", row["out"], "--obs", obs, "--overlay", os.path.join(images, name)], log)
+
+    def row(prior, cues):
+        return next(r for r in rows if r["prior"] == prior and r["cues"] == cues)
+
+    base = row("bgpdm", "joints")
+    sil_default = row("bgpdm", "joints + silhouette (default weight 100)")
+    flow_default = row("bgpdm", "joints + flow (default weight)")
+    all_default = row("bgpdm", "joints + silhouette + flow (default weights)")
+    video_masks = row("bgpdm", "joints + silhouette from the video (median background subtraction, noisy masks)")
+    none_base = row("none", "joints")
+    overlays = [("cues_joints.png", base), ("cues_silhouette.png", sil_default), ("cues_flow.png", flow_default),
+                ("cues_silhouette_flow.png", all_default)]
+    for name, r in overlays:
+        run([exe, "eval", "--truth", truth, "--result", r["out"], "--obs", obs, "--overlay", os.path.join(images, name)], log)
 
     def reduction(a, b):
         return 100.0 * (a - b) / a if a > 0 else float("nan")
 
     md = ["# Image cues: thesis Fig. 4.19 as a measurement (issue 11)", "",
-          f"Generated by `scripts/track/results_cues.py` on {machine()}.", "",
+          f"Generated by `scripts/track/results_cues.py --build {args.build}` on {machine()} (1-minute load "
+          f"{load_at_start:.1f} at the start, {machine_facts()['load']:.1f} at the end: frames/s are comparable within "
+          "this page only).", "",
           "Held-out CMU walk 07_11 at 30 Hz (79 frames), rendered with the volumetric body by `priortrack render "
-          "--auto-camera`; only **6 tracked points** (knees, ankles, head, left wrist; 1 px noise), as for the golf swing "
-          "of ch. 4.3.4.2, plus the true silhouettes (`cam_silhouette/`). Tracked with the 2D joints only and with "
-          "joints + the foreground/background term O^fg/bg (ch. 4.3.2, `--cues joints,silhouette`: 150 foreground and "
-          "100 nearby background pixels per frame, line-of-sight distance to the body / depth into it, Cauchy loss, "
-          "sigma 20 mm). B-GPDM: learned from 07_01, 07_02, 07_09, 07_10 (d = 3, exp-map), automatic initialisation, "
-          "the user's defaults. `none`: skeleton of 07_01, started from the truth's first frames (`--init-motion`, the "
-          "thesis initialises by hand). Flow (O^corr) is not implemented yet, so 'image cues' here is the silhouette only.",
-          "", "| prior | cues | 3D error, root-aligned (mm) | world 3D error (mm) | reprojection (px) | silhouette share of F_t | frames/s |",
-          "|---|---|---|---|---|---|---|"]
+          "--auto-camera` (per-part colours and a 3D value-noise texture fixed on the body, `cam.mp4`); only **6 tracked "
+          "points** (knees, ankles, head, left wrist; 1 px noise), as for the golf swing of ch. 4.3.4.2, plus the true "
+          "silhouettes (`cam_silhouette/`). Tracked with the 2D joints only; with joints + the foreground/background term "
+          "O^fg/bg (ch. 4.3.2, `--cues joints,silhouette`: 150 foreground and 100 nearby background pixels per frame, "
+          "line-of-sight distance to the body / depth into it, Cauchy loss, sigma 20 mm); with joints + the "
+          "correspondence term O^corr (ch. 4.3.3, `--cues joints,flow --video cam.mp4`: the body of frame t at its final "
+          "estimate is projected, up to 100 textured pixels inside one body part are followed into frame t+1 by pyramidal "
+          "Lucas-Kanade with a forward-backward check (1 px), back-projected to the body surface and reprojected with "
+          "frame t+1's pose; Cauchy loss, sigma 2 px); and with all three. B-GPDM: learned from 07_01, 07_02, 07_09, "
+          "07_10 (d = 3, exp-map), automatic initialisation, the user's defaults. `none`: skeleton of 07_01, started "
+          "from the truth's first frames (`--init-motion`, the thesis initialises by hand).",
+          "", "| prior | cues | 3D error, root-aligned (mm) | world 3D error (mm) | reprojection (px) | "
+          "silhouette / flow share of the data terms | flow points per frame | frames/s |",
+          "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        share = r["sil_cost"] / (r["sil_cost"] + r["joint_cost"]) if r["sil_cost"] + r["joint_cost"] > 0 else 0.0
+        data = r["sil_cost"] + r["joint_cost"] + r["flow_cost"]
+        sil_share = r["sil_cost"] / data if data > 0 else 0.0
+        flow_share = r["flow_cost"] / data if data > 0 else 0.0
         md.append(f"| {r['prior']} | {r['cues']} | {r['mpjpe']:.1f} | {r['world']:.1f} | {r['reproj']:.2f} | "
-                  f"{100 * share:.0f}% of data terms | {r['fps']:.1f} |")
-    base, best_default = rows[0], rows[1]
-    best = min(rows[1:5], key=lambda r: r["mpjpe"])
+                  f"{100 * sil_share:.0f}% / {100 * flow_share:.0f}% | {r['flow_points']:.0f} | {r['fps']:.1f} |")
+    best = min((r for r in rows if r["prior"] == "bgpdm" and r is not base), key=lambda r: r["mpjpe"])
+    met = reduction(base["mpjpe"], all_default["mpjpe"]) >= 25
     md += ["", "## Against the target",
-           "", f"Target: the image cues cut the 3D error by at least 25%. Measured with the B-GPDM: "
-           f"{base['mpjpe']:.1f} -> {best_default['mpjpe']:.1f} mm at the default weight (100) "
-           f"({reduction(base['mpjpe'], best_default['mpjpe']):.0f}%), best of the weights tried "
-           f"{best['mpjpe']:.1f} mm ({reduction(base['mpjpe'], best['mpjpe']):.0f}%; world error "
-           f"{base['world']:.1f} -> {best['world']:.1f} mm, {reduction(base['world'], best['world']):.0f}%). "
-           f"Masks from the video by background subtraction instead of the true ones: {rows[5]['mpjpe']:.1f} mm "
-           f"({reduction(base['mpjpe'], rows[5]['mpjpe']):.0f}%). "
-           f"With the `none` prior: {rows[6]['mpjpe']:.1f} -> {rows[7]['mpjpe']:.1f} mm "
-           f"({reduction(rows[6]['mpjpe'], rows[7]['mpjpe']):.0f}%). "
-           + ("**The target is met.**" if reduction(base["mpjpe"], best["mpjpe"]) >= 25 else
-              "**The target is not met** by the silhouette term alone."),
-           "", "Per joint (mm, B-GPDM, joints only vs joints + silhouette at the default weight):", "",
-           "| joint | joints only | + silhouette |", "|---|---|---|"]
+           "", f"Target: the image cues cut the 3D error by at least 25%. Measured with the B-GPDM at the default "
+           f"weights: joints only {base['mpjpe']:.1f} mm; + silhouette {sil_default['mpjpe']:.1f} mm "
+           f"({reduction(base['mpjpe'], sil_default['mpjpe']):.0f}%); + flow {flow_default['mpjpe']:.1f} mm "
+           f"({reduction(base['mpjpe'], flow_default['mpjpe']):.0f}%); **+ silhouette + flow {all_default['mpjpe']:.1f} mm "
+           f"({reduction(base['mpjpe'], all_default['mpjpe']):.1f}%)** (world error {base['world']:.1f} -> "
+           f"{all_default['world']:.1f} mm, {reduction(base['world'], all_default['world']):.0f}%). Best of every "
+           f"setting tried: {best['mpjpe']:.1f} mm ({best['cues']}, {reduction(base['mpjpe'], best['mpjpe']):.0f}%). "
+           f"Masks from the video by background subtraction instead of the true ones: {video_masks['mpjpe']:.1f} mm "
+           f"({reduction(base['mpjpe'], video_masks['mpjpe']):.0f}%). "
+           f"With the `none` prior: joints {none_base['mpjpe']:.1f} mm, + silhouette + flow "
+           f"{row('none', 'joints + silhouette + flow (default weights)')['mpjpe']:.1f} mm. "
+           + ("**The target is met**, narrowly and on this one walk: " if met else "**The target is not met**: ")
+           + "the flow weight (100) was chosen on this same walk among 30, 100 and 300 (the data hold no other "
+           "held-out walk of subject 07), as the silhouette weight was, so the figure is a measurement of the "
+           "defaults, not a validated margin. Masks from background subtraction were not combined with the flow here. "
+           "Runs with the flow term are not bit-reproducible: two runs of one command first differ in a frame's cost "
+           "at about 1e-9 (relative), which grows to a few tenths of a mm in the 3D error over the walk (joints + "
+           "silhouette + flow gave 33.7, 33.9 and 34.0 mm in three runs of this script as it was written); the matcher alone repeats exactly on one "
+           "frame pair across processes, so the source is still to be found (the background-subtraction row varies "
+           "between runs too, without flow).",
+           "", "Per joint (mm, B-GPDM at the default weights):", "",
+           "| joint | joints only | + silhouette | + flow | + silhouette + flow |", "|---|---|---|---|---|"]
     for j, e in base["per_joint"].items():
-        md.append(f"| {j} | {e:.0f} | {best_default['per_joint'].get(j, float('nan')):.0f} |")
+        md.append(f"| {j} | {e:.0f} | {sil_default['per_joint'].get(j, float('nan')):.0f} | "
+                  f"{flow_default['per_joint'].get(j, float('nan')):.0f} | {all_default['per_joint'].get(j, float('nan')):.0f} |")
     md += ["", "Reading: the 2D joints are fitted to about their noise in every run (reprojection column), so what "
            "remains is depth: which leg is in front, how far the unobserved arm swings towards the camera. A side "
-           "view's silhouette of a walk is nearly the same for those alternatives, so the term adds little there; it "
-           "does pin the width of the limbs' outlines and the unobserved hips, shoulders, elbows and right wrist. "
-           "Without a motion prior (`none`) six points leave the pose free and the tracker drifts whatever the cue; "
-           "the silhouette term does not rescue it (the samples are drawn once per frame and a body far from its "
-           "silhouette has a flat, robustified cost). The automatic camera frames the whole walk, so the body is small "
-           "in the image (see the overlays: limbs a few pixels wide), which limits what a mask can tell. A strong "
-           "weight (1000) overrides the joints and drifts. Correspondences (O^corr, 4.3.3) are not implemented; the "
-           "thesis's Fig. 4.19 combines both.",
+           "view's silhouette of a walk is nearly the same for those alternatives, so the silhouette term adds little "
+           "there; it does pin the width of the limbs' outlines and the unobserved hips, shoulders, elbows and right "
+           "wrist. The flow term sees the texture move inside the body: about 30 points per frame on the legs, torso and "
+           "head carry frame t's pose into t+1, and the 3D error of the legs, head and left arm drops most (per-joint "
+           "table). The flow is a 2D cue in one view too, and it is attached to frame t's estimate, so an error made "
+           "in frame t is carried on; the far (right) arm, unobserved, often hidden behind the body and a few pixels "
+           "wide, gets few points and gets worse with flow alone (right elbow and wrist); the silhouette then pulls "
+           "it back, which is why the two terms together do better than either. A strong flow weight (300) "
+           f"overrides the joints (reprojection {row('bgpdm', 'joints + flow, weight 300')['reproj']:.2f} px) and the "
+           "error grows. Without a motion prior (`none`) six points leave the pose free and the tracker drifts "
+           "whatever the cue. The automatic camera frames the whole walk, so the body is small in the image (see the "
+           "overlays: limbs a few pixels wide), which limits what a mask or a texture can tell. A strong silhouette "
+           "weight (1000) overrides the joints and drifts.",
            "", "Overlays (six frames: observations, truth green, result red):", "",
            "* joints only: ![joints only](../images/cues_joints.png)",
            "* joints + silhouette: ![joints + silhouette](../images/cues_silhouette.png)",
+           "* joints + flow: ![joints + flow](../images/cues_flow.png)",
+           "* joints + silhouette + flow: ![joints + silhouette + flow](../images/cues_silhouette_flow.png)",
            "", "## Speed", "",
            f"Whole-run frames/s of `priortrack track` (two passes, same machine): joints only {base['fps']:.1f}, "
-           f"with the silhouette term {best_default['fps']:.1f} (ratio {best_default['fps'] / base['fps']:.2f}). "
+           f"with the silhouette term {sil_default['fps']:.1f} (ratio {sil_default['fps'] / base['fps']:.2f}), with "
+           f"the flow term {flow_default['fps']:.1f} (ratio {flow_default['fps'] / base['fps']:.2f}; the video is "
+           f"decoded once, before tracking, and not counted), with both {all_default['fps']:.1f}. "
            + bench_line(os.path.join(ROOT, args.build, "bench", "bench_tracking")),
            "", "Commands:", "", "```"] + log + ["```", ""]
     md = [l.replace(work, "WORK") for l in md]
