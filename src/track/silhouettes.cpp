@@ -111,6 +111,13 @@ void check_silhouettes(const SilhouetteSequence& s, const ObservationSequence& v
     if (m.pixels.size() != static_cast<size_t>(m.width) * static_cast<size_t>(m.height))
       throw InvalidArgument("silhouettes: a mask of " + sname + " has the wrong pixel count");
   }
+  // A frame's empty mask is a person out of view (no evidence that frame); every mask empty is
+  // a wrong folder, a wrong background or a threshold that keeps nothing.
+  bool any = false;
+  for (const SilhouetteMask& m : s.frames) any = any || m.area() > 0;
+  if (!any)
+    throw InvalidArgument("silhouettes: every mask of " + sname + " is empty (expected the person's foreground in "
+                          "at least one frame: a wrong folder, background or threshold?)");
 }
 
 }  // namespace priortrack

@@ -183,6 +183,19 @@ TEST(Silhouettes, FolderReaderAndChecks) {
   obs.camera.width = 64;
   obs.u = obs.v = obs.confidence = Eigen::MatrixXd::Zero(3, 0);
   EXPECT_THROW(check_silhouettes(s, obs), InvalidArgument);
+  // Every mask empty: an error naming the folder; one empty mask among others is fine.
+  obs.u = obs.v = obs.confidence = Eigen::MatrixXd::Zero(2, 0);
+  SilhouetteSequence empty = s;
+  empty.frames[1].pixels.assign(empty.frames[1].pixels.size(), 0);
+  EXPECT_NO_THROW(check_silhouettes(empty, obs));
+  empty.frames[0].pixels.assign(empty.frames[0].pixels.size(), 0);
+  try {
+    check_silhouettes(empty, obs);
+    ADD_FAILURE() << "all-empty masks accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find(dir.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("empty"), std::string::npos) << e.what();
+  }
   std::filesystem::remove_all(dir);
 }
 

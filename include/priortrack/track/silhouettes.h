@@ -52,8 +52,9 @@ void write_silhouette_mask(const std::filesystem::path& path, const SilhouetteMa
 /// together"). NaN for an empty mask. fraction in (0, 1].
 std::vector<double> silhouette_leg_widths(const SilhouetteSequence& silhouettes, double fraction = 0.3);
 
-/// Checks `silhouettes` against the view it belongs to: one mask per observation frame and the
-/// camera's image size. Throws InvalidArgument naming the folder / the mask's file and the view.
+/// Checks `silhouettes` against the view it belongs to: one mask per observation frame, the
+/// camera's image size, and foreground in at least one mask (an empty mask is a frame without
+/// evidence; all empty is an error). Throws InvalidArgument naming the folder / the mask's file and the view.
 void check_silhouettes(const SilhouetteSequence& silhouettes, const ObservationSequence& view);
 
 }  // namespace priortrack
