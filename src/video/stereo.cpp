@@ -51,7 +51,13 @@ struct StereoMatcher::Impl {
 };
 
 StereoMatcher::StereoMatcher(const PinholeCamera& left, const PinholeCamera& right, const StereoOptions& options)
+    : StereoMatcher(CalibratedCamera{"left", left, {}}, CalibratedCamera{"right", right, {}}, options) {}
+
+StereoMatcher::StereoMatcher(const CalibratedCamera& left_calibrated, const CalibratedCamera& right_calibrated,
+                             const StereoOptions& options)
     : impl_(std::make_unique<Impl>()) {
+  const PinholeCamera& left = left_calibrated.camera;
+  const PinholeCamera& right = right_calibrated.camera;
   std::string why;
   if (!options.IsValid(&why)) throw InvalidArgument("stereo: " + why);
   if (!left.IsValid(&why)) throw InvalidArgument("stereo: left camera: " + why);
@@ -72,11 +78,16 @@ StereoMatcher::StereoMatcher(const PinholeCamera& left, const PinholeCamera& rig
   const cv::Size size(left.width, left.height);
   cv::Mat R1, R2, P1, P2;
   const cv::Mat Tm = (cv::Mat_<double>(3, 1) << T.x(), T.y(), T.z());
-  const cv::Mat none = cv::Mat::zeros(1, 5, CV_64F);
-  cv::stereoRectify(to_cv(left.intrinsics()), none, to_cv(right.intrinsics()), none, size, to_cv(R), Tm, R1, R2, P1,
-                    P2, m.Q, cv::CALIB_ZERO_DISPARITY, 0.0, size);
-  cv::initUndistortRectifyMap(to_cv(left.intrinsics()), none, R1, P1, size, CV_32FC1, m.map1x, m.map1y);
-  cv::initUndistortRectifyMap(to_cv(right.intrinsics()), none, R2, P2, size, CV_32FC1, m.map2x, m.map2y);
+  auto coefficients = [](const LensDistortion& d) -> cv::Mat {
+    cv::Mat c(1, 5, CV_64F);
+    c.at<double>(0) = d.k1, c.at<double>(1) = d.k2, c.at<double>(2) = d.p1, c.at<double>(3) = d.p2, c.at<double>(4) = d.k3;
+    return c;
+  };
+  const cv::Mat dl = coefficients(left_calibrated.distortion), dr = coefficients(right_calibrated.distortion);
+  cv::stereoRectify(to_cv(left.intrinsics()), dl, to_cv(right.intrinsics()), dr, size, to_cv(R), Tm, R1, R2, P1, P2, m.Q,
+                    cv::CALIB_ZERO_DISPARITY, 0.0, size);
+  cv::initUndistortRectifyMap(to_cv(left.intrinsics()), dl, R1, P1, size, CV_32FC1, m.map1x, m.map1y);
+  cv::initUndistortRectifyMap(to_cv(right.intrinsics()), dr, R2, P2, size, CV_32FC1, m.map2x, m.map2y);
   m.left_R_rect = to_eigen(R1).transpose();
   m.focal = P1.at<double>(0, 0);
   int nd = options.num_disparities;
@@ -171,7 +182,18 @@ StereoSequence stereo_clouds_from_videos(const std::filesystem::path& left_video
                                          const PinholeCamera& right, const StereoOptions& options,
                                          const ObservationSequence* region_view, int frames,
                                          const std::function<void(int, int)>& progress) {
-  StereoMatcher matcher(left, right, options);
+  return stereo_clouds_from_videos(left_video, right_video, CalibratedCamera{"left", left, {}},
+                                   CalibratedCamera{"right", right, {}}, options, region_view, frames, progress);
+}
+
+StereoSequence stereo_clouds_from_videos(const std::filesystem::path& left_video,
+                                         const std::filesystem::path& right_video, const CalibratedCamera& left_calibrated,
+                                         const CalibratedCamera& right_calibrated, const StereoOptions& options,
+                                         const ObservationSequence* region_view, int frames,
+                                         const std::function<void(int, int)>& progress) {
+  const PinholeCamera& left = left_calibrated.camera;
+  const PinholeCamera& right = right_calibrated.camera;
+  StereoMatcher matcher(left_calibrated, right_calibrated, options);
   VideoSource a(left_video), b(right_video);
   auto check = [](const VideoSource& v, const PinholeCamera& c) {
     if (v.width() != c.width || v.height() != c.height)

@@ -90,23 +90,7 @@ VideoTrackResult detect_video(const VideoTrackOptions& o, const VideoProgress& p
                           std::to_string(count) + " frames");
   VideoTrackResult r;
   if (o.camera) {
-    r.camera = *o.camera;
-    PinholeCamera& k = r.camera.camera;
-    const int dw = source.width() - k.width, dh = source.height() - k.height;
-    const double sx = static_cast<double>(source.width()) / k.width, sy = static_cast<double>(source.height()) / k.height;
-    if (std::abs(dw) <= 16 && std::abs(dh) <= 16) {
-      // Codec padding to whole 16-pixel macroblocks (1088 coded, 1080 shown): same pixels.
-      k.width = source.width();
-      k.height = source.height();
-    } else if (std::abs(sx / sy - 1) < 0.01) {
-      // The same view at another resolution: intrinsics scale with the image.
-      k.fx *= sx, k.cx *= sx, k.fy *= sy, k.cy *= sy;
-      k.width = source.width();
-      k.height = source.height();
-    } else
-      throw InvalidArgument("'" + name + "' is " + std::to_string(source.width()) + "x" + std::to_string(source.height()) +
-                            " but camera '" + r.camera.name + "' is calibrated for " + std::to_string(r.camera.camera.width) + "x" +
-                            std::to_string(r.camera.camera.height));
+    r.camera = camera_for_frame_size(*o.camera, source.width(), source.height(), name);
   } else {
     r.camera.name = "guessed from the image size";
     r.camera.camera = guess_camera_from_image_size(source.width(), source.height());
@@ -286,6 +270,28 @@ std::vector<VideoTrackResult> track_videos(const TrackingPrior& prior, const std
     out[i].track_seconds = track_seconds;
     out[i].total_seconds += track_seconds;
     finish_view(out[i], views[i]);
+  }
+  return out;
+}
+
+CalibratedCamera camera_for_frame_size(const CalibratedCamera& camera, int width, int height, const std::string& video) {
+  CalibratedCamera out = camera;
+  PinholeCamera& k = out.camera;
+  const int dw = width - k.width, dh = height - k.height;
+  const double sx = static_cast<double>(width) / k.width, sy = static_cast<double>(height) / k.height;
+  if (std::abs(dw) <= 16 && std::abs(dh) <= 16) {
+    // Codec padding to whole 16-pixel macroblocks (1088 coded, 1080 shown): same pixels.
+    k.width = width;
+    k.height = height;
+  } else if (std::abs(sx / sy - 1) < 0.01) {
+    // The same view at another resolution: intrinsics scale with the image.
+    k.fx *= sx, k.cx *= sx, k.fy *= sy, k.cy *= sy;
+    k.width = width;
+    k.height = height;
+  } else {
+    throw InvalidArgument("'" + video + "' is " + std::to_string(width) + "x" + std::to_string(height) + " but camera '" +
+                          camera.name + "' is calibrated for " + std::to_string(camera.camera.width) + "x" +
+                          std::to_string(camera.camera.height));
   }
   return out;
 }

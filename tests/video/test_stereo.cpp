@@ -119,6 +119,42 @@ TEST(Stereo, RectifiedAndVergedPairsRecoverTheDepth) {
   }
 }
 
+/// The image of `ideal` through a lens with `d`: each distorted pixel samples the ideal image at
+/// its undistorted position (nearest pixel).
+video::Image distorted(const video::Image& ideal, const PinholeCamera& cam, const LensDistortion& d) {
+  video::Image out = ideal;
+  for (int v = 0; v < ideal.height; ++v)
+    for (int u = 0; u < ideal.width; ++u) {
+      const Eigen::Vector2d n = d.undistort(Eigen::Vector2d((u + 0.5 - cam.cx) / cam.fx, (v + 0.5 - cam.cy) / cam.fy));
+      const int iu = static_cast<int>(std::floor(n.x() * cam.fx + cam.cx)), iv = static_cast<int>(std::floor(n.y() * cam.fy + cam.cy));
+      std::uint8_t* px = out.bgr.data() + (static_cast<size_t>(v) * static_cast<size_t>(out.width) + static_cast<size_t>(u)) * 3;
+      if (iu < 0 || iv < 0 || iu >= ideal.width || iv >= ideal.height) {
+        px[0] = px[1] = px[2] = 0;
+        continue;
+      }
+      const std::uint8_t* q = ideal.bgr.data() + (static_cast<size_t>(iv) * static_cast<size_t>(ideal.width) + static_cast<size_t>(iu)) * 3;
+      px[0] = q[0], px[1] = q[1], px[2] = q[2];
+    }
+  return out;
+}
+
+TEST(Stereo, CalibratedCamerasRemoveTheLensDistortion) {
+  CalibratedCamera left{"left", camera_at(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity()), {}};
+  CalibratedCamera right{"right", camera_at(Eigen::Vector3d(300, 0, 0), Eigen::Matrix3d::Identity()), {}};
+  left.distortion.k1 = right.distortion.k1 = -0.15;  // barrel, as a wide phone lens
+  left.distortion.k2 = right.distortion.k2 = 0.03;
+  const video::Image a = distorted(render(left.camera), left.camera, left.distortion);
+  const video::Image b = distorted(render(right.camera), right.camera, right.distortion);
+  video::StereoOptions o;
+  o.min_depth_mm = 2000;
+  o.max_depth_mm = 8000;
+  const BoxFit with = fit(video::StereoMatcher(left, right, o).match(a.view(), b.view()), 60.0);
+  const BoxFit without = fit(video::StereoMatcher(left.camera, right.camera, o).match(a.view(), b.view()), 60.0);
+  ASSERT_GT(with.inside, 2000u);
+  EXPECT_LT(with.median_error, 20.0) << "median depth error of the box face with the distortion removed (mm)";
+  EXPECT_GT(with.on_box, without.on_box) << "ignoring the lens puts fewer points on the box face";
+}
+
 TEST(Stereo, TheJointsRegionKeepsTheBoxOnly) {
   const PinholeCamera left = camera_at(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
   const PinholeCamera right = camera_at(Eigen::Vector3d(300, 0, 0), Eigen::Matrix3d::Identity());

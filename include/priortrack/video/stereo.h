@@ -2,9 +2,9 @@
 // "a correlation-based stereo algorithm to extract a cloud of 3-D points at each frame"), the
 // evidence of the tracker's stereo term (track/stereo_clouds.h, track/tracker.h).
 //
-// Per pair of frames: both images are rectified (cv::stereoRectify on the two ideal pinhole
-// cameras, their relative pose from the calibration; cv::initUndistortRectifyMap, computed
-// once), matched by OpenCV's semi-global block matching (cv::StereoSGBM, 3-way, sub-pixel
+// Per pair of frames: both images are rectified (cv::stereoRectify on the two cameras, their
+// relative pose from the calibration, lens distortion removed for calibrated cameras;
+// cv::initUndistortRectifyMap, computed once), matched by OpenCV's semi-global block matching (cv::StereoSGBM, 3-way, sub-pixel
 // disparities), and every `stride`-th valid disparity pixel is back-projected
 // (cv::reprojectImageTo3D with the rectification's Q) and taken to the world frame of the
 // calibration (mm). Points are kept when their depth in the left camera lies in
@@ -24,6 +24,7 @@
 #include <string>
 
 #include "priortrack/body/camera.h"
+#include "priortrack/calibration/calibration.h"
 #include "priortrack/track/observations.h"
 #include "priortrack/track/silhouettes.h"
 #include "priortrack/track/stereo_clouds.h"
@@ -50,6 +51,9 @@ class StereoMatcher {
   /// Throws InvalidArgument when the options or cameras are invalid, the image sizes differ,
   /// or the optical centres coincide (no baseline).
   StereoMatcher(const PinholeCamera& left, const PinholeCamera& right, const StereoOptions& options = {});
+  /// Calibrated cameras: their lens distortion is removed by the rectification maps (the
+  /// images are the real, distorted ones; regions and clouds are in the ideal pinhole cameras).
+  StereoMatcher(const CalibratedCamera& left, const CalibratedCamera& right, const StereoOptions& options = {});
   ~StereoMatcher();
   StereoMatcher(const StereoMatcher&) = delete;
   StereoMatcher& operator=(const StereoMatcher&) = delete;
@@ -76,6 +80,12 @@ SilhouetteMask joint_box_region(const ObservationSequence& view, int frame, doub
 StereoSequence stereo_clouds_from_videos(const std::filesystem::path& left_video,
                                          const std::filesystem::path& right_video, const PinholeCamera& left,
                                          const PinholeCamera& right, const StereoOptions& options,
+                                         const ObservationSequence* region_view = nullptr, int frames = 0,
+                                         const std::function<void(int, int)>& progress = {});
+/// The same with calibrated cameras (lens distortion removed in the rectification).
+StereoSequence stereo_clouds_from_videos(const std::filesystem::path& left_video,
+                                         const std::filesystem::path& right_video, const CalibratedCamera& left,
+                                         const CalibratedCamera& right, const StereoOptions& options,
                                          const ObservationSequence* region_view = nullptr, int frames = 0,
                                          const std::function<void(int, int)>& progress = {});
 

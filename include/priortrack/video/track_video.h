@@ -81,6 +81,11 @@ VideoTrackResult detect_video(const VideoTrackOptions& options, const VideoProgr
 std::vector<VideoTrackResult> track_videos(const TrackingPrior& prior, const std::vector<VideoTrackOptions>& views,
                                            const TrackerOptions& tracker_options, const VideoProgress& progress = {});
 
+/// `camera` for frames of width x height: kept when the sizes differ by codec padding only
+/// (<= 16 px: 1088 coded, 1080 shown), intrinsics scaled for a uniform rescale; InvalidArgument
+/// naming `video` and the camera otherwise.
+CalibratedCamera camera_for_frame_size(const CalibratedCamera& camera, int width, int height, const std::string& video);
+
 /// The camera of a calibration whose name matches the video's file stem, ignoring case and
 /// everything but letters and digits (cam01.mp4 <-> cam_01). InvalidArgument listing the
 /// calibration's cameras otherwise.
