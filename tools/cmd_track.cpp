@@ -36,8 +36,6 @@ struct TrackCliOptions {
   std::string background = "median";  ///< --background: for --silhouettes VIDEO
   double silhouette_weight = TrackerOptions{}.silhouette_weight;
   int silhouette_samples = TrackerOptions{}.silhouette_samples;
-  double stereo_weight = TrackerOptions{}.stereo_weight;
-  int stereo_points = TrackerOptions{}.stereo_points;
   double flow_weight = TrackerOptions{}.flow_weight;
   int flow_points = TrackerOptions{}.flow_points;
   int segment_frames = 30;
@@ -183,8 +181,9 @@ void run_track(TrackCliOptions& o) {
   t.sigma_y = o.sigma_y;
   t.silhouette_weight = o.silhouette_weight;
   t.silhouette_samples = o.silhouette_samples;
-  t.stereo_weight = o.stereo_weight;
-  t.stereo_points = o.stereo_points;
+  t.stereo_weight = a.stereo_weight;
+  t.stereo_points = a.stereo_points;
+  t.stereo_sharpness = a.stereo_sharpness;
   t.flow_weight = o.flow_weight;
   t.flow_points = o.flow_points;
   if (!o.init_motion.empty()) {
@@ -299,9 +298,12 @@ void add_track(CLI::App& app) {
                   "pca-motion: initial phases linear (default), key-postures (legs-together frames from the ankles) or "
                   "silhouettes (from the masks' leg width, thesis 4.3.4.1; needs --silhouettes)")
       ->check(CLI::IsMember({"linear", "key-postures", "silhouettes"}));
-  sub->add_option("--stereo-weight", o->stereo_weight, "weight of the stereo term per frame (default 100)")
+  sub->add_option("--stereo-weight", a.stereo_weight, "weight of the stereo term per frame (default 100)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--stereo-points", o->stereo_points, "cloud points used per frame (default 300)")->check(CLI::Range(1, 100000));
+  sub->add_option("--stereo-sharpness", a.stereo_sharpness,
+                  "the body field's sharpness a for the stereo term (default 1; 0: the volume's own, 4)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--stereo-points", a.stereo_points, "cloud points used per frame (default 300)")->check(CLI::Range(1, 100000));
   sub->add_option("--silhouette-weight", o->silhouette_weight, "weight of the silhouette term per frame and view (default 100)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--silhouette-samples", o->silhouette_samples, "foreground pixels sampled per frame and view (default 150)")

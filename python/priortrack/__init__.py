@@ -120,7 +120,7 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     proportion_sigma_scale, proportion_sigma_segment, proportion_frames, keypoint_offsets
     ("auto" / "on" / "off"), keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm,
     silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma,
-    stereo_points, stereo_gate_mm, flow_weight, flow_sigma_px, flow_points, flow_window_px,
+    stereo_points, stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px,
     flow_levels, flow_max_forward_backward_px. progress(frame, frames) is called after every
     tracked frame. Returns a TrackResult: .motion (Motion), .latent (ndarray frames x d) and
     .report (dict, as REPORT.json). The GIL is released; Ctrl-C raises KeyboardInterrupt.

@@ -511,6 +511,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     else if (key == "stereo_weight") t.stereo_weight = v.cast<double>();
     else if (key == "stereo_sigma") t.stereo_sigma = v.cast<double>();
     else if (key == "stereo_points") t.stereo_points = v.cast<int>();
+    else if (key == "stereo_sharpness") t.stereo_sharpness = v.cast<double>();
     else if (key == "stereo_gate_mm") t.stereo_gate_mm = v.cast<double>();
     else if (key == "flow_weight") t.flow_weight = v.cast<double>();
     else if (key == "flow_sigma_px") t.flow_sigma_px = v.cast<double>();
@@ -528,7 +529,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
                            "estimate_proportions, estimate_style, proportion_sigma_scale, proportion_sigma_segment, "
                            "proportion_frames, keypoint_offsets, keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm, "
                            "silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma, stereo_points, "
-                           "stereo_gate_mm, flow_weight, flow_sigma_px, flow_points, flow_window_px, flow_levels, "
+                           "stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px, flow_levels, "
                            "flow_max_forward_backward_px)");
   }
   std::string error;
@@ -553,6 +554,7 @@ pca::PcaTrackerOptions pca_tracker_options(const py::kwargs& kw) {
     else if (key == "stereo_weight") o.stereo_weight = v.cast<double>();
     else if (key == "stereo_sigma") o.stereo_sigma = v.cast<double>();
     else if (key == "stereo_points") o.stereo_points = v.cast<int>();
+    else if (key == "stereo_sharpness") o.stereo_sharpness = v.cast<double>();
     else if (key == "stereo_gate_mm") o.stereo_gate_mm = v.cast<double>();
     else if (key == "initial_motion") {
       if (!v.is_none()) o.initial_motion = v.cast<Motion>();
@@ -560,7 +562,7 @@ pca::PcaTrackerOptions pca_tracker_options(const py::kwargs& kw) {
       throw py::type_error("track: unknown option '" + key +
                            "' for a pca-motion prior (PcaTrackerOptions fields: sigma_e, window, mode, robust, "
                            "robust_scale_px, sigma_z, sigma_o, max_iterations, initial_motion, stereo_weight, stereo_sigma, "
-                           "stereo_points, stereo_gate_mm)");
+                           "stereo_points, stereo_gate_mm, stereo_sharpness)");
   }
   std::string error;
   if (!o.IsValid(&error)) throw InvalidArgument("track: " + error);

@@ -128,6 +128,14 @@ def main():
         ("through", "bgpdm", "left view's joints + stereo", bg, W["left"], st(W)),
         ("through", "pca-motion", "left view's joints", pca, W["left"], []),
         ("through", "pca-motion", "left view's joints + stereo", pca, W["left"], st(W)),
+        # 14..: the field's sharpness a of the term (default 1; 4 is the volume's own), and the multi-view ablation.
+        ("treadmill", "bgpdm", "left view's joints + stereo, sharpness a = 2", bg, T["left"], st(T) + ["--stereo-sharpness", 2]),
+        ("treadmill", "bgpdm", "left view's joints + stereo, sharpness a = 4", bg, T["left"], st(T) + ["--stereo-sharpness", 4]),
+        ("treadmill", "bgpdm", "stereo alone, sharpness a = 2", bg, T["init"], st(T) + ["--stereo-sharpness", 2]),
+        ("treadmill", "bgpdm", "stereo alone, sharpness a = 4", bg, T["init"], st(T) + ["--stereo-sharpness", 4]),
+        ("through", "bgpdm", "left view's joints + stereo, sharpness a = 2", bg, W["left"], st(W) + ["--stereo-sharpness", 2]),
+        ("through", "bgpdm", "left view's joints + stereo, sharpness a = 4", bg, W["left"], st(W) + ["--stereo-sharpness", 4]),
+        ("treadmill", "bgpdm", "both views' joints, keypoint offsets off", bg, [T["left"], T["right"]], ["--keypoint-offsets", "off"]),
     ]
     rows = []
     for i, (scene, prior, cues, model, obs, extra) in enumerate(runs):
@@ -187,10 +195,19 @@ def main():
            f"(world {rows[4]['world']:.1f}), PCA {rows[7]['mpjpe']:.1f} mm (world {rows[7]['world']:.1f}).",
            f"* The default weight (100) is checked on this sweep (30 / 100 / 300: {rows[2]['mpjpe']:.1f} / "
            f"{rows[1]['mpjpe']:.1f} / {rows[3]['mpjpe']:.1f} mm); it is the silhouette term's default, not tuned here.",
+           f"* The field's sharpness a (eq. 4.10; the body volume's own is 4) **was chosen on this page** among 1, 2, 4 "
+           f"(root-aligned / world mm): joints + stereo {rows[1]['mpjpe']:.1f}/{rows[1]['world']:.1f}, "
+           f"{rows[14]['mpjpe']:.1f}/{rows[14]['world']:.1f}, {rows[15]['mpjpe']:.1f}/{rows[15]['world']:.1f}; stereo alone "
+           f"{rows[4]['mpjpe']:.1f}/{rows[4]['world']:.1f}, {rows[16]['mpjpe']:.1f}/{rows[16]['world']:.1f}, "
+           f"{rows[17]['mpjpe']:.1f}/{rows[17]['world']:.1f}; through the scene {rows[11]['mpjpe']:.1f}/{rows[11]['world']:.1f}, "
+           f"{rows[18]['mpjpe']:.1f}/{rows[18]['world']:.1f}, {rows[19]['mpjpe']:.1f}/{rows[19]['world']:.1f}. The reason "
+           "for a small a: the field reaches about r / a outside a metaball of radius r, and the prediction misses the "
+           "limbs by a few cm; with a = 4 points 2 cm off a limb pull almost nothing.",
            f"* Both views' joints (multi-view tracking): {rows[8]['mpjpe']:.1f} mm (world {rows[8]['world']:.1f}), + stereo "
            f"{rows[9]['mpjpe']:.1f} mm (world {rows[9]['world']:.1f}). Two views pin the joints in 3D, so the clouds add "
            "little; with two views the tracker also estimates the keypoints' offsets on the skeleton (`--keypoint-offsets "
-           "auto`), which these synthetic joints do not have.",
+           f"auto`), which these synthetic joints do not have: with `--keypoint-offsets off` {rows[20]['mpjpe']:.1f} mm "
+           f"(world {rows[20]['world']:.1f}).",
            f"* Walking through the scene, 10 m away (depth resolution Z^2 / (f B) per pixel of disparity is about 8x "
            f"worse than at 4 m): B-GPDM {rows[10]['mpjpe']:.1f} -> {rows[11]['mpjpe']:.1f} mm (world {rows[10]['world']:.1f} -> "
            f"{rows[11]['world']:.1f}), PCA {rows[12]['mpjpe']:.1f} -> {rows[13]['mpjpe']:.1f} mm (world "

@@ -119,6 +119,7 @@ class Session {
     priortrack::detail::StereoCostOptions so;
     so.weight = o_.stereo_weight;
     so.sigma = o_.stereo_sigma;
+    so.sharpness = o_.stereo_sharpness;
     auto inner = std::make_unique<priortrack::detail::StereoCost>(parts->kinematics.back().get(), &volume_, std::move(pts), so);
     problem->AddResidualBlock(new detail::PcaChainCost(parts->poses.back().get(), std::move(inner)), nullptr, x, mu, z, phi);
     return n;
@@ -404,8 +405,8 @@ bool PcaTrackerOptions::IsValid(std::string* error) const {
   if (!(robust_scale_px >= 0)) return fail("robust_scale_px must be >= 0 (0 = 3 sigma_e)");
   if (yaw_candidates < 1) return fail("yaw_candidates must be >= 1");
   if (!(stereo_weight >= 0) || !std::isfinite(stereo_weight) || !(stereo_sigma > 0) || stereo_points < 0 ||
-      !(stereo_gate_mm > 0))
-    return fail("stereo_weight must be >= 0, stereo_sigma and stereo_gate_mm > 0, stereo_points >= 0");
+      !(stereo_gate_mm > 0) || !(stereo_sharpness >= 0))
+    return fail("stereo_weight and stereo_sharpness must be >= 0, stereo_sigma and stereo_gate_mm > 0, stereo_points >= 0");
   std::string why;
   if (!phase.IsValid(&why)) return fail("phase: " + why);
   return true;

@@ -57,6 +57,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(stereo_sigma > 0) || !std::isfinite(stereo_sigma)) return fail("stereo_sigma must be positive");
   if (stereo_points < 0) return fail("stereo_points must be >= 0");
   if (!(stereo_gate_mm > 0)) return fail("stereo_gate_mm must be positive");
+  if (!(stereo_sharpness >= 0) || !std::isfinite(stereo_sharpness)) return fail("stereo_sharpness must be >= 0 (0: the volume's)");
   if (!(flow_weight >= 0) || !std::isfinite(flow_weight)) return fail("flow_weight must be >= 0");
   if (!(flow_sigma_px > 0) || !std::isfinite(flow_sigma_px)) return fail("flow_sigma_px must be positive");
   if (flow_points < 0) return fail("flow_points must be >= 0");
@@ -657,6 +658,7 @@ class Engine {
           detail::StereoCostOptions so;
           so.weight = opt_.stereo_weight;
           so.sigma = opt_.stereo_sigma;
+          so.sharpness = opt_.stereo_sharpness;
           auto* cost = new detail::StereoCost(kinematics.back().get(), &volume_, std::move(pts), so);
           stereo_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
         }

@@ -98,6 +98,7 @@ struct PcaTrackerOptions {
   double stereo_sigma = 0.5;
   int stereo_points = 300;
   double stereo_gate_mm = 1200.0;
+  double stereo_sharpness = 1.0;  ///< a of eq. 4.10 for the term; 0: the volume's own
   unsigned stereo_seed = 1;
 
   bool IsValid(std::string* error) const;

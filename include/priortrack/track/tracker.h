@@ -170,6 +170,11 @@ struct TrackerOptions {
   double stereo_sigma = 0.5;       ///< sigma_3, in units of the level C ((h - C) / C)
   int stereo_points = 300;         ///< points per frame (>= 0)
   double stereo_gate_mm = 1200.0;  ///< points farther than this from the predicted root are left out (> 0)
+  /// a_i of eq. 4.10 for this term (b_i = C exp(a_i) keeps the skin where it is); 0: the body
+  /// volume's own (4). The field reaches about r / a outside a metaball of radius r: with 4 a
+  /// limb 2 cm off its points feels almost nothing. Default chosen on the rendered pair of
+  /// docs/results/stereo.md among a = 1, 2, 4 (the sweep is in that file).
+  double stereo_sharpness = 1.0;
   unsigned stereo_seed = 1;        ///< of the point order
   // ---- the correspondence (optical-flow) term (only when video frames are given) ----
   /// w_c: weight of the term per frame and view (a frame whose every point is one sigma_c off
