@@ -182,11 +182,14 @@ def main():
            + "the flow weight (100) was chosen on this same walk among 30, 100 and 300 (the data hold no other "
            "held-out walk of subject 07), as the silhouette weight was, so the figure is a measurement of the "
            "defaults, not a validated margin. Masks from background subtraction were not combined with the flow here. "
-           "Runs with the flow term are not bit-reproducible: two runs of one command first differ in a frame's cost "
-           "at about 1e-9 (relative), which grows to a few tenths of a mm in the 3D error over the walk (joints + "
-           "silhouette + flow gave 33.7, 33.9 and 34.0 mm in three runs of this script as it was written); the matcher alone repeats exactly on one "
-           "frame pair across processes, so the source is still to be found (the background-subtraction row varies "
-           "between runs too, without flow).",
+           "Runs with the flow term and the B-GPDM (Full mode) are not bit-reproducible: two runs of one command "
+           "first differ in a frame's cost at about 1e-9 (relative), which grows to a few tenths of a mm in the "
+           "3D error over the walk (joints + silhouette + flow gave 33.7, 33.9 and 34.0 mm in three runs of this "
+           "script as it was written). The matcher repeats exactly across processes, and flow runs with the "
+           "`none` prior or `--mode mean-pose` repeat exactly; most likely what varies is the order in which "
+           "Ceres eliminates the pose blocks in the Full-mode Schur solve (its ordering is a set keyed by the "
+           "blocks' addresses), because the video decoder's and OpenCV's threads change the heap layout from run "
+           "to run (the background-subtraction row, without flow, varies between runs too).",
            "", "Per joint (mm, B-GPDM at the default weights):", "",
            "| joint | joints only | + silhouette | + flow | + silhouette + flow |", "|---|---|---|---|---|"]
     for j, e in base["per_joint"].items():
