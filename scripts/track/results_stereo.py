@@ -177,6 +177,8 @@ def main():
           "07_02, 07_09, 07_10; the user's defaults otherwise (automatic initialisation, sigma_e and proportions). "
           f"'Stereo alone': the 2D joints of the first {INIT_FRAMES} frames only (the initialisation; the thesis places "
           "the first frame by hand), the clouds for every frame.", "",
+          "frames/s: whole `priortrack track` runs on a shared machine (other jobs ran too); the in-process ratio under "
+          "Speed is the comparable figure.", "",
           "| scene | prior | evidence | 3D error, root-aligned (mm) | world 3D error (mm) | stereo share of the data terms | frames/s |",
           "|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -204,8 +206,8 @@ def main():
            "for a small a: the field reaches about r / a outside a metaball of radius r, and the prediction misses the "
            "limbs by a few cm; with a = 4 points 2 cm off a limb pull almost nothing.",
            f"* Both views' joints (multi-view tracking): {rows[8]['mpjpe']:.1f} mm (world {rows[8]['world']:.1f}), + stereo "
-           f"{rows[9]['mpjpe']:.1f} mm (world {rows[9]['world']:.1f}). Two views pin the joints in 3D, so the clouds add "
-           "little; with two views the tracker also estimates the keypoints' offsets on the skeleton (`--keypoint-offsets "
+           f"{rows[9]['mpjpe']:.1f} mm (world {rows[9]['world']:.1f}). Two views already pin the joints in 3D and the clouds do not "
+           "help there; with two views the tracker also estimates the keypoints' offsets on the skeleton (`--keypoint-offsets "
            f"auto`), which these synthetic joints do not have: with `--keypoint-offsets off` {rows[20]['mpjpe']:.1f} mm "
            f"(world {rows[20]['world']:.1f}).",
            f"* Walking through the scene, 10 m away (depth resolution Z^2 / (f B) per pixel of disparity is about 8x "
