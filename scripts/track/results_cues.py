@@ -186,10 +186,10 @@ def main():
            "first differ in a frame's cost at about 1e-9 (relative), which grows to a few tenths of a mm in the "
            "3D error over the walk (joints + silhouette + flow gave 33.7, 33.9 and 34.0 mm in three runs of this "
            "script as it was written). The matcher repeats exactly across processes, and flow runs with the "
-           "`none` prior or `--mode mean-pose` repeat exactly; most likely what varies is the order in which "
-           "Ceres eliminates the pose blocks in the Full-mode Schur solve (its ordering is a set keyed by the "
-           "blocks' addresses), because the video decoder's and OpenCV's threads change the heap layout from run "
-           "to run (the background-subtraction row, without flow, varies between runs too).",
+           "`none` prior or `--mode mean-pose` repeat exactly, so the variation enters through the Full-mode "
+           "solve (DENSE_SCHUR); giving Ceres the remaining blocks in frame order (one group each) did not remove "
+           "it, and its source is still to be found (the background-subtraction row, without flow, varies "
+           "between runs too).",
            "", "Per joint (mm, B-GPDM at the default weights):", "",
            "| joint | joints only | + silhouette | + flow | + silhouette + flow |", "|---|---|---|---|---|"]
     for j, e in base["per_joint"].items():
