@@ -43,6 +43,7 @@ from ._priortrack import (  # noqa: F401  (re-exported)
     read_stereo_clouds,
     read_video_frames,
     save_motion,
+    stereo_clouds,
     synth,
     viewer_available,
 )
@@ -53,7 +54,7 @@ __all__ = [
     "Error", "IoError", "ParseError", "Motion", "Observations", "Prior", "TrackResult",
     "load_motion", "save_motion", "read_observations", "synth", "learn", "load_prior", "none_prior", "track",
     "evaluate", "write_viewer", "viewer_available", "Silhouettes", "StereoClouds", "read_silhouettes",
-    "read_stereo_clouds", "VideoFrames", "read_video_frames",
+    "read_stereo_clouds", "stereo_clouds", "VideoFrames", "read_video_frames",
 ]
 
 MotionLike = Union[Motion, str, "_os.PathLike[str]"]

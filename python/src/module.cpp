@@ -49,6 +49,7 @@
 #include "priortrack/track/stereo_clouds.h"
 #include "priortrack/track/frames.h"
 #include "priortrack/video/grey_frames.h"
+#include "priortrack/video/stereo.h"
 #include "priortrack/track/tracker.h"
 #include "priortrack/track/viewer.h"
 
@@ -916,6 +917,23 @@ PYBIND11_MODULE(_priortrack, mod) {
   mod.def(
       "read_stereo_clouds", [](const std::filesystem::path& p) { return read_stereo_clouds(p); }, py::arg("path"),
       "Reads a clouds PLY (`priortrack stereo --out`); errors name the file and line.");
+  mod.def(
+      "stereo_clouds",
+      [](const std::filesystem::path& left_video, const std::filesystem::path& right_video, const ObservationSequence& left,
+         const ObservationSequence& right, bool region, double min_depth_mm, double max_depth_mm, int stride) {
+        video::StereoOptions o;
+        o.min_depth_mm = min_depth_mm;
+        o.max_depth_mm = max_depth_mm;
+        o.stride = stride;
+        py::gil_scoped_release release;
+        return video::stereo_clouds_from_videos(left_video, right_video, left.camera, right.camera, o,
+                                                region ? &left : nullptr, left.num_frames());
+      },
+      py::arg("left_video"), py::arg("right_video"), py::arg("left"), py::arg("right"), py::arg("region") = true,
+      py::arg("min_depth_mm") = video::StereoOptions{}.min_depth_mm, py::arg("max_depth_mm") = video::StereoOptions{}.max_depth_mm,
+      py::arg("stride") = video::StereoOptions{}.stride,
+      "3D clouds of two synchronised videos of the observations' (pinhole) cameras, one per frame of `left`, as "
+      "`priortrack stereo` (video/stereo.h: rectification, StereoSGBM; `region`: the left view's joints' box).");
 
   // ---- evaluation
   mod.def(

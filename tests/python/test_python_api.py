@@ -293,6 +293,10 @@ def test_stereo_cue_gives_the_cli_numbers(learned, cmu07, run_cli, tmp_path):
             "--obs", walk / "right.obs.json", "--out", clouds_path)
     clouds = pt.read_stereo_clouds(str(clouds_path))
     obs = pt.read_observations(str(walk / "left.obs.json"))
+    mine = pt.stereo_clouds(str(walk / "left.mp4"), str(walk / "right.mp4"), obs,
+                            pt.read_observations(str(walk / "right.obs.json")))
+    assert mine.frames == clouds.frames
+    assert np.max(np.abs(mine.points(5) - clouds.points(5))) < 0.01, "the CLI's clouds (to the PLY's 0.01 mm)"
     assert clouds.frames == obs.frames == 15
     assert clouds.points(0).shape[1] == 3 and clouds.points(0).shape[0] > 50, "SGBM finds the body"
     bvh, report = tmp_path / "cli.bvh", tmp_path / "report.json"
