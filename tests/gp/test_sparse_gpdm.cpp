@@ -1,6 +1,7 @@
 // Sparse (inducing-point) GPDM / B-GPDM: the variational objective of gp/sparse_gpdm.h, its
 // gradient, its full-GP limit, learning and the model it keeps.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -158,7 +159,7 @@ TEST(SparseGpdm, LearnedModelKeepsTheInducingPointsAndReconstructs) {
   const double spread = std::sqrt((Y.rowwise() - Y.colwise().mean()).squaredNorm() / Y.size());
   EXPECT_LT(rms, 0.1 * spread) << "rms " << rms << " spread " << spread;
   // The model file round-trips exactly (same format as a full B-GPDM).
-  const auto path = std::filesystem::temp_directory_path() / "priortrack_test_sparse_bgpdm.model";
+  const auto path = std::filesystem::temp_directory_path() / ("priortrack_test_sparse_bgpdm_" + std::to_string(::getpid()) + ".model");
   model.save(path);
   const Gpdm loaded = Gpdm::load(path);
   std::filesystem::remove(path);

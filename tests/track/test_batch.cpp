@@ -3,6 +3,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <unistd.h>
 
 #include "priortrack/core/atomic_file.h"
 #include "priortrack/core/error.h"
@@ -32,7 +34,8 @@ const Fixture& fixture() {
     const auto a = testing::data_file("cmu/07/07_01.amc"), b = testing::data_file("cmu/07/07_02.amc"),
                c = testing::data_file("cmu/07/07_09.amc"), d = testing::data_file("cmu/07/07_10.amc");
     if (!a || !b || !c || !d) return f;
-    f.dir = fs::temp_directory_path() / "priortrack_test_batch";
+    // One folder per process: ctest -j runs this file's tests side by side, each in its own process.
+    f.dir = fs::temp_directory_path() / ("priortrack_test_batch_" + std::to_string(::getpid()));
     fs::remove_all(f.dir);
     fs::create_directories(f.dir);
     std::vector<Motion> train = {subsample_motion(load_motion(a->string()), 8), subsample_motion(load_motion(b->string()), 8)};
@@ -129,7 +132,7 @@ TEST(Batch, OneAndTwoThreadsWriteTheSameResults) {
 }
 
 TEST(Batch, MalformedManifestsNameTheFileAndTheEntry) {
-  const fs::path dir = fs::temp_directory_path() / "priortrack_test_batch_bad";
+  const fs::path dir = fs::temp_directory_path() / ("priortrack_test_batch_bad_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   struct Case {
     const char* text;
