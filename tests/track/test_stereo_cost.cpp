@@ -110,8 +110,8 @@ TEST(StereoCost, ZeroOnTheSkinConstantFarAway) {
   const double* p[] = {z.data(), phi.data(), y.data()};
   ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
   // The default a = 1 blends the metaballs of a part more: its skin lies outside the union, so
-  // the union's surface points are inside it (residual >= 0), but for the few attached to a
-  // neighbouring part at a junction (eq. 4.13).
+  // the union's surface points are inside it (residual >= 0), but for those attached to a
+  // neighbouring part at a junction (eq. 4.13; 17% of them here).
   {
     detail::StereoCost wide(&kin, &f.volume, pts, {});
     Eigen::VectorXd rw(wide.num_residuals());
