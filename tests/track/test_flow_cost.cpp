@@ -22,24 +22,10 @@ namespace {
 
 using testing::random_vector;
 
-struct Fixture : testing::TrackFixture {
-  BodyVolume volume;
-};
+using Fixture = testing::VolumeFixture;
+using testing::posed_volume_at;
 
-Fixture make_fixture() {
-  Fixture f;
-  static_cast<testing::TrackFixture&>(f) = testing::make_track_fixture();
-  f.volume = default_body_volume(f.skeleton);
-  return f;
-}
-
-PosedVolume posed_at(detail::FrameKinematics& kin, const BodyVolume& volume, const Eigen::VectorXd& z,
-                     const Eigen::VectorXd& phi, const Eigen::VectorXd& pose) {
-  EXPECT_TRUE(kin.update(z.data(), phi.data(), pose.data(), false));
-  std::vector<Eigen::Isometry3d> frames;
-  kin.world_frames(&frames);
-  return pose_volume(volume, frames);
-}
+Fixture make_fixture() { return testing::make_volume_fixture(); }
 
 /// A grey image of the body with a texture fixed on its surface: each pixel's surface point in
 /// its metaball joint's frame gives the grey value (smooth, several scales), over a flat grey
@@ -74,9 +60,9 @@ std::vector<detail::FlowPoint> true_points(detail::FrameKinematics& kin, const F
                                            const Eigen::VectorXd& phi_a, const Eigen::VectorXd& pose_a,
                                            const Eigen::VectorXd& z_b, const Eigen::VectorXd& phi_b,
                                            const Eigen::VectorXd& pose_b, int stride, double noise, std::mt19937& rng) {
-  const PosedVolume a = posed_at(kin, f.volume, z_a, phi_a, pose_a);
+  const PosedVolume a = posed_volume_at(kin, f.volume, z_a, phi_a, pose_a);
   const VolumeImage im = project_volume(a, f.camera);
-  const PosedVolume b = posed_at(kin, f.volume, z_b, phi_b, pose_b);
+  const PosedVolume b = posed_volume_at(kin, f.volume, z_b, phi_b, pose_b);
   std::normal_distribution<double> g(0.0, noise);
   std::vector<detail::FlowPoint> out;
   int k = 0;
@@ -182,8 +168,8 @@ TEST(FlowMatching, FindsWhereTheSurfacePointsWent) {
   // Frame t+1: moved 25 mm sideways (~8 px), turned slightly, the pose changed a little.
   const Eigen::VectorXd z_b = Eigen::Vector3d(25, -6, 10), phi_b = Eigen::Vector3d(0, 0.03, 0.01);
   const Eigen::VectorXd y_b = y_a + random_vector(f.layout->size(), rng, 0.02);
-  const PosedVolume a = posed_at(kin, f.volume, z_a, phi, y_a);
-  const PosedVolume b = posed_at(kin, f.volume, z_b, phi_b, y_b);
+  const PosedVolume a = posed_volume_at(kin, f.volume, z_a, phi, y_a);
+  const PosedVolume b = posed_volume_at(kin, f.volume, z_b, phi_b, y_b);
   const GreyImage from = textured_image(a, f.camera), to = textured_image(b, f.camera);
   detail::FlowMatchOptions mo;
   mo.max_points = 150;
@@ -223,7 +209,7 @@ TEST(FlowMatching, NoBodyInViewNoPoints) {
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
   detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
   const Eigen::VectorXd z = Eigen::Vector3d(0, 0, 9000), phi = Eigen::Vector3d::Zero();  // behind the camera
-  const PosedVolume a = posed_at(kin, f.volume, z, phi, f.pose->pose_mean());
+  const PosedVolume a = posed_volume_at(kin, f.volume, z, phi, f.pose->pose_mean());
   GreyImage g;
   g.width = f.camera.width;
   g.height = f.camera.height;

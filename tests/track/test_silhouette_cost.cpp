@@ -21,26 +21,17 @@ namespace {
 
 using testing::random_vector;
 
-struct Fixture : testing::TrackFixture {
-  BodyVolume volume;
-};
+using Fixture = testing::VolumeFixture;
+using testing::posed_volume_at;
 
-Fixture make_fixture() {
-  Fixture f;
-  static_cast<testing::TrackFixture&>(f) = testing::make_track_fixture();
-  f.volume = default_body_volume(f.skeleton);
-  return f;
-}
+Fixture make_fixture() { return testing::make_volume_fixture(); }
 
 /// Silhouette pixels (centres) of the body at (z, phi, pose), every `stride`-th.
 std::vector<Eigen::Vector2d> silhouette_pixels(detail::FrameKinematics& kin, const BodyVolume& volume,
                                                const PinholeCamera& cam, const Eigen::VectorXd& z,
                                                const Eigen::VectorXd& phi, const Eigen::VectorXd& pose, int stride,
                                                bool inside) {
-  EXPECT_TRUE(kin.update(z.data(), phi.data(), pose.data(), false));
-  std::vector<Eigen::Isometry3d> frames;
-  kin.world_frames(&frames);
-  const VolumeImage im = project_volume(pose_volume(volume, frames), cam);
+  const VolumeImage im = project_volume(posed_volume_at(kin, volume, z, phi, pose), cam);
   std::vector<Eigen::Vector2d> out;
   int k = 0;
   for (int v = 0; v < im.height; ++v)

@@ -9,11 +9,13 @@
 #include <random>
 
 #include "priortrack/body/camera.h"
+#include "priortrack/body/volume.h"
 #include "priortrack/gp/dynamics_prior.h"
 #include "priortrack/gp/pose_prior.h"
 #include "priortrack/io/asf_amc.h"
 #include "priortrack/motion/pose_layout.h"
 #include "support/test_support.h"
+#include "track/tracker_costs.h"
 
 namespace priortrack::testing {
 
@@ -62,6 +64,27 @@ inline TrackFixture make_track_fixture() {
   f.camera.camera_t_world = Eigen::Vector3d(0, 0, 5000);
   f.camera.fx = f.camera.fy = 800;
   return f;
+}
+
+/// The tracker-cost fixture with the default body volume of its skeleton (the image terms' tests).
+struct VolumeFixture : TrackFixture {
+  BodyVolume volume;
+};
+
+inline VolumeFixture make_volume_fixture() {
+  VolumeFixture f;
+  static_cast<TrackFixture&>(f) = make_track_fixture();
+  f.volume = default_body_volume(f.skeleton);
+  return f;
+}
+
+/// `volume` posed by `kin` at (z, phi, pose).
+inline PosedVolume posed_volume_at(detail::FrameKinematics& kin, const BodyVolume& volume, const Eigen::VectorXd& z,
+                                   const Eigen::VectorXd& phi, const Eigen::VectorXd& pose) {
+  EXPECT_TRUE(kin.update(z.data(), phi.data(), pose.data(), false));
+  std::vector<Eigen::Isometry3d> frames;
+  kin.world_frames(&frames);
+  return pose_volume(volume, frames);
 }
 
 }  // namespace priortrack::testing
