@@ -86,7 +86,7 @@ class Session {
     std::size_t points = 0;
     for (const StereoSequence& c : stereo) points += c.num_points();
     if (points > 0 && o.stereo_weight > 0 && o.stereo_points > 0) {
-      volume_ = default_body_volume(model.skeleton());
+      volume_ = priortrack::detail::stereo_volume(default_body_volume(model.skeleton()), o.stereo_sharpness);
       volume_joints_ = priortrack::detail::volume_joints(volume_);
       std::vector<int> frames(static_cast<size_t>(obs.num_frames()));
       for (int t = 0; t < obs.num_frames(); ++t) frames[static_cast<size_t>(t)] = t;
@@ -119,7 +119,6 @@ class Session {
     priortrack::detail::StereoCostOptions so;
     so.weight = o_.stereo_weight;
     so.sigma = o_.stereo_sigma;
-    so.sharpness = o_.stereo_sharpness;
     auto inner = std::make_unique<priortrack::detail::StereoCost>(parts->kinematics.back().get(), &volume_, std::move(pts), so);
     problem->AddResidualBlock(new detail::PcaChainCost(parts->poses.back().get(), std::move(inner)), nullptr, x, mu, z, phi);
     return n;

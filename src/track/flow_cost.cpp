@@ -28,9 +28,7 @@ bool FlowCost::Evaluate(double const* const* parameters, double* residuals, doub
   const int R = std::max(1, 2 * N);
   const int n = frame_->body().pose_block_size();
   const int P = 6 + n;
-  if (jacobians)
-    for (int b = 0; b < 3; ++b)
-      if (jacobians[b]) std::fill(jacobians[b], jacobians[b] + R * (b < 2 ? 3 : n), 0.0);
+  zero_frame_jacobians(jacobians, R, n);
   if (N == 0) {
     residuals[0] = 0;
     return true;

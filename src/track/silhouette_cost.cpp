@@ -46,9 +46,7 @@ bool SilhouetteCost::Evaluate(double const* const* parameters, double* residuals
   const int P = 6 + n;
   if (N == 0) {
     residuals[0] = 0;
-    if (jacobians)
-      for (int b = 0; b < 3; ++b)
-        if (jacobians[b]) std::fill(jacobians[b], jacobians[b] + (b < 2 ? 3 : n), 0.0);
+    zero_frame_jacobians(jacobians, 1, n);
     return true;
   }
   frame_->world_frames(&frames_);

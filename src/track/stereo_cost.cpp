@@ -26,18 +26,11 @@ bool StereoCost::Evaluate(double const* const* parameters, double* residuals, do
   const int n = frame_->body().pose_block_size();
   if (N == 0) {
     residuals[0] = 0;
-    if (jacobians)
-      for (int b = 0; b < 3; ++b)
-        if (jacobians[b]) std::fill(jacobians[b], jacobians[b] + (b < 2 ? 3 : n), 0.0);
+    zero_frame_jacobians(jacobians, 1, n);
     return true;
   }
   frame_->world_frames(&frames_);
-  PosedVolume posed = pose_volume(*volume_, frames_);
-  if (opt_.sharpness > 0)
-    for (PosedMetaball& m : posed.metaballs) {
-      m.sharpness = opt_.sharpness;
-      m.weight = posed.level * std::exp(opt_.sharpness);
-    }
+  const PosedVolume posed = pose_volume(*volume_, frames_);
   const auto& ws = frame_->workspace();
   const int nj = static_cast<int>(frames_.size());
   if (jacobians) frame_->joint_twists(&twists_);
@@ -57,6 +50,12 @@ bool StereoCost::Evaluate(double const* const* parameters, double* residuals, do
     if (jacobians[2]) Eigen::Map<RowMatrix>(jacobians[2], N, n).row(k) = row.segment(6, n);
   }
   return true;
+}
+
+BodyVolume stereo_volume(BodyVolume volume, double sharpness) {
+  if (sharpness > 0)
+    for (Metaball& m : volume.metaballs) m.sharpness = sharpness;
+  return volume;
 }
 
 std::vector<std::vector<Eigen::Vector3d>> shuffled_stereo_points(std::span<const StereoSequence> clouds,

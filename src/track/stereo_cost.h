@@ -8,7 +8,7 @@
 //   r_i = sqrt(w / N) psi(e_i / sigma),  psi(s) = c sqrt(ln(1 + s^2 / c^2))   (Cauchy: psi^2 = rho)
 //
 // e is 0 on the skin, about -2 a gap / r for a point `gap` mm outside a metaball of radius r and
-// sharpness a (StereoCostOptions::sharpness; a = 1, r = 50 mm: -0.04 per mm, half the field
+// sharpness a (the term's volume, stereo_volume(); a = 1, r = 50 mm: -0.04 per mm, half the field
 // left at gap ~ 0.2 r), and -1 far from the body, where its gradient
 // vanishes: outliers (background, the other person, stereo mismatches) cost a constant and pull
 // nothing, which is why the thesis fits the field rather than distances. Points deep inside the
@@ -36,12 +36,13 @@ struct StereoCostOptions {
   double weight = 1.0;        ///< w
   double sigma = 0.5;         ///< sigma, in units of the level C (see the file comment)
   double cauchy_scale = 1.0;  ///< c, in units of sigma
-  /// a_i of eq. 4.10 for this term (b_i = C exp(a_i), so the skin stays where it is); 0: the
-  /// volume's own. The field's reach outside a metaball of radius r is about r / a: the
-  /// renderer's a = 4 gives a point 2 cm off a limb almost no pull, so the term would see only
-  /// what the prediction already explains.
-  double sharpness = 1.0;
 };
+
+/// The volume the term fits: `volume` with every metaball's sharpness a_i of eq. 4.10 set to
+/// `sharpness` (b_i = C exp(a_i), so the skin stays where it is); 0 keeps the volume's own. The
+/// field reaches about r / a outside a metaball of radius r: the renderer's a = 4 gives a point
+/// 2 cm off a limb almost no pull, so the term would see only what the prediction explains.
+BodyVolume stereo_volume(BodyVolume volume, double sharpness);
 
 class StereoCost final : public ceres::CostFunction {
  public:

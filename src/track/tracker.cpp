@@ -658,8 +658,7 @@ class Engine {
           detail::StereoCostOptions so;
           so.weight = opt_.stereo_weight;
           so.sigma = opt_.stereo_sigma;
-          so.sharpness = opt_.stereo_sharpness;
-          auto* cost = new detail::StereoCost(kinematics.back().get(), &volume_, std::move(pts), so);
+          auto* cost = new detail::StereoCost(kinematics.back().get(), &stereo_volume_, std::move(pts), so);
           stereo_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
         }
       }
@@ -968,6 +967,7 @@ class Engine {
     for (const StereoSequence& s : stereo_) any = any || s.num_points() > 0;
     if (!any || !(opt_.stereo_weight > 0) || opt_.stereo_points == 0) return;
     prepare_volume();
+    stereo_volume_ = detail::stereo_volume(volume_, opt_.stereo_sharpness);
     stereo_order_ = detail::shuffled_stereo_points(stereo_, tracked_, opt_.stereo_seed);
   }
   /// The first stereo_points points of tracked frame s within the gate around `root` (world mm).
@@ -1022,6 +1022,7 @@ class Engine {
   std::span<const SilhouetteSequence> silhouettes_;
   std::span<const StereoSequence> stereo_;
   std::vector<std::vector<Eigen::Vector3d>> stereo_order_;  ///< per tracked frame (empty: no stereo term)
+  BodyVolume stereo_volume_;  ///< volume_ at the stereo term's sharpness
   std::span<const GreyFrames> frames_;
   std::vector<std::vector<std::vector<detail::FlowPoint>>> flow_;  ///< per tracked frame, per view (empty: no flow term)
   std::vector<char> flow_matched_;  ///< per tracked frame: its correspondences were made

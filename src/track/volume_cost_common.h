@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -27,6 +28,13 @@ inline double cauchy_psi(double s, double c, double* d) {
   const double psi = std::copysign(c * std::sqrt(std::log1p(q * q)), s);
   *d = s / ((1.0 + q * q) * psi);
   return psi;
+}
+
+/// Zeroes the Jacobians of a frame block (z: 3, phi: 3, pose: n columns) of `rows` residuals.
+inline void zero_frame_jacobians(double** jacobians, int rows, int n) {
+  if (!jacobians) return;
+  for (int b = 0; b < 3; ++b)
+    if (jacobians[b]) std::fill(jacobians[b], jacobians[b] + static_cast<long>(rows) * (b < 2 ? 3 : n), 0.0);
 }
 
 /// row += f * d e / d (z, phi, pose) for a gradient of e computed on the volume posed with the

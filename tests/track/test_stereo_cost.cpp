@@ -19,26 +19,17 @@ namespace {
 
 using testing::random_vector;
 
-struct Fixture : testing::TrackFixture {
-  BodyVolume volume;
-};
+using Fixture = testing::VolumeFixture;
+using testing::posed_volume_at;
 
-Fixture make_fixture() {
-  Fixture f;
-  static_cast<testing::TrackFixture&>(f) = testing::make_track_fixture();
-  f.volume = default_body_volume(f.skeleton);
-  return f;
-}
+Fixture make_fixture() { return testing::make_volume_fixture(); }
 
 /// Surface points of the body at (z, phi, pose): the first intersection of rays through every
 /// `stride`-th silhouette pixel, moved by `offset_mm` along the ray (positive = behind the skin).
 std::vector<Eigen::Vector3d> surface_points(detail::FrameKinematics& kin, const BodyVolume& volume,
                                             const PinholeCamera& cam, const Eigen::VectorXd& z, const Eigen::VectorXd& phi,
                                             const Eigen::VectorXd& pose, int stride, double offset_mm) {
-  EXPECT_TRUE(kin.update(z.data(), phi.data(), pose.data(), false));
-  std::vector<Eigen::Isometry3d> frames;
-  kin.world_frames(&frames);
-  const PosedVolume posed = pose_volume(volume, frames);
+  const PosedVolume posed = posed_volume_at(kin, volume, z, phi, pose);
   const VolumeImage im = project_volume(posed, cam);
   const Eigen::Vector3d o = cam.center_world();
   std::vector<Eigen::Vector3d> out;
@@ -70,7 +61,8 @@ TEST(StereoCost, JacobiansAtRandomPoses) {
     ASSERT_GT(pts.size(), 20u) << "trial " << trial;
     detail::StereoCostOptions so;
     so.weight = 5.0;
-    detail::StereoCost cost(&kin, &f.volume, pts, so);
+    const BodyVolume a1 = detail::stereo_volume(f.volume, 1.0);  // the trackers' default sharpness
+    detail::StereoCost cost(&kin, &a1, pts, so);
     Eigen::VectorXd r(cost.num_residuals());
     const double* p[] = {z.data(), phi.data(), y.data()};
     ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
@@ -89,7 +81,8 @@ TEST(StereoCost, JacobiansMeanPoseMode) {
   const Eigen::VectorXd x = f.pose->latent_positions().row(4).transpose() + random_vector(3, rng, 0.3);
   const Eigen::VectorXd x2 = f.pose->latent_positions().row(9).transpose();
   auto pts = surface_points(kin, f.volume, f.camera, z + random_vector(3, rng, 30), phi, x2, 61, 0.0);
-  detail::StereoCost cost(&kin, &f.volume, pts, {});
+  const BodyVolume a1 = detail::stereo_volume(f.volume, 1.0);
+  detail::StereoCost cost(&kin, &a1, pts, {});
   EXPECT_COST_JACOBIANS(cost, {z, phi, x}, 1e-5) << "stereo mean-pose";
 }
 
@@ -103,9 +96,8 @@ TEST(StereoCost, ZeroOnTheSkinConstantFarAway) {
   // two metaballs adds.
   auto pts = surface_points(kin, f.volume, f.camera, z, phi, y, 11, 0.0);
   ASSERT_GT(pts.size(), 50u);
-  detail::StereoCostOptions own;
-  own.sharpness = 0;  // the volume's own a = 4, whose skin is nearly the union of the ellipsoids
-  detail::StereoCost cost(&kin, &f.volume, pts, own);
+  // The volume's own a = 4, whose skin is nearly the union of the ellipsoids.
+  detail::StereoCost cost(&kin, &f.volume, pts, {});
   Eigen::VectorXd r(cost.num_residuals());
   const double* p[] = {z.data(), phi.data(), y.data()};
   ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
@@ -113,7 +105,8 @@ TEST(StereoCost, ZeroOnTheSkinConstantFarAway) {
   // the union's surface points are inside it (residual >= 0), but for those attached to a
   // neighbouring part at a junction (eq. 4.13; 17% of them here).
   {
-    detail::StereoCost wide(&kin, &f.volume, pts, {});
+    const BodyVolume a1 = detail::stereo_volume(f.volume, 1.0);
+    detail::StereoCost wide(&kin, &a1, pts, {});
     Eigen::VectorXd rw(wide.num_residuals());
     ASSERT_TRUE(wide.Evaluate(p, rw.data(), nullptr));
     const double inside = static_cast<double>((rw.array() > -1e-9).count()) / static_cast<double>(rw.size());
