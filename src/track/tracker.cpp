@@ -649,43 +649,50 @@ class Engine {
       FrameVars& v = vars_[static_cast<size_t>(j)];
       const FrameObservations& fo = obs_of(j);
       bool image_evidence = false;  // a frame without joints but with clouds is not held (orientation smoothness)
+      // One kinematics of the volume's joints per frame, shared by its image terms (FK and twists
+      // are computed once per evaluation, as for the joints' blocks).
+      detail::FrameKinematics* volume_kin = nullptr;
+      auto volume_kinematics = [&]() {
+        if (!volume_kin) {
+          kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, volume_joints_, &v.Q));
+          volume_kin = kinematics.back().get();
+        }
+        return volume_kin;
+      };
       if (!stereo_order_.empty()) {
         std::vector<Eigen::Vector3d> pts = gated_stereo_points(j, Eigen::Vector3d(v.z[0], v.z[1], v.z[2]));
         if (j == s) stereo_points_s = static_cast<int>(pts.size());
         image_evidence = !pts.empty();
         if (!pts.empty()) {
-          kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, volume_joints_, &v.Q));
           detail::StereoCostOptions so;
           so.weight = opt_.stereo_weight;
           so.sigma = opt_.stereo_sigma;
-          auto* cost = new detail::StereoCost(kinematics.back().get(), &stereo_volume_, std::move(pts), so);
+          auto* cost = new detail::StereoCost(volume_kinematics(), &stereo_volume_, std::move(pts), so);
           stereo_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
         }
       }
       if (j == s && !flow_.empty()) {
-        detail::FlowCostOptions fo;
-        fo.weight = opt_.flow_weight;
-        fo.sigma_px = opt_.flow_sigma_px;
+        detail::FlowCostOptions flo;
+        flo.weight = opt_.flow_weight;
+        flo.sigma_px = opt_.flow_sigma_px;
         for (size_t view = 0; view < flow_[static_cast<size_t>(j)].size(); ++view) {
           std::vector<detail::FlowPoint>& points = flow_[static_cast<size_t>(j)][view];
           if (points.empty()) continue;
           flow_points_s += static_cast<int>(points.size());
           image_evidence = true;
-          kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, volume_joints_, &v.Q));
-          auto* cost = new detail::FlowCost(kinematics.back().get(), &views_[view].camera, points, fo);
+          auto* cost = new detail::FlowCost(volume_kinematics(), &views_[view].camera, points, flo);
           flow_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
         }
       }
       if (has_silhouettes(j)) {
         image_evidence = true;
-        kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, volume_joints_, &v.Q));
         detail::SilhouetteCostOptions so;
         so.weight = opt_.silhouette_weight;
         so.sigma_mm = opt_.silhouette_sigma_mm;
         for (size_t view = 0; view < samples_[static_cast<size_t>(j)].size(); ++view) {
           const PixelSamples& ps = samples_[static_cast<size_t>(j)][view];
           if (ps.fg.empty()) continue;
-          auto* cost = new detail::SilhouetteCost(kinematics.back().get(), &volume_, &views_[view].camera, ps.fg, ps.bg, so);
+          auto* cost = new detail::SilhouetteCost(volume_kinematics(), &volume_, &views_[view].camera, ps.fg, ps.bg, so);
           silhouette_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
         }
       }
