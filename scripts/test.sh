@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # Builds priortrack and runs the whole GoogleTest suite through CTest.
 #
-# The bundled data (tests/support/required_data.txt) are checked first. Under CI (CI=true) or
+# The bundled data (tests/support/required_data.txt, which also lists every file that
+# scripts/experiments.json names: `experiments.py check`) are checked first. Under CI (CI=true) or
 # with PRIORTRACK_DATA set explicitly, a missing file stops the run here, and a test that would
 # skip for missing data fails (tests/support/test_support.h). Otherwise the tests that need the
 # missing files skip, and the number of skipped tests is reported at the end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/data_root.sh
+# scripts/experiments.json (the demo's and the results scripts' settings) parses, and every file it
+# names is listed in tests/support/required_data.txt, so the check below covers them too.
+python3 scripts/experiments.py check
 missing=()
 while read -r f; do
   [[ -z "$f" || "$f" == \#* ]] && continue
