@@ -10,6 +10,7 @@
 #   docs/results/stereo.md      (issue 11: the stereo term on a rendered camera pair, GP and PCA priors)
 # Usage: bash scripts/results.sh [--quick]   (--quick: tracking headline figures only)
 # Takes roughly half an hour on a 2-core machine; needs the bundled data (PRIORTRACK_DATA).
+# The experiments' shared settings (training sets, subsampling, iterations) are scripts/experiments.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh

@@ -1,4 +1,7 @@
-"""Helpers shared by the results scripts (scripts/*/results*.py): what machine produced a figure."""
+"""Helpers shared by the results scripts (scripts/*/results*.py): what machine produced a figure.
+
+The experiment settings they share (training sets, subsampling, iterations) are read from
+scripts/experiments.json by scripts/experiments.py."""
 import os
 import platform
 

@@ -2,7 +2,8 @@
 # scripts/results_gp.sh — regenerates docs/results/gp.md and docs/images/gp_*.png, the GP prior
 # results of issue 3 (thesis ch. 5, 6.1, 7.1): GPLVM / GPDM / Balanced GPDM on the subject-07
 # walks with held-out reconstruction errors, a multi-subject Balanced GPDM, samples, and the
-# bench_gp timings. Runs only the CLI and the benchmark binary (scripts/gp/results.py).
+# bench_gp timings. Runs only the CLI and the benchmark binary (scripts/gp/results.py). Training and
+# test files and the models' options: scripts/experiments.json (walk07, iclone_cycles).
 #
 #   scripts/results_gp.sh [OUT.md]
 #

@@ -2,7 +2,8 @@
 # scripts/results_pca.sh — regenerates docs/results/pca.md, the PCA motion model results
 # (thesis ch. 4 and 7.2.1.2): Q(d), sampled motions, tracking errors (window 3 and 5, thesis9
 # and all joints), recognition (leave one cycle out), the generation cross-validation table,
-# and the ch. 4.2.2 cost comparison with a particle filter.
+# and the ch. 4.2.2 cost comparison with a particle filter. The subject-07 walks and the model's
+# options: scripts/experiments.json (walk07_pca).
 #
 #   scripts/results_pca.sh [OUT.md]
 #

@@ -2,7 +2,9 @@
 """Regenerates docs/results/gp.md and docs/images/gp_*.png (issue 3: GP priors, thesis ch. 5-7.1).
 
 Runs only the `priortrack` CLI and the bench_gp benchmark binary; every number in the report
-comes from their JSON outputs in this run. See scripts/results_gp.sh for the entry point.
+comes from their JSON outputs in this run. See scripts/results_gp.sh for the entry point. The
+training and test files, latent dimension, parameterisation and subsampling are the experiments
+`walk07` and `iclone_cycles` of scripts/experiments.json (the iterations are --iters here).
 
 Experiments:
   1. GPLVM (sgplvm), GPDM and Balanced GPDM, d = 3, exp-map, subject 07 walks 07_01, 07_02,
@@ -25,10 +27,11 @@ import sys
 import time
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from results_common import machine_facts as machine  # noqa: E402
+from experiments import Experiment, experiment, ordinal  # noqa: E402
 
-TRAIN = ["07_01", "07_02", "07_09", "07_10"]
 MODELS = [("bgpdm", "B-GPDM"), ("gpdm", "GPDM"), ("sgplvm", "GPLVM")]
-ICLONE = [("02", "002_01"), ("03", "003_01"), ("05", "005_01"), ("07", "007_01")]
+# The two test walks of walk07 (its held-out walk and the other subject's), by file stem.
+HELD, OTHER = experiment("walk07").stems("held_out")[0], experiment("walk07").stems("other_subject")[0]
 OCTAVE_MS_PER_ITERATION = 35.0   # shared/data/bench/README.md
 TARGET_MS_PER_ITERATION = 1.75   # issue 3: 20x the reference
 MAX_IMAGE_BYTES = 300 * 1024
@@ -75,23 +78,21 @@ def read_json(path):
 
 
 def learn_and_eval(r, a, opt):
-    d07 = os.path.join(a.data, "cmu", "07")
-    train = [os.path.join(d07, f + ".amc") for f in TRAIN]
-    held = [os.path.join(d07, "07_11.amc"), os.path.join(a.data, "cmu", "35", "35_01.amc")]
+    E = experiment("walk07", a.data)
+    held = E.held_out + E.other_subject
     out = {}
     for model, _ in MODELS:
         tag = f"07_{model}_{opt}"
         mfile, rfile = os.path.join(a.work, tag + ".model"), os.path.join(a.work, tag + ".learn.json")
-        r.run(f"learn {model} ({opt})", [a.bin, "learn", "--model", model, "--latent-dim", 3, "--param", "expmap", "--subsample", 4,
-                                         "--iters", a.iters, "--optimizer", opt, "--report", rfile, "--out", mfile] + train)
-        ev = r.run(f"eval-prior {model} ({opt})", [a.bin, "eval-prior", "--model", mfile, "--json", "--training", "--subsample", 4] + held)
+        r.run(f"learn {model} ({opt})", [a.bin, "learn", *E.learn_args(model, iters=a.iters),
+                                         "--optimizer", opt, "--report", rfile, "--out", mfile] + E.train)
+        ev = r.run(f"eval-prior {model} ({opt})", [a.bin, "eval-prior", "--model", mfile, "--json", "--training", *E.rate_args()] + held)
         out[model] = {"learn": read_json(rfile), "eval": json.loads(ev.stdout), "file": mfile}
     return out
 
 
-def first_cycle(r, a, subject, stem):
-    path = os.path.join(a.data, "cmu-bvh-iclone", subject, stem + ".bvh")
-    p = r.run(f"cycles {stem}", [a.bin, "cycles", "--json", path])
+def first_cycle(r, a, path):
+    p = r.run(f"cycles {Experiment.stem(path)}", [a.bin, "cycles", "--json", path])
     c = json.loads(p.stdout)
     if not c["cycles"]:
         raise SystemExit(f"results.py: no complete gait cycle in {path}")
@@ -113,7 +114,7 @@ def fmt(v, digits=3):
 def error_table(results, title_note):
     lines = [
         "| model | learn (s) | ms / iter | iterations | final objective | jumps | training: mean error (mm) "
-        "| 07_11: mean / median / max error | 07_11: mean mm | 35_01: mean / median / max error | 35_01: mean mm |",
+        f"| {HELD}: mean / median / max error | {HELD}: mean mm | {OTHER}: mean / median / max error | {OTHER}: mean mm |",
         "|---|---|---|---|---|---|---|---|---|---|---|"]
     for model, name in MODELS:
         L, E = results[model]["learn"], results[model]["eval"]
@@ -122,14 +123,14 @@ def error_table(results, title_note):
         lines.append(
             f"| {name} | {fmt(L['seconds'], 2)} | {fmt(L['ms_per_iteration'], 2)} | {L['iterations']} | {fmt(L['objective'], 6)} "
             f"| {L['jumps']} | {fmt(t['mean_error'])} ({fmt(t['mean_joint_error_mm'], 1)}) "
-            f"| {fmt(f['07_11']['mean_error'])} / {fmt(f['07_11']['median_error'])} / {fmt(f['07_11']['max_error'])} "
-            f"| {fmt(f['07_11']['mean_joint_error_mm'], 1)} "
-            f"| {fmt(f['35_01']['mean_error'])} / {fmt(f['35_01']['median_error'])} / {fmt(f['35_01']['max_error'])} "
-            f"| {fmt(f['35_01']['mean_joint_error_mm'], 1)} |")
+            f"| {fmt(f[HELD]['mean_error'])} / {fmt(f[HELD]['median_error'])} / {fmt(f[HELD]['max_error'])} "
+            f"| {fmt(f[HELD]['mean_joint_error_mm'], 1)} "
+            f"| {fmt(f[OTHER]['mean_error'])} / {fmt(f[OTHER]['median_error'])} / {fmt(f[OTHER]['max_error'])} "
+            f"| {fmt(f[OTHER]['mean_joint_error_mm'], 1)} |")
     E = results["bgpdm"]["eval"]
     f = {os.path.basename(x["file"]).split(".")[0]: x for x in E["files"]}
-    lines.append(f"| nearest training pose (baseline) | - | - | - | - | - | 0 | {fmt(f['07_11']['mean_nearest_training_error'])} | - "
-                 f"| {fmt(f['35_01']['mean_nearest_training_error'])} | - |")
+    lines.append(f"| nearest training pose (baseline) | - | - | - | - | - | 0 | {fmt(f[HELD]['mean_nearest_training_error'])} | - "
+                 f"| {fmt(f[OTHER]['mean_nearest_training_error'])} | - |")
     lines.append("")
     lines.append(title_note)
     return lines
@@ -146,7 +147,7 @@ def claims(results):
 
     def files(m):
         return {os.path.basename(x["file"]).split(".")[0]: x for x in results[m]["eval"]["files"]}
-    for test, what in (("07_11", "the held-out walk of the training subject"), ("35_01", "the other subject's walk")):
+    for test, what in ((HELD, "the held-out walk of the training subject"), (OTHER, "the other subject's walk")):
         for key, unit in (("mean_error", "pose-vector error"), ("mean_joint_error_mm", "3-D joint error")):
             vb = files("bgpdm")[test][key]
             others = {m: files(m)[test][key] for m in ("gpdm", "sgplvm")}
@@ -229,19 +230,19 @@ def main():
 
     # 2. Multi-subject Balanced GPDM: one cycle per subject (iClone skeleton, 60 Hz -> 30 Hz).
     specs, cycles = [], []
-    for subject, stem in ICLONE:
-        path, c, info = first_cycle(r, a, subject, stem)
+    IC = experiment("iclone_cycles", a.data)
+    for path in IC.train:
+        path, c, info = first_cycle(r, a, path)
         specs.append(f"{path}:{c['start']}:{c['end']}")
-        cycles.append((stem, c, info))
+        cycles.append((IC.stem(path), c, info))
     multi_model, multi_report = os.path.join(a.work, "multi_bgpdm.model"), os.path.join(a.work, "multi_bgpdm.learn.json")
-    r.run("learn multi-subject bgpdm", [a.bin, "learn", "--model", "bgpdm", "--latent-dim", 3, "--param", "expmap", "--subsample", 2,
-                                        "--iters", a.iters, "--optimizer", "scg", "--replicate-first", "--report", multi_report,
-                                        "--out", multi_model] + specs)
+    r.run("learn multi-subject bgpdm", [a.bin, "learn", *IC.learn_args(iters=a.iters), "--optimizer", "scg", "--replicate-first",
+                                        "--report", multi_report, "--out", multi_model] + specs)
     multi_png = os.path.join(a.images, "gp_latent_multisubject.png")
     r.run("plot multi-subject", [a.bin, "plot", "--model", multi_model, "--out", multi_png, "--all-pairs", "--size", 200])
-    multi_held = os.path.join(a.data, "cmu-bvh-iclone", "02", "002_02.bvh")
+    multi_held = IC.held_out[0]
     multi_eval = json.loads(r.run("eval-prior multi-subject", [a.bin, "eval-prior", "--model", multi_model, "--json", "--training",
-                                                               "--subsample", 2, multi_held]).stdout)
+                                                               *IC.rate_args(), multi_held]).stdout)
     multi = read_json(multi_report)
 
     # 3. Samples, 300 frames.
@@ -277,18 +278,19 @@ def main():
 
     # ---- the report --------------------------------------------------------------------------
     S, Lb = results["scg"], results["lbfgs"]
+    W = experiment("walk07", a.data)
     md = ["# GP priors: GPLVM, GPDM and Balanced GPDM (issue 3)", "",
           f"Generated by `{a.command}` on {datetime.date.today().isoformat()} in {total / 60:.1f} min "
           f"({m['nproc']} cores, {m['cpu']}, {m['system']}; load average {m['load']:.1f} at the start — the machine is shared, so "
           "timings vary by tens of percent between runs). Only the `priortrack` CLI and `bench_gp` were run; every number "
           "below comes from their JSON output in this run. The commands are listed at the end.", "",
           "## Subject 07: GPLVM, GPDM and Balanced GPDM (figs. 7.4 / 7.8)", "",
-          f"Training: {', '.join(TRAIN)} (CMU ASF, 120 Hz, subsampled by 4 to 30 Hz: {S['bgpdm']['learn']['N']} poses), "
-          f"exp-map parameterisation without the root (D = {S['bgpdm']['learn']['D']} after removing "
-          f"{S['bgpdm']['learn']['removed_entries']} constant entries of {S['bgpdm']['learn']['full_entries']}), d = 3, PCA start, "
-          f"{a.iters} iterations of the scaled conjugate gradient (the reference code's optimiser). Test: 07_11 (held-out walk of "
-          "subject 07) and 35_01 (subject 35, transferred onto subject 07's skeleton: same joint names, exact up to "
-          f"{fmt(next(x for x in S['bgpdm']['eval']['files'] if '35_01' in x['file'])['transfer_residual_rad'])} rad), every 4th frame (30 Hz). Errors as in ch. 7.1.2: x "
+          f"Training: {W.names()} (CMU ASF, {W.source_hz} Hz, subsampled by {W.subsample} to {W.rate_hz} Hz: {S['bgpdm']['learn']['N']} poses), "
+          f"{W.param_label} parameterisation without the root (D = {S['bgpdm']['learn']['D']} after removing "
+          f"{S['bgpdm']['learn']['removed_entries']} constant entries of {S['bgpdm']['learn']['full_entries']}), d = {W.latent_dim}, PCA start, "
+          f"{a.iters} iterations of the scaled conjugate gradient (the reference code's optimiser). Test: {HELD} (held-out walk of "
+          f"subject 07) and {OTHER} (subject 35, transferred onto subject 07's skeleton: same joint names, exact up to "
+          f"{fmt(next(x for x in S['bgpdm']['eval']['files'] if OTHER in x['file'])['transfer_residual_rad'])} rad), every {ordinal(W.subsample)} frame ({W.rate_hz} Hz). Errors as in ch. 7.1.2: x "
           "initialised at the latent position of the nearest training pose, then x^ = arg min L(x, y) (eq. 5.11), error "
           "|y - mu_Y(x^)| in pose-vector units (radians of exp-map); \"mm\" is the mean distance over the joints below the root "
           "between forward kinematics of the original frame and of decode(mu_Y(x^)) with the frame's own root.", ""]
@@ -309,9 +311,9 @@ def main():
         return "-"
     b = S["bgpdm"]["learn"]["model"]
     md += ["", "Where the errors come from (five largest mean |y_j - mu_Y(x^)_j|, radians):", "",
-           f"- 07_11, B-GPDM: {top_entries('bgpdm', '07_11')}",
-           f"- 35_01, B-GPDM: {top_entries('bgpdm', '35_01')}",
-           f"- 35_01, GPLVM: {top_entries('sgplvm', '35_01')}", "",
+           f"- {HELD}, B-GPDM: {top_entries('bgpdm', HELD)}",
+           f"- {OTHER}, B-GPDM: {top_entries('bgpdm', OTHER)}",
+           f"- {OTHER}, GPLVM: {top_entries('sgplvm', OTHER)}", "",
            "Subject 35's walk is far from subject 07's training poses even before any model is involved (the nearest-training-"
            "pose baseline in the table); its largest differences are in the hand, thumb and wrist angles, which depend on each "
            "subject's marker calibration more than on the gait.", "",
@@ -330,8 +332,8 @@ def main():
 
     md += ["## Multi-subject Balanced GPDM (the analogue of fig. 6.3's six-subject model)", "",
            "One gait cycle (left heel strike to the next, `priortrack cycles`) from each bundled iClone walk of a different subject, "
-           "all on subject 02's skeleton (roots canonicalised; the others transferred by joint name), 60 Hz subsampled by 2, "
-           "exp-map, d = 3, first pose of each cycle replicated at its end (ch. 6.1.3), SCG, "
+           f"all on subject 02's skeleton (roots canonicalised; the others transferred by joint name), {IC.source_hz} Hz subsampled by "
+           f"{IC.subsample}, {IC.param_label}, d = {IC.latent_dim}, first pose of each cycle replicated at its end (ch. 6.1.3), SCG, "
            f"{a.iters} iterations:", "",
            "| file | cycle [start, end) | frames | cycle confidence |", "|---|---|---|---|"]
     for stem, c, info in cycles:
@@ -347,7 +349,7 @@ def main():
            "![multi-subject B-GPDM latent space](../images/gp_latent_multisubject.png)", ""]
 
     md += ["## Sampling (fig. 6.3f)", "",
-           "300 frames from the latent position of training pose 0 (the first frame of 07_01 at 30 Hz); `fair` = an exact sample of the "
+           f"300 frames from the latent position of training pose 0 (the first frame of {W.stems()[0]} at {W.rate_hz} Hz); `fair` = an exact sample of the "
            "dynamics GP (each drawn transition joins the conditioning set), `mean` = the mean prediction. Distance of each sampled "
            "latent point to the nearest training latent point, in units of the model's median training step:", "",
            "| model | optimiser | mode | seed | median step | mean | median | 95 % | max | within 2 steps |",

@@ -9,6 +9,7 @@ iterations) from the CMU walks 07_01, 07_02, 07_09 and 07_10; the held-out walk 
 nine thesis points with 1 px noise and no global motion (seed 1); tracking with sigma_e = 1 px.
 Reported: both mean 3D errors and their difference (the issue asks for <= 0.1 mm), the wall
 times of each step, and the size of the viewer page of the result and the time to write it.
+The model, its options and the files are the experiment `walk07` of scripts/experiments.json.
 """
 import argparse
 import json
@@ -22,6 +23,7 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "scripts"))
 from results_common import machine  # noqa: E402
+from experiments import experiment  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--build", default="build")
@@ -31,9 +33,10 @@ sys.path.insert(0, str(build / "python"))
 import priortrack as pt  # noqa: E402
 
 cli = build / "priortrack"
-data = pathlib.Path(os.environ.get("PRIORTRACK_DATA", ROOT.parent / "shared" / "data")) / "cmu" / "07"
-train = [str(data / f"07_{n}.amc") for n in ("01", "02", "09", "10")]
-held_out = str(data / "07_11.amc")
+E = experiment("walk07", os.environ.get("PRIORTRACK_DATA", ROOT.parent / "shared" / "data"))
+train = [str(pathlib.Path(f)) for f in E.train]
+held_out = str(pathlib.Path(E.held_out[0]))
+data = pathlib.Path(held_out).parent  # only to shorten the commands printed below
 work = pathlib.Path(tempfile.mkdtemp(prefix="priortrack-results-python-"))
 
 
@@ -46,9 +49,8 @@ def run(*a):
 
 
 commands = [
-    ["learn", "--model", "bgpdm", "--latent-dim", 3, "--param", "expmap", "--subsample", 4, "--iters", 300,
-     "--out", work / "walk.model", *train],
-    ["synth", "--mocap", held_out, "--joints", "thesis9", "--noise-px", 1, "--no-global-motion", "--subsample", 4,
+    ["learn", *E.learn_args(), "--out", work / "walk.model", *train],
+    ["synth", "--mocap", held_out, "--joints", "thesis9", "--noise-px", 1, "--no-global-motion", *E.rate_args(),
      "--seed", 1, "--out", work / "obs.json", "--truth-out", work / "truth.bvh"],
     ["track", "--prior", work / "walk.model", "--obs", work / "obs.json", "--sigma-e", 1, "--out", work / "tracked.bvh",
      "--latent-csv", work / "latent.csv", "--quiet"],
@@ -61,10 +63,11 @@ for c in commands:
 cli_eval = json.loads(r.stdout)
 
 t0 = time.perf_counter()
-prior = pt.learn("bgpdm", [pt.load_motion(f) for f in train], latent_dim=3, param="expmap", subsample=4, iters=300)
+prior = pt.learn(E.model, [pt.load_motion(f) for f in train], latent_dim=E.latent_dim, param=E.param, subsample=E.subsample,
+                 iters=E.iters)
 t_learn = time.perf_counter() - t0
 t0 = time.perf_counter()
-obs, truth = pt.synth(pt.load_motion(held_out), joints="thesis9", noise_px=1.0, no_global_motion=True, subsample=4,
+obs, truth = pt.synth(pt.load_motion(held_out), joints="thesis9", noise_px=1.0, no_global_motion=True, subsample=E.subsample,
                       seed=1, with_truth=True)
 t_synth = time.perf_counter() - t0
 t0 = time.perf_counter()
@@ -87,15 +90,16 @@ lines = [
     "",
     "## The README example through the CLI and through Python",
     "",
-    "Balanced GPDM (d = 3, exp-map, 30 Hz, 300 SCG iterations) from 07_01, 07_02, 07_09, 07_10; the held-out "
-    "walk 07_11, nine thesis points, 1 px noise, no global motion, seed 1; tracking with sigma_e = 1 px. CLI:",
+    f"{E.model_label} (d = {E.latent_dim}, {E.param_label}, {E.rate_hz} Hz, {E.iters} SCG iterations) from {E.names()}; "
+    f"the held-out walk {E.names('held_out')}, nine thesis points, 1 px noise, no global motion, seed 1; tracking with sigma_e = 1 px. CLI:",
     "",
     "```",
     *("priortrack " + " ".join(str(x).replace(str(work) + "/", "").replace(str(data) + "/", "") for x in c) for c in commands),
     "```",
     "",
-    "Python: `pt.learn(\"bgpdm\", motions, latent_dim=3, param=\"expmap\", subsample=4, iters=300)`, "
-    "`pt.synth(m, joints=\"thesis9\", noise_px=1.0, no_global_motion=True, subsample=4, seed=1, with_truth=True)`, "
+    f"Python: `pt.learn(\"{E.model}\", motions, latent_dim={E.latent_dim}, param=\"{E.param}\", subsample={E.subsample}, "
+    f"iters={E.iters})`, "
+    f"`pt.synth(m, joints=\"thesis9\", noise_px=1.0, no_global_motion=True, subsample={E.subsample}, seed=1, with_truth=True)`, "
     "`pt.track(prior, obs, sigma_e=1.0)`, `pt.evaluate(truth, res.motion)`.",
     "",
     "| | mean 3D error (mm) | median (mm) | learn (s) | synth (s) | track (s) |",

@@ -14,6 +14,9 @@ Pose2Sim's own, TRC (x, y, z) = lab (z, x, y), m): mean 3D distance per joint in
 (no alignment), reprojection into each view against the OpenPose detections, and bone-length
 variation over time.
 
+The balance trials and the B-GPDM's options are the experiment `balance49` of
+scripts/experiments.json.
+
 Usage: /usr/bin/python3 scripts/track/results_multiview.py [--build build]
 """
 import argparse
@@ -29,6 +32,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
 sys.path.insert(0, os.path.join(HERE, "..", "video"))
 from results_common import machine, run_logged  # noqa: E402
+from experiments import experiment  # noqa: E402
 from results_video import JOINTS, read_fk, read_trc  # noqa: E402  (issue 10's readers of the same capture)
 
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -138,7 +142,7 @@ def main():
     os.makedirs(out, exist_ok=True)
     calib = os.path.join(CAPTURE, "calibration", "Calib_qualisys.toml")
     ref = read_trc(os.path.join(CAPTURE, "reference", "Balancing_for_IK.trc"))
-    cmu49 = os.path.join(DATA, "cmu", "49")
+    B49 = experiment("balance49", DATA)
     log = []
     obs_files = []
     for view in VIEWS:
@@ -160,9 +164,8 @@ def main():
                  json.load(open(tri_report))["coverage"]))
     # 2. the multi-view tracker
     prior = os.path.join(out, "cmu49_bgpdm.model")
-    run([cli, "learn", "--model", "bgpdm", "--latent-dim", "3", "--param", "expmap", "--subsample", "4", "--quiet",
-         "--out", prior, os.path.join(cmu49, "49_18.amc"), os.path.join(cmu49, "49_19.amc")], log)
-    none = ["--prior", "none", "--skeleton", os.path.join(cmu49, "49_18.amc")]
+    run([cli, "learn", *B49.learn_args(), "--quiet", "--out", prior, *B49.train], log)
+    none = ["--prior", "none", "--skeleton", B49.skeleton]
     for label, prior_args, tag in [("multi-view tracker, prior none (CMU 49 skeleton)", none, "none"),
                                    ("multi-view tracker, B-GPDM CMU 49 balance", ["--prior", prior], "b49"),
                                    ("ablation: prior none, keypoint offsets off", none + ["--keypoint-offsets", "off"], "none_nooff"),

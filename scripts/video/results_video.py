@@ -10,6 +10,9 @@ peer's 4-view triangulation (reference/Balancing_for_IK.trc; TRC (x, y, z) = lab
 root-aligned (mid-hip) and Procrustes-aligned (per-frame similarity) mean joint error in mm,
 per joint; 2D agreement of the detector with OpenPose in px; end-to-end speed.
 
+The balance trials and the B-GPDM's options are the experiment `balance49` of
+scripts/experiments.json.
+
 Usage: /usr/bin/python3 scripts/video/results_video.py [--build build] [--quick]
 """
 import argparse
@@ -25,10 +28,12 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from results_common import machine  # noqa: E402
+from experiments import experiment  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DATA = os.environ.get("PRIORTRACK_DATA", os.path.join(ROOT, "..", "shared", "data"))
 CAPTURE = os.path.join(DATA, "real", "pose2sim-balance")
+B49 = experiment("balance49", DATA)
 VIEWS = ["cam01", "cam02", "cam03", "cam04"]
 # TRC name -> common keypoint (body/joint_sets.h)
 JOINTS = [("RHip", "right_hip"), ("LHip", "left_hip"), ("RKnee", "right_knee"), ("LKnee", "left_knee"),
@@ -140,14 +145,12 @@ def main():
     os.makedirs(out_dir, exist_ok=True)
     calib = os.path.join(CAPTURE, "calibration", "Calib_qualisys.toml")
     ref = read_trc(os.path.join(CAPTURE, "reference", "Balancing_for_IK.trc"))
-    cmu49 = os.path.join(DATA, "cmu", "49")
     log = []
     prior = os.path.join(out_dir, "cmu49_bgpdm.model")
     global REUSE
     REUSE = args.reuse
-    _, learn_s = run([cli, "learn", "--model", "bgpdm", "--latent-dim", "3", "--param", "expmap", "--subsample", "4",
-                      "--out", prior, os.path.join(cmu49, "49_18.amc"), os.path.join(cmu49, "49_19.amc")], log)
-    priors = [("none", ["--prior", "none", "--skeleton", os.path.join(cmu49, "49_18.amc")]),
+    _, learn_s = run([cli, "learn", *B49.learn_args(), "--out", prior, *B49.train], log)
+    priors = [("none", ["--prior", "none", "--skeleton", B49.skeleton]),
               ("B-GPDM cmu/49", ["--prior", prior])]
     views = VIEWS[:2] if args.quick else VIEWS
     use_detector = detector_available()
@@ -217,7 +220,7 @@ def main():
                     extra += ["--overlay-png", os.path.join(ROOT, "docs", "images", "video_overlay_cam01.png"),
                               "--overlay-out", os.path.join(out_dir, "cam01_overlay.mp4")]
                 run([cli, "track-video", "--video", video, "--camera", calib, "--camera-name", "cam_01",
-                     "--movenet-model", model, "--prior", "none", "--skeleton", os.path.join(cmu49, "49_18.amc"),
+                     "--movenet-model", model, "--prior", "none", "--skeleton", B49.skeleton,
                      "--out", os.path.join(out_dir, "bench.bvh"), "--report", report, "--quiet"] + extra, log)
                 bench.append((size or "1080x1920", model, json.load(open(report))))
         png = os.path.join(ROOT, "docs", "images", "video_overlay_cam01.png")
@@ -242,7 +245,7 @@ def write_md(rows, agree, speed, log, learn_s, use_detector, args, bench=(), fai
          "in the calibration's lab frame (so a wrong depth of the whole body costs nothing but a wrong facing or "
          "lean does). *Procrustes*: per-frame similarity alignment (rotation, translation, scale) of the tracked "
          "joints onto the reference. Priors: `none` (skeleton of CMU subject 49) and a Balanced GPDM learned "
-         f"from CMU 49_18 + 49_19 (balancing trials, subsampled x4; " + (f"learning took {learn_s:.0f} s" if learn_s == learn_s else "the model of an earlier run") + "). Tracker "
+         f"from CMU {' + '.join(B49.stems())} (balancing trials, subsampled x{B49.subsample}; " + (f"learning took {learn_s:.0f} s" if learn_s == learn_s else "the model of an earlier run") + "). Tracker "
          "defaults otherwise (`priortrack track` / `track-video`).", "",
          "| view | 2D input | prior | root-aligned mm | Procrustes mm | reprojection px (tracked vs its 2D input) |",
          "|---|---|---|---|---|---|"]
