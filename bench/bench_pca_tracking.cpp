@@ -45,7 +45,7 @@ std::vector<int> parse_list(const std::string& s) {
 
 // Mean seconds of evaluating every observation residual of one frame, without / with Jacobians.
 std::pair<double, double> residual_costs(const pca::MotionPca& model, const ObservationSequence& obs) {
-  const priortrack::detail::BodyModel body(model.layout(), Eigen::VectorXd::Zero(model.skeleton().num_dofs()), obs.camera, nullptr);
+  const priortrack::costs::BodyModel body(model.layout(), Eigen::VectorXd::Zero(model.skeleton().num_dofs()), obs.camera, nullptr);
   const SkeletonKeypoints keys = resolve_keypoints(model.skeleton());
   std::vector<int> joints;
   std::vector<Eigen::Vector2d> pixels;
@@ -54,7 +54,7 @@ std::pair<double, double> residual_costs(const pca::MotionPca& model, const Obse
     if (kp[static_cast<size_t>(k)] && keys.has(*kp[static_cast<size_t>(k)]) && obs.observed(0, k))
       joints.push_back(keys[*kp[static_cast<size_t>(k)]]), pixels.emplace_back(obs.u(0, k), obs.v(0, k));
   Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
-  priortrack::detail::FrameKinematics fk(body, joints, &Q);
+  priortrack::costs::FrameKinematics fk(body, joints, &Q);
   pca::detail::FramePose pose(model);
   std::vector<std::unique_ptr<pca::detail::PcaJointObservationCost>> costs;
   for (size_t k = 0; k < joints.size(); ++k)

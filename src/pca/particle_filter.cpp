@@ -10,7 +10,7 @@
 #include "priortrack/body/joint_sets.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
-#include "track/tracker_costs.h"
+#include "priortrack/track/body_model.h"
 
 namespace priortrack::pca {
 
@@ -174,7 +174,7 @@ ParticleFilterResult track_particles(const MotionPca& model, const ObservationSe
   result.init_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 
   const std::vector<FrameData> frames = observed_frames(model, obs);
-  const priortrack::detail::BodyModel body(model.layout(), Eigen::VectorXd::Zero(model.skeleton().num_dofs()), obs.camera,
+  const priortrack::costs::BodyModel body(model.layout(), Eigen::VectorXd::Zero(model.skeleton().num_dofs()), obs.camera,
                                            nullptr);
   const double sigma_l = o.likelihood_sigma_px > 0 ? o.likelihood_sigma_px : o.sigma_e;
   const Eigen::VectorXd sqrt_lambda = model.retained_eigenvalues().array().sqrt();
@@ -193,7 +193,7 @@ ParticleFilterResult track_particles(const MotionPca& model, const ObservationSe
 
   for (int t = 0; t < T; ++t) {
     const FrameData& f = frames[static_cast<size_t>(t)];
-    priortrack::detail::FrameKinematics fk(body, f.joints.empty() ? std::vector<int>{0} : f.joints, &Q);
+    priortrack::costs::FrameKinematics fk(body, f.joints.empty() ? std::vector<int>{0} : f.joints, &Q);
     for (int i = 0; i < N; ++i) {
       Particle& p = particles[static_cast<size_t>(i)];
       if (t > 0) propagate(p, sqrt_lambda, o, sample);

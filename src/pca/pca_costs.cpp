@@ -41,7 +41,7 @@ void chain_pose(const M& J_psi, const FramePose& pose, double** jacobians, int r
 }
 }  // namespace
 
-PcaJointObservationCost::PcaJointObservationCost(FramePose* pose, priortrack::detail::FrameKinematics* frame, int index,
+PcaJointObservationCost::PcaJointObservationCost(FramePose* pose, priortrack::costs::FrameKinematics* frame, int index,
                                                  const Eigen::Vector2d& measurement, double weight)
     : pose_(pose), inner_(frame, index, measurement, weight), d_(pose->model().dims()) {
   set_num_residuals(2);

@@ -21,7 +21,8 @@
 #include <vector>
 
 #include "priortrack/pca/motion_pca.h"
-#include "track/tracker_costs.h"
+#include "priortrack/track/body_model.h"
+#include "priortrack/track/joint_observation_cost.h"
 
 namespace priortrack::pca::detail {
 
@@ -49,13 +50,13 @@ class PcaJointObservationCost final : public ceres::CostFunction {
  public:
   /// `frame` and `pose` belong to the same frame and outlive the cost; `index` is the joint's
   /// position in frame->joints(); weight = sqrt(confidence) / sigma_e.
-  PcaJointObservationCost(FramePose* pose, priortrack::detail::FrameKinematics* frame, int index,
+  PcaJointObservationCost(FramePose* pose, priortrack::costs::FrameKinematics* frame, int index,
                           const Eigen::Vector2d& measurement, double weight);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
   FramePose* pose_;
-  priortrack::detail::JointObservationCost inner_;
+  priortrack::costs::JointObservationCost inner_;
   int d_;
   mutable Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor> J_psi_;
 };

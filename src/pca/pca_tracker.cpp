@@ -17,8 +17,10 @@
 #include "priortrack/core/error.h"
 #include "priortrack/core/statistics.h"
 #include "priortrack/track/noise_estimate.h"
-#include "track/stereo_cost.h"
-#include "track/tracker_costs.h"
+#include "priortrack/track/body_model.h"
+#include "priortrack/track/orientation_smoothness_cost.h"
+#include "priortrack/track/second_difference_cost.h"
+#include "priortrack/track/stereo_cost.h"
 
 namespace priortrack::pca {
 
@@ -86,11 +88,11 @@ class Session {
     std::size_t points = 0;
     for (const StereoSequence& c : stereo) points += c.num_points();
     if (points > 0 && o.stereo_weight > 0 && o.stereo_points > 0) {
-      volume_ = priortrack::detail::stereo_volume(default_body_volume(model.skeleton()), o.stereo_sharpness);
-      volume_joints_ = priortrack::detail::volume_joints(volume_);
+      volume_ = priortrack::costs::stereo_volume(default_body_volume(model.skeleton()), o.stereo_sharpness);
+      volume_joints_ = priortrack::costs::volume_joints(volume_);
       std::vector<int> frames(static_cast<size_t>(obs.num_frames()));
       for (int t = 0; t < obs.num_frames(); ++t) frames[static_cast<size_t>(t)] = t;
-      stereo_order_ = priortrack::detail::shuffled_stereo_points(stereo, frames, o.stereo_seed);
+      stereo_order_ = priortrack::costs::shuffled_stereo_points(stereo, frames, o.stereo_seed);
     }
   }
 
@@ -102,7 +104,7 @@ class Session {
 
   // Owns the per-frame caches of one problem.
   struct ProblemParts {
-    std::vector<std::unique_ptr<priortrack::detail::FrameKinematics>> kinematics;
+    std::vector<std::unique_ptr<priortrack::costs::FrameKinematics>> kinematics;
     std::vector<std::unique_ptr<detail::FramePose>> poses;
   };
 
@@ -110,16 +112,16 @@ class Session {
   int add_stereo(ceres::Problem* problem, ProblemParts* parts, int t, double* x, double* mu, double* z, double* phi,
                  const Eigen::Matrix3d* Q) {
     if (stereo_order_.empty()) return 0;
-    std::vector<Eigen::Vector3d> pts = priortrack::detail::gated_stereo_points(
+    std::vector<Eigen::Vector3d> pts = priortrack::costs::gated_stereo_points(
         stereo_order_[static_cast<size_t>(t)], Eigen::Vector3d(z[0], z[1], z[2]), o_.stereo_gate_mm, o_.stereo_points);
     if (pts.empty()) return 0;
     const int n = static_cast<int>(pts.size());
-    parts->kinematics.push_back(std::make_unique<priortrack::detail::FrameKinematics>(body_, volume_joints_, Q));
+    parts->kinematics.push_back(std::make_unique<priortrack::costs::FrameKinematics>(body_, volume_joints_, Q));
     parts->poses.push_back(std::make_unique<detail::FramePose>(model_));
-    priortrack::detail::StereoCostOptions so;
+    priortrack::costs::StereoCostOptions so;
     so.weight = o_.stereo_weight;
     so.sigma = o_.stereo_sigma;
-    auto inner = std::make_unique<priortrack::detail::StereoCost>(parts->kinematics.back().get(), &volume_, std::move(pts), so);
+    auto inner = std::make_unique<priortrack::costs::StereoCost>(parts->kinematics.back().get(), &volume_, std::move(pts), so);
     problem->AddResidualBlock(new detail::PcaChainCost(parts->poses.back().get(), std::move(inner)), nullptr, x, mu, z, phi);
     return n;
   }
@@ -135,7 +137,7 @@ class Session {
                        const Eigen::Matrix3d* Q) {
     const FrameObservations& f = frame(t);
     if (f.joints.empty()) return 0;
-    parts->kinematics.push_back(std::make_unique<priortrack::detail::FrameKinematics>(body_, f.joints, Q));
+    parts->kinematics.push_back(std::make_unique<priortrack::costs::FrameKinematics>(body_, f.joints, Q));
     parts->poses.push_back(std::make_unique<detail::FramePose>(model_));
     for (size_t k = 0; k < f.joints.size(); ++k)
       problem->AddResidualBlock(new detail::PcaJointObservationCost(parts->poses.back().get(), parts->kinematics.back().get(),
@@ -147,10 +149,10 @@ class Session {
   /// Smoothness of frame j (needs j >= 2) on its own and its two predecessors' blocks.
   void add_smoothness(ceres::Problem* problem, int j) {
     FrameVars &a = vars(j - 2), &b = vars(j - 1), &c = vars(j);
-    problem->AddResidualBlock(new priortrack::detail::SecondDifferenceCost(3, o_.sigma_z), nullptr, a.z, b.z, c.z);
-    problem->AddResidualBlock(priortrack::detail::make_orientation_smoothness(&a.Q, &b.Q, &c.Q, o_.sigma_o), nullptr, a.phi,
+    problem->AddResidualBlock(new priortrack::costs::SecondDifferenceCost(3, o_.sigma_z), nullptr, a.z, b.z, c.z);
+    problem->AddResidualBlock(priortrack::costs::make_orientation_smoothness(&a.Q, &b.Q, &c.Q, o_.sigma_o), nullptr, a.phi,
                               b.phi, c.phi);
-    problem->AddResidualBlock(new priortrack::detail::SecondDifferenceCost(1, o_.sigma_mu), nullptr, &a.mu, &b.mu, &c.mu);
+    problem->AddResidualBlock(new priortrack::costs::SecondDifferenceCost(1, o_.sigma_mu), nullptr, &a.mu, &b.mu, &c.mu);
   }
 
   /// Phase-rate prior between frames j-1 and j (see pca_tracker.h); `rate` from the initial phases.
@@ -165,7 +167,7 @@ class Session {
     const FrameObservations& f = frame(t);
     if (f.joints.empty()) return 0.0;
     FrameVars& v = vars(t);
-    priortrack::detail::FrameKinematics fk(body_, f.joints, &v.Q);
+    priortrack::costs::FrameKinematics fk(body_, f.joints, &v.Q);
     Eigen::VectorXd pose;
     model_.pose_at(v.mu, x, &pose);
     if (!fk.update(v.z, v.phi, pose.data(), false)) return std::numeric_limits<double>::infinity();
@@ -196,7 +198,7 @@ class Session {
   }
 
   const ObservationSequence& observations() const { return obs_; }
-  const priortrack::detail::BodyModel& body() const { return body_; }
+  const priortrack::costs::BodyModel& body() const { return body_; }
 
  private:
   std::vector<int> map_columns() const {
@@ -215,7 +217,7 @@ class Session {
   const MotionPca& model_;
   const ObservationSequence& obs_;
   PcaTrackerOptions o_;
-  priortrack::detail::BodyModel body_;
+  priortrack::costs::BodyModel body_;
   std::vector<FrameVars> vars_;
   std::vector<FrameObservations> frames_;
   double robust_scale_ = 1.0;
@@ -278,7 +280,7 @@ InitialPose fit_initial_pose(Session& session, const std::vector<double>& phases
     image_spread(session.frame(first), &c2, &rms2);
     FrameVars probe;
     probe.Q = R_start;
-    priortrack::detail::FrameKinematics fk(session.body(), session.frame(first).joints, &probe.Q);
+    priortrack::costs::FrameKinematics fk(session.body(), session.frame(first).joints, &probe.Q);
     Eigen::VectorXd pose;
     model.pose_at(phases[static_cast<size_t>(first)], x0, &pose);
     if (!fk.update(probe.z, probe.phi, pose.data(), false)) return out;

@@ -1,11 +1,15 @@
-#include "flow_cost.h"
+#include "priortrack/track/flow_cost.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "volume_cost_common.h"
+#include "cost_support.h"
 
-namespace priortrack::detail {
+namespace priortrack::costs {
+
+using detail::add_volume_row;
+using detail::cauchy_psi;
+using detail::zero_frame_jacobians;
 
 namespace {
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -76,4 +80,4 @@ bool FlowCost::Evaluate(double const* const* parameters, double* residuals, doub
   return true;
 }
 
-}  // namespace priortrack::detail
+}  // namespace priortrack::costs

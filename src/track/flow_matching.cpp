@@ -72,7 +72,7 @@ FlowMatches match_flow_points(const PosedVolume& posed, const PinholeCamera& cam
     const Eigen::Vector2d px(u + 0.5, v + 0.5);
     const Eigen::Vector3d camera_p((px.x() - camera.cx) / camera.fx * depth, (px.y() - camera.cy) / camera.fy * depth, depth);
     const Eigen::Vector3d world_p = world_R_camera * (camera_p - camera.camera_t_world);
-    FlowPoint fp;
+    costs::FlowPoint fp;
     fp.joint = posed.metaballs[static_cast<size_t>(metaball)].joint;
     fp.joint_p_point = posed.world_T_joint[static_cast<size_t>(fp.joint)].inverse() * world_p;
     fp.measurement = m;

@@ -1,5 +1,5 @@
 // src/track/flow_matching.h — the correspondences of the flow term (thesis ch. 4.3.3; the cost is
-// src/track/flow_cost.h): model points of frame t matched into frame t+1.
+// track/flow_cost.h): model points of frame t matched into frame t+1.
 //
 //   1. project the body as posed in frame t (project_volume: per pixel the nearest metaball and
 //      its depth);
@@ -24,7 +24,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "flow_cost.h"
+#include "priortrack/track/flow_cost.h"
 #include "priortrack/body/volume.h"
 #include "priortrack/track/frames.h"
 
@@ -40,7 +40,7 @@ struct FlowMatchOptions {
 };
 
 struct FlowMatches {
-  std::vector<FlowPoint> points;          ///< kept correspondences (measurement in frame t+1)
+  std::vector<costs::FlowPoint> points;          ///< kept correspondences (measurement in frame t+1)
   std::vector<Eigen::Vector2d> from_px;   ///< their pixel centres in frame t (camera coordinates)
   int sampled = 0;                        ///< corners found in frame t before the check
 };

@@ -8,6 +8,9 @@
 #include <memory>
 
 #include "priortrack/body/rotation.h"
+#include "priortrack/track/joint_observation_cost.h"
+#include "priortrack/track/latent_term_cost.h"
+#include "priortrack/track/pose_prior_cost.h"
 
 namespace priortrack::detail {
 
@@ -36,7 +39,7 @@ class ProportionPriorCost final : public ceres::CostFunction {
 
 }  // namespace
 
-ProportionFitResult fit_proportions(const BodyModel& body, const TrackingPrior& prior, std::vector<FrameVars> frames,
+ProportionFitResult fit_proportions(const costs::BodyModel& body, const TrackingPrior& prior, std::vector<FrameVars> frames,
                                     const std::vector<const FrameObservations*>& observations,
                                     const ProportionFitOptions& options) {
   ProportionFitResult result;
@@ -56,22 +59,22 @@ ProportionFitResult fit_proportions(const BodyModel& body, const TrackingPrior& 
   std::vector<double> calibration(static_cast<size_t>(K), 0.0);
   double* l = calibration.data();
   ceres::Problem problem;
-  std::vector<std::unique_ptr<FrameKinematics>> kinematics;
+  std::vector<std::unique_ptr<costs::FrameKinematics>> kinematics;
   const int D = body.layout->size();
   for (int f : chosen) {
     FrameVars& v = frames[static_cast<size_t>(f)];
     const FrameObservations& fo = *observations[static_cast<size_t>(f)];
-    kinematics.push_back(std::make_unique<FrameKinematics>(body, fo.joints, &v.Q));
+    kinematics.push_back(std::make_unique<costs::FrameKinematics>(body, fo.joints, &v.Q));
     double* pose = mean_pose ? v.x.data() : v.y.data();
     for (int k = 0; k < fo.size(); ++k) {
-      auto* cost = new JointObservationCost(kinematics.back().get(), k, fo.m[static_cast<size_t>(k)],
+      auto* cost = new costs::JointObservationCost(kinematics.back().get(), k, fo.m[static_cast<size_t>(k)],
                                             std::sqrt(fo.confidence[static_cast<size_t>(k)]) / options.sigma_e, true,
                                             fo.camera_of(k));
       problem.AddResidualBlock(cost, new ceres::CauchyLoss(3.0), v.z, v.phi, pose, l);
     }
     if (prior.pose) {
-      if (mean_pose) problem.AddResidualBlock(new LatentTermCost(*prior.pose), nullptr, v.x.data());
-      else problem.AddResidualBlock(new PosePriorCost(*prior.pose), nullptr, v.x.data(), v.y.data());
+      if (mean_pose) problem.AddResidualBlock(new costs::LatentTermCost(*prior.pose), nullptr, v.x.data());
+      else problem.AddResidualBlock(new costs::PosePriorCost(*prior.pose), nullptr, v.x.data(), v.y.data());
     }
     if (!mean_pose && options.lower.size() == static_cast<size_t>(D) && options.upper.size() == static_cast<size_t>(D))
       for (int i = 0; i < D; ++i) {
@@ -130,8 +133,10 @@ ProportionFitResult fit_proportions(const BodyModel& body, const TrackingPrior& 
   if (!result.solved) return result;
   result.proportions.scale = std::exp(l[0]);
   for (int s = 0; s < kNumBodySegments; ++s) result.proportions.factor[static_cast<size_t>(s)] = std::exp(l[1 + s]);
-  for (size_t i = 0; i < body.offset_joints.size(); ++i)
-    result.offsets.emplace_back(l[kNumProportionParams + 3 * i], l[kNumProportionParams + 3 * i + 1], l[kNumProportionParams + 3 * i + 2]);
+  for (size_t i = 0; i < body.offset_joints.size(); ++i) {
+    const size_t o = costs::kNumProportionParams + 3 * i;
+    result.offsets.emplace_back(l[o], l[o + 1], l[o + 2]);
+  }
   return result;
 }
 

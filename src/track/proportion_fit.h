@@ -3,7 +3,7 @@
 //
 // Given the frames of a first pass, a batch problem over up to `max_frames` of them (evenly
 // spread, each with at least 4 observed joints) refines every frame's global pose (z, phi),
-// pose y (and latent x) together with the shared log proportions l (tracker_costs.h):
+// pose y (and latent x) together with the shared log proportions l (track/body_model.h):
 //
 //   E(l, {g_f, y_f, x_f}) = sum_f sum_k c_fk rho(|P(p_k(g_f, y_f; l)) - m_fk|^2 / sigma_e^2) / 2
 //                         + sum_f L(x_f, y_f)                       (the prior's pose term, GP priors)
@@ -24,7 +24,7 @@
 
 #include "priortrack/body/proportions.h"
 #include "priortrack/track/tracking_prior.h"
-#include "tracker_costs.h"
+#include "priortrack/track/body_model.h"
 #include "tracker_state.h"
 
 namespace priortrack::detail {
@@ -49,7 +49,7 @@ struct ProportionFitResult {
   bool solved = false;
 };
 
-ProportionFitResult fit_proportions(const BodyModel& body, const TrackingPrior& prior, std::vector<FrameVars> frames,
+ProportionFitResult fit_proportions(const costs::BodyModel& body, const TrackingPrior& prior, std::vector<FrameVars> frames,
                                     const std::vector<const FrameObservations*>& observations,
                                     const ProportionFitOptions& options);
 

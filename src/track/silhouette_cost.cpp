@@ -1,11 +1,15 @@
-#include "silhouette_cost.h"
+#include "priortrack/track/silhouette_cost.h"
 
-#include "volume_cost_common.h"
+#include "cost_support.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace priortrack::detail {
+namespace priortrack::costs {
+
+using detail::add_volume_row;
+using detail::cauchy_psi;
+using detail::zero_frame_jacobians;
 
 namespace {
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -88,4 +92,4 @@ bool SilhouetteCost::Evaluate(double const* const* parameters, double* residuals
   return true;
 }
 
-}  // namespace priortrack::detail
+}  // namespace priortrack::costs

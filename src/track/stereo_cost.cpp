@@ -1,12 +1,16 @@
-#include "stereo_cost.h"
+#include "priortrack/track/stereo_cost.h"
 
 #include <algorithm>
 #include <cmath>
 #include <random>
 
-#include "volume_cost_common.h"
+#include "cost_support.h"
 
-namespace priortrack::detail {
+namespace priortrack::costs {
+
+using detail::add_volume_row;
+using detail::cauchy_psi;
+using detail::zero_frame_jacobians;
 
 StereoCost::StereoCost(FrameKinematics* frame, const BodyVolume* volume, std::vector<Eigen::Vector3d> points,
                        const StereoCostOptions& options)
@@ -83,4 +87,4 @@ std::vector<Eigen::Vector3d> gated_stereo_points(const std::vector<Eigen::Vector
   return out;
 }
 
-}  // namespace priortrack::detail
+}  // namespace priortrack::costs

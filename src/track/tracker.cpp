@@ -15,12 +15,19 @@
 #include "priortrack/core/error.h"
 #include "priortrack/io/convert.h"
 #include "priortrack/motion/resample.h"
-#include "tracker_costs.h"
-#include "silhouette_cost.h"
-#include "stereo_cost.h"
-#include "flow_cost.h"
+#include "priortrack/track/body_model.h"
+#include "priortrack/track/dynamics_window_cost.h"
+#include "priortrack/track/flow_cost.h"
+#include "priortrack/track/joint_observation_cost.h"
+#include "priortrack/track/latent_term_cost.h"
+#include "priortrack/track/orientation_smoothness_cost.h"
+#include "priortrack/track/pose_prior_cost.h"
+#include "priortrack/track/second_difference_cost.h"
+#include "priortrack/track/silhouette_cost.h"
+#include "priortrack/track/stereo_cost.h"
 #include "flow_matching.h"
 #include <random>
+#include "tracker_init.h"
 #include "tracker_state.h"
 #include "views.h"
 #include "proportion_fit.h"
@@ -83,8 +90,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+using detail::all_state_finite;
 using detail::FrameObservations;
 using detail::FrameVars;
+using detail::recentre;
 
 class Engine {
  public:
@@ -187,7 +196,7 @@ class Engine {
     for (size_t s = 0; s < tracked_.size(); ++s) out.push_back(&obs_of(static_cast<int>(s)));
     return out;
   }
-  const detail::BodyModel& body() const { return body_; }
+  const costs::BodyModel& body() const { return body_; }
   /// Joints (not the root) of the observed keypoints where detectors and mocap skeletons
   /// disagree across the bone, not along it: the hips, shoulders, neck, head and chest. The
   /// limbs' keypoints (knees, elbows, ankles, wrists, feet) are left out: their placement along
@@ -235,7 +244,7 @@ class Engine {
       const FrameObservations& fo = obs_of(static_cast<int>(s));
       if (fo.size() == 0) continue;
       FrameVars& v = vars_[s];
-      detail::FrameKinematics kin(body_, fo.joints, &v.Q);
+      costs::FrameKinematics kin(body_, fo.joints, &v.Q);
       const Eigen::VectorXd block = mean_pose_ ? v.x : v.y;
       if (!kin.update(v.z, v.phi, block.data(), false)) continue;
       for (int k = 0; k < fo.size(); ++k) {
@@ -355,14 +364,6 @@ class Engine {
     return y;
   }
 
-  void recentre(FrameVars& v) {
-    v.Q = so3_exp(Eigen::Vector3d(v.phi[0], v.phi[1], v.phi[2])) * v.Q;
-    // Keep Q orthonormal against drift.
-    const Eigen::Quaterniond q(v.Q);
-    v.Q = q.normalized().toRotationMatrix();
-    v.phi[0] = v.phi[1] = v.phi[2] = 0.0;
-  }
-
   void clamp_to_limits(Eigen::VectorXd& y) const {
     for (int i = 0; i < D_; ++i) y[i] = std::clamp(y[i], lower_[static_cast<size_t>(i)], upper_[static_cast<size_t>(i)]);
   }
@@ -403,246 +404,51 @@ class Engine {
     v.initialized = true;
   }
 
-  bool all_state_finite(const FrameVars& v) const {
-    for (int i = 0; i < 3; ++i)
-      if (!std::isfinite(v.z[i]) || !std::isfinite(v.phi[i])) return false;
-    return v.Q.allFinite() && v.y.allFinite() && v.x.allFinite();
-  }
-
-  // ---- initialisation ---------------------------------------------------------------------------
-  struct GlobalFit {
-    Eigen::Vector3d z = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
-    double cost = std::numeric_limits<double>::infinity();
-  };
-
-  /// Observation-only problem over (z, phi) of one frame with the pose held fixed.
-  double fit_global(const Eigen::VectorXd& pose_block, const FrameObservations& fo, GlobalFit* fit, int max_iterations) {
-    FrameVars v;
-    for (int i = 0; i < 3; ++i) v.z[i] = fit->z[i];
-    v.Q = fit->Q;
-    Eigen::VectorXd pose = pose_block;
-    detail::FrameKinematics kin(body_, fo.joints, &v.Q);
-    ceres::Problem::Options po;
-    ceres::Problem problem(po);
-    for (int k = 0; k < fo.size(); ++k) {
-      auto* cost = new detail::JointObservationCost(&kin, k, fo.m[static_cast<size_t>(k)],
-                                                    std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e, false,
-                                                    &camera_of(fo, k));
-      problem.AddResidualBlock(cost, new ceres::CauchyLoss(3.0), v.z, v.phi, pose.data());
-    }
-    problem.SetParameterBlockConstant(pose.data());
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
-    so.max_num_iterations = max_iterations;
-    so.num_threads = 1;
-    so.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
-    recentre(v);
-    if (!std::isfinite(summary.final_cost) || !all_state_finite(v)) return fit->cost;
-    fit->z = Eigen::Vector3d(v.z[0], v.z[1], v.z[2]);
-    fit->Q = v.Q;
-    fit->cost = summary.final_cost;
-    return fit->cost;
-  }
-
-  /// Scale/translation start for a rotation Q: the 3D joints' spread against the 2D spread.
-  GlobalFit start_for_rotation(const Eigen::VectorXd& pose_block, const FrameObservations& fo, const Eigen::Matrix3d& Q) {
-    FrameVars v;
-    v.Q = Q;
-    detail::FrameKinematics kin(body_, fo.joints, &v.Q);
-    kin.update(v.z, v.phi, pose_block.data(), false);
-    const Eigen::Matrix3Xd& P = kin.positions();  // root at the origin, rotated by Q
-    // With several views, the one that sees the most joints gives the start.
-    const PinholeCamera* view = &camera_of(fo, 0);
-    if (views_.size() > 1) {
-      int best = -1;
-      for (const ObservationSequence& o : views_) {
-        int n = 0;
-        for (int k = 0; k < fo.size(); ++k) n += &camera_of(fo, k) == &o.camera;
-        if (n > best) best = n, view = &o.camera;
-      }
-    }
-    std::vector<int> used;
-    for (int k = 0; k < fo.size(); ++k)
-      if (&camera_of(fo, k) == view) used.push_back(k);
-    Eigen::Vector2d c2 = Eigen::Vector2d::Zero();
-    Eigen::Vector3d c3 = Eigen::Vector3d::Zero();
-    for (int k : used) {
-      c2 += fo.m[static_cast<size_t>(k)];
-      c3 += P.col(k);
-    }
-    c2 /= static_cast<double>(used.size());
-    c3 /= static_cast<double>(used.size());
-    const PinholeCamera& cam = *view;
-    const Eigen::Matrix3d Rc = cam.camera_R_world;
-    double s2 = 0, s3 = 0;
-    for (int k : used) {
-      s2 += (fo.m[static_cast<size_t>(k)] - c2).squaredNorm();
-      Eigen::Vector3d q = Rc * (P.col(k) - c3);
-      s3 += q.head<2>().squaredNorm();  // spread across the viewing direction
-    }
-    const double focal = 0.5 * (cam.fx + cam.fy);
-    const double depth = s2 > 1e-9 ? focal * std::sqrt(s3 / s2) : 4000.0;
-    const Eigen::Vector3d ray((c2.x() - cam.cx) / cam.fx, (c2.y() - cam.cy) / cam.fy, 1.0);
-    const Eigen::Vector3d centre_world = Rc.transpose() * (depth * ray - cam.camera_t_world);
-    GlobalFit g;
-    g.Q = Q;
-    g.z = centre_world - c3;
-    return g;
-  }
-
-  Eigen::Vector3d body_up(const Eigen::VectorXd& pose_block) {
-    const SkeletonKeypoints kp = resolve_keypoints(prior_.skeleton());
-    FrameVars v;
-    std::vector<int> joints(static_cast<size_t>(prior_.skeleton().num_joints()));
-    std::iota(joints.begin(), joints.end(), 0);
-    detail::FrameKinematics kin(body_, joints, &v.Q);
-    kin.update(v.z, v.phi, pose_block.data(), false);
-    const Eigen::Matrix3Xd& P = kin.positions();
-    Eigen::Vector3d top = Eigen::Vector3d::Zero(), bottom = Eigen::Vector3d::Zero();
-    int nt = 0, nb = 0;
-    for (Keypoint k : {Keypoint::Head, Keypoint::Neck})
-      if (kp.has(k)) top += P.col(kp[k]), ++nt;
-    for (Keypoint k : {Keypoint::LeftAnkle, Keypoint::RightAnkle, Keypoint::LeftToe, Keypoint::RightToe})
-      if (kp.has(k)) bottom += P.col(kp[k]), ++nb;
-    if (nt == 0 || nb == 0) return Eigen::Vector3d::UnitY();
-    const Eigen::Vector3d up = top / nt - bottom / nb;
-    return up.norm() > 1e-6 ? Eigen::Vector3d(up.normalized()) : Eigen::Vector3d::UnitY();
-  }
-
+  // ---- initialisation: tracker_init.h ---------------------------------------------------------
   void initialise_first_window(int W) {
-    if (opt_.initial_motion) {
-      initialise_from_motion(*opt_.initial_motion, W);
-      return;
-    }
-    const FrameObservations& f0 = obs_of(0);
-    if (f0.size() < 3)
-      throw InvalidArgument("track: the first frame has " + std::to_string(f0.size()) +
-                            " observed joints of the tracked skeleton; the automatic initialisation needs at least 3");
-    const Eigen::MatrixXd& poses = prior_.init_poses;
-    const int N = static_cast<int>(poses.rows());
-    std::vector<int> candidates;
-    const int n_cand = std::min(N, opt_.init_candidates);
-    for (int i = 0; i < n_cand; ++i) candidates.push_back(static_cast<int>(std::lround(i * (N - 1.0) / std::max(1, n_cand - 1))));
-    auto block_of = [&](int c) -> Eigen::VectorXd {
-      if (mean_pose_) return prior_.init_latents.row(c).transpose();
-      return poses.row(c).transpose();
-    };
-    // Stage 1: full facing search on a dozen candidates. Up: the cameras' mean -y axis.
-    Eigen::Vector3d world_up = Eigen::Vector3d::Zero();
-    for (const ObservationSequence& o : views_) world_up -= o.camera.camera_R_world.row(1).transpose();
-    world_up = world_up.norm() > 1e-9 ? Eigen::Vector3d(world_up.normalized()) : Eigen::Vector3d(-obs_.camera.camera_R_world.row(1).transpose());
-    GlobalFit best;
-    int best_c = candidates.front();
-    const int stride = std::max(1, static_cast<int>(candidates.size()) / 12);
-    for (size_t ci = 0; ci < candidates.size(); ci += static_cast<size_t>(stride)) {
-      const Eigen::VectorXd pb = block_of(candidates[ci]);
-      const Eigen::Matrix3d align = Eigen::Quaterniond::FromTwoVectors(body_up(pb), world_up).toRotationMatrix();
-      for (int k = 0; k < 8; ++k) {
-        const Eigen::Matrix3d Q = Eigen::AngleAxisd(k * M_PI / 4, world_up).toRotationMatrix() * align;
-        GlobalFit g = start_for_rotation(pb, f0, Q);
-        fit_global(pb, f0, &g, 25);
-        if (g.cost < best.cost) {
-          best = g;
-          best_c = candidates[ci];
-        }
-      }
-    }
-    // Stage 2: every candidate from the best global pose.
-    std::vector<GlobalFit> fits(candidates.size());
-    for (size_t ci = 0; ci < candidates.size(); ++ci) {
-      GlobalFit g = best;
-      g.cost = std::numeric_limits<double>::infinity();
-      fit_global(block_of(candidates[ci]), f0, &g, 15);
-      fits[ci] = g;
-      if (g.cost < best.cost) {
-        best = g;
-        best_c = candidates[ci];
-      }
-    }
-    // Frames 0..W-1: the candidate that best projects with the frame-0 global pose (ch. 5.2.3).
-    for (int s = 0; s < W; ++s) {
-      FrameVars& v = vars_[static_cast<size_t>(s)];
-      int chosen = best_c;
-      if (s > 0 && obs_of(s).size() > 0) {
-        double best_err = std::numeric_limits<double>::infinity();
-        for (int c : candidates) {
-          const double e = projection_cost(block_of(c), obs_of(s), best);
-          if (e < best_err) {
-            best_err = e;
-            chosen = c;
-          }
-        }
-      }
-      for (int i = 0; i < 3; ++i) v.z[i] = best.z[i];
-      v.Q = best.Q;
-      v.y = poses.row(chosen).transpose();
-      if (d_ > 0) v.x = prior_.init_latents.row(chosen).transpose();
-      if (mean_pose_) v.y = pose_of(v);
-      v.initialized = true;
-    }
-  }
-
-  double projection_cost(const Eigen::VectorXd& pose_block, const FrameObservations& fo, const GlobalFit& g) {
-    FrameVars v;
-    for (int i = 0; i < 3; ++i) v.z[i] = g.z[i];
-    v.Q = g.Q;
-    detail::FrameKinematics kin(body_, fo.joints, &v.Q);
-    if (!kin.update(v.z, v.phi, pose_block.data(), false)) return std::numeric_limits<double>::infinity();
-    double sum = 0;
-    for (int k = 0; k < fo.size(); ++k)
-      sum += (camera_of(fo, k).project(kin.positions().col(k)) - fo.m[static_cast<size_t>(k)]).squaredNorm();
-    return sum;
-  }
-
-  void initialise_from_motion(const Motion& truth_in, int W) {
-    const Skeleton& target = prior_.skeleton();
-    Motion truth = canonicalize_root(truth_in);
-    if (truth.skeleton.num_dofs() != target.num_dofs() || truth.skeleton.num_joints() != target.num_joints())
-      truth = transfer_to_skeleton(truth, target);
-    const Kinematics fk(target);
-    std::vector<Eigen::Isometry3d> T;
-    for (int s = 0; s < W; ++s) {
-      const int f = tracked_[static_cast<size_t>(s)];
-      if (f >= truth.num_frames()) throw InvalidArgument("track: the initial motion has fewer frames than the window");
-      const Eigen::VectorXd dofs = truth.frame(f);
-      fk.forward(dofs, &T);
-      FrameVars& v = vars_[static_cast<size_t>(s)];
-      for (int i = 0; i < 3; ++i) v.z[i] = T[0].translation()[i];
-      v.Q = T[0].linear();
-      const Eigen::VectorXd* prev = s > 0 ? &vars_[static_cast<size_t>(s - 1)].y : nullptr;
-      v.y = prior_.layout->encode(dofs, prev);
-      if (prior_.pose) {
-        const int nearest = prior_.pose->nearest_training_pose(v.y);
-        const Eigen::VectorXd x0 = prior_.pose->latent_positions().row(nearest).transpose();
-        v.x = prior_.pose->fit_latent(v.y, x0).x;
-        if (mean_pose_) v.y = pose_of(v);
-      }
-      v.initialized = true;
-    }
+    detail::InitProblem problem{&prior_, &body_, views_, &opt_, tracked_observations(), tracked_};
+    detail::initialise_first_window(problem, W, &vars_);
   }
 
   // ---- the window problem -------------------------------------------------------------------------
+  /// One window's problem: frames first..end-1 (first = s - 2: the two history frames, fixed).
+  struct WindowProblem {
+    int first = 0;
+    ceres::Problem problem;
+    std::vector<std::unique_ptr<costs::FrameKinematics>> kinematics;  ///< shared by the frames' blocks
+    std::vector<ceres::ResidualBlockId> joint_blocks, silhouette_blocks, stereo_blocks, flow_blocks;
+    int stereo_points = 0, flow_points = 0;  ///< frame s's
+  };
+
+  /// Tracks frame s in the window s..end-1 (eq. 5.20 / 6.23): assembles the window's problem,
+  /// solves it (Algorithm 1's alternation when there are latents), rolls back to the prediction
+  /// when the solve fails, and reports each term's share.
   void solve_window(int s, int end, FrameReport* rep) {
-    const int first = std::max(0, s - 2);
-    std::vector<FrameVars> backup(vars_.begin() + first, vars_.begin() + end);
-    ceres::Problem::Options po;
-    ceres::Problem problem(po);
-    std::vector<std::unique_ptr<detail::FrameKinematics>> kinematics;
+    WindowProblem w;
+    w.first = std::max(0, s - 2);
+    assemble_window(s, end, &w);
+    const bool failed = solve_with_rollback(s, end, &w, rep);
+    if (mean_pose_)
+      for (int j = s; j < end; ++j) vars_[static_cast<size_t>(j)].y = pose_of(vars_[static_cast<size_t>(j)]);
+    if (!failed) report_shares(w, rep);
+    rep->flow_points = w.flow_points;
+  }
+
+  /// Problem assembly: the parameter blocks of frames first..end-1, every term of frames s..end-1
+  /// (image terms, joints, smoothness, pose prior, joint limits), the dynamics of the window's
+  /// latents, and the history frames held fixed.
+  void assemble_window(int s, int end, WindowProblem* wp) {
+    WindowProblem& w = *wp;
+    const int first = w.first;
     const double robust_scale = (opt_.robust_scale_px > 0 ? opt_.robust_scale_px : 3.0 * opt_.sigma_e) / opt_.sigma_e;
     auto pose_param = [&](FrameVars& v) { return mean_pose_ ? v.x.data() : v.y.data(); };
-
     for (int j = first; j < end; ++j) {
       FrameVars& v = vars_[static_cast<size_t>(j)];
-      problem.AddParameterBlock(v.z, 3);
-      problem.AddParameterBlock(v.phi, 3);
-      if (!mean_pose_) problem.AddParameterBlock(v.y.data(), D_);
-      if (d_ > 0) problem.AddParameterBlock(v.x.data(), d_);
+      w.problem.AddParameterBlock(v.z, 3);
+      w.problem.AddParameterBlock(v.phi, 3);
+      if (!mean_pose_) w.problem.AddParameterBlock(v.y.data(), D_);
+      if (d_ > 0) w.problem.AddParameterBlock(v.x.data(), d_);
     }
-    std::vector<ceres::ResidualBlockId> joint_blocks, silhouette_blocks, stereo_blocks, flow_blocks;
-    int stereo_points_s = 0, flow_points_s = 0;
     // The correspondences into frame s (frame s - 1 is final now: it is fixed in this window).
     if (!flow_.empty() && s >= 1) match_flow(s);
     for (int j = s; j < end; ++j) {
@@ -651,81 +457,81 @@ class Engine {
       bool image_evidence = false;  // a frame without joints but with clouds is not held (orientation smoothness)
       // One kinematics of the volume's joints per frame, shared by its image terms (FK and twists
       // are computed once per evaluation, as for the joints' blocks).
-      detail::FrameKinematics* volume_kin = nullptr;
+      costs::FrameKinematics* volume_kin = nullptr;
       auto volume_kinematics = [&]() {
         if (!volume_kin) {
-          kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, volume_joints_, &v.Q));
-          volume_kin = kinematics.back().get();
+          w.kinematics.push_back(std::make_unique<costs::FrameKinematics>(body_, volume_joints_, &v.Q));
+          volume_kin = w.kinematics.back().get();
         }
         return volume_kin;
       };
       if (!stereo_order_.empty()) {
         std::vector<Eigen::Vector3d> pts = gated_stereo_points(j, Eigen::Vector3d(v.z[0], v.z[1], v.z[2]));
-        if (j == s) stereo_points_s = static_cast<int>(pts.size());
+        if (j == s) w.stereo_points = static_cast<int>(pts.size());
         image_evidence = !pts.empty();
         if (!pts.empty()) {
-          detail::StereoCostOptions so;
+          costs::StereoCostOptions so;
           so.weight = opt_.stereo_weight;
           so.sigma = opt_.stereo_sigma;
-          auto* cost = new detail::StereoCost(volume_kinematics(), &stereo_volume_, std::move(pts), so);
-          stereo_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
+          auto* cost = new costs::StereoCost(volume_kinematics(), &stereo_volume_, std::move(pts), so);
+          w.stereo_blocks.push_back(w.problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
         }
       }
       if (j == s && !flow_.empty()) {
-        detail::FlowCostOptions flo;
+        costs::FlowCostOptions flo;
         flo.weight = opt_.flow_weight;
         flo.sigma_px = opt_.flow_sigma_px;
         for (size_t view = 0; view < flow_[static_cast<size_t>(j)].size(); ++view) {
-          std::vector<detail::FlowPoint>& points = flow_[static_cast<size_t>(j)][view];
+          std::vector<costs::FlowPoint>& points = flow_[static_cast<size_t>(j)][view];
           if (points.empty()) continue;
-          flow_points_s += static_cast<int>(points.size());
+          w.flow_points += static_cast<int>(points.size());
           image_evidence = true;
-          auto* cost = new detail::FlowCost(volume_kinematics(), &views_[view].camera, points, flo);
-          flow_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
+          auto* cost = new costs::FlowCost(volume_kinematics(), &views_[view].camera, points, flo);
+          w.flow_blocks.push_back(w.problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
         }
       }
       if (has_silhouettes(j)) {
         image_evidence = true;
-        detail::SilhouetteCostOptions so;
+        costs::SilhouetteCostOptions so;
         so.weight = opt_.silhouette_weight;
         so.sigma_mm = opt_.silhouette_sigma_mm;
         for (size_t view = 0; view < samples_[static_cast<size_t>(j)].size(); ++view) {
           const PixelSamples& ps = samples_[static_cast<size_t>(j)][view];
           if (ps.fg.empty()) continue;
-          auto* cost = new detail::SilhouetteCost(volume_kinematics(), &volume_, &views_[view].camera, ps.fg, ps.bg, so);
-          silhouette_blocks.push_back(problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
+          auto* cost = new costs::SilhouetteCost(volume_kinematics(), &volume_, &views_[view].camera, ps.fg, ps.bg, so);
+          w.silhouette_blocks.push_back(w.problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
         }
       }
       if (fo.size() > 0) {
-        kinematics.push_back(std::make_unique<detail::FrameKinematics>(body_, fo.joints, &v.Q));
+        w.kinematics.push_back(std::make_unique<costs::FrameKinematics>(body_, fo.joints, &v.Q));
         for (int k = 0; k < fo.size(); ++k) {
-          auto* cost = new detail::JointObservationCost(kinematics.back().get(), k, fo.m[static_cast<size_t>(k)],
+          auto* cost = new costs::JointObservationCost(w.kinematics.back().get(), k, fo.m[static_cast<size_t>(k)],
                                                         std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e,
                                                         false, &camera_of(fo, k));
           ceres::LossFunction* loss = nullptr;
           if (opt_.robust == RobustLoss::Huber) loss = new ceres::HuberLoss(robust_scale);
           if (opt_.robust == RobustLoss::Cauchy) loss = new ceres::CauchyLoss(robust_scale);
-          joint_blocks.push_back(problem.AddResidualBlock(cost, loss, v.z, v.phi, pose_param(v)));
+          w.joint_blocks.push_back(w.problem.AddResidualBlock(cost, loss, v.z, v.phi, pose_param(v)));
         }
       }
       if (j >= 2) {
         FrameVars& a = vars_[static_cast<size_t>(j - 2)];
         FrameVars& b = vars_[static_cast<size_t>(j - 1)];
-        problem.AddResidualBlock(new detail::SecondDifferenceCost(3, opt_.sigma_z), nullptr, a.z, b.z, v.z);
-        problem.AddResidualBlock(detail::make_orientation_smoothness(&a.Q, &b.Q, &v.Q, opt_.sigma_o, fo.size() == 0 && !image_evidence), nullptr,
+        w.problem.AddResidualBlock(new costs::SecondDifferenceCost(3, opt_.sigma_z), nullptr, a.z, b.z, v.z);
+        w.problem.AddResidualBlock(costs::make_orientation_smoothness(&a.Q, &b.Q, &v.Q, opt_.sigma_o, fo.size() == 0 && !image_evidence), nullptr,
                                  a.phi, b.phi, v.phi);
         if (!mean_pose_ && prior_.kind != PriorKind::Gpdm)
-          problem.AddResidualBlock(new detail::SecondDifferenceCost(D_, opt_.sigma_y), nullptr, a.y.data(), b.y.data(),
+          w.problem.AddResidualBlock(new costs::SecondDifferenceCost(D_, opt_.sigma_y), nullptr, a.y.data(), b.y.data(),
                                    v.y.data());
       }
       if (prior_.pose) {
-        if (mean_pose_) problem.AddResidualBlock(new detail::LatentTermCost(*prior_.pose), nullptr, v.x.data());
-        else problem.AddResidualBlock(new detail::PosePriorCost(*prior_.pose), nullptr, v.x.data(), v.y.data());
+        if (mean_pose_) w.problem.AddResidualBlock(new costs::LatentTermCost(*prior_.pose), nullptr, v.x.data());
+        else w.problem.AddResidualBlock(new costs::PosePriorCost(*prior_.pose), nullptr, v.x.data(), v.y.data());
       }
       if (!mean_pose_)
         for (int i = 0; i < D_; ++i) {
-          if (std::isfinite(lower_[static_cast<size_t>(i)])) problem.SetParameterLowerBound(v.y.data(), i, lower_[static_cast<size_t>(i)]);
-          if (std::isfinite(upper_[static_cast<size_t>(i)])) problem.SetParameterUpperBound(v.y.data(), i, upper_[static_cast<size_t>(i)]);
+          if (std::isfinite(lower_[static_cast<size_t>(i)])) w.problem.SetParameterLowerBound(v.y.data(), i, lower_[static_cast<size_t>(i)]);
+          if (std::isfinite(upper_[static_cast<size_t>(i)])) w.problem.SetParameterUpperBound(v.y.data(), i, upper_[static_cast<size_t>(i)]);
         }
     }
     if (prior_.dynamics) {
@@ -741,17 +547,20 @@ class Engine {
       for (int j = first_new; j < end; ++j) blocks.push_back(vars_[static_cast<size_t>(j)].x.data());
       const int T = end - first_new;
       if (T > 0)
-        problem.AddResidualBlock(new detail::DynamicsWindowCost(*prior_.dynamics, T, lambda_, previous), nullptr,
+        w.problem.AddResidualBlock(new costs::DynamicsWindowCost(*prior_.dynamics, T, lambda_, previous), nullptr,
                                  blocks);
     }
     // History frames are fixed (eqs. 5.20, 6.23).
     for (int j = first; j < s; ++j) {
       FrameVars& v = vars_[static_cast<size_t>(j)];
-      for (double* p : {v.z, v.phi}) problem.SetParameterBlockConstant(p);
-      if (!mean_pose_) problem.SetParameterBlockConstant(v.y.data());
-      if (d_ > 0) problem.SetParameterBlockConstant(v.x.data());
+      for (double* p : {v.z, v.phi}) w.problem.SetParameterBlockConstant(p);
+      if (!mean_pose_) w.problem.SetParameterBlockConstant(v.y.data());
+      if (d_ > 0) w.problem.SetParameterBlockConstant(v.x.data());
     }
+  }
 
+  /// Solver configuration of a window (dense: a window has a few hundred parameters).
+  ceres::Solver::Options window_solver_options() const {
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     so.max_num_iterations = opt_.max_solver_iterations;
@@ -760,6 +569,17 @@ class Engine {
     so.function_tolerance = opt_.function_tolerance;
     so.gradient_tolerance = 1e-10;
     so.parameter_tolerance = 1e-8;
+    return so;
+  }
+
+  /// Solves the window, alternating latents-only and full solves when there are latents
+  /// (Algorithm 1); when a solve fails or leaves a non-finite state, the window's states are
+  /// restored to what they were before (the prediction) and the frame is reported failed.
+  /// Returns whether it failed.
+  bool solve_with_rollback(int s, int end, WindowProblem* wp, FrameReport* rep) {
+    WindowProblem& w = *wp;
+    std::vector<FrameVars> backup(vars_.begin() + w.first, vars_.begin() + end);
+    ceres::Solver::Options so = window_solver_options();
     int iterations = 0;
     double final_cost = 0;
     bool failed = false;
@@ -770,8 +590,8 @@ class Engine {
         std::vector<double*> non_latent = {v.z, v.phi};
         if (!mean_pose_) non_latent.push_back(v.y.data());
         for (double* p : non_latent) {
-          if (latents_only) problem.SetParameterBlockConstant(p);
-          else problem.SetParameterBlockVariable(p);
+          if (latents_only) w.problem.SetParameterBlockConstant(p);
+          else w.problem.SetParameterBlockVariable(p);
         }
       }
       if (!mean_pose_ && prior_.kind == PriorKind::Gpdm && !latents_only) {
@@ -779,7 +599,7 @@ class Engine {
         // (Schur complement), leaving a small system in the global poses and latents. Ceres
         // prunes the ordering it is given, so it is rebuilt for every solve.
         auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-        for (int j = first; j < end; ++j) {
+        for (int j = w.first; j < end; ++j) {
           FrameVars& v = vars_[static_cast<size_t>(j)];
           ordering->AddElementToGroup(v.y.data(), 0);
           for (double* p : {v.z, v.phi, v.x.data()}) ordering->AddElementToGroup(p, 1);
@@ -791,7 +611,7 @@ class Engine {
         so.linear_solver_ordering.reset();
       }
       ceres::Solver::Summary summary;
-      ceres::Solve(so, &problem, &summary);
+      ceres::Solve(so, &w.problem, &summary);
       iterations += static_cast<int>(summary.iterations.size());
       final_cost = summary.final_cost;
       if (summary.termination_type == ceres::FAILURE || !std::isfinite(summary.final_cost)) {
@@ -814,42 +634,41 @@ class Engine {
     for (int j = s; j < end; ++j)
       if (!all_state_finite(vars_[static_cast<size_t>(j)])) failed = true;
     if (failed) {
-      std::copy(backup.begin(), backup.end(), vars_.begin() + first);
+      std::copy(backup.begin(), backup.end(), vars_.begin() + w.first);
       rep->failed = true;
       rep->message = "solver failed (" + (failure_message.empty() ? std::string("non-finite state") : failure_message) +
                      "); the prediction was kept";
     }
-    if (mean_pose_)
-      for (int j = s; j < end; ++j) vars_[static_cast<size_t>(j)].y = pose_of(vars_[static_cast<size_t>(j)]);
     rep->iterations = iterations;
     rep->cost = final_cost;
-    // The share of each term (at the final state; the history frames are fixed, so only this
-    // window's blocks vary).
+    return failed;
+  }
+
+  /// The share of each term at the final state (the history frames are fixed, so only this
+  /// window's blocks vary).
+  void report_shares(WindowProblem& w, FrameReport* rep) {
+    const double final_cost = rep->cost;
     auto block_sum = [&](const std::vector<ceres::ResidualBlockId>& ids) {
       double sum = 0;
       for (ceres::ResidualBlockId id : ids) {
         double c = 0;
-        if (problem.EvaluateResidualBlock(id, true, &c, nullptr, nullptr)) sum += c;
+        if (w.problem.EvaluateResidualBlock(id, true, &c, nullptr, nullptr)) sum += c;
       }
       return sum;
     };
-    rep->flow_points = flow_points_s;
-    if (!failed) {
-      rep->joint_cost = block_sum(joint_blocks);
-      rep->silhouette_cost = block_sum(silhouette_blocks);
-      rep->stereo_cost = block_sum(stereo_blocks);
-      rep->stereo_points = stereo_points_s;
-      rep->flow_cost = block_sum(flow_blocks);
-      rep->prior_cost =
-          std::max(0.0, final_cost - rep->joint_cost - rep->silhouette_cost - rep->stereo_cost - rep->flow_cost);
-    }
+    rep->joint_cost = block_sum(w.joint_blocks);
+    rep->silhouette_cost = block_sum(w.silhouette_blocks);
+    rep->stereo_cost = block_sum(w.stereo_blocks);
+    rep->stereo_points = w.stereo_points;
+    rep->flow_cost = block_sum(w.flow_blocks);
+    rep->prior_cost = std::max(0.0, final_cost - rep->joint_cost - rep->silhouette_cost - rep->stereo_cost - rep->flow_cost);
   }
 
   double reprojection(int s) {
     const FrameObservations& fo = obs_of(s);
     if (fo.size() == 0) return 0.0;
     FrameVars& v = vars_[static_cast<size_t>(s)];
-    detail::FrameKinematics kin(body_, fo.joints, &v.Q);
+    costs::FrameKinematics kin(body_, fo.joints, &v.Q);
     const Eigen::VectorXd block = mean_pose_ ? v.x : v.y;
     if (!kin.update(v.z, v.phi, block.data(), false)) return std::numeric_limits<double>::quiet_NaN();
     double sum = 0;
@@ -963,7 +782,7 @@ class Engine {
     const Eigen::VectorXd* reference =
         prior_.template_dofs.size() == skeleton.num_dofs() ? &prior_.template_dofs : nullptr;
     volume_ = default_body_volume(skeleton, {}, reference);
-    volume_joints_ = detail::volume_joints(volume_);
+    volume_joints_ = costs::volume_joints(volume_);
   }
 
   // ---- the stereo term ----------------------------------------------------------------------
@@ -974,12 +793,12 @@ class Engine {
     for (const StereoSequence& s : stereo_) any = any || s.num_points() > 0;
     if (!any || !(opt_.stereo_weight > 0) || opt_.stereo_points == 0) return;
     prepare_volume();
-    stereo_volume_ = detail::stereo_volume(volume_, opt_.stereo_sharpness);
-    stereo_order_ = detail::shuffled_stereo_points(stereo_, tracked_, opt_.stereo_seed);
+    stereo_volume_ = costs::stereo_volume(volume_, opt_.stereo_sharpness);
+    stereo_order_ = costs::shuffled_stereo_points(stereo_, tracked_, opt_.stereo_seed);
   }
   /// The first stereo_points points of tracked frame s within the gate around `root` (world mm).
   std::vector<Eigen::Vector3d> gated_stereo_points(int s, const Eigen::Vector3d& root) const {
-    return detail::gated_stereo_points(stereo_order_[static_cast<size_t>(s)], root, opt_.stereo_gate_mm, opt_.stereo_points);
+    return costs::gated_stereo_points(stereo_order_[static_cast<size_t>(s)], root, opt_.stereo_gate_mm, opt_.stereo_points);
   }
 
   // ---- the correspondence term --------------------------------------------------------------
@@ -989,7 +808,7 @@ class Engine {
     for (const GreyFrames& g : frames_) any = any || g.num_frames() > 0;
     if (!any || !(opt_.flow_weight > 0) || opt_.flow_points == 0) return;
     prepare_volume();
-    flow_.assign(tracked_.size(), std::vector<std::vector<detail::FlowPoint>>(frames_.size()));
+    flow_.assign(tracked_.size(), std::vector<std::vector<costs::FlowPoint>>(frames_.size()));
     flow_matched_.assign(tracked_.size(), 0);
   }
   /// The correspondences from tracked frame s - 1 (at its final estimate) into s, once per pair.
@@ -997,7 +816,7 @@ class Engine {
     if (flow_matched_[static_cast<size_t>(s)]) return;
     flow_matched_[static_cast<size_t>(s)] = 1;
     FrameVars& prev = vars_[static_cast<size_t>(s - 1)];
-    detail::FrameKinematics kin(body_, volume_joints_, &prev.Q);
+    costs::FrameKinematics kin(body_, volume_joints_, &prev.Q);
     if (!kin.update(prev.z, prev.phi, mean_pose_ ? prev.x.data() : prev.y.data(), false)) return;
     std::vector<Eigen::Isometry3d> frames;
     kin.world_frames(&frames);
@@ -1031,7 +850,7 @@ class Engine {
   std::vector<std::vector<Eigen::Vector3d>> stereo_order_;  ///< per tracked frame (empty: no stereo term)
   BodyVolume stereo_volume_;  ///< volume_ at the stereo term's sharpness
   std::span<const GreyFrames> frames_;
-  std::vector<std::vector<std::vector<detail::FlowPoint>>> flow_;  ///< per tracked frame, per view (empty: no flow term)
+  std::vector<std::vector<std::vector<costs::FlowPoint>>> flow_;  ///< per tracked frame, per view (empty: no flow term)
   std::vector<char> flow_matched_;  ///< per tracked frame: its correspondences were made
   BodyVolume volume_;
   std::vector<int> volume_joints_;
@@ -1039,7 +858,7 @@ class Engine {
   const ObservationSequence& obs_;  ///< views_.front(): frames and rate of every view
   TrackerOptions opt_;
   bool mean_pose_;
-  detail::BodyModel body_;
+  costs::BodyModel body_;
   int D_, d_;
   int step_ = 1;
   std::vector<int> tracked_;
@@ -1133,7 +952,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
     po.lower = calibration.lower_bounds();
     po.upper = calibration.upper_bounds();
     po.sigma_offset_mm = options.keypoint_offset_sigma_mm;
-    detail::BodyModel body = calibration.body();
+    costs::BodyModel body = calibration.body();
     const bool offsets = options.keypoint_offsets > 0 || (options.keypoint_offsets < 0 && views.size() >= 2);
     if (offsets) body.offset_joints = calibration.observed_keypoint_joints();
     const detail::ProportionFitResult fit =

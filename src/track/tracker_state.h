@@ -1,12 +1,15 @@
 // src/track/tracker_state.h — the per-frame state of the sliding-window tracker (track/tracker.h)
 // and the observations of one frame, shared by the tracker and its calibration steps
-// (proportion_fit.h). Private to src/track.
+// (proportion_fit.h, tracker_init.h). Private to src/track.
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
 #include <vector>
 
 #include "priortrack/body/camera.h"
+#include "priortrack/body/rotation.h"
 
 namespace priortrack::detail {
 
@@ -31,5 +34,21 @@ struct FrameObservations {
   int size() const { return static_cast<int>(joints.size()); }
   const PinholeCamera* camera_of(int k) const { return static_cast<size_t>(k) < camera.size() ? camera[static_cast<size_t>(k)] : nullptr; }
 };
+
+/// Folds phi into the reference rotation (o = exp(phi) Q becomes Q, phi = 0), keeping Q
+/// orthonormal against drift.
+inline void recentre(FrameVars& v) {
+  v.Q = so3_exp(Eigen::Vector3d(v.phi[0], v.phi[1], v.phi[2])) * v.Q;
+  const Eigen::Quaterniond q(v.Q);
+  v.Q = q.normalized().toRotationMatrix();
+  v.phi[0] = v.phi[1] = v.phi[2] = 0.0;
+}
+
+/// True when every entry of the state is finite.
+inline bool all_state_finite(const FrameVars& v) {
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(v.z[i]) || !std::isfinite(v.phi[i])) return false;
+  return v.Q.allFinite() && v.y.allFinite() && v.x.allFinite();
+}
 
 }  // namespace priortrack::detail

@@ -63,10 +63,10 @@ TEST(PcaCosts, JointObservationJacobianIsTheChainRuleOfEq49) {
   cam.fx = cam.fy = 900;
   cam.camera_R_world = axis_rotation(1, 0.4);
   cam.camera_t_world = Eigen::Vector3d(100, -200, 5000);
-  const priortrack::detail::BodyModel body(model.layout(), Eigen::VectorXd::Zero(model.skeleton().num_dofs()), cam, nullptr);
+  const priortrack::costs::BodyModel body(model.layout(), Eigen::VectorXd::Zero(model.skeleton().num_dofs()), cam, nullptr);
   const std::vector<int> joints = {3, 8, 12};  // left ankle, right ankle, neck of the walker
   const Eigen::Matrix3d Q = axis_rotation(1, 0.7) * axis_rotation(0, 0.1);
-  priortrack::detail::FrameKinematics fk(body, joints, &Q);
+  priortrack::costs::FrameKinematics fk(body, joints, &Q);
   detail::FramePose pose(model);
   for (int k = 0; k < 3; ++k) {
     detail::PcaJointObservationCost cost(&pose, &fk, k, Eigen::Vector2d(300, 200), 0.7);

@@ -8,9 +8,9 @@
 #include <cmath>
 #include <random>
 
-#include "../../src/track/flow_cost.h"
+#include "priortrack/track/body_model.h"
+#include "priortrack/track/flow_cost.h"
 #include "../../src/track/flow_matching.h"
-#include "../../src/track/silhouette_cost.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
 #include "priortrack/track/frames.h"
@@ -56,7 +56,7 @@ GreyImage textured_image(const PosedVolume& posed, const PinholeCamera& cam) {
 
 /// Correspondences from pose a to pose b with measurements placed where the points really go at
 /// pose b (plus `noise` px), as the matcher would report them without error.
-std::vector<detail::FlowPoint> true_points(detail::FrameKinematics& kin, const Fixture& f, const Eigen::VectorXd& z_a,
+std::vector<costs::FlowPoint> true_points(costs::FrameKinematics& kin, const Fixture& f, const Eigen::VectorXd& z_a,
                                            const Eigen::VectorXd& phi_a, const Eigen::VectorXd& pose_a,
                                            const Eigen::VectorXd& z_b, const Eigen::VectorXd& phi_b,
                                            const Eigen::VectorXd& pose_b, int stride, double noise, std::mt19937& rng) {
@@ -64,7 +64,7 @@ std::vector<detail::FlowPoint> true_points(detail::FrameKinematics& kin, const F
   const VolumeImage im = project_volume(a, f.camera);
   const PosedVolume b = posed_volume_at(kin, f.volume, z_b, phi_b, pose_b);
   std::normal_distribution<double> g(0.0, noise);
-  std::vector<detail::FlowPoint> out;
+  std::vector<costs::FlowPoint> out;
   int k = 0;
   for (int v = 0; v < im.height; ++v)
     for (int u = 0; u < im.width; ++u) {
@@ -73,7 +73,7 @@ std::vector<detail::FlowPoint> true_points(detail::FrameKinematics& kin, const F
       const Eigen::Vector3d c((u + 0.5 - f.camera.cx) / f.camera.fx * depth, (v + 0.5 - f.camera.cy) / f.camera.fy * depth,
                               depth);
       const Eigen::Vector3d w = f.camera.camera_R_world.transpose() * (c - f.camera.camera_t_world);
-      detail::FlowPoint p;
+      costs::FlowPoint p;
       p.joint = a.metaballs[static_cast<size_t>(im.metaball(v, u))].joint;
       p.joint_p_point = a.world_T_joint[static_cast<size_t>(p.joint)].inverse() * w;
       p.measurement = f.camera.project(b.world_T_joint[static_cast<size_t>(p.joint)] * p.joint_p_point) +
@@ -85,11 +85,11 @@ std::vector<detail::FlowPoint> true_points(detail::FrameKinematics& kin, const F
 
 TEST(FlowCost, JacobiansFullModeSeveralFrames) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   std::mt19937 rng(31);
   for (int trial = 0; trial < 3; ++trial) {
     const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
-    detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+    costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
     const Eigen::VectorXd z = random_vector(3, rng, 200), phi = random_vector(3, rng, 0.3);
     const Eigen::VectorXd y = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
     // Points of a nearby pose: residuals from small (inside the quadratic part of the loss) to
@@ -100,10 +100,10 @@ TEST(FlowCost, JacobiansFullModeSeveralFrames) {
     ASSERT_GT(points.size(), 20u) << "trial " << trial;
     // Some measurements far off (outliers the Cauchy loss damps).
     for (size_t i = 0; i < points.size(); i += 7) points[i].measurement += Eigen::Vector2d(25, -15);
-    detail::FlowCostOptions fo;
+    costs::FlowCostOptions fo;
     fo.weight = 3.0;
     fo.sigma_px = 2.0;
-    detail::FlowCost cost(&kin, &f.camera, points, fo);
+    costs::FlowCost cost(&kin, &f.camera, points, fo);
     Eigen::VectorXd r(cost.num_residuals());
     const double* p[] = {z0.data(), phi.data(), y0.data()};
     ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
@@ -115,33 +115,33 @@ TEST(FlowCost, JacobiansFullModeSeveralFrames) {
 
 TEST(FlowCost, JacobiansMeanPoseMode) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
   std::mt19937 rng(32);
   const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
-  detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+  costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
   const Eigen::VectorXd z = random_vector(3, rng, 200), phi = random_vector(3, rng, 0.3);
   const Eigen::VectorXd x = f.pose->latent_positions().row(4).transpose() + random_vector(3, rng, 0.3);
   const Eigen::VectorXd x2 = f.pose->latent_positions().row(9).transpose();
   auto points = true_points(kin, f, z, phi, x2, z + random_vector(3, rng, 20), phi, x, 301, 1.0, rng);
   ASSERT_GT(points.size(), 10u);
-  detail::FlowCost cost(&kin, &f.camera, points, {});
+  costs::FlowCost cost(&kin, &f.camera, points, {});
   EXPECT_COST_JACOBIANS(cost, {z, phi, x}, 1e-5) << "flow mean-pose";
 }
 
 TEST(FlowCost, ValueIsTheWeightedMeanCauchyLoss) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
-  detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+  costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
   std::mt19937 rng(33);
   const Eigen::VectorXd z = Eigen::Vector3d::Zero(), phi = Eigen::Vector3d::Zero(), y = f.pose->pose_mean();
   auto points = true_points(kin, f, z, phi, y, z, phi, y, 97, 0.0, rng);
   ASSERT_GT(points.size(), 20u);
-  detail::FlowCostOptions fo;
+  costs::FlowCostOptions fo;
   fo.weight = 10.0;
   fo.sigma_px = 2.0;
   {
-    detail::FlowCost cost(&kin, &f.camera, points, fo);
+    costs::FlowCost cost(&kin, &f.camera, points, fo);
     Eigen::VectorXd r(cost.num_residuals());
     const double* p[] = {z.data(), phi.data(), y.data()};
     ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
@@ -149,7 +149,7 @@ TEST(FlowCost, ValueIsTheWeightedMeanCauchyLoss) {
   }
   // Every measurement 2 sigma off: cost = w rho(2) / 2 = w ln(1 + 4) / 2 whatever the count.
   for (auto& p : points) p.measurement += Eigen::Vector2d(3.2, 2.4);  // |e| = 4 px = 2 sigma
-  detail::FlowCost cost(&kin, &f.camera, points, fo);
+  costs::FlowCost cost(&kin, &f.camera, points, fo);
   Eigen::VectorXd r(cost.num_residuals());
   const double* p[] = {z.data(), phi.data(), y.data()};
   ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
@@ -159,9 +159,9 @@ TEST(FlowCost, ValueIsTheWeightedMeanCauchyLoss) {
 TEST(FlowMatching, FindsWhereTheSurfacePointsWent) {
   Fixture f = make_fixture();
   f.camera.fx = f.camera.fy = 1200;  // the body about 400 px tall: textured limbs several px wide
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = so3_exp(Eigen::Vector3d(0, 0.4, 0));
-  detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+  costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
   std::mt19937 rng(34);
   const Eigen::VectorXd z_a = Eigen::Vector3d(0, 0, 0), phi = Eigen::Vector3d::Zero();
   const Eigen::VectorXd y_a = f.pose->pose_mean();
@@ -178,7 +178,7 @@ TEST(FlowMatching, FindsWhereTheSurfacePointsWent) {
   ASSERT_GT(m.points.size(), 0.5 * m.sampled) << "most survive the forward-backward check";
   std::vector<double> errors, start_errors, moves;
   for (size_t i = 0; i < m.points.size(); ++i) {
-    const detail::FlowPoint& p = m.points[i];
+    const costs::FlowPoint& p = m.points[i];
     moves.push_back((p.measurement - m.from_px[i]).norm());
     // The back-projected point lies where it was seen in frame t ...
     start_errors.push_back((f.camera.project(a.world_T_joint[static_cast<size_t>(p.joint)] * p.joint_p_point) - m.from_px[i]).norm());
@@ -193,7 +193,7 @@ TEST(FlowMatching, FindsWhereTheSurfacePointsWent) {
   EXPECT_LT(errors[errors.size() / 2], 0.5) << "median correspondence error, px";
   EXPECT_LT(errors[errors.size() * 9 / 10], 2.0) << "90th percentile, px";
   // The term is then smallest at frame t+1's true pose: the flow carries the motion.
-  detail::FlowCost cost(&kin, &f.camera, m.points, {});
+  costs::FlowCost cost(&kin, &f.camera, m.points, {});
   Eigen::VectorXd r(cost.num_residuals());
   const double* at_b[] = {z_b.data(), phi_b.data(), y_b.data()};
   const double* at_a[] = {z_a.data(), phi.data(), y_a.data()};
@@ -205,9 +205,9 @@ TEST(FlowMatching, FindsWhereTheSurfacePointsWent) {
 
 TEST(FlowMatching, NoBodyInViewNoPoints) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
-  detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+  costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
   const Eigen::VectorXd z = Eigen::Vector3d(0, 0, 9000), phi = Eigen::Vector3d::Zero();  // behind the camera
   const PosedVolume a = posed_volume_at(kin, f.volume, z, phi, f.pose->pose_mean());
   GreyImage g;

@@ -6,7 +6,8 @@
 #include <random>
 
 #include "../../src/track/proportion_fit.h"
-#include "../../src/track/tracker_costs.h"
+#include "priortrack/track/body_model.h"
+#include "priortrack/track/joint_observation_cost.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/io/asf_amc.h"
 #include "support/cost_jacobians.h"
@@ -40,18 +41,18 @@ Body make_body() {
 
 TEST(ProportionCosts, ObservationJacobianWithProportions) {
   Body b = make_body();
-  detail::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);
+  costs::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);
   std::vector<int> joints;
   for (int j = 0; j < b.skeleton.num_joints(); j += 2) joints.push_back(j);
   std::mt19937 rng(5);
   for (int trial = 0; trial < 3; ++trial) {
     const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
-    detail::FrameKinematics kin(body, joints, &Q);
+    costs::FrameKinematics kin(body, joints, &Q);
     const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
     const Eigen::VectorXd y = random_vector(b.layout->size(), rng, 0.3);
-    const Eigen::VectorXd l = random_vector(detail::kNumProportionParams, rng, 0.1);
+    const Eigen::VectorXd l = random_vector(costs::kNumProportionParams, rng, 0.1);
     for (int k = 0; k < static_cast<int>(joints.size()); k += 3) {
-      detail::JointObservationCost cost(&kin, k, Eigen::Vector2d(300, 200), 0.7, true);
+      costs::JointObservationCost cost(&kin, k, Eigen::Vector2d(300, 200), 0.7, true);
       EXPECT_COST_JACOBIANS(cost, {z, phi, y, l}, 1e-6) << "proportions trial " + std::to_string(trial) + " joint " +
                                                                  std::to_string(k);
     }
@@ -60,21 +61,21 @@ TEST(ProportionCosts, ObservationJacobianWithProportions) {
 
 TEST(ProportionCosts, ObservationJacobianWithKeypointOffsets) {
   Body b = make_body();
-  detail::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);
+  costs::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);
   for (int j = 1; j < b.skeleton.num_joints(); j += 4) body.offset_joints.push_back(j);
-  ASSERT_EQ(body.calibration_size(), detail::kNumProportionParams + 3 * static_cast<int>(body.offset_joints.size()));
+  ASSERT_EQ(body.calibration_size(), costs::kNumProportionParams + 3 * static_cast<int>(body.offset_joints.size()));
   std::vector<int> joints;
   for (int j = 0; j < b.skeleton.num_joints(); j += 2) joints.push_back(j);
   std::mt19937 rng(9);
   for (int trial = 0; trial < 3; ++trial) {
     const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
-    detail::FrameKinematics kin(body, joints, &Q);
+    costs::FrameKinematics kin(body, joints, &Q);
     const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
     const Eigen::VectorXd y = random_vector(b.layout->size(), rng, 0.3);
     Eigen::VectorXd l = random_vector(body.calibration_size(), rng, 0.1);
-    l.tail(body.calibration_size() - detail::kNumProportionParams) *= 300.0;  // offsets of ~30 mm
+    l.tail(body.calibration_size() - costs::kNumProportionParams) *= 300.0;  // offsets of ~30 mm
     for (int k = 0; k < static_cast<int>(joints.size()); k += 3) {
-      detail::JointObservationCost cost(&kin, k, Eigen::Vector2d(300, 200), 0.7, true);
+      costs::JointObservationCost cost(&kin, k, Eigen::Vector2d(300, 200), 0.7, true);
       EXPECT_COST_JACOBIANS(cost, {z, phi, y, l}, 1e-6) << "keypoint offsets trial " + std::to_string(trial) + " joint " +
                                                                  std::to_string(k);
     }
@@ -83,15 +84,15 @@ TEST(ProportionCosts, ObservationJacobianWithKeypointOffsets) {
 
 TEST(ProportionCosts, ZeroLogProportionsAreTheSkeleton) {
   Body b = make_body();
-  detail::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);
+  costs::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);
   std::vector<int> joints(static_cast<size_t>(b.skeleton.num_joints()));
   for (int j = 0; j < b.skeleton.num_joints(); ++j) joints[static_cast<size_t>(j)] = j;
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
-  detail::FrameKinematics a(body, joints, &Q), c(body, joints, &Q);
+  costs::FrameKinematics a(body, joints, &Q), c(body, joints, &Q);
   std::mt19937 rng(2);
   const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
   const Eigen::VectorXd y = random_vector(b.layout->size(), rng, 0.3);
-  const double l0[detail::kNumProportionParams] = {};
+  const double l0[costs::kNumProportionParams] = {};
   ASSERT_TRUE(a.update(z.data(), phi.data(), y.data(), false));
   ASSERT_TRUE(c.update(z.data(), phi.data(), y.data(), false, l0));
   EXPECT_LT((a.positions() - c.positions()).cwiseAbs().maxCoeff(), 1e-9);
@@ -99,12 +100,12 @@ TEST(ProportionCosts, ZeroLogProportionsAreTheSkeleton) {
   BodyProportions p;
   p.scale = std::exp(0.05);
   p.factor[static_cast<size_t>(BodySegment::Thigh)] = std::exp(-0.1);
-  double l[detail::kNumProportionParams] = {};
+  double l[costs::kNumProportionParams] = {};
   l[0] = 0.05;
   l[1 + static_cast<int>(BodySegment::Thigh)] = -0.1;
   const PoseLayout scaled = b.layout->with_skeleton(apply_proportions(b.skeleton, p));
-  detail::BodyModel scaled_body(scaled, b.template_dofs, b.camera, nullptr);
-  detail::FrameKinematics s(scaled_body, joints, &Q);
+  costs::BodyModel scaled_body(scaled, b.template_dofs, b.camera, nullptr);
+  costs::FrameKinematics s(scaled_body, joints, &Q);
   ASSERT_TRUE(s.update(z.data(), phi.data(), y.data(), false));
   ASSERT_TRUE(c.update(z.data(), phi.data(), y.data(), false, l));
   EXPECT_LT((s.positions() - c.positions()).cwiseAbs().maxCoeff(), 1e-9) << "log factors vs apply_proportions";

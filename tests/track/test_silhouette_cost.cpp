@@ -7,7 +7,8 @@
 #include <unistd.h>
 #include <random>
 
-#include "../../src/track/silhouette_cost.h"
+#include "priortrack/track/body_model.h"
+#include "priortrack/track/silhouette_cost.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
 #include "priortrack/io/asf_amc.h"
@@ -27,7 +28,7 @@ using testing::posed_volume_at;
 Fixture make_fixture() { return testing::make_volume_fixture(); }
 
 /// Silhouette pixels (centres) of the body at (z, phi, pose), every `stride`-th.
-std::vector<Eigen::Vector2d> silhouette_pixels(detail::FrameKinematics& kin, const BodyVolume& volume,
+std::vector<Eigen::Vector2d> silhouette_pixels(costs::FrameKinematics& kin, const BodyVolume& volume,
                                                const PinholeCamera& cam, const Eigen::VectorXd& z,
                                                const Eigen::VectorXd& phi, const Eigen::VectorXd& pose, int stride,
                                                bool inside) {
@@ -42,15 +43,15 @@ std::vector<Eigen::Vector2d> silhouette_pixels(detail::FrameKinematics& kin, con
 
 TEST(SilhouetteCost, JointTwistsMatchFiniteDifferencesOfTheFrames) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   std::mt19937 rng(21);
   const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
-  std::vector<int> joints = detail::volume_joints(f.volume);
-  detail::FrameKinematics kin(body, joints, &Q);
+  std::vector<int> joints = costs::volume_joints(f.volume);
+  costs::FrameKinematics kin(body, joints, &Q);
   Eigen::VectorXd params(6 + f.layout->size());
   params << random_vector(3, rng, 300), random_vector(3, rng, 0.3), f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
   auto frames_at = [&](const Eigen::VectorXd& p) {
-    detail::FrameKinematics k2(body, joints, &Q);
+    costs::FrameKinematics k2(body, joints, &Q);
     EXPECT_TRUE(k2.update(p.data(), p.data() + 3, p.data() + 6, false));
     std::vector<Eigen::Isometry3d> fr;
     k2.world_frames(&fr);
@@ -78,11 +79,11 @@ TEST(SilhouetteCost, JointTwistsMatchFiniteDifferencesOfTheFrames) {
 
 TEST(SilhouetteCost, JacobiansFullModeSeveralFrames) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   std::mt19937 rng(22);
   for (int trial = 0; trial < 3; ++trial) {
     const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
-    detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+    costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
     const Eigen::VectorXd z = random_vector(3, rng, 200), phi = random_vector(3, rng, 0.3);
     const Eigen::VectorXd y = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
     // Foreground pixels of another pose (many rays miss the body at this one) and background
@@ -93,9 +94,9 @@ TEST(SilhouetteCost, JacobiansFullModeSeveralFrames) {
     auto bg = silhouette_pixels(kin, f.volume, f.camera, z, phi, y, 89, true);
     ASSERT_GT(fg.size(), 10u);
     ASSERT_GT(bg.size(), 10u);
-    detail::SilhouetteCostOptions so;
+    costs::SilhouetteCostOptions so;
     so.weight = 3.0;
-    detail::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, so);
+    costs::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, so);
     // The term is not trivially zero: some foreground rays miss, some background rays enter.
     Eigen::VectorXd r(cost.num_residuals());
     const double* p[] = {z.data(), phi.data(), y.data()};
@@ -108,28 +109,28 @@ TEST(SilhouetteCost, JacobiansFullModeSeveralFrames) {
 
 TEST(SilhouetteCost, JacobiansMeanPoseMode) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
   std::mt19937 rng(23);
   const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
-  detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+  costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
   const Eigen::VectorXd z = random_vector(3, rng, 200), phi = random_vector(3, rng, 0.3);
   const Eigen::VectorXd x = f.pose->latent_positions().row(4).transpose() + random_vector(3, rng, 0.3);
   const Eigen::VectorXd x2 = f.pose->latent_positions().row(9).transpose();
   auto fg = silhouette_pixels(kin, f.volume, f.camera, z + random_vector(3, rng, 60), phi, x2, 97, true);
   auto bg = silhouette_pixels(kin, f.volume, f.camera, z, phi, x, 89, true);
-  detail::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, {});
+  costs::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, {});
   EXPECT_COST_JACOBIANS(cost, {z, phi, x}, 1e-5) << "silhouette mean-pose";
 }
 
 TEST(SilhouetteCost, ZeroAtTheTruePose) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
-  detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+  costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
   const Eigen::VectorXd z = Eigen::Vector3d(0, 0, 0), phi = Eigen::Vector3d::Zero(), y = f.pose->pose_mean();
   auto fg = silhouette_pixels(kin, f.volume, f.camera, z, phi, y, 7, true);
   auto bg = silhouette_pixels(kin, f.volume, f.camera, z, phi, y, 301, false);
-  detail::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, {});
+  costs::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, {});
   Eigen::VectorXd r(cost.num_residuals());
   const double* p[] = {z.data(), phi.data(), y.data()};
   ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));

@@ -5,8 +5,8 @@
 
 #include <random>
 
-#include "../../src/track/silhouette_cost.h"
-#include "../../src/track/stereo_cost.h"
+#include "priortrack/track/body_model.h"
+#include "priortrack/track/stereo_cost.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
 #include "priortrack/track/stereo_clouds.h"
@@ -26,7 +26,7 @@ Fixture make_fixture() { return testing::make_volume_fixture(); }
 
 /// Surface points of the body at (z, phi, pose): the first intersection of rays through every
 /// `stride`-th silhouette pixel, moved by `offset_mm` along the ray (positive = behind the skin).
-std::vector<Eigen::Vector3d> surface_points(detail::FrameKinematics& kin, const BodyVolume& volume,
+std::vector<Eigen::Vector3d> surface_points(costs::FrameKinematics& kin, const BodyVolume& volume,
                                             const PinholeCamera& cam, const Eigen::VectorXd& z, const Eigen::VectorXd& phi,
                                             const Eigen::VectorXd& pose, int stride, double offset_mm) {
   const PosedVolume posed = posed_volume_at(kin, volume, z, phi, pose);
@@ -48,21 +48,21 @@ std::vector<Eigen::Vector3d> surface_points(detail::FrameKinematics& kin, const 
 
 TEST(StereoCost, JacobiansAtRandomPoses) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   std::mt19937 rng(31);
   for (int trial = 0; trial < 3; ++trial) {
     const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
-    detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+    costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
     const Eigen::VectorXd z = random_vector(3, rng, 200), phi = random_vector(3, rng, 0.3);
     const Eigen::VectorXd y = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
     // Points of another pose: some inside this body, some just outside, some far.
     const Eigen::VectorXd y2 = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.3);
     auto pts = surface_points(kin, f.volume, f.camera, z + random_vector(3, rng, 30), phi, y2, 53, 5.0);
     ASSERT_GT(pts.size(), 20u) << "trial " << trial;
-    detail::StereoCostOptions so;
+    costs::StereoCostOptions so;
     so.weight = 5.0;
-    const BodyVolume a1 = detail::stereo_volume(f.volume, 1.0);  // the trackers' default sharpness
-    detail::StereoCost cost(&kin, &a1, pts, so);
+    const BodyVolume a1 = costs::stereo_volume(f.volume, 1.0);  // the trackers' default sharpness
+    costs::StereoCost cost(&kin, &a1, pts, so);
     Eigen::VectorXd r(cost.num_residuals());
     const double* p[] = {z.data(), phi.data(), y.data()};
     ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
@@ -73,31 +73,31 @@ TEST(StereoCost, JacobiansAtRandomPoses) {
 
 TEST(StereoCost, JacobiansMeanPoseMode) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
   std::mt19937 rng(32);
   const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
-  detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+  costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
   const Eigen::VectorXd z = random_vector(3, rng, 200), phi = random_vector(3, rng, 0.3);
   const Eigen::VectorXd x = f.pose->latent_positions().row(4).transpose() + random_vector(3, rng, 0.3);
   const Eigen::VectorXd x2 = f.pose->latent_positions().row(9).transpose();
   auto pts = surface_points(kin, f.volume, f.camera, z + random_vector(3, rng, 30), phi, x2, 61, 0.0);
-  const BodyVolume a1 = detail::stereo_volume(f.volume, 1.0);
-  detail::StereoCost cost(&kin, &a1, pts, {});
+  const BodyVolume a1 = costs::stereo_volume(f.volume, 1.0);
+  costs::StereoCost cost(&kin, &a1, pts, {});
   EXPECT_COST_JACOBIANS(cost, {z, phi, x}, 1e-5) << "stereo mean-pose";
 }
 
 TEST(StereoCost, ZeroOnTheSkinConstantFarAway) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
-  detail::FrameKinematics kin(body, detail::volume_joints(f.volume), &Q);
+  costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
   const Eigen::VectorXd z = Eigen::Vector3d::Zero(), phi = Eigen::Vector3d::Zero(), y = f.pose->pose_mean();
   // Points on the union of ellipsoids lie on the skin except in the blends, where the field of
   // two metaballs adds.
   auto pts = surface_points(kin, f.volume, f.camera, z, phi, y, 11, 0.0);
   ASSERT_GT(pts.size(), 50u);
   // The volume's own a = 4, whose skin is nearly the union of the ellipsoids.
-  detail::StereoCost cost(&kin, &f.volume, pts, {});
+  costs::StereoCost cost(&kin, &f.volume, pts, {});
   Eigen::VectorXd r(cost.num_residuals());
   const double* p[] = {z.data(), phi.data(), y.data()};
   ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
@@ -105,8 +105,8 @@ TEST(StereoCost, ZeroOnTheSkinConstantFarAway) {
   // the union's surface points are inside it (residual >= 0), but for those attached to a
   // neighbouring part at a junction (eq. 4.13; 17% of them here).
   {
-    const BodyVolume a1 = detail::stereo_volume(f.volume, 1.0);
-    detail::StereoCost wide(&kin, &a1, pts, {});
+    const BodyVolume a1 = costs::stereo_volume(f.volume, 1.0);
+    costs::StereoCost wide(&kin, &a1, pts, {});
     Eigen::VectorXd rw(wide.num_residuals());
     ASSERT_TRUE(wide.Evaluate(p, rw.data(), nullptr));
     const double inside = static_cast<double>((rw.array() > -1e-9).count()) / static_cast<double>(rw.size());
@@ -126,7 +126,7 @@ TEST(StereoCost, ZeroOnTheSkinConstantFarAway) {
   EXPECT_GT(r2.squaredNorm(), r.squaredNorm() + 1e-3);
   // A point 3 m from the body costs a constant and has no gradient (an outlier pulls nothing).
   std::vector<Eigen::Vector3d> far{Eigen::Vector3d(3000, 0, 0)};
-  detail::StereoCost outlier(&kin, &f.volume, far, {});
+  costs::StereoCost outlier(&kin, &f.volume, far, {});
   double rf = 0;
   std::vector<double> Jz(3), Jphi(3), Jy(static_cast<size_t>(f.layout->size()));
   double* J[] = {Jz.data(), Jphi.data(), Jy.data()};
@@ -143,16 +143,16 @@ TEST(StereoCost, GatingAndOrderAreDeterministic) {
   for (int i = 0; i < 50; ++i) a.frames[1].points.emplace_back(10.0 * i, 0, 0);
   for (int i = 0; i < 50; ++i) b.frames[1].points.emplace_back(0, 10.0 * i, 0);
   const std::vector<StereoSequence> clouds{a, b};
-  const auto s1 = detail::shuffled_stereo_points(clouds, {0, 1}, 7);
-  const auto s2 = detail::shuffled_stereo_points(clouds, {1}, 7);
+  const auto s1 = costs::shuffled_stereo_points(clouds, {0, 1}, 7);
+  const auto s2 = costs::shuffled_stereo_points(clouds, {1}, 7);
   ASSERT_EQ(s1.size(), 2u);
   EXPECT_TRUE(s1[0].empty());
   ASSERT_EQ(s1[1].size(), 100u);
   EXPECT_EQ(s1[1], s2[0]) << "the order of a frame must not depend on the other frames";
-  const auto g = detail::gated_stereo_points(s1[1], Eigen::Vector3d::Zero(), 100.0, 1000);
+  const auto g = costs::gated_stereo_points(s1[1], Eigen::Vector3d::Zero(), 100.0, 1000);
   EXPECT_EQ(g.size(), 22u) << "points within 100 mm: 11 on each axis (the origin is in both clouds)";
   for (const auto& p : g) EXPECT_LE(p.norm(), 100.0);
-  EXPECT_EQ(detail::gated_stereo_points(s1[1], Eigen::Vector3d::Zero(), 1e6, 30).size(), 30u);
+  EXPECT_EQ(costs::gated_stereo_points(s1[1], Eigen::Vector3d::Zero(), 1e6, 30).size(), 30u);
 }
 
 TEST(StereoClouds, PlyRoundTripAndForeignFiles) {

@@ -6,7 +6,14 @@
 
 #include <random>
 
-#include "../../src/track/tracker_costs.h"
+#include "priortrack/track/body_model.h"
+#include "priortrack/track/dynamics_window_cost.h"
+#include "priortrack/track/joint_observation_cost.h"
+#include "priortrack/track/latent_term_cost.h"
+#include "priortrack/track/orientation_smoothness_cost.h"
+#include "priortrack/track/pose_prior_cost.h"
+#include "priortrack/track/pose_reconstruction_cost.h"
+#include "priortrack/track/second_difference_cost.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/io/asf_amc.h"
 #include "support/cost_jacobians.h"
@@ -31,15 +38,15 @@ Fixture make_fixture() {
 
 TEST(TrackerCosts, JointObservationFullMode) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   std::mt19937 rng(11);
   for (int trial = 0; trial < 3; ++trial) {
     const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
-    detail::FrameKinematics kin(body, f.joints, &Q);
+    costs::FrameKinematics kin(body, f.joints, &Q);
     const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
     const Eigen::VectorXd y = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
     for (int k = 0; k < static_cast<int>(f.joints.size()); k += 2) {
-      detail::JointObservationCost cost(&kin, k, Eigen::Vector2d(300, 200), 0.7);
+      costs::JointObservationCost cost(&kin, k, Eigen::Vector2d(300, 200), 0.7);
       EXPECT_COST_JACOBIANS(cost, {z, phi, y}, 1e-6) << "observation trial " + std::to_string(trial) + " joint " + std::to_string(k);
     }
   }
@@ -47,24 +54,24 @@ TEST(TrackerCosts, JointObservationFullMode) {
 
 TEST(TrackerCosts, JointObservationMeanPoseMode) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
   std::mt19937 rng(12);
   const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
-  detail::FrameKinematics kin(body, f.joints, &Q);
+  costs::FrameKinematics kin(body, f.joints, &Q);
   const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
   const Eigen::VectorXd x = f.pose->latent_positions().row(4).transpose() + random_vector(3, rng, 0.3);
-  detail::JointObservationCost cost(&kin, 1, Eigen::Vector2d(310, 250), 1.0);
+  costs::JointObservationCost cost(&kin, 1, Eigen::Vector2d(310, 250), 1.0);
   EXPECT_COST_JACOBIANS(cost, {z, phi, x}, 1e-6) << "observation mean-pose";
 }
 
 TEST(TrackerCosts, PointBehindTheCameraIsPenalisedSmoothly) {
   Fixture f = make_fixture();
-  detail::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
-  detail::FrameKinematics kin(body, f.joints, &Q);
+  costs::FrameKinematics kin(body, f.joints, &Q);
   Eigen::VectorXd z(3);
   z << 0, 0, -9000;  // the whole body behind the camera
-  detail::JointObservationCost cost(&kin, 0, Eigen::Vector2d(320, 240), 1.0);
+  costs::JointObservationCost cost(&kin, 0, Eigen::Vector2d(320, 240), 1.0);
   EXPECT_COST_JACOBIANS(cost, {z, Eigen::VectorXd::Zero(3), f.pose->pose_mean()}, 1e-6) << "behind camera";
 }
 
@@ -73,11 +80,11 @@ TEST(TrackerCosts, PoseReconstructionAndLatentTerm) {
   std::mt19937 rng(13);
   const Eigen::VectorXd x = f.pose->latent_positions().row(7).transpose() + random_vector(3, rng, 0.5);
   const Eigen::VectorXd y = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
-  detail::PoseReconstructionCost rec(*f.pose);
+  costs::PoseReconstructionCost rec(*f.pose);
   EXPECT_COST_JACOBIANS(rec, {x, y}, 1e-6) << "reconstruction";
-  detail::LatentTermCost lat(*f.pose);
+  costs::LatentTermCost lat(*f.pose);
   EXPECT_COST_JACOBIANS(lat, {x}, 1e-6) << "latent term";
-  detail::PosePriorCost both(*f.pose);
+  costs::PosePriorCost both(*f.pose);
   EXPECT_COST_JACOBIANS(both, {x, y}, 1e-6) << "pose prior (reconstruction + latent term)";
   {
     // The combined block is the two separate ones stacked.
@@ -98,7 +105,7 @@ TEST(TrackerCosts, PoseReconstructionAndLatentTerm) {
   ASSERT_TRUE(lat.Evaluate(p, r.data(), nullptr));
   const double v = f.pose->latent_term(x, ws);
   const double constant = f.pose->pose_dim() / 2.0 * std::log(f.pose->kernel().noise_variance());
-  EXPECT_NEAR(0.5 * r.squaredNorm(), v - constant + detail::LatentTermCost::kEpsilon / 2, 1e-9);
+  EXPECT_NEAR(0.5 * r.squaredNorm(), v - constant + costs::LatentTermCost::kEpsilon / 2, 1e-9);
 }
 
 TEST(TrackerCosts, DynamicsWindow) {
@@ -107,11 +114,11 @@ TEST(TrackerCosts, DynamicsWindow) {
   const Eigen::VectorXd x0 = f.pose->latent_positions().row(3).transpose();
   std::vector<Eigen::VectorXd> window;
   for (int t = 0; t < 3; ++t) window.push_back(f.pose->latent_positions().row(4 + t).transpose() + random_vector(3, rng, 0.2));
-  detail::DynamicsWindowCost fixed_prev(*f.dynamics, 3, 0.5, x0.data());
+  costs::DynamicsWindowCost fixed_prev(*f.dynamics, 3, 0.5, x0.data());
   EXPECT_COST_JACOBIANS(fixed_prev, window, 1e-6) << "dynamics, previous fixed";
   std::vector<Eigen::VectorXd> with_prev = {x0};
   with_prev.insert(with_prev.end(), window.begin(), window.end());
-  detail::DynamicsWindowCost free_prev(*f.dynamics, 3, 0.5, nullptr);
+  costs::DynamicsWindowCost free_prev(*f.dynamics, 3, 0.5, nullptr);
   EXPECT_COST_JACOBIANS(free_prev, with_prev, 1e-5) << "dynamics, previous free";
   // 1/2 |r|^2 is the annealed window energy up to a constant.
   Eigen::VectorXd r(10);
@@ -122,21 +129,21 @@ TEST(TrackerCosts, DynamicsWindow) {
   for (int t = 0; t < 3; ++t) Xw.row(t) = window[static_cast<size_t>(t)].transpose();
   const double e = f.dynamics->window_energy(x0, Xw, 0.5);
   const double constant = 0.5 * 3 / 2.0 * 3 * std::log(f.dynamics->kernel().noise_variance());
-  EXPECT_NEAR(0.5 * r.squaredNorm(), e - constant + detail::DynamicsWindowCost::kEpsilon / 2, 1e-8);
+  EXPECT_NEAR(0.5 * r.squaredNorm(), e - constant + costs::DynamicsWindowCost::kEpsilon / 2, 1e-8);
 }
 
 TEST(TrackerCosts, Smoothness) {
   std::mt19937 rng(15);
-  detail::SecondDifferenceCost sd(4, 2.5);
+  costs::SecondDifferenceCost sd(4, 2.5);
   EXPECT_COST_JACOBIANS(sd, {random_vector(4, rng, 1), random_vector(4, rng, 1), random_vector(4, rng, 1)}, 1e-8) << "second difference";
   const Eigen::Matrix3d Qa = so3_exp(random_vector(3, rng, 1)), Qb = so3_exp(random_vector(3, rng, 1)),
                         Qc = so3_exp(random_vector(3, rng, 1));
-  std::unique_ptr<ceres::CostFunction> os(detail::make_orientation_smoothness(&Qa, &Qb, &Qc, 0.1));
+  std::unique_ptr<ceres::CostFunction> os(costs::make_orientation_smoothness(&Qa, &Qb, &Qc, 0.1));
   EXPECT_COST_JACOBIANS(*os, {random_vector(3, rng, 0.2), random_vector(3, rng, 0.2), random_vector(3, rng, 0.2)}, 1e-6) << "orientation";
   // Constant angular velocity costs nothing.
   const Eigen::Matrix3d step = so3_exp(Eigen::Vector3d(0.1, -0.05, 0.2));
   const Eigen::Matrix3d A = Qa, B = step * A, C = step * B;
-  std::unique_ptr<ceres::CostFunction> zero(detail::make_orientation_smoothness(&A, &B, &C, 0.1));
+  std::unique_ptr<ceres::CostFunction> zero(costs::make_orientation_smoothness(&A, &B, &C, 0.1));
   const Eigen::Vector3d z0 = Eigen::Vector3d::Zero();
   const double* p[] = {z0.data(), z0.data(), z0.data()};
   double r[3];

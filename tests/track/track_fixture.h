@@ -15,7 +15,7 @@
 #include "priortrack/io/asf_amc.h"
 #include "priortrack/motion/pose_layout.h"
 #include "support/test_support.h"
-#include "track/tracker_costs.h"
+#include "priortrack/track/body_model.h"
 
 namespace priortrack::testing {
 
@@ -79,7 +79,7 @@ inline VolumeFixture make_volume_fixture() {
 }
 
 /// `volume` posed by `kin` at (z, phi, pose).
-inline PosedVolume posed_volume_at(detail::FrameKinematics& kin, const BodyVolume& volume, const Eigen::VectorXd& z,
+inline PosedVolume posed_volume_at(costs::FrameKinematics& kin, const BodyVolume& volume, const Eigen::VectorXd& z,
                                    const Eigen::VectorXd& phi, const Eigen::VectorXd& pose) {
   EXPECT_TRUE(kin.update(z.data(), phi.data(), pose.data(), false));
   std::vector<Eigen::Isometry3d> frames;

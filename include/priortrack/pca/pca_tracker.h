@@ -140,7 +140,7 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obse
                          const PcaTrackerOptions& options, const PcaTrackProgress& progress = {});
 
 /// With 3D clouds (thesis ch. 4.4.2: the PCA motion model fitted to stereo data): the stereo
-/// term O^stereo (eq. 4.14, src/track/stereo_cost.h) of each frame's gated cloud points joins
+/// term O^stereo (eq. 4.14, track/stereo_cost.h) of each frame's gated cloud points joins
 /// the window energy, through psi(mu; x) like the joints. `stereo`: any number of sources, each
 /// one cloud per observation frame (check_stereo_clouds). Frames without joints are tracked
 /// from the clouds (the initialisation still needs the first frames' joints).

@@ -24,14 +24,14 @@
 // pixel's line of sight and the volumetric body (0 when the ray meets it), or how deep a
 // background pixel's ray goes into the body; rho_C the Cauchy loss (scale 1, in units of
 // sigma_s). The body is default_body_volume of the tracked skeleton (rescaled by the estimated
-// proportions in the final pass). src/track/silhouette_cost.h has the details.
+// proportions in the final pass). track/silhouette_cost.h has the details.
 //
 // The stereo term (when 3D clouds are given, ImageCues::stereo, track/stereo_clouds.h): per
 // tracked frame, up to stereo_points points of the frame's clouds (all rigs pooled, drawn in a
 // fixed-seed order) that lie within stereo_gate_mm of the frame's predicted root position; each
 // point's residual is the field of the body part it is attached to minus the level (eq. 4.14),
 // relative to the level; far points cost a constant and pull nothing (outliers), rho_C damps the
-// rest. src/track/stereo_cost.h has the details. Frames without 2D joints are tracked from the
+// rest. track/stereo_cost.h has the details. Frames without 2D joints are tracked from the
 // image terms and the prior alone (the first window needs joints for the initialisation).
 //
 // The correspondence (optical-flow) term (when video frames are given, ImageCues::frames,
@@ -43,7 +43,7 @@
 // and frame j pays the distance (px) between their reprojection and where LK found them, rho_C
 // in units of sigma_c. The matches are made once per frame pair and enter frame j's last solve
 // (the window starting at j), so the term never pulls on frame j-1, which is fixed.
-// src/track/flow_cost.h and src/track/flow_matching.h have the details.
+// track/flow_cost.h and src/track/flow_matching.h have the details.
 //
 // with c_jk the observation confidence, rho a robust loss (identity by default), lambda = 0.5
 // (ch. 6.2). Least squares (Ceres Levenberg–Marquardt, analytic Jacobians): the non-square

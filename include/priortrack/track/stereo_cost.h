@@ -1,4 +1,4 @@
-// src/track/stereo_cost.h — the stereo term O^stereo of the tracker (thesis ch. 4.4.1, eqs.
+// priortrack/track/stereo_cost.h — the stereo term O^stereo of the tracker (thesis ch. 4.4.1, eqs.
 // 4.14-4.15) as one Ceres block per frame, with exact Jacobians wrt (z, phi, pose).
 //
 // Each 3D point p_i of the frame's cloud (world mm) gives one residual:
@@ -16,7 +16,8 @@
 // the weight times the mean loss of the points, independent of how many points were sampled.
 //
 // Derivatives: PosedVolume::stereo_residual reports d e / d (world twist of each joint frame);
-// volume_cost_common.h chains them to (z, phi, pose) through FrameKinematics::joint_twists.
+// src/track/cost_support.h chains them to (z, phi, pose) through FrameKinematics::joint_twists.
+// Thread-safety: as every cost (track/body_model.h), one thread at a time per object.
 #pragma once
 
 #include <ceres/ceres.h>
@@ -27,10 +28,9 @@
 
 #include "priortrack/body/volume.h"
 #include "priortrack/track/stereo_clouds.h"
-#include "tracker_costs.h"
-#include "volume_cost_common.h"
+#include "priortrack/track/body_model.h"
 
-namespace priortrack::detail {
+namespace priortrack::costs {
 
 struct StereoCostOptions {
   double weight = 1.0;        ///< w
@@ -72,4 +72,4 @@ std::vector<std::vector<Eigen::Vector3d>> shuffled_stereo_points(std::span<const
 std::vector<Eigen::Vector3d> gated_stereo_points(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& root,
                                                  double gate_mm, int max_points);
 
-}  // namespace priortrack::detail
+}  // namespace priortrack::costs

@@ -1,14 +1,19 @@
-// src/track/tracker_costs.h — the residual blocks of the tracking objective (track/tracker.h).
+// priortrack/track/body_model.h — what the tracking objective's residual blocks share: the body
+// (layout, template, camera, proportions' segments) and one frame's forward kinematics with its
+// Jacobians, cached so that the blocks of a frame share one evaluation.
 //
-// Each is a ceres::CostFunction with analytic Jacobians (row-major blocks, Ceres' layout),
-// checked against central differences in tests/track/test_tracker_costs.cpp:
+// The tracking objective (track/tracker.h) is a sum of residual blocks, one header each, all
+// ceres::CostFunction with analytic Jacobians (row-major blocks, Ceres' layout), checked against
+// central differences through EXPECT_COST_JACOBIANS (tests/support/cost_jacobians.h):
 //
 //   JointObservationCost   2 residuals  sqrt(c)/sigma_e (P(p_k) - m)         [z, phi, y|x] (+ l)
 //   PoseReconstructionCost D residuals  W (y - mu_Y(x)) / sigma(x)           [x, y]
+//   PosePriorCost          D + d + 1    the two above from one kernel evaluation   [x, y]
 //   LatentTermCost         d+1          sqrt(D ln(sigma^2/sigma^2_min) + eps), x   [x]
 //   DynamicsWindowCost     T d + 1      sqrt(lambda) L_C^-1 (X'_out - M), log-det  [x_1..x_T] (+x_0)
 //   SecondDifferenceCost   n            (c - 2b + a) / sigma                 [a, b, c]
-//   OrientationSmoothnessCost 3 (autodiff) log(o_c (o_b o_a^-1 o_b)^-1) / sigma   [phi_a, phi_b, phi_c]
+//   OrientationSmoothness  3 (autodiff) log(o_c (o_b o_a^-1 o_b)^-1) / sigma   [phi_a, phi_b, phi_c]
+//   SilhouetteCost, StereoCost, FlowCost: the image terms on the body volume  [z, phi, y|x]
 //
 // With proportions, the observation cost takes a fourth block l (kNumProportionParams log
 // factors: l_0 the global scale, l_1+s segment s of body/proportions.h): joint j's offset is
@@ -18,9 +23,11 @@
 // The global orientation of a frame is o = exp(phi) Q_ref with Q_ref a per-frame reference
 // rotation that the tracker re-centres after each solve; the costs read Q_ref through a
 // pointer, so it must not change during a solve.
+// Thread-safety: a cost keeps mutable workspaces (FrameKinematics' FK cache, the GP
+// workspaces), so one cost object may be evaluated by one thread at a time only. Every solve in
+// priortrack sets ceres::Solver::Options::num_threads = 1 for this reason; tracking runs in
+// parallel by giving each run its own problem and costs (track/batch.h).
 #pragma once
-
-#include <ceres/ceres.h>
 
 #include <Eigen/Core>
 #include <memory>
@@ -29,11 +36,11 @@
 #include "priortrack/body/camera.h"
 #include "priortrack/body/kinematics.h"
 #include "priortrack/body/proportions.h"
-#include "priortrack/gp/dynamics_prior.h"
+#include "priortrack/body/volume.h"
 #include "priortrack/gp/pose_prior.h"
 #include "priortrack/motion/pose_layout.h"
 
-namespace priortrack::detail {
+namespace priortrack::costs {
 
 /// What the observation costs of one tracking run share. `camera` is the first (or only) view.
 struct BodyModel {
@@ -119,108 +126,8 @@ class FrameKinematics {
   Eigen::MatrixXd J_mean_x_;
 };
 
-class JointObservationCost final : public ceres::CostFunction {
- public:
-  /// `index`: position of the joint in frame->joints(); weight = sqrt(confidence) / sigma_e.
-  /// With `with_proportions`, a fourth parameter block holds the log proportions. `camera`: the
-  /// view of the measurement (null: the body's camera); it must outlive the cost.
-  JointObservationCost(FrameKinematics* frame, int index, Eigen::Vector2d measurement, double weight,
-                       bool with_proportions = false, const PinholeCamera* camera = nullptr);
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+/// The joints that carry a metaball of `volume`, sorted (what a volume cost's FrameKinematics
+/// evaluates).
+std::vector<int> volume_joints(const BodyVolume& volume);
 
- private:
-  FrameKinematics* frame_;
-  int index_;
-  Eigen::Vector2d m_;
-  double w_;
-  bool with_proportions_;
-  const PinholeCamera* camera_;
-};
-
-/// L(x, y) of eq. 5.11 as one block: the D whitened residuals W (y - mu_Y(x)) / sigma(x), then
-/// the d + 1 residuals of LatentTermCost, from one kernel evaluation (PosePrior::predict).
-class PosePriorCost final : public ceres::CostFunction {
- public:
-  explicit PosePriorCost(const gp::PosePrior& prior);
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
-
- private:
-  const gp::PosePrior* prior_;
-  double log_var_min_;
-  mutable gp::PosePrior::Workspace ws_;
-  mutable Eigen::VectorXd mean_, J_var_;
-  mutable Eigen::MatrixXd J_mean_;
-};
-
-class PoseReconstructionCost final : public ceres::CostFunction {
- public:
-  explicit PoseReconstructionCost(const gp::PosePrior& prior);
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
-
- private:
-  const gp::PosePrior* prior_;
-  mutable gp::PosePrior::Workspace ws_;
-  mutable Eigen::VectorXd r_, J_r_y_;
-  mutable Eigen::MatrixXd J_r_x_;
-};
-
-/// D/2 ln sigma^2(x) + |x|^2 / 2 as residuals (see header of tracker.h); `weight` scales the
-/// variance part (1 for eq. 5.11).
-class LatentTermCost final : public ceres::CostFunction {
- public:
-  explicit LatentTermCost(const gp::PosePrior& prior);
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
-  static constexpr double kEpsilon = 1e-8;
-
- private:
-  const gp::PosePrior* prior_;
-  double log_var_min_;
-  mutable gp::PosePrior::Workspace ws_;
-  mutable Eigen::VectorXd J_var_;
-};
-
-/// lambda E_dyn of the window x_1..x_T after x_0 (eqs. 6.14-6.17). When `previous` is null,
-/// x_0 is the first parameter block (first window of a sequence), with its Jacobian by
-/// central differences; otherwise x_0 = *previous is held fixed.
-class DynamicsWindowCost final : public ceres::CostFunction {
- public:
-  DynamicsWindowCost(const gp::DynamicsPrior& prior, int window, double lambda, const double* previous);
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
-  static constexpr double kEpsilon = 1e-8;
-
- private:
-  void residuals_at(const Eigen::VectorXd& x0, const Eigen::MatrixXd& X, double* r, Eigen::MatrixXd* J_r_X,
-                    Eigen::MatrixXd* J_ld_X) const;
-  const gp::DynamicsPrior* prior_;
-  int T_, d_;
-  double lambda_;
-  const double* previous_;
-  double log_det_min_;
-};
-
-class SecondDifferenceCost final : public ceres::CostFunction {
- public:
-  SecondDifferenceCost(int size, double sigma);
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
-
- private:
-  int n_;
-  double inv_sigma_;
-};
-
-/// log(o_c (o_b o_a^T o_b)^T) / sigma with o_k = exp(phi_k) Q_k (constant angular velocity);
-/// with hold = true, log(o_c o_b^T) / sigma (no rotation expected: used for frames without
-/// observations, where extrapolating the last angular velocity would spin the body).
-struct OrientationSmoothnessFunctor {
-  const Eigen::Matrix3d* Q_a;
-  const Eigen::Matrix3d* Q_b;
-  const Eigen::Matrix3d* Q_c;
-  double inv_sigma;
-  bool hold = false;
-  template <typename T>
-  bool operator()(const T* phi_a, const T* phi_b, const T* phi_c, T* residual) const;
-};
-ceres::CostFunction* make_orientation_smoothness(const Eigen::Matrix3d* Q_a, const Eigen::Matrix3d* Q_b,
-                                                 const Eigen::Matrix3d* Q_c, double sigma, bool hold = false);
-
-}  // namespace priortrack::detail
+}  // namespace priortrack::costs

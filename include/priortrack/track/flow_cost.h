@@ -1,4 +1,4 @@
-// src/track/flow_cost.h — the correspondence (optical-flow) term O^corr of the tracker (thesis
+// priortrack/track/flow_cost.h — the correspondence (optical-flow) term O^corr of the tracker (thesis
 // ch. 4.3.3) as one Ceres block per frame and view, with exact Jacobians wrt (z, phi, pose).
 //
 // The thesis: "We project the 3-D model into the first image of the pair. We then sample image
@@ -25,6 +25,7 @@
 // J_pixel_world, then d r / d e = sqrt(w / N) [psi'(s) / sigma u u^T + psi(s) / |e| (I - u u^T)]
 // with u = e / |e| (-> sqrt(w / N) / sigma I as e -> 0: no singularity).
 // A point behind the camera contributes 0 (and no gradient).
+// Thread-safety: as every cost (track/body_model.h), one thread at a time per object.
 #pragma once
 
 #include <ceres/ceres.h>
@@ -34,9 +35,9 @@
 #include <vector>
 
 #include "priortrack/body/camera.h"
-#include "tracker_costs.h"
+#include "priortrack/track/body_model.h"
 
-namespace priortrack::detail {
+namespace priortrack::costs {
 
 /// One correspondence: a surface point of the body, rigid in a joint's frame, and where the
 /// next frame's image shows it.
@@ -71,4 +72,4 @@ class FlowCost final : public ceres::CostFunction {
   mutable Eigen::MatrixXd twists_;
 };
 
-}  // namespace priortrack::detail
+}  // namespace priortrack::costs

@@ -1,5 +1,6 @@
-// src/track/volume_cost_common.h — what the tracker's image terms on the body volume share
-// (the silhouette term, silhouette_cost.h, and the stereo term, stereo_cost.h): the robust
+// src/track/cost_support.h — private helpers of the tracker's residual blocks (the public costs
+// of include/priortrack/track/*_cost.h): the finiteness check of parameter blocks, and what the
+// image terms on the body volume share (silhouette, stereo and flow): the robust
 // residual psi and the chain from a VolumeGradient (d e / d world twist of each joint frame) to
 // the frame's parameters (z, phi, pose).
 #pragma once
@@ -10,12 +11,16 @@
 #include <vector>
 
 #include "priortrack/body/volume.h"
-#include "tracker_costs.h"
+#include "priortrack/track/body_model.h"
 
 namespace priortrack::detail {
 
-/// The joints that carry a metaball of `volume`, sorted (what a volume cost's FrameKinematics evaluates).
-std::vector<int> volume_joints(const BodyVolume& volume);
+/// True when the n values are finite.
+inline bool all_finite(const double* v, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
 
 /// psi(s) = c sqrt(ln(1 + s^2 / c^2)) with the sign of s (so psi^2 = the Cauchy rho), and
 /// d psi / d s in *d.

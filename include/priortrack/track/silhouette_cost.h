@@ -1,4 +1,4 @@
-// src/track/silhouette_cost.h — the foreground/background term O^fg/bg of the tracker (thesis
+// priortrack/track/silhouette_cost.h — the foreground/background term O^fg/bg of the tracker (thesis
 // ch. 4.3.2) as one Ceres block per frame and view, with exact Jacobians wrt (z, phi, pose).
 //
 // Pixels are sampled once (fixed seed, track/tracker.cpp): N_f foreground pixels of the mask and
@@ -26,6 +26,7 @@
 // FrameKinematics::joint_twists gives each joint frame's twist per parameter; for a twist
 // column (g_w, g_v) (points move by omega x x + v) and a frame moving with angular velocity
 // omega and origin velocity v_j: d e = (g_w - p_j x g_v) . omega + g_v . v_j.
+// Thread-safety: as every cost (track/body_model.h), one thread at a time per object.
 #pragma once
 
 #include <ceres/ceres.h>
@@ -34,10 +35,9 @@
 #include <vector>
 
 #include "priortrack/body/volume.h"
-#include "tracker_costs.h"
-#include "volume_cost_common.h"
+#include "priortrack/track/body_model.h"
 
-namespace priortrack::detail {
+namespace priortrack::costs {
 
 struct SilhouetteCostOptions {
   double weight = 1.0;      ///< w
@@ -69,4 +69,4 @@ class SilhouetteCost final : public ceres::CostFunction {
   mutable VolumeGradient gradient_;
 };
 
-}  // namespace priortrack::detail
+}  // namespace priortrack::costs
