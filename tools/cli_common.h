@@ -17,8 +17,8 @@ struct MotionInputOptions {
   std::string asf;
   double bvh_unit_mm = 0.0;
 
-  void add_to(CLI::App* app) {
-    app->add_option("--asf", asf, "ASF skeleton for AMC inputs (default: NN.asf beside NN_MM.amc, else the only .asf there)");
+  void add_to(CLI::App* app, const std::string& what = "AMC inputs") {
+    app->add_option("--asf", asf, "ASF skeleton for " + what + " (default: NN.asf beside NN_MM.amc, else the only .asf there)");
     app->add_option("--bvh-unit-mm", bvh_unit_mm, "mm per BVH length unit (default: guessed from the body height)")
         ->check(CLI::NonNegativeNumber);
   }

@@ -205,10 +205,7 @@ class Evaluator {
 // largest rotation misfit of that transfer (0 when exact).
 Motion load_on_model_skeleton(const std::string& file, const EvalPriorArgs& a, const ModelContext& context, bool* transferred,
                               double* residual_rad) {
-  MotionInputOptions input;
-  input.asf = a.asf;
-  input.bvh_unit_mm = a.bvh_unit_mm;
-  Motion m = canonicalize_root(input.load(file));
+  Motion m = canonicalize_root(a.input.load(file));
   const Skeleton& s = context.skeleton;
   const bool same = m.skeleton.same_geometry(s);
   *transferred = !same;
@@ -322,8 +319,7 @@ void add_eval_prior(CLI::App& app) {
   sub->add_flag("--training", o->training, "GP models: also evaluate the model's own training poses");
   sub->add_option("--subsample", o->subsample, "GP models: evaluate every k-th frame of each file (default 1)");
   sub->add_option("--csv", o->csv, "GP models: per-pose errors as CSV");
-  sub->add_option("--asf", o->args.asf, "ASF skeleton for AMC inputs (default: discovered beside the files)");
-  sub->add_option("--bvh-unit-mm", o->args.bvh_unit_mm, "mm per BVH length unit (default: guessed)")->check(CLI::NonNegativeNumber);
+  o->args.input.add_to(sub);
   sub->callback([o] { run_eval_prior(*o); });
 }
 

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "pca_options.h"
 #include "command_registry.h"
 #include "priortrack/core/error.h"
 #include "priortrack/io/motion_file.h"
@@ -27,11 +28,10 @@ namespace priortrack::cli {
 namespace {
 
 struct GenerateOptions {
-  std::string model, example, out, labels, speeds, param_name = "euler";
+  std::string model, example, out, labels, speeds;
   std::vector<std::string> files;
   bool cross_validate = false;
-  int samples = 100, dims = 0;
-  double variance = 0.9;
+  PcaModelCliOptions pca_model{.samples = 100};  ///< --cross-validate's database (thesis: M = 100 for generation)
   double param = 0;
   bool have_param = false;
   std::optional<double> example_param;
@@ -46,13 +46,9 @@ void run_cross_validation(const GenerateOptions& o) {
   so.bvh = o.input.bvh();
   so.labels_csv = o.labels;
   so.parameters_csv = o.speeds;
-  pca::MotionDatabaseOptions dbo;
-  dbo.samples = o.samples;
-  dbo.parameterization = parse_parameterization(o.param_name);
+  const pca::MotionDatabaseOptions dbo = o.pca_model.database();
   const pca::MotionDatabase db = pca::database_from_files(o.files, so, dbo);
-  pca::MotionPcaOptions po;
-  po.variance = o.variance;
-  po.dims = o.dims;
+  const pca::MotionPcaOptions po = o.pca_model.model();
   const auto rows = pca::cross_validate_generation(db, po);
   auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   nlohmann::json j = nlohmann::json::array();
@@ -124,10 +120,7 @@ void add_generate(CLI::App& app) {
       ->each([o](const std::string&) { o->have_param = true; });
   sub->add_flag("--cross-validate", o->cross_validate, "the ch. 4.5.4.2 cross-validation table of a database built from FILES");
   sub->add_option("files", o->files, "--cross-validate: motion files of the database");
-  sub->add_option("--samples", o->samples, "--cross-validate: poses per motion vector M (thesis: 100)")->check(CLI::Range(3, 10000));
-  sub->add_option("--variance", o->variance, "--cross-validate: Q(d) target")->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--dims", o->dims, "--cross-validate: d (0 = from --variance)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--param", o->param_name, "--cross-validate: pose parameterisation (euler, expmap, quat, cossin), as in learn and recognize");
+  o->pca_model.add_to(sub, "--cross-validate: ", true);
   sub->add_option("--labels", o->labels, "--cross-validate: CSV file,label");
   sub->add_option("--speeds", o->speeds, "--cross-validate: CSV file,parameter (default: normalised walking speed)");
   sub->add_option("--example-speed", o->example_param, "the example's parameter (default: its measured normalised speed)");

@@ -132,8 +132,7 @@ TrainingSet load_training_motions(const LearnArgs& a) {
   TrainingSetOptions options;
   options.subsample = a.subsample;
   options.cycles_only = a.cycles_only;
-  const MotionInputOptions input{a.asf, a.bvh_unit_mm};
-  return load_training_set(a.files, options, input.asf_path(), input.bvh());
+  return load_training_set(a.files, options, a.input.asf_path(), a.input.bvh());
 }
 
 // ---- learning ----------------------------------------------------------------------------------
@@ -277,7 +276,7 @@ void run_learn(LearnArgs a) {
   if (a.subsample < 1) throw InvalidArgument("learn: --subsample must be >= 1, found " + std::to_string(a.subsample));
   if (a.iters < 1) throw InvalidArgument("learn: --iters must be >= 1, found " + std::to_string(a.iters));
   if (a.active_set < 0) throw InvalidArgument("learn: --active-set must be >= 0, found " + std::to_string(a.active_set));
-  if (a.param.empty()) a.param = "expmap";
+  if (a.param.empty()) a.param = std::string(parameterization_name(PoseLayoutOptions{}.parameterization));
   if (a.model != "sgplvm" && a.model != "gpdm" && a.model != "bgpdm")
     throw InvalidArgument("learn: --model must be sgplvm, gpdm, bgpdm or pca-motion, found '" + a.model + "'");
   gp::parse_optimizer_method(a.optimizer);  // fail before loading anything
@@ -396,7 +395,6 @@ void run_learn(LearnArgs a) {
 
 void add_learn(CLI::App& app) {
   auto a = std::make_shared<LearnArgs>();
-  a->param.clear();  // empty: the model family's default (GP: expmap, pca-motion: euler)
   auto* sub = app.add_subcommand("learn", "Learn a pose / motion prior: sgplvm, gpdm, bgpdm (GPs) or pca-motion");
   sub->add_option("files", a->files, "training motion files (FILE or FILE:START:END), one sequence each");
   sub->add_option("--model", a->model, "sgplvm | gpdm | bgpdm | pca-motion")->required();
@@ -415,13 +413,10 @@ void add_learn(CLI::App& app) {
   sub->add_flag("--cycles-only", a->cycles_only, "keep only the detected complete gait cycles of each file");
   sub->add_option("--matrix", a->matrix, "learn from a plain numeric matrix (one pose per row) instead of motion files");
   sub->add_option("--sequence-lengths", a->sequence_lengths, "with --matrix: rows per sequence n1,n2,...");
-  sub->add_option("--samples", a->samples, "pca-motion: poses per motion vector M");
-  sub->add_option("--variance", a->variance, "pca-motion: Q(d) target");
-  sub->add_option("--dims", a->dims, "pca-motion: number of eigen-motions (0 = from --variance)");
+  a->pca_model.add_to(sub, "pca-motion: ", false);
   sub->add_option("--labels", a->labels, "pca-motion: CSV file,label");
   sub->add_option("--speeds", a->speeds, "pca-motion: CSV file,speed");
-  sub->add_option("--asf", a->asf, "ASF skeleton for AMC inputs (default: discovered beside the files)");
-  sub->add_option("--bvh-unit-mm", a->bvh_unit_mm, "mm per BVH length unit (default: guessed)")->check(CLI::NonNegativeNumber);
+  a->input.add_to(sub);
   sub->add_flag("--quiet", progress_mode().quiet, "no progress output");
   sub->add_flag("--progress", progress_mode().force, "progress on stderr even when it is not a terminal");
   sub->callback([a] { run_learn(*a); });

@@ -32,8 +32,8 @@ void eval_prior_pca_motion(const EvalPriorArgs& args) {
   nlohmann::json files = nlohmann::json::array();
   if (!args.files.empty()) {
     pca::MotionSourceOptions so;
-    if (!args.asf.empty()) so.asf = args.asf;
-    so.bvh.length_unit_mm = args.bvh_unit_mm;
+    so.asf = args.input.asf_path();
+    so.bvh = args.input.bvh();
     const pca::Recognizer rec(model);
     for (const pca::MotionSource& s : pca::load_motion_sources(args.files, so)) {
       const pca::EncodedMotion e = pca::encode_motion(s, model.layout(), model.database_options());

@@ -23,25 +23,21 @@ void learn_pca_motion(const LearnArgs& args) {
   if (!args.matrix.empty()) throw InvalidArgument("learn --model pca-motion: --matrix is not supported (motion vectors need motions)");
   const auto t0 = std::chrono::steady_clock::now();
   pca::MotionSourceOptions so;
-  if (!args.asf.empty()) so.asf = args.asf;
-  so.bvh.length_unit_mm = args.bvh_unit_mm;
+  so.asf = args.input.asf_path();
+  so.bvh = args.input.bvh();
   so.labels_csv = args.labels;
   so.parameters_csv = args.speeds;
-  pca::MotionDatabaseOptions dbo;
-  dbo.samples = args.samples;
-  // The thesis's motion vectors hold joint angles; an empty --param means that (Euler).
-  dbo.parameterization = parse_parameterization(args.param.empty() ? "euler" : args.param);
+  // The thesis's motion vectors hold joint angles: an empty --param means the database's default.
+  const pca::MotionDatabaseOptions dbo = args.pca_model.database(args.param);
   const pca::MotionDatabase db = pca::database_from_files(args.files, so, dbo);
-  pca::MotionPcaOptions po;
-  po.variance = args.variance;
-  po.dims = args.dims;
+  const pca::MotionPcaOptions po = args.pca_model.model();
   const pca::MotionPca model = pca::MotionPca::learn(db, po);
   pca::write_motion_pca(args.out, model);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::cout << "pca-motion model: " << db.num_vectors() << " " << pca::motion_kind_name(model.kind()) << " motion vectors of M = "
             << model.samples() << " poses x D = " << model.pose_size() << " entries (" << parameterization_name(model.layout().parameterization())
-            << "), d = " << model.dims() << (args.dims > 0 ? " (given)" : " (smallest with Q(d) >= " + std::to_string(args.variance) + ")")
+            << "), d = " << model.dims() << (po.dims > 0 ? " (given)" : " (smallest with Q(d) >= " + std::to_string(po.variance) + ")")
             << "\n  d   lambda_d      Q(d)\n";
   const Eigen::VectorXd q = model.q_curve();
   for (Eigen::Index i = 0; i < q.size(); ++i)

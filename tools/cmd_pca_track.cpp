@@ -23,10 +23,7 @@ void track_pca_motion(const TrackArgs& a, const ImageCues& cues) {
                           "prior or 'none' (silhouettes serve a pca-motion prior with --phase-init silhouettes)");
   pca::MotionPca model = pca::read_motion_pca(a.prior);
   if (!a.skeleton.empty()) {
-    BvhReadOptions bvh;
-    bvh.length_unit_mm = a.bvh_unit_mm;
-    const Motion body = canonicalize_root(
-        load_motion(a.skeleton, a.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.asf), bvh));
+    const Motion body = canonicalize_root(a.input.load(a.skeleton));
     model = pca::model_on_skeleton(model, body.skeleton);
   }
   const ObservationSequence obs = read_observations(a.obs);

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "pca_options.h"
 #include "command_registry.h"
 #include "priortrack/core/error.h"
 #include "priortrack/pca/motion_sources.h"
@@ -23,10 +24,9 @@ namespace priortrack::cli {
 namespace {
 
 struct RecognizeOptions {
-  std::string model, plot, labels, param = "euler";
+  std::string model, plot, labels;
   bool leave_one_out = false;
-  int samples = 33, dims = 0;
-  double variance = 0.9;
+  PcaModelCliOptions pca_model;  ///< --leave-one-out's database and model
   std::vector<std::string> files, obs;
   bool json = false;
   int knn = 0;
@@ -39,13 +39,9 @@ void run_leave_one_out(const RecognizeOptions& o, const pca::RecognitionOptions&
   so.asf = o.input.asf_path();
   so.bvh = o.input.bvh();
   so.labels_csv = o.labels;
-  pca::MotionDatabaseOptions dbo;
-  dbo.samples = o.samples;
-  dbo.parameterization = parse_parameterization(o.param);
+  const pca::MotionDatabaseOptions dbo = o.pca_model.database();
   const pca::MotionDatabase db = pca::database_from_files(o.files, so, dbo);
-  pca::MotionPcaOptions po;
-  po.variance = o.variance;
-  po.dims = o.dims;
+  const pca::MotionPcaOptions po = o.pca_model.model();
   const pca::CrossValidationResult cv = pca::leave_one_out(db, po, ro);
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& h : cv.results)
@@ -113,10 +109,7 @@ void add_recognize(CLI::App& app) {
   auto* sub = app.add_subcommand("recognize", "Classify the subject (or activity) of motions from their PCA motion coefficients (eq. 4.18)");
   sub->add_option("--model", o->model, "pca-motion model file");
   sub->add_flag("--leave-one-out", o->leave_one_out, "leave-one-cycle-out accuracy of a database built from FILES");
-  sub->add_option("--samples", o->samples, "--leave-one-out: poses per motion vector M")->check(CLI::Range(3, 10000));
-  sub->add_option("--variance", o->variance, "--leave-one-out: Q(d) target")->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--dims", o->dims, "--leave-one-out: d (0 = from --variance)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--param", o->param, "--leave-one-out: parameterization (euler, expmap, quat, cossin)");
+  o->pca_model.add_to(sub, "--leave-one-out: ", true);
   sub->add_option("--labels", o->labels, "--leave-one-out: CSV file,label (default: CMU subject ids)");
   sub->add_option("files", o->files, "motion files (FILE[:START:END])");
   sub->add_option("--obs", o->obs, "observation files: fit one coefficient set per sequence (ch. 4.4.3), then classify");

@@ -73,14 +73,12 @@ void run_track(TrackCliOptions& o) {
   a.prior = o.priors.front();
   a.obs = o.obs.front();
   const bool multi_view = o.obs.size() > 1;
-  BvhReadOptions bvh;
-  bvh.length_unit_mm = a.bvh_unit_mm;
   TrackingPrior prior;
   bool pca_motion = false;
   if (a.prior == "none") {
     if (a.skeleton.empty()) throw InvalidArgument("--prior none needs --skeleton SKEL (.asf, .bvh or a motion file)");
     // A motion file's first frame is the initial pose; a bare ASF starts from zero angles.
-    Motion m = canonicalize_root(load_motion(a.skeleton, a.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.asf), bvh));
+    Motion m = canonicalize_root(a.input.load(a.skeleton));
     prior = make_none_prior(m.skeleton, m.frame(0));
   } else {
     pca_motion = gp::model_file_type(a.prior) == "pca-motion";
@@ -187,8 +185,7 @@ void run_track(TrackCliOptions& o) {
   t.flow_weight = o.flow_weight;
   t.flow_points = o.flow_points;
   if (!o.init_motion.empty()) {
-    Motion init = load_motion(o.init_motion, a.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.asf), bvh);
-    t.initial_motion = init;
+    t.initial_motion = a.input.load(o.init_motion);
   }
   if (o.priors.size() > 1) {
     if (multi_view) throw InvalidArgument("track: several priors track one view; give one --obs (or one --prior)");
@@ -364,8 +361,7 @@ void add_track(CLI::App& app) {
   sub->add_option("--sigma-z", o->sigma_z, "global translation acceleration, mm/frame^2");
   sub->add_option("--sigma-o", o->sigma_o, "global rotation acceleration, rad/frame^2");
   sub->add_option("--sigma-y", o->sigma_y, "pose acceleration, rad/frame^2 (none, sgplvm)");
-  sub->add_option("--asf", a.asf, "ASF for AMC skeleton/initial-motion files");
-  sub->add_option("--bvh-unit-mm", a.bvh_unit_mm, "mm per BVH unit of --skeleton (default: guessed)");
+  a.input.add_to(sub, "AMC --skeleton / --init-motion files");
   sub->add_flag("--quiet", o->quiet, "no progress output");
   sub->callback([o] { run_track(*o); });
 }

@@ -6,6 +6,8 @@
 // tools/cmd_pca_*.cpp; cmd_track.cpp dispatches pca-motion models to track_pca_motion().
 #pragma once
 
+#include "cli_common.h"
+#include "pca_options.h"
 #include "priortrack/track/viewer.h"
 #include "priortrack/track/tracker.h"
 
@@ -17,11 +19,12 @@ namespace priortrack::cli {
 struct LearnArgs {
   std::string model;                 ///< sgplvm | gpdm | bgpdm | pca-motion
   std::vector<std::string> files;    ///< motion files (FILE[:START:END])
-  std::string asf;                   ///< skeleton for AMC files (else discovered)
-  double bvh_unit_mm = 0.0;
+  MotionInputOptions input;          ///< --asf, --bvh-unit-mm
   std::string out;                   ///< model file to write
   std::string report;                ///< LEARN.json (seconds, iterations, objective, converged)
-  std::string param = "expmap";      ///< expmap | quat | euler | cossin | position
+  /// expmap | quat | euler | cossin | position; empty: the model family's default (GPs:
+  /// PoseLayoutOptions, pca-motion: pca::MotionDatabaseOptions).
+  std::string param;
   // GP models
   int latent_dim = 3;
   int active_set = 0;                ///< 0 = all points
@@ -36,9 +39,7 @@ struct LearnArgs {
   int sparse = 0;                    ///< gpdm/bgpdm: M inducing points (0 = full GP)
   int threads = 1;                   ///< gpdm/bgpdm: learning threads (results identical for any count)
   // PCA motion models
-  int samples = 33;                  ///< M
-  double variance = 0.9;             ///< Q(d) target
-  int dims = 0;                      ///< 0 = from variance
+  PcaModelCliOptions pca_model;            ///< --samples, --variance, --dims (the --param above)
   std::string labels;                ///< CSV file,label
   std::string speeds;                ///< CSV file,speed (motion parameter) overrides
 };
@@ -54,16 +55,15 @@ struct SampleArgs {
 struct EvalPriorArgs {
   std::string model;
   std::vector<std::string> files;
-  std::string asf;
-  double bvh_unit_mm = 0.0;
+  MotionInputOptions input;  ///< --asf, --bvh-unit-mm
   bool json = false;
 };
 
 struct TrackArgs {
-  std::string prior, skeleton, obs, out, report, mode = "full", robust = "none", asf;
+  std::string prior, skeleton, obs, out, report, mode = "full", robust = "none";
+  MotionInputOptions input;  ///< --asf, --bvh-unit-mm (of --skeleton and --init-motion)
   double sigma_e = 0.0;  ///< px; 0 = automatic (track/noise_estimate.h)
   int window = 3;
-  double bvh_unit_mm = 0.0;
   bool fixed_proportions = false;
   std::string view;      ///< viewer page; empty: beside the BVH (track_view_path)
   bool no_view = false;  ///< --no-view
