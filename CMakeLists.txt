@@ -19,6 +19,12 @@ option(PRIORTRACK_NATIVE "Compile for this machine's CPU (-march=native: AVX2/AV
 if(PRIORTRACK_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_compile_options(-march=native)
 endif()
+# Unity builds: each area's sources compile as a few combined translation units (batches of 8;
+# the CLI's in batches of 16), so the Eigen, Ceres, OpenCV and JSON headers are parsed and their
+# templates instantiated once per batch instead of once per file: the build takes about a third of
+# the time. Sources with their own compile options (the GP kernels per instruction set) stay
+# separate. OFF for quicker incremental rebuilds of single files while editing.
+option(PRIORTRACK_UNITY_BUILD "Compile the libraries and the CLI as unity (combined) translation units" ON)
 option(PRIORTRACK_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (tests, CLI, benches); any UB report aborts" OFF)
 if(PRIORTRACK_SANITIZE)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -96,6 +102,9 @@ foreach(area IN LISTS PRIORTRACK_AREAS)
   endforeach()
   target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter -Wno-restrict>)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${area})
+  if(PRIORTRACK_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
   add_library(priortrack::${area} ALIAS ${target})
   list(APPEND PRIORTRACK_AREA_TARGETS ${target})
 endforeach()
@@ -131,6 +140,9 @@ add_executable(priortrack_cli ${PRIORTRACK_CLI_SOURCES})
 set_target_properties(priortrack_cli PROPERTIES OUTPUT_NAME priortrack)
 target_link_libraries(priortrack_cli PRIVATE priortrack CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(priortrack_cli PRIVATE ${PROJECT_SOURCE_DIR}/tools ${PROJECT_SOURCE_DIR}/src)
+if(PRIORTRACK_UNITY_BUILD)
+  set_target_properties(priortrack_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 16)
+endif()
 
 # ---- install / package config ---------------------------------------------
 install(TARGETS priortrack ${PRIORTRACK_AREA_TARGETS} EXPORT priortrackTargets

@@ -50,7 +50,7 @@
 namespace priortrack::cli {
 namespace {
 
-struct EvalCliOptions {
+struct EvalPriorCliOptions {
   EvalPriorArgs args;
   bool training = false;
   int subsample = 1;
@@ -213,7 +213,7 @@ Motion load_on_model_skeleton(const std::string& file, const EvalPriorArgs& a, c
   return same ? m : transfer_to_skeleton(m, s, residual_rad);
 }
 
-void run_eval_prior(const EvalCliOptions& o) {
+void run_eval_prior(const EvalPriorCliOptions& o) {
   const EvalPriorArgs& a = o.args;
   const auto t0 = std::chrono::steady_clock::now();
   if (gp::model_file_type(a.model) == "pca-motion") {
@@ -311,7 +311,7 @@ void run_eval_prior(const EvalCliOptions& o) {
 }
 
 void add_eval_prior(CLI::App& app) {
-  auto o = std::make_shared<EvalCliOptions>();
+  auto o = std::make_shared<EvalPriorCliOptions>();
   auto* sub = app.add_subcommand("eval-prior", "Reconstruction errors of held-out poses under a learned prior (ch. 7.1.2)");
   sub->add_option("--model", o->args.model, "model file (sgplvm, gpdm, bgpdm or pca-motion)")->required();
   sub->add_option("files", o->args.files, "test motion files (FILE or FILE:START:END)");

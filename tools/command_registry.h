@@ -39,4 +39,4 @@ struct CliFailure {
 #define PRIORTRACK_CONCAT_INNER(a, b) a##b
 #define PRIORTRACK_CONCAT(a, b) PRIORTRACK_CONCAT_INNER(a, b)
 #define PRIORTRACK_COMMAND(name, order, function) \
-  static ::priortrack::cli::CommandRegistration PRIORTRACK_CONCAT(priortrack_command_, __LINE__)(name, order, function)
+  static ::priortrack::cli::CommandRegistration PRIORTRACK_CONCAT(priortrack_command_, __COUNTER__)(name, order, function)

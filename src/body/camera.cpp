@@ -188,7 +188,7 @@ class CameraReader {
   const std::string& source_;
 };
 
-std::string number_text(double v) { return json(v).dump(); }
+std::string json_number(double v) { return json(v).dump(); }
 
 }  // namespace
 
@@ -200,15 +200,15 @@ std::string format_camera_json(const PinholeCamera& c) {
   std::ostringstream out;
   out << "{\n  \"format\": \"" << kFormatName << "\",\n  \"version\": 1,\n";
   out << "  \"width\": " << c.width << ",\n  \"height\": " << c.height << ",\n";
-  out << "  \"fx\": " << number_text(c.fx) << ",\n  \"fy\": " << number_text(c.fy) << ",\n";
-  out << "  \"cx\": " << number_text(c.cx) << ",\n  \"cy\": " << number_text(c.cy) << ",\n";
+  out << "  \"fx\": " << json_number(c.fx) << ",\n  \"fy\": " << json_number(c.fy) << ",\n";
+  out << "  \"cx\": " << json_number(c.cx) << ",\n  \"cy\": " << json_number(c.cy) << ",\n";
   out << "  \"camera_R_world\": [\n";
   for (int r = 0; r < 3; ++r) {
-    out << "    [" << number_text(c.camera_R_world(r, 0)) << ", " << number_text(c.camera_R_world(r, 1)) << ", "
-        << number_text(c.camera_R_world(r, 2)) << "]" << (r < 2 ? ",\n" : "\n");
+    out << "    [" << json_number(c.camera_R_world(r, 0)) << ", " << json_number(c.camera_R_world(r, 1)) << ", "
+        << json_number(c.camera_R_world(r, 2)) << "]" << (r < 2 ? ",\n" : "\n");
   }
-  out << "  ],\n  \"camera_t_world\": [" << number_text(c.camera_t_world.x()) << ", "
-      << number_text(c.camera_t_world.y()) << ", " << number_text(c.camera_t_world.z()) << "]\n}\n";
+  out << "  ],\n  \"camera_t_world\": [" << json_number(c.camera_t_world.x()) << ", "
+      << json_number(c.camera_t_world.y()) << ", " << json_number(c.camera_t_world.z()) << "]\n}\n";
   return out.str();
 }
 

@@ -311,12 +311,6 @@ int pick(const Skeleton& s, const std::vector<Classified>& cls, Part part, Side 
   return best;
 }
 
-int lowest_common_ancestor(const Skeleton& s, int a, int b) {
-  for (int p = a; p >= 0; p = s.joint(p).parent)
-    if (s.is_ancestor(p, b)) return p;
-  return -1;
-}
-
 // Arc length (sum of rest offsets) from `from` down to its descendant `to`.
 double chain_length(const Skeleton& s, int from, int to) {
   double len = 0;
@@ -375,7 +369,7 @@ SkeletonKeypoints resolve_generic(const Skeleton& s) {
   }
   int pelvis = -1;
   const int lh = out[K::LeftHip], rh = out[K::RightHip];
-  if (lh >= 0 && rh >= 0) pelvis = lowest_common_ancestor(s, lh, rh);
+  if (lh >= 0 && rh >= 0) pelvis = s.lowest_common_ancestor(lh, rh);
   if (pelvis < 0) pelvis = pick(s, cls, Part::Pelvis, Side::None, -1);
   if (pelvis < 0 && s.num_joints() > 0) pelvis = 0;
   out.joint[idx(K::Pelvis)] = pelvis;

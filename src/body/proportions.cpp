@@ -34,12 +34,6 @@ constexpr SegmentEnds kEnds[] = {
     {BodySegment::Foot, Keypoint::RightAnkle, Keypoint::RightToe},
 };
 
-int lowest_common_ancestor(const Skeleton& s, int a, int b) {
-  int j = a;
-  while (j >= 0 && !s.is_ancestor(j, b)) j = s.joint(j).parent;
-  return j;
-}
-
 }  // namespace
 
 std::string_view segment_name(BodySegment segment) noexcept {
@@ -67,7 +61,7 @@ SegmentMap segment_map(const Skeleton& skeleton) {
     const int a = e.from == Keypoint::Pelvis && !kp.has(e.from) ? 0 : kp[e.from];
     const int b = kp[e.to];
     if (a < 0 || b < 0 || a == b) continue;
-    const int lca = lowest_common_ancestor(skeleton, a, b);
+    const int lca = skeleton.lowest_common_ancestor(a, b);
     if (lca < 0) continue;
     bool any = false;
     for (int j = b; j >= 0 && j != lca; j = skeleton.joint(j).parent) {

@@ -108,6 +108,12 @@ bool Skeleton::is_ancestor(int ancestor, int joint) const noexcept {
   return false;
 }
 
+int Skeleton::lowest_common_ancestor(int a, int b) const noexcept {
+  for (int p = a; p >= 0; p = joints_[static_cast<size_t>(p)].parent)
+    if (is_ancestor(p, b)) return p;
+  return -1;
+}
+
 bool Skeleton::same_structure(const Skeleton& other, std::string* difference) const {
   const auto differ = [&](const std::string& why) {
     if (difference) *difference = why;

@@ -1,5 +1,7 @@
 #include "priortrack/core/error.h"
 
+#include <charconv>
+
 namespace priortrack {
 
 namespace {
@@ -23,6 +25,12 @@ std::string quoted(const std::string& token) {
   if (token.empty()) return "<end of input>";
   std::string shown = token.size() > 40 ? token.substr(0, 40) + "..." : token;
   return "'" + shown + "'";
+}
+
+std::string number_text(double value) {
+  char buffer[32];
+  const auto r = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, r.ptr);
 }
 
 }  // namespace priortrack

@@ -11,9 +11,6 @@
 
 namespace priortrack::gp {
 
-namespace {
-std::string dims(Eigen::Index r, Eigen::Index c) { return std::to_string(r) + "x" + std::to_string(c); }
-}  // namespace
 
 // Everything a window evaluation derives from (previous, window).
 struct DynamicsPrior::Window {
@@ -56,14 +53,14 @@ DynamicsPrior::DynamicsPrior(Eigen::MatrixXd X_in, Eigen::MatrixXd X_out, Linear
     : X_in_(std::move(X_in)), X_out_(std::move(X_out)), kernel_(kernel) {
   if (X_in_.rows() == 0 || X_in_.rows() != X_out_.rows() || X_in_.cols() != X_out_.cols())
     throw InvalidArgument("dynamics prior: expected matching non-empty X_in and X_out, found " +
-                          dims(X_in_.rows(), X_in_.cols()) + " and " + dims(X_out_.rows(), X_out_.cols()));
+                          detail::dims_text(X_in_.rows(), X_in_.cols()) + " and " + detail::dims_text(X_out_.rows(), X_out_.cols()));
   if (!X_in_.allFinite() || !X_out_.allFinite()) throw InvalidArgument("dynamics prior: non-finite latent positions");
   if (!kernel_.is_valid()) throw InvalidArgument("dynamics prior: kernel parameters must be finite and positive");
   Eigen::MatrixXd K, L, work;
   kernel_.matrix(X_in_, K);
   const detail::CholeskyOutcome chol = detail::cholesky_with_jitter(K, L);
   if (!chol.ok)
-    throw InvalidArgument("dynamics prior: the " + dims(K.rows(), K.cols()) +
+    throw InvalidArgument("dynamics prior: the " + detail::dims_text(K.rows(), K.cols()) +
                           " kernel matrix is not positive definite even with jitter");
   jitter_ = chol.jitter;
   L.triangularView<Eigen::StrictlyUpper>().setZero();
@@ -79,8 +76,8 @@ DynamicsPrior DynamicsPrior::from_precomputed(Eigen::MatrixXd X_in, Eigen::Matri
   const Eigen::Index n = X_in.rows(), d = X_in.cols();
   if (n == 0 || X_out.rows() != n || X_out.cols() != d || Kinv.rows() != n || Kinv.cols() != n ||
       Kinv_X_out.rows() != n || Kinv_X_out.cols() != d)
-    throw InvalidArgument("dynamics prior: inconsistent precomputed sizes (X_in " + dims(n, d) + ", X_out " +
-                          dims(X_out.rows(), X_out.cols()) + ", K^-1 " + dims(Kinv.rows(), Kinv.cols()) + ")");
+    throw InvalidArgument("dynamics prior: inconsistent precomputed sizes (X_in " + detail::dims_text(n, d) + ", X_out " +
+                          detail::dims_text(X_out.rows(), X_out.cols()) + ", K^-1 " + detail::dims_text(Kinv.rows(), Kinv.cols()) + ")");
   if (!kernel.is_valid()) throw InvalidArgument("dynamics prior: kernel parameters must be finite and positive");
   DynamicsPrior p;
   p.X_in_ = std::move(X_in);
@@ -96,7 +93,7 @@ DynamicsPrior DynamicsPrior::from_precomputed(Eigen::MatrixXd X_in, Eigen::Matri
   p.kernel_.matrix(p.X_in_, K);
   K.diagonal().array() += jitter;
   if (!detail::cholesky_with_jitter(K, p.L_).ok)
-    throw InvalidArgument("dynamics prior: the stored " + dims(n, n) + " kernel matrix is not positive definite");
+    throw InvalidArgument("dynamics prior: the stored " + detail::dims_text(n, n) + " kernel matrix is not positive definite");
   p.L_.triangularView<Eigen::StrictlyUpper>().setZero();
   p.Z_ = p.L_.triangularView<Eigen::Lower>().solve(p.X_out_);
   return p;
@@ -149,7 +146,7 @@ void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& prev
   if (previous.size() != d || window.cols() != d || window.rows() < 1)
     throw InvalidArgument("dynamics window: expected a previous point of size " + std::to_string(d) +
                           " and a window of T >= 1 rows of size " + std::to_string(d) + ", found " +
-                          std::to_string(previous.size()) + " and " + dims(window.rows(), window.cols()));
+                          std::to_string(previous.size()) + " and " + detail::dims_text(window.rows(), window.cols()));
   const Eigen::Index T = window.rows();
   w.T = T;
   w.X_out_new = window;

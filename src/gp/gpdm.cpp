@@ -13,10 +13,8 @@
 
 namespace priortrack::gp {
 
-namespace {
-constexpr int kBeta = RbfKernel::kNumParameters;
-constexpr int kAlpha = LinearRbfKernel::kNumParameters;
-}  // namespace
+using detail::kAlpha;
+using detail::kBeta;
 
 bool GpdmOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& why) {

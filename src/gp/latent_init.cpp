@@ -306,8 +306,18 @@ Eigen::MatrixXd circle_embedding(const Eigen::Ref<const Eigen::MatrixXd>& Y, int
   return X;
 }
 
+bool LatentInitOptions::IsValid(std::string* error) const {
+  if (neighbours < 1) return invalid_option(error, "neighbours (k of the kNN graph) must be >= 1, found " + std::to_string(neighbours));
+  if (!(lle_regularization >= 0) || !std::isfinite(lle_regularization))
+    return invalid_option(error, "lle_regularization must be >= 0, found " + number_text(lle_regularization));
+  if (!std::isfinite(heat_kernel_width))
+    return invalid_option(error, "heat_kernel_width must be finite (<= 0: from the kNN distances), found " + number_text(heat_kernel_width));
+  return true;
+}
+
 Eigen::MatrixXd initial_latent_positions(const Eigen::Ref<const Eigen::MatrixXd>& Y, int latent_dim, LatentInit method,
                                          const std::vector<int>& lengths, const LatentInitOptions& options) {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("latent initialisation: " + why);
   Eigen::MatrixXd X;
   switch (method) {
     case LatentInit::kPca: X = pca_embedding(Y, latent_dim); break;

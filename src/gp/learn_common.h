@@ -10,6 +10,11 @@
 
 namespace priortrack::gp::detail {
 
+/// Sizes of the GPDM's two kernels' parameter blocks: beta (pose, RBF) and alpha (dynamics,
+/// linear + RBF), as the learners lay out their parameter vectors.
+inline constexpr int kBeta = RbfKernel::kNumParameters;
+inline constexpr int kAlpha = LinearRbfKernel::kNumParameters;
+
 /// Throws InvalidArgument naming the constant columns of `Y` unless a W prior is used.
 void require_no_constant_columns(const Eigen::Ref<const Eigen::MatrixXd>& Y, double tolerance, double w_prior_variance,
                                  const char* who);

@@ -8,8 +8,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 
 namespace priortrack::gp::detail {
+
+/// "RxC", for messages about matrix sizes.
+inline std::string dims_text(Eigen::Index rows, Eigen::Index cols) { return std::to_string(rows) + "x" + std::to_string(cols); }
 
 struct CholeskyOutcome {
   bool ok = false;

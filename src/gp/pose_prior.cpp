@@ -10,7 +10,6 @@ namespace priortrack::gp {
 
 namespace {
 
-std::string dims(Eigen::Index r, Eigen::Index c) { return std::to_string(r) + "x" + std::to_string(c); }
 
 void check_prior_inputs(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y, const Eigen::VectorXd& mean,
                         const Eigen::VectorXd& W, const RbfKernel& kernel) {
@@ -92,7 +91,7 @@ PosePrior::PosePrior(Eigen::MatrixXd X, Eigen::MatrixXd Y, Eigen::VectorXd mean,
   kernel_.matrix(X_, K);
   const detail::CholeskyOutcome chol = detail::cholesky_with_jitter(K, L);
   if (!chol.ok)
-    throw InvalidArgument("pose prior: the " + dims(K.rows(), K.cols()) +
+    throw InvalidArgument("pose prior: the " + detail::dims_text(K.rows(), K.cols()) +
                           " kernel matrix is not positive definite even with jitter (beta = " +
                           std::to_string(kernel_.beta1) + ", " + std::to_string(kernel_.beta2) + ", " +
                           std::to_string(kernel_.beta3) + ")");
@@ -106,9 +105,9 @@ PosePrior PosePrior::from_precomputed(Eigen::MatrixXd X, Eigen::MatrixXd Y, Eige
                                       RbfKernel kernel, Eigen::MatrixXd Kinv, Eigen::MatrixXd Kinv_Y, double jitter) {
   check_prior_inputs(X, Y, mean, W, kernel);
   if (Kinv.rows() != X.rows() || Kinv.cols() != X.rows() || Kinv_Y.rows() != X.rows() || Kinv_Y.cols() != Y.cols())
-    throw InvalidArgument("pose prior: expected precomputed K^-1 " + dims(X.rows(), X.rows()) + " and K^-1 Y " +
-                          dims(X.rows(), Y.cols()) + ", found " + dims(Kinv.rows(), Kinv.cols()) + " and " +
-                          dims(Kinv_Y.rows(), Kinv_Y.cols()));
+    throw InvalidArgument("pose prior: expected precomputed K^-1 " + detail::dims_text(X.rows(), X.rows()) + " and K^-1 Y " +
+                          detail::dims_text(X.rows(), Y.cols()) + ", found " + detail::dims_text(Kinv.rows(), Kinv.cols()) + " and " +
+                          detail::dims_text(Kinv_Y.rows(), Kinv_Y.cols()));
   PosePrior p;
   p.X_ = std::move(X);
   p.Y_ = std::move(Y);
@@ -262,8 +261,18 @@ int PosePrior::nearest_training_pose(const Eigen::Ref<const Eigen::VectorXd>& y)
   return static_cast<int>(best);
 }
 
+bool FitLatentOptions::IsValid(std::string* error) const {
+  if (max_iterations < 1) return invalid_option(error, "max_iterations must be >= 1, found " + std::to_string(max_iterations));
+  if (!(gradient_tolerance >= 0) || !std::isfinite(gradient_tolerance))
+    return invalid_option(error, "gradient_tolerance must be >= 0, found " + number_text(gradient_tolerance));
+  if (!(function_tolerance >= 0) || !std::isfinite(function_tolerance))
+    return invalid_option(error, "function_tolerance must be >= 0, found " + number_text(function_tolerance));
+  return true;
+}
+
 FitLatentResult PosePrior::fit_latent(const Eigen::Ref<const Eigen::VectorXd>& y, const Eigen::Ref<const Eigen::VectorXd>& x0,
                                       const FitLatentOptions& options) const {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("pose prior: fit_latent: " + why);
   if (y.size() != pose_dim() || x0.size() != latent_dim())
     throw InvalidArgument("pose prior: fit_latent expected a pose of size " + std::to_string(pose_dim()) +
                           " and a start of size " + std::to_string(latent_dim()) + ", found " + std::to_string(y.size()) +

@@ -13,9 +13,10 @@ namespace priortrack::gp {
 
 namespace dense = detail::dense;
 
+using detail::kAlpha;
+using detail::kBeta;
+
 namespace {
-constexpr int kBeta = RbfKernel::kNumParameters;
-constexpr int kAlpha = LinearRbfKernel::kNumParameters;
 
 Eigen::MatrixXd rows_of(const Eigen::MatrixXd& M, const std::vector<int>& rows) {
   Eigen::MatrixXd out(static_cast<Eigen::Index>(rows.size()), M.cols());

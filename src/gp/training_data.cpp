@@ -9,14 +9,18 @@
 
 namespace priortrack::gp {
 
+bool TrainingDataOptions::IsValid(std::string* error) const {
+  if (subsample < 1) return invalid_option(error, "subsample must be >= 1, found " + std::to_string(subsample));
+  return true;
+}
+
 TrainingSet make_training_set(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vector<int>& lengths_in,
                               const TrainingDataOptions& options) {
   if (poses.rows() == 0 || poses.cols() == 0)
     throw InvalidArgument("training data: expected a non-empty pose matrix, found " + std::to_string(poses.rows()) + "x" +
                           std::to_string(poses.cols()));
   if (!poses.allFinite()) throw InvalidArgument("training data: the pose matrix contains NaN or infinite values");
-  if (options.subsample < 1)
-    throw InvalidArgument("training data: expected subsample >= 1, found " + std::to_string(options.subsample));
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("training data: " + why);
   const auto lengths = resolve_sequence_lengths(lengths_in, static_cast<int>(poses.rows()), "training data");
 
   TrainingSet set;

@@ -12,7 +12,6 @@
 
 namespace priortrack::io_detail {
 
-inline constexpr double kDegToRad = std::numbers::pi / 180.0;
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 inline constexpr int kAsfAmcDigits = 12;  // significant digits written to ASF/AMC files
 

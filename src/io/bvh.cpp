@@ -12,6 +12,7 @@
 namespace priortrack {
 
 using io_detail::iequals;
+using io_detail::kDegToRad;
 using io_detail::LineReader;
 using io_detail::parse_double;
 using io_detail::split_tokens;
@@ -19,7 +20,6 @@ using io_detail::trim;
 
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr long long kMaxChannelsPerJoint = 64;
 
 std::string str(std::string_view s) { return std::string(s); }
@@ -366,7 +366,7 @@ bool is_bvh_name(const std::string& name) {
 
 }  // namespace
 
-bool BvhWriteOptions::is_valid(std::string* why) const {
+bool BvhWriteOptions::IsValid(std::string* why) const {
   if (!(length_unit_mm > 0) || !std::isfinite(length_unit_mm)) {
     if (why) *why = "BvhWriteOptions::length_unit_mm must be a positive number of mm";
     return false;
@@ -397,7 +397,14 @@ double guess_bvh_length_unit_mm(double extent) {
   return best;
 }
 
+bool BvhReadOptions::IsValid(std::string* error) const {
+  if (!(length_unit_mm >= 0) || !std::isfinite(length_unit_mm))
+    return invalid_option(error, "BvhReadOptions::length_unit_mm must be >= 0 mm (0: guessed), found " + number_text(length_unit_mm));
+  return true;
+}
+
 Motion parse_bvh(std::string_view text, const std::string& source, const BvhReadOptions& options) {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument(source + ": " + why);
   return BvhParser(text, source, options).parse();
 }
 
@@ -433,7 +440,7 @@ bool is_bvh_compatible(const Skeleton& s, std::string* why) {
 
 std::string format_bvh(const Motion& motion, const BvhWriteOptions& options) {
   std::string why;
-  if (!options.is_valid(&why)) throw InvalidArgument(why);
+  if (!options.IsValid(&why)) throw InvalidArgument(why);
   const Skeleton& s = motion.skeleton;
   if (!is_bvh_compatible(s, &why)) throw InvalidArgument(why);
   motion.validate();

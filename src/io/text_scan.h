@@ -6,11 +6,15 @@
 // parses in a few milliseconds).
 #pragma once
 
+#include <numbers>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace priortrack::io_detail {
+
+/// Degrees to radians (ASF/AMC and BVH angles are in degrees).
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 /// Splits text into lines, accepting LF, CRLF and lone CR endings and skipping a UTF-8 BOM.
 class LineReader {

@@ -45,11 +45,16 @@ bool same_skeleton(const Skeleton& a, const Skeleton& b) {
   return true;
 }
 
+bool TrainingSetOptions::IsValid(std::string* error) const {
+  if (subsample < 1) return invalid_option(error, "subsample must be >= 1, found " + std::to_string(subsample));
+  if (command.empty()) return invalid_option(error, "command (the caller named in messages) must not be empty");
+  return true;
+}
+
 TrainingSet make_training_set(const std::vector<Motion>& motions, const std::vector<std::string>& names,
                               const TrainingSetOptions& options) {
   const std::string& cmd = options.command;
-  if (options.subsample < 1)
-    throw InvalidArgument(cmd + ": subsample must be >= 1, found " + std::to_string(options.subsample));
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument((cmd.empty() ? std::string("training set") : cmd) + ": " + why);
   if (motions.empty()) throw InvalidArgument(cmd + ": expected at least one training motion, found none");
   if (!names.empty() && names.size() != motions.size())
     throw InvalidArgument(cmd + ": " + std::to_string(names.size()) + " names for " + std::to_string(motions.size()) +
@@ -105,6 +110,7 @@ TrainingSet make_training_set(const std::vector<Motion>& motions, const std::vec
 
 TrainingSet load_training_set(const std::vector<std::string>& files, const TrainingSetOptions& options,
                               const std::optional<std::filesystem::path>& asf, const BvhReadOptions& bvh) {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("training set: " + why);
   if (files.empty()) throw InvalidArgument(options.command + ": expected motion files, found none");
   std::vector<Motion> motions;
   motions.reserve(files.size());

@@ -9,18 +9,11 @@
 #include "priortrack/core/error.h"
 #include "priortrack/core/statistics.h"
 #include "priortrack/motion/normalize.h"
+#include "motion/motion_messages.h"
 
 namespace priortrack {
 
 namespace {
-
-std::string where(const Motion& m) { return m.source.empty() ? std::string("motion") : m.source; }
-
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 
 Eigen::Vector3d horizontal(const Eigen::Vector3d& v, const Eigen::Vector3d& up) { return v - up * up.dot(v); }
 
@@ -160,7 +153,7 @@ std::string_view gait_event_name(GaitEvent event) noexcept {
   return "?";
 }
 
-bool CycleOptions::is_valid(std::string* error) const {
+bool CycleOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& why) {
     if (error) *error = why;
     return false;
@@ -169,10 +162,10 @@ bool CycleOptions::is_valid(std::string* error) const {
   if (end_frame >= 0 && end_frame <= first_frame)
     return fail("end_frame must be > first_frame (or < 0 for the end), found " + std::to_string(end_frame));
   if (!(min_period_s > 0) || !(max_period_s > min_period_s))
-    return fail("expected 0 < min_period_s < max_period_s, found " + num(min_period_s) + ", " + num(max_period_s));
-  if (!(smoothing_s >= 0) || !std::isfinite(smoothing_s)) return fail("smoothing_s must be >= 0, found " + num(smoothing_s));
+    return fail("expected 0 < min_period_s < max_period_s, found " + number_text(min_period_s) + ", " + number_text(max_period_s));
+  if (!(smoothing_s >= 0) || !std::isfinite(smoothing_s)) return fail("smoothing_s must be >= 0, found " + number_text(smoothing_s));
   if (!(min_cycle_ratio > 0) || !(max_cycle_ratio > min_cycle_ratio))
-    return fail("expected 0 < min_cycle_ratio < max_cycle_ratio, found " + num(min_cycle_ratio) + ", " + num(max_cycle_ratio));
+    return fail("expected 0 < min_cycle_ratio < max_cycle_ratio, found " + number_text(min_cycle_ratio) + ", " + number_text(max_cycle_ratio));
   return true;
 }
 
@@ -182,7 +175,7 @@ GaitSignals gait_signals(const Motion& motion, int first_frame, int end_frame) {
   first_frame = std::max(first_frame, 0);
   const int n = end_frame - first_frame;
   if (n < 3) {
-    throw InvalidArgument(where(motion) + ": expected at least 3 frames to analyse gait, found " + std::to_string(std::max(n, 0)) +
+    throw InvalidArgument(detail::motion_name(motion) + ": expected at least 3 frames to analyse gait, found " + std::to_string(std::max(n, 0)) +
                           " in [" + std::to_string(first_frame) + ", " + std::to_string(end_frame) + ")");
   }
   motion.validate();
@@ -237,7 +230,7 @@ GaitSignals gait_signals(const Motion& motion, int first_frame, int end_frame) {
 
 CycleDetection detect_cycles(const Motion& motion, const CycleOptions& options) {
   std::string why;
-  if (!options.is_valid(&why)) throw InvalidArgument(where(motion) + ": invalid cycle options: " + why);
+  if (!options.IsValid(&why)) throw InvalidArgument(detail::motion_name(motion) + ": invalid cycle options: " + why);
   const std::string event(gait_event_name(options.event));
   CycleDetection out;
   out.event_definition = "start = " + event + " (max " + (options.event == GaitEvent::LeftHeelStrike ? "left" : "right") +
@@ -350,11 +343,11 @@ std::vector<GaitCycle> cycles_from_key_frames(const std::vector<double>& key_fra
     const double k = key_frames[i];
     if (!(k >= 0 && k <= num_frames - 1)) {
       throw InvalidArgument("cycles from key frames: expected key frame " + std::to_string(i) + " in [0, " +
-                            std::to_string(num_frames - 1) + "], found " + num(k));
+                            std::to_string(num_frames - 1) + "], found " + number_text(k));
     }
     if (i > 0 && !(k > key_frames[i - 1])) {
-      throw InvalidArgument("cycles from key frames: expected strictly increasing key frames, found " + num(k) + " after " +
-                            num(key_frames[i - 1]));
+      throw InvalidArgument("cycles from key frames: expected strictly increasing key frames, found " + number_text(k) + " after " +
+                            number_text(key_frames[i - 1]));
     }
     if (i == 0) continue;
     GaitCycle c;

@@ -8,14 +8,13 @@
 #include "priortrack/body/joint_sets.h"
 #include "priortrack/body/kinematics.h"
 #include "priortrack/core/error.h"
+#include "motion/motion_messages.h"
 
 namespace priortrack {
 
 namespace {
 
 constexpr double kGravityMmPerS2 = 9806.65;
-
-std::string where(const Motion& m) { return m.source.empty() ? std::string("motion") : m.source; }
 
 double chain_length(const Skeleton& s, int hip, int ankle, const char* side) {
   if (!s.is_ancestor(hip, ankle) || hip == ankle) {
@@ -112,12 +111,12 @@ Eigen::Vector3d detect_up_axis(const Motion& motion, int first_frame, int end_fr
     const Eigen::Vector3d v = body_axis(fk.positions(motion.frame(f)), u);
     if (v.norm() > 0) sum += v.normalized();
   }
-  if (!(sum.norm() > 0)) throw InvalidArgument(where(motion) + ": head and ankles coincide in every frame, no up direction");
+  if (!(sum.norm() > 0)) throw InvalidArgument(detail::motion_name(motion) + ": head and ankles coincide in every frame, no up direction");
   return snap_to_axis(sum);
 }
 
 Motion scale_root_translation(const Motion& motion, double factor) {
-  if (!std::isfinite(factor)) throw InvalidArgument(where(motion) + ": expected a finite translation scale, found " + std::to_string(factor));
+  if (!std::isfinite(factor)) throw InvalidArgument(detail::motion_name(motion) + ": expected a finite translation scale, found " + std::to_string(factor));
   Motion out = motion;
   if (out.skeleton.num_joints() == 0) return out;
   const Joint& root = out.skeleton.joint(0);
@@ -128,13 +127,13 @@ Motion scale_root_translation(const Motion& motion, double factor) {
 
 Motion normalize_root_translation(const Motion& motion, double leg_length_mm) {
   if (!(leg_length_mm > 0) || !std::isfinite(leg_length_mm))
-    throw InvalidArgument(where(motion) + ": expected a positive leg length in mm, found " + std::to_string(leg_length_mm));
+    throw InvalidArgument(detail::motion_name(motion) + ": expected a positive leg length in mm, found " + std::to_string(leg_length_mm));
   return scale_root_translation(motion, 1.0 / leg_length_mm);
 }
 
 Motion denormalize_root_translation(const Motion& motion, double leg_length_mm) {
   if (!(leg_length_mm > 0) || !std::isfinite(leg_length_mm))
-    throw InvalidArgument(where(motion) + ": expected a positive leg length in mm, found " + std::to_string(leg_length_mm));
+    throw InvalidArgument(detail::motion_name(motion) + ": expected a positive leg length in mm, found " + std::to_string(leg_length_mm));
   return scale_root_translation(motion, leg_length_mm);
 }
 
@@ -152,7 +151,7 @@ WalkingSpeed walking_speed(const Motion& motion, double start_frame, double end_
                            double leg_length_mm, SpeedNormalization normalization) {
   const int n = motion.num_frames();
   if (!(start_frame >= 0 && end_frame > start_frame && end_frame <= n - 1 + 1e-9)) {
-    throw InvalidArgument(where(motion) + ": expected frame positions 0 <= start < end <= " + std::to_string(n - 1) +
+    throw InvalidArgument(detail::motion_name(motion) + ": expected frame positions 0 <= start < end <= " + std::to_string(n - 1) +
                           ", found [" + std::to_string(start_frame) + ", " + std::to_string(end_frame) + "]");
   }
   if (!(std::abs(up.norm() - 1.0) < 1e-6))

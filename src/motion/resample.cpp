@@ -10,6 +10,7 @@
 
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
+#include "motion/motion_messages.h"
 
 namespace priortrack {
 
@@ -25,14 +26,6 @@ Motion subsample_motion(const Motion& motion, int k) {
 }
 
 namespace {
-
-std::string where(const Motion& m) { return m.source.empty() ? std::string("motion") : m.source; }
-
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
 
 // Interpolates one joint's channels between frames a and b (t in (0, 1)) into `out`.
 void interpolate_joint(const Joint& joint, const double* qa, const double* qb, double t, double* out,
@@ -87,7 +80,7 @@ TimeWarp::TimeWarp(std::vector<double> key_frames, std::vector<double> key_phase
     if (!std::isfinite(key_frames_[i])) throw InvalidArgument("time warp: key frame " + std::to_string(i) + " is not finite");
     if (i > 0 && !(key_frames_[i] > key_frames_[i - 1])) {
       throw InvalidArgument("time warp: expected strictly increasing key frames, found key " + std::to_string(i) + " = " +
-                            num(key_frames_[i]) + " after " + num(key_frames_[i - 1]));
+                            number_text(key_frames_[i]) + " after " + number_text(key_frames_[i - 1]));
     }
   }
   if (key_phases_.empty()) {
@@ -101,19 +94,19 @@ TimeWarp::TimeWarp(std::vector<double> key_frames, std::vector<double> key_phase
                           std::to_string(key_phases_.size()));
   }
   if (key_phases_.front() != 0.0 || key_phases_.back() != 1.0) {
-    throw InvalidArgument("time warp: expected key phases from 0 to 1, found " + num(key_phases_.front()) + " .. " +
-                          num(key_phases_.back()));
+    throw InvalidArgument("time warp: expected key phases from 0 to 1, found " + number_text(key_phases_.front()) + " .. " +
+                          number_text(key_phases_.back()));
   }
   for (size_t i = 1; i < k; ++i) {
     if (!(key_phases_[i] > key_phases_[i - 1])) {
       throw InvalidArgument("time warp: expected strictly increasing key phases, found phase " + std::to_string(i) + " = " +
-                            num(key_phases_[i]) + " after " + num(key_phases_[i - 1]));
+                            number_text(key_phases_[i]) + " after " + number_text(key_phases_[i - 1]));
     }
   }
 }
 
 double TimeWarp::frame_at(double mu) const {
-  if (!(mu >= 0.0 && mu <= 1.0)) throw InvalidArgument("time warp: expected a phase in [0, 1], found " + num(mu));
+  if (!(mu >= 0.0 && mu <= 1.0)) throw InvalidArgument("time warp: expected a phase in [0, 1], found " + number_text(mu));
   size_t i = 0;
   while (i + 2 < key_phases_.size() && mu > key_phases_[i + 1]) ++i;
   const double s = (mu - key_phases_[i]) / (key_phases_[i + 1] - key_phases_[i]);
@@ -133,11 +126,11 @@ double TimeWarp::phase_at(double frame) const {
 Eigen::VectorXd interpolate_frame_residual(const Motion& motion, double frame, double* max_residual) {
   const int n = motion.num_frames();
   if (motion.frames.cols() != motion.skeleton.num_dofs()) {
-    throw InvalidArgument(where(motion) + ": frames have " + std::to_string(motion.frames.cols()) + " values, expected " +
+    throw InvalidArgument(detail::motion_name(motion) + ": frames have " + std::to_string(motion.frames.cols()) + " values, expected " +
                           std::to_string(motion.skeleton.num_dofs()));
   }
   if (!(frame >= 0.0 && frame <= n - 1)) {
-    throw InvalidArgument(where(motion) + ": expected a frame position in [0, " + std::to_string(n - 1) + "], found " + num(frame));
+    throw InvalidArgument(detail::motion_name(motion) + ": expected a frame position in [0, " + std::to_string(n - 1) + "], found " + number_text(frame));
   }
   if (max_residual) *max_residual = 0;
   // Positions within 1e-9 frames of a frame are that frame, so that warps whose phases are
@@ -163,8 +156,8 @@ Eigen::VectorXd interpolate_frame(const Motion& motion, double frame) {
 ResampledMotion resample(const Motion& motion, const TimeWarp& warp, int num_samples) {
   const int n = motion.num_frames();
   if (!(warp.first_frame() >= 0.0 && warp.last_frame() <= n - 1)) {
-    throw InvalidArgument(where(motion) + ": expected key frames within [0, " + std::to_string(n - 1) + "], found [" +
-                          num(warp.first_frame()) + ", " + num(warp.last_frame()) + "]");
+    throw InvalidArgument(detail::motion_name(motion) + ": expected key frames within [0, " + std::to_string(n - 1) + "], found [" +
+                          number_text(warp.first_frame()) + ", " + number_text(warp.last_frame()) + "]");
   }
   ResampledMotion out;
   out.phase = sample_phases(num_samples);

@@ -16,12 +16,6 @@ namespace priortrack::pca {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 // Trials of one person: per source, mean coefficients / duration / parameter of its cycles.
 struct Trial {
   int source = 0;
@@ -150,8 +144,8 @@ Generated MotionGenerator::generate(const Eigen::VectorXd& x_new, double s1, dou
     inv.push_back(d > 1e-12 ? 1.0 / d : 0.0);
     for (double s : {s1, s2})
       if (!c.coefficients.inside(s))
-        g.warnings.push_back("person " + c.label + ": parameter " + num(s) + " outside its recorded range [" +
-                             num(c.coefficients.min()) + ", " + num(c.coefficients.max()) + "]" +
+        g.warnings.push_back("person " + c.label + ": parameter " + number_text(s) + " outside its recorded range [" +
+                             number_text(c.coefficients.min()) + ", " + number_text(c.coefficients.max()) + "]" +
                              (c.coefficients.size() == 1 ? " (one trial: held constant)" : " (extrapolated linearly)"));
   }
   double total = 0;
@@ -164,7 +158,7 @@ Generated MotionGenerator::generate(const Eigen::VectorXd& x_new, double s1, dou
     g.duration_s += w * persons_[p].duration.at(s2)[0];
   }
   if (!(g.duration_s > 0)) {
-    g.warnings.push_back("interpolated cycle duration " + num(g.duration_s) + " s is not positive; the model mean is used");
+    g.warnings.push_back("interpolated cycle duration " + number_text(g.duration_s) + " s is not positive; the model mean is used");
     g.duration_s = model_->mean_duration_s();
   }
   return g;

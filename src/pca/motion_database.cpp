@@ -73,7 +73,7 @@ bool MotionDatabaseOptions::IsValid(std::string* error) const {
     return fail("the PCA motion model needs an angular parameterization: " + positions_not_decodable_reason());
   if (!(constant_tolerance >= 0)) return fail("constant_tolerance must be >= 0");
   std::string why;
-  if (!cycles.is_valid(&why)) return fail("cycle options: " + why);
+  if (!cycles.IsValid(&why)) return fail("cycle options: " + why);
   return true;
 }
 

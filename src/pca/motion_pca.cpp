@@ -18,12 +18,6 @@ namespace {
 
 using json = nlohmann::json;
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 bool MotionPcaOptions::IsValid(std::string* error) const {
@@ -33,7 +27,7 @@ bool MotionPcaOptions::IsValid(std::string* error) const {
   };
   if (dims < 0) return fail("dims must be >= 0 (0 = from the variance target), found " + std::to_string(dims));
   if (dims == 0 && !(variance > 0.0 && variance <= 1.0))
-    return fail("variance (Q(d) target) must be in (0, 1], found " + num(variance));
+    return fail("variance (Q(d) target) must be in (0, 1], found " + number_text(variance));
   return true;
 }
 
@@ -193,7 +187,7 @@ void MotionPca::pose_at(double mu, const Eigen::VectorXd& x, Eigen::VectorXd* po
 
 Eigen::VectorXd MotionPca::sample_coefficients(std::mt19937_64& rng, double sigma) const {
   if (!(sigma >= 0) || !std::isfinite(sigma))
-    throw InvalidArgument("PCA motion model: sampling radius sigma must be finite and >= 0, found " + num(sigma));
+    throw InvalidArgument("PCA motion model: sampling radius sigma must be finite and >= 0, found " + number_text(sigma));
   std::normal_distribution<double> normal(0.0, 1.0);
   Eigen::VectorXd u(dims());
   do {

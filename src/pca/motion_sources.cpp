@@ -57,7 +57,14 @@ std::optional<std::string> lookup_motion(const std::vector<std::pair<std::string
   return std::nullopt;
 }
 
+bool MotionSourceOptions::IsValid(std::string* error) const {
+  std::string why;
+  if (!bvh.IsValid(&why)) return invalid_option(error, "bvh: " + why);
+  return true;
+}
+
 std::vector<MotionSource> load_motion_sources(const std::vector<std::string>& arguments, const MotionSourceOptions& o) {
+  if (std::string why; !o.IsValid(&why)) throw InvalidArgument("motion sources: " + why);
   std::vector<std::pair<std::string, std::string>> labels, params;
   if (!o.labels_csv.empty()) labels = read_two_column_csv(o.labels_csv);
   if (!o.parameters_csv.empty()) {

@@ -113,8 +113,13 @@ int BatchSummary::frames() const {
   return n;
 }
 
+bool BatchOptions::IsValid(std::string* error) const {
+  if (threads < 0) return invalid_option(error, "expected threads >= 0 (0: the manifest's), found " + std::to_string(threads));
+  return true;
+}
+
 BatchSummary track_many(const BatchManifest& manifest, const BatchOptions& options) {
-  if (options.threads < 0) throw InvalidArgument("track-many: expected threads >= 0, found " + std::to_string(options.threads));
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("track-many: " + why);
   BatchSummary summary;
   summary.threads = options.threads > 0 ? options.threads : (manifest.threads > 0 ? manifest.threads : 1);
   const std::size_t n = manifest.sequences.size();

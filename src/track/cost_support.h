@@ -11,9 +11,21 @@
 #include <vector>
 
 #include "priortrack/body/volume.h"
+#include "priortrack/core/error.h"
 #include "priortrack/track/body_model.h"
 
 namespace priortrack::detail {
+
+/// The checks every robust image term's options share: weight >= 0, sigma > 0, cauchy_scale > 0
+/// (all finite); `sigma_name` names the sigma field in the message.
+inline bool valid_robust_term(double weight, double sigma, double cauchy_scale, const char* sigma_name, std::string* error) {
+  if (!(weight >= 0) || !std::isfinite(weight)) return invalid_option(error, "weight must be >= 0, found " + number_text(weight));
+  if (!(sigma > 0) || !std::isfinite(sigma))
+    return invalid_option(error, std::string(sigma_name) + " must be > 0, found " + number_text(sigma));
+  if (!(cauchy_scale > 0) || !std::isfinite(cauchy_scale))
+    return invalid_option(error, "cauchy_scale must be > 0, found " + number_text(cauchy_scale));
+  return true;
+}
 
 /// True when the n values are finite.
 inline bool all_finite(const double* v, int n) {

@@ -14,7 +14,16 @@
 
 namespace priortrack {
 
+bool EvaluationOptions::IsValid(std::string* error) const {
+  if (first_frame < 0) return invalid_option(error, "first_frame must be >= 0, found " + std::to_string(first_frame));
+  if (last_frame >= 0 && last_frame < first_frame)
+    return invalid_option(error, "last_frame must be < 0 (the end) or >= first_frame (" + std::to_string(first_frame) +
+                                     "), found " + std::to_string(last_frame));
+  return true;
+}
+
 Evaluation evaluate_motion(const Motion& truth, const Motion& result, const EvaluationOptions& options) {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("evaluate: " + why);
   truth.validate();
   result.validate();
   if (result.num_frames() > truth.num_frames())

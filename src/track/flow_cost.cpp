@@ -15,9 +15,14 @@ namespace {
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 }  // namespace
 
+bool FlowCostOptions::IsValid(std::string* error) const {
+  return detail::valid_robust_term(weight, sigma_px, cauchy_scale, "sigma_px", error);
+}
+
 FlowCost::FlowCost(FrameKinematics* frame, const PinholeCamera* camera, std::vector<FlowPoint> points,
                    const FlowCostOptions& options)
     : frame_(frame), camera_(camera), points_(std::move(points)), opt_(options) {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("flow term: " + why);
   const int N = static_cast<int>(points_.size());
   scale_ = N > 0 ? std::sqrt(opt_.weight / N) : 0.0;
   set_num_residuals(std::max(1, 2 * N));

@@ -40,7 +40,15 @@ void undistort_observations(ObservationSequence& obs, const CalibratedCamera& ca
     }
 }
 
+bool OpenPoseImportOptions::IsValid(std::string* error) const {
+  if (!(fps > 0) || !std::isfinite(fps)) return invalid_option(error, "fps must be > 0, found " + number_text(fps));
+  if (!(min_confidence >= 0 && min_confidence <= 1))
+    return invalid_option(error, "min_confidence must be in [0, 1], found " + number_text(min_confidence));
+  return true;
+}
+
 ObservationSequence import_openpose(const std::vector<std::filesystem::path>& files, const OpenPoseImportOptions& options) {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("import-openpose: " + why);
   std::optional<KeypointModel> model;
   switch (options.model) {
     case OpenPoseModel::Auto: break;

@@ -29,10 +29,15 @@ std::vector<int> volume_joints(const BodyVolume& volume) {
   return j;
 }
 
+bool SilhouetteCostOptions::IsValid(std::string* error) const {
+  return detail::valid_robust_term(weight, sigma_mm, cauchy_scale, "sigma_mm", error);
+}
+
 SilhouetteCost::SilhouetteCost(FrameKinematics* frame, const BodyVolume* volume, const PinholeCamera* camera,
                                std::vector<Eigen::Vector2d> foreground, std::vector<Eigen::Vector2d> background,
                                const SilhouetteCostOptions& options)
     : frame_(frame), volume_(volume), camera_(camera), origin_(camera->center_world()), opt_(options) {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("silhouette term: " + why);
   for (const auto& p : foreground) fg_.push_back(ray_direction(*camera, p));
   for (const auto& p : background) bg_.push_back(ray_direction(*camera, p));
   const int N = static_cast<int>(fg_.size() + bg_.size());

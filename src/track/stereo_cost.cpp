@@ -12,9 +12,14 @@ using detail::add_volume_row;
 using detail::cauchy_psi;
 using detail::zero_frame_jacobians;
 
+bool StereoCostOptions::IsValid(std::string* error) const {
+  return detail::valid_robust_term(weight, sigma, cauchy_scale, "sigma", error);
+}
+
 StereoCost::StereoCost(FrameKinematics* frame, const BodyVolume* volume, std::vector<Eigen::Vector3d> points,
                        const StereoCostOptions& options)
     : frame_(frame), volume_(volume), points_(std::move(points)), opt_(options) {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("stereo term: " + why);
   const int N = static_cast<int>(points_.size());
   scale_ = N > 0 ? std::sqrt(opt_.weight / N) : 0.0;
   set_num_residuals(std::max(1, N));

@@ -34,8 +34,17 @@ void draw_skeleton(cv::Mat& img, const Motion& m, int frame, const PinholeCamera
 
 }  // namespace
 
+bool OverlayOptions::IsValid(std::string* error) const {
+  if (!(panel_scale > 0) || !std::isfinite(panel_scale))
+    return invalid_option(error, "panel_scale must be > 0, found " + number_text(panel_scale));
+  for (int f : frames)
+    if (f < 0) return invalid_option(error, "frames must be >= 0, found " + std::to_string(f));
+  return true;
+}
+
 void write_overlay_png(const std::filesystem::path& path, const ObservationSequence& obs, const Motion& result,
                        const OverlayOptions& options) {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("overlay " + path.string() + ": " + why);
   std::vector<int> frames = options.frames;
   const int n = std::min(obs.num_frames(), result.num_frames());
   if (n <= 0) throw InvalidArgument("overlay: no frames");

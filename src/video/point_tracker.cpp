@@ -58,7 +58,24 @@ struct PointTracker::Impl {
   bool started = false;
 };
 
+bool PointTrackerOptions::IsValid(std::string* error) const {
+  if (window_px < 3) return invalid_option(error, "window_px must be >= 3, found " + std::to_string(window_px));
+  if (pyramid_levels < 0) return invalid_option(error, "pyramid_levels must be >= 0, found " + std::to_string(pyramid_levels));
+  if (!(max_forward_backward_px > 0) || !std::isfinite(max_forward_backward_px))
+    return invalid_option(error, "max_forward_backward_px must be > 0, found " + number_text(max_forward_backward_px));
+  if (!(redetect_correlation >= -1 && redetect_correlation <= 1))
+    return invalid_option(error, "redetect_correlation must be in [-1, 1], found " + number_text(redetect_correlation));
+  if (!(min_template_correlation >= -1 && min_template_correlation <= 1))
+    return invalid_option(error, "min_template_correlation must be in [-1, 1], found " + number_text(min_template_correlation));
+  if (template_px < 3) return invalid_option(error, "template_px must be >= 3, found " + std::to_string(template_px));
+  if (search_px < template_px)
+    return invalid_option(error, "search_px must be >= template_px (" + std::to_string(template_px) + "), found " +
+                                     std::to_string(search_px));
+  return true;
+}
+
 PointTracker::PointTracker(PointClicks clicks, PointTrackerOptions options) : clicks_(std::move(clicks)), impl_(std::make_unique<Impl>()) {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("point tracker: " + why);
   impl_->o = options;
 }
 PointTracker::~PointTracker() = default;

@@ -244,7 +244,21 @@ class MoveNetDetector final : public PoseDetector {
 
 }  // namespace
 
+bool MoveNetOptions::IsValid(std::string* error) const {
+  if (model != "thunder" && model != "lightning")
+    return invalid_option(error, "model must be 'thunder' or 'lightning', found " + quoted(model));
+  if (node.empty()) return invalid_option(error, "node (the Node.js executable) must not be empty");
+  if (!(crop_scale > 0) || !std::isfinite(crop_scale))
+    return invalid_option(error, "crop_scale must be > 0, found " + number_text(crop_scale));
+  if (!(weak_crop_confidence >= 0 && weak_crop_confidence <= 1))
+    return invalid_option(error, "weak_crop_confidence must be in [0, 1], found " + number_text(weak_crop_confidence));
+  if (!(multipose_min_score >= 0 && multipose_min_score <= 1))
+    return invalid_option(error, "multipose_min_score must be in [0, 1], found " + number_text(multipose_min_score));
+  return true;
+}
+
 std::unique_ptr<PoseDetector> make_movenet_detector(const MoveNetOptions& options) {
+  if (std::string why; !options.IsValid(&why)) throw InvalidArgument("MoveNet detector: " + why);
   return std::make_unique<MoveNetDetector>(options);
 }
 

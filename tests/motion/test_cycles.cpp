@@ -241,18 +241,18 @@ TEST(Cycles, ManualKeyFrames) {
 TEST(Cycles, OptionsValidation) {
   std::string why;
   CycleOptions o;
-  EXPECT_TRUE(o.is_valid(&why)) << why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
   o.min_period_s = 3.0;
-  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("min_period_s"), std::string::npos) << why;
   EXPECT_THROW(detect_cycles(synthetic_walk(WalkSpec{}), o), InvalidArgument);
   o = CycleOptions{};
   o.first_frame = 50;
   o.end_frame = 40;
-  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_FALSE(o.IsValid(&why));
   o = CycleOptions{};
   o.max_cycle_ratio = 0.5;
-  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_FALSE(o.IsValid(&why));
 }
 
 TEST(Cycles, SkeletonWithoutLegsIsRejectedWithItsName) {

@@ -88,6 +88,8 @@ class Skeleton {
   std::vector<int> children(int joint) const;
   /// True if `ancestor` is `joint` or one of its ancestors.
   bool is_ancestor(int ancestor, int joint) const noexcept;
+  /// The deepest joint that is an ancestor of both a and b (a joint is its own ancestor); -1 if none.
+  int lowest_common_ancestor(int a, int b) const noexcept;
 
   /// True when DOF vectors of the two skeletons mean the same thing: the same joints in the same
   /// order, with the same names, parents, channels (in file order) and rotation composition.

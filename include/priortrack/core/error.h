@@ -62,4 +62,14 @@ inline void ensure(bool condition, const char* what,
 /// Quotes a token for error messages: 'abc', or <end of file> for an empty token.
 std::string quoted(const std::string& token);
 
+/// For the Options structs' IsValid(std::string* error): stores `why` in *error (when given)
+/// and returns false, e.g. `if (n < 1) return invalid_option(error, "n must be >= 1");`.
+inline bool invalid_option(std::string* error, std::string why) {
+  if (error) *error = std::move(why);
+  return false;
+}
+
+/// A number as a message shows it: shortest round-trip form (0.5, 1e-09, nan, inf).
+std::string number_text(double value);
+
 }  // namespace priortrack

@@ -43,6 +43,8 @@ struct LatentInitOptions {
   double lle_regularization = 1e-3; ///< relative to the trace of each local Gram matrix
   double heat_kernel_width = 0.0;   ///< t of the Laplacian weights; <= 0: mean squared kNN distance
   bool standardize = true;          ///< centre and scale every column to unit sample variance
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 /// N x d initial latent positions for the poses `Y` (N x D; centred or not). `lengths` (the

@@ -32,6 +32,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 
 #include "priortrack/gp/kernel.h"
 #include "priortrack/gp/optimizer.h"
@@ -46,6 +47,8 @@ struct FitLatentOptions {
   int max_iterations = 200;
   double gradient_tolerance = 1e-9;
   double function_tolerance = 1e-12;
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 struct FitLatentResult {

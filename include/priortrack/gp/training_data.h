@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 namespace priortrack::gp {
@@ -23,6 +24,8 @@ namespace priortrack::gp {
 struct TrainingDataOptions {
   int subsample = 1;                  ///< keep every subsample-th frame of each sequence (>= 1)
   bool replicate_first_pose = false;  ///< cyclic sequences, ch. 6.1.3
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 struct TrainingSet {

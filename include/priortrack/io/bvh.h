@@ -39,6 +39,8 @@ namespace priortrack {
 struct BvhReadOptions {
   /// mm per BVH length unit; 0 = guess from the rest extent (guess_bvh_length_unit_mm).
   double length_unit_mm = 0.0;
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 struct BvhWriteOptions {
@@ -48,7 +50,7 @@ struct BvhWriteOptions {
   int precision = 9;
 
   /// False (and `why`) for a non-positive or non-finite unit or a precision outside 1..17.
-  bool is_valid(std::string* why = nullptr) const;
+  bool IsValid(std::string* why = nullptr) const;
 };
 
 /// The unit (mm per file unit) that makes a rest pose `extent` file units tall a human:

@@ -34,6 +34,8 @@ struct TrainingSetOptions {
   int subsample = 1;         ///< keep every k-th frame (>= 1)
   bool cycles_only = false;  ///< keep only the detected complete gait cycles
   std::string command = "learn";  ///< names the caller in error messages
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 /// One training sequence and where it came from.

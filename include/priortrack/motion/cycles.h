@@ -92,7 +92,7 @@ struct CycleOptions {
   bool trim_discontinuous_ends = true;
 
   /// False (and a reason) for inconsistent settings.
-  bool is_valid(std::string* error = nullptr) const;
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 struct GaitCycle {

@@ -37,6 +37,8 @@ struct MotionSourceOptions {
   BvhReadOptions bvh;
   std::filesystem::path labels_csv;          ///< empty: subject ids
   std::filesystem::path parameters_csv;      ///< empty: normalised speeds
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 /// Loads every FILE[:START:END] argument as a MotionSource. For acyclic use, the range of the

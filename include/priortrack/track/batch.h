@@ -55,6 +55,8 @@ BatchManifest read_batch_manifest(const std::filesystem::path& path);
 
 struct BatchOptions {
   int threads = 0;  ///< worker threads; 0: the manifest's "threads", else 1
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 struct BatchResult {

@@ -59,7 +59,9 @@ struct Evaluation {
 struct EvaluationOptions {
   const ObservationSequence* observations = nullptr;  ///< for the 2D error (camera, points)
   int first_frame = 0;  ///< evaluate frames [first_frame, last_frame) of the result
-  int last_frame = -1;  ///< -1 = to the end
+  int last_frame = -1;  ///< < 0 = to the end
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 /// Compares `result` with `truth` frame by frame (frame i of both). Throws InvalidArgument if

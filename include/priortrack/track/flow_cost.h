@@ -32,6 +32,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
 #include <vector>
 
 #include "priortrack/body/camera.h"
@@ -51,6 +52,8 @@ struct FlowCostOptions {
   double weight = 1.0;        ///< w
   double sigma_px = 2.0;      ///< sigma: the image distance that costs one unit before the loss
   double cauchy_scale = 1.0;  ///< c, in units of sigma
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 class FlowCost final : public ceres::CostFunction {

@@ -34,6 +34,8 @@ struct OpenPoseImportOptions {
   double fps = 30.0;
   double min_confidence = 0.05;  ///< points below are treated as missing
   PersonSelection person;        ///< who to follow (default: the largest person)
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 /// The camera assumed when none is known: guess_camera_from_image_size() (calibration/calibration.h).

@@ -32,6 +32,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "priortrack/body/volume.h"
@@ -43,6 +44,8 @@ struct SilhouetteCostOptions {
   double weight = 1.0;      ///< w
   double sigma_mm = 20.0;   ///< sigma: the distance that costs one unit before the loss
   double cauchy_scale = 1.0;  ///< c, in units of sigma
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 class SilhouetteCost final : public ceres::CostFunction {

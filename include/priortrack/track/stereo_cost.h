@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "priortrack/body/volume.h"
@@ -36,6 +37,8 @@ struct StereoCostOptions {
   double weight = 1.0;        ///< w
   double sigma = 0.5;         ///< sigma, in units of the level C (see the file comment)
   double cauchy_scale = 1.0;  ///< c, in units of sigma
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 /// The volume the term fits: `volume` with every metaball's sharpness a_i of eq. 4.10 set to

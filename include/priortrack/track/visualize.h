@@ -20,6 +20,8 @@ struct OverlayOptions {
   std::vector<int> frames;         ///< frames to draw (empty: 6 evenly spaced)
   double panel_scale = 0.5;        ///< panel size relative to the camera image
   const Motion* truth = nullptr;   ///< optional: drawn in green
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 /// Writes the overlay PNG (atomically). Throws InvalidArgument for out-of-range frames.

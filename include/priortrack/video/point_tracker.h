@@ -45,6 +45,8 @@ struct PointTrackerOptions {
   double min_template_correlation = 0.6;
   int template_px = 15;     ///< side of the appearance / re-detection template
   int search_px = 120;      ///< side of the re-detection search window
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 class PointTracker {

@@ -39,6 +39,8 @@ struct MoveNetOptions {
   double crop_scale = 1.5;             ///< crop side / larger side of the previous keypoint box
   double weak_crop_confidence = 0.25;  ///< mean confidence below which MultiPose re-detects
   double multipose_min_score = 0.2;    ///< MultiPose person score kept
+  /// False (and why, in *error) for settings out of range.
+  bool IsValid(std::string* error = nullptr) const;
 };
 
 /// Throws IoError when Node or the packages are missing (naming what to install).
