@@ -14,7 +14,10 @@ source scripts/data_root.sh
 labels=("$@")
 ((${#labels[@]})) || labels=(body motion io track cli)
 bash scripts/setup.sh
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DPRIORTRACK_SANITIZE=ON -DBUILD_BENCHMARKS=OFF >/dev/null
+# -O1: the sanitizers' usual level (-O3 makes the instrumented build about twice as slow to
+# compile and finds nothing more); unity builds as in the main build.
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" -DPRIORTRACK_SANITIZE=ON \
+  -DBUILD_BENCHMARKS=OFF >/dev/null
 if [[ "${labels[*]}" == all ]]; then
   cmake --build build-asan -j"$(nproc)"
   label_args=()

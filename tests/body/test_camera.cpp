@@ -16,7 +16,7 @@
 namespace priortrack {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using testing::kPi;
 
 PinholeCamera random_camera(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);

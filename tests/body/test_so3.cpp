@@ -12,7 +12,7 @@
 namespace priortrack {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using testing::kPi;
 
 Eigen::Vector3d vee(const Eigen::Matrix3d& k) { return Eigen::Vector3d(k(2, 1) - k(1, 2), k(0, 2) - k(2, 0), k(1, 0) - k(0, 1)) / 2; }
 

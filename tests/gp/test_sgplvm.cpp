@@ -29,14 +29,14 @@ double direct_learn_objective(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y
   return L;
 }
 
-struct Problem {
+struct SgplvmProblem {
   Eigen::MatrixXd X, Y;
   RbfKernel k{1.2, 0.9, 30.0};
   Eigen::VectorXd w;
 };
 
-Problem small_problem() {
-  Problem p;
+SgplvmProblem small_problem() {
+  SgplvmProblem p;
   p.Y = testdata::periodic_motion(12, 4, 3);
   p.Y.rowwise() -= p.Y.colwise().mean();
   p.X = testdata::uniform(12, 2, 4, -1, 1);
@@ -45,7 +45,7 @@ Problem small_problem() {
 }
 
 TEST(SgplvmObjective, ValueIsEquation57) {
-  const Problem p = small_problem();
+  const SgplvmProblem p = small_problem();
   for (double kappa2 : {0.0, 10.0}) {
     SgplvmObjective f(p.Y, 2, kappa2);
     const Eigen::VectorXd params = f.pack(p.X, p.k, p.w);
@@ -63,7 +63,7 @@ TEST(SgplvmObjective, ValueIsEquation57) {
 }
 
 TEST(SgplvmObjective, GradientMatchesCentralDifferences) {
-  const Problem p = small_problem();
+  const SgplvmProblem p = small_problem();
   for (double kappa2 : {0.0, 5.0}) {
     SgplvmObjective f(p.Y, 2, kappa2);
     const Eigen::VectorXd params = f.pack(p.X, p.k, p.w);
@@ -94,7 +94,7 @@ TEST(SgplvmObjective, GradientMatchesCentralDifferences) {
 }
 
 TEST(SgplvmObjective, UndefinedParametersAreRejectedNotNaN) {
-  const Problem p = small_problem();
+  const SgplvmProblem p = small_problem();
   SgplvmObjective f(p.Y, 2, 0.0);
   Eigen::VectorXd params = f.pack(p.X, p.k, p.w);
   params[params.size() - 1] = std::nan("");

@@ -18,7 +18,7 @@ namespace {
 using priortrack::testing::jacobians_match;
 using priortrack::testing::numeric_gradient;
 
-struct Problem {
+struct SparseProblem {
   Eigen::MatrixXd X, Y;
   std::vector<int> lengths{14, 16};
   RbfKernel beta{1.1, 0.8, 40.0};
@@ -26,8 +26,8 @@ struct Problem {
   Eigen::VectorXd w;
 };
 
-Problem problem() {
-  Problem p;
+SparseProblem problem() {
+  SparseProblem p;
   p.Y = testdata::periodic_motion(30, 5, 51, 12.0, 0.05);
   p.Y.rowwise() -= p.Y.colwise().mean();
   p.X = testdata::uniform(30, 3, 52, -1, 1);
@@ -53,7 +53,7 @@ TEST(SparseGpdm, InducingTransitionsAreSpreadAndDistinct) {
 
 TEST(SparseGpdm, EveryPointInducingGivesTheFullObjective) {
   // U = X and V = X_in make Q = K_ff: the bound is tight (up to K_uu's jitter).
-  const Problem p = problem();
+  const SparseProblem p = problem();
   for (double lambda : {1.0, 5.0 / 3.0}) {
     GpdmObjective full(p.Y, p.lengths, 3, lambda, 0.0);
     const Transitions t = make_transitions(p.lengths);
@@ -71,7 +71,7 @@ TEST(SparseGpdm, EveryPointInducingGivesTheFullObjective) {
 
 TEST(SparseGpdm, BoundIsAboveTheFullObjective) {
   // Titsias's bound on -ln p is an upper bound for any inducing subset.
-  const Problem p = problem();
+  const SparseProblem p = problem();
   GpdmObjective full(p.Y, p.lengths, 3, 1.0, 0.0);
   SparseGpdmObjective sparse(p.Y, p.lengths, 3, 1.0, 0.0, {0, 3, 7, 11, 15, 19, 24, 28}, {0, 4, 9, 14, 20, 25});
   const Eigen::VectorXd params = full.pack(p.X, p.beta, p.alpha, p.w);
@@ -82,7 +82,7 @@ TEST(SparseGpdm, BoundIsAboveTheFullObjective) {
 }
 
 TEST(SparseGpdm, GradientMatchesCentralDifferences) {
-  const Problem p = problem();
+  const SparseProblem p = problem();
   struct Case {
     double lambda, kappa2;
     std::vector<int> pose_rows, transitions;

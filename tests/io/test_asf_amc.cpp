@@ -20,7 +20,7 @@ namespace {
 
 using testing::fixture;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using testing::kDeg;
 constexpr double kUnit = 25.4 / 0.45;  // mm per CMU ASF unit
 
 Eigen::Matrix3d rx(double d) { return axis_rotation(0, d * kDeg); }

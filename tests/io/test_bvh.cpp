@@ -18,7 +18,7 @@ namespace {
 
 using testing::fixture;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using testing::kDeg;
 constexpr double kCmuUnit = 25.4 / 0.45;
 
 TEST(BvhReader, CmuMotionBuilderStyleRelease) {

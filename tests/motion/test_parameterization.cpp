@@ -12,13 +12,13 @@
 #include "priortrack/core/error.h"
 #include "priortrack/motion/parameterization.h"
 #include "support/test_support.h"
+#include "motion/motion_test_data.h"
 
 namespace priortrack {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-const Parameterization kAngular[] = {Parameterization::Euler, Parameterization::Quaternion, Parameterization::ExpMap,
-                                     Parameterization::CosSin};
+using testing::kPi;
+using testing::kAngular;
 const std::vector<std::vector<int>> kAxisSets = {{0}, {1}, {2}, {0, 2}, {2, 1}, {1, 0}, {2, 1, 0}, {2, 0, 1},
                                                  {0, 1, 2}, {1, 2, 0}, {2, 0, 2}};
 

@@ -13,13 +13,13 @@
 #include "priortrack/core/error.h"
 #include "priortrack/motion/pose_layout.h"
 #include "support/test_support.h"
+#include "motion/motion_test_data.h"
 
 namespace priortrack {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-const Parameterization kAngular[] = {Parameterization::Euler, Parameterization::Quaternion, Parameterization::ExpMap,
-                                     Parameterization::CosSin};
+using testing::kPi;
+using testing::kAngular;
 
 PoseLayoutOptions with(Parameterization p) {
   PoseLayoutOptions o;

@@ -15,12 +15,13 @@
 #include "priortrack/core/error.h"
 #include "priortrack/motion/resample.h"
 #include "test_cycles_walk.h"
+#include "support/test_support.h"
 
 namespace priortrack {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180;
+using testing::kPi;
+using testing::kDeg;
 
 double rotation_distance(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return Eigen::AngleAxisd(a.transpose() * b).angle();

@@ -19,11 +19,16 @@
 #include <nlohmann/json.hpp>
 #include <filesystem>
 #include <functional>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace priortrack::testing {
+
+/// Shared angle constants of the tests (one definition for every file, so unity builds combine them).
+inline constexpr double kPi = std::numbers::pi;
+inline constexpr double kDeg = kPi / 180.0;  ///< radians per degree
 
 /// d f / d x by central differences with step h * max(1, |x_i|).
 Eigen::MatrixXd numeric_jacobian(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,

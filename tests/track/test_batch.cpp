@@ -21,16 +21,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Fixture {
+struct BatchFixture {
   fs::path dir;
   bool ok = false;
 };
 
 // A small B-GPDM (two subject-07 walks at 15 Hz) and observations of two more walks, written
 // to a temporary folder once.
-const Fixture& fixture() {
-  static const Fixture f = [] {
-    Fixture f;
+const BatchFixture& fixture() {
+  static const BatchFixture f = [] {
+    BatchFixture f;
     const auto a = testing::data_file("cmu/07/07_01.amc"), b = testing::data_file("cmu/07/07_02.amc"),
                c = testing::data_file("cmu/07/07_09.amc"), d = testing::data_file("cmu/07/07_10.amc");
     if (!a || !b || !c || !d) return f;
@@ -70,7 +70,7 @@ fs::path write_manifest(const fs::path& dir, const std::string& name, const std:
 }
 
 TEST(Batch, FailedSequenceDoesNotStopTheOthers) {
-  const Fixture& F = fixture();
+  const BatchFixture& F = fixture();
   PRIORTRACK_SKIP_UNLESS(F.ok) << "bundled mocap cmu/07 not found: set PRIORTRACK_DATA";
   const fs::path manifest = write_manifest(F.dir, "jobs.json", R"({
     "sigma_e": 1.0,
@@ -107,7 +107,7 @@ TEST(Batch, FailedSequenceDoesNotStopTheOthers) {
 }
 
 TEST(Batch, OneAndTwoThreadsWriteTheSameResults) {
-  const Fixture& F = fixture();
+  const BatchFixture& F = fixture();
   PRIORTRACK_SKIP_UNLESS(F.ok) << "bundled mocap cmu/07 not found: set PRIORTRACK_DATA";
   // The tracker is not bit-reproducible between runs (rounding of ~1e-8 relative that depends
   // on where its buffers lie), so the outputs are compared as motions.

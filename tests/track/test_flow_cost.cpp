@@ -22,10 +22,9 @@ namespace {
 
 using testing::random_vector;
 
-using Fixture = testing::VolumeFixture;
+using testing::make_volume_fixture;
+using testing::VolumeFixture;
 using testing::posed_volume_at;
-
-Fixture make_fixture() { return testing::make_volume_fixture(); }
 
 /// A grey image of the body with a texture fixed on its surface: each pixel's surface point in
 /// its metaball joint's frame gives the grey value (smooth, several scales), over a flat grey
@@ -56,7 +55,7 @@ GreyImage textured_image(const PosedVolume& posed, const PinholeCamera& cam) {
 
 /// Correspondences from pose a to pose b with measurements placed where the points really go at
 /// pose b (plus `noise` px), as the matcher would report them without error.
-std::vector<costs::FlowPoint> true_points(costs::FrameKinematics& kin, const Fixture& f, const Eigen::VectorXd& z_a,
+std::vector<costs::FlowPoint> true_points(costs::FrameKinematics& kin, const VolumeFixture& f, const Eigen::VectorXd& z_a,
                                            const Eigen::VectorXd& phi_a, const Eigen::VectorXd& pose_a,
                                            const Eigen::VectorXd& z_b, const Eigen::VectorXd& phi_b,
                                            const Eigen::VectorXd& pose_b, int stride, double noise, std::mt19937& rng) {
@@ -84,7 +83,7 @@ std::vector<costs::FlowPoint> true_points(costs::FrameKinematics& kin, const Fix
 }
 
 TEST(FlowCost, JacobiansFullModeSeveralFrames) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   std::mt19937 rng(31);
   for (int trial = 0; trial < 3; ++trial) {
@@ -114,7 +113,7 @@ TEST(FlowCost, JacobiansFullModeSeveralFrames) {
 }
 
 TEST(FlowCost, JacobiansMeanPoseMode) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
   std::mt19937 rng(32);
   const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
@@ -129,7 +128,7 @@ TEST(FlowCost, JacobiansMeanPoseMode) {
 }
 
 TEST(FlowCost, ValueIsTheWeightedMeanCauchyLoss) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
   costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
@@ -157,7 +156,7 @@ TEST(FlowCost, ValueIsTheWeightedMeanCauchyLoss) {
 }
 
 TEST(FlowMatching, FindsWhereTheSurfacePointsWent) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   f.camera.fx = f.camera.fy = 1200;  // the body about 400 px tall: textured limbs several px wide
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = so3_exp(Eigen::Vector3d(0, 0.4, 0));
@@ -204,7 +203,7 @@ TEST(FlowMatching, FindsWhereTheSurfacePointsWent) {
 }
 
 TEST(FlowMatching, NoBodyInViewNoPoints) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
   costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);

@@ -22,10 +22,9 @@ namespace {
 
 using testing::random_vector;
 
-using Fixture = testing::VolumeFixture;
+using testing::make_volume_fixture;
+using testing::VolumeFixture;
 using testing::posed_volume_at;
-
-Fixture make_fixture() { return testing::make_volume_fixture(); }
 
 /// Silhouette pixels (centres) of the body at (z, phi, pose), every `stride`-th.
 std::vector<Eigen::Vector2d> silhouette_pixels(costs::FrameKinematics& kin, const BodyVolume& volume,
@@ -42,7 +41,7 @@ std::vector<Eigen::Vector2d> silhouette_pixels(costs::FrameKinematics& kin, cons
 }
 
 TEST(SilhouetteCost, JointTwistsMatchFiniteDifferencesOfTheFrames) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   std::mt19937 rng(21);
   const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
@@ -78,7 +77,7 @@ TEST(SilhouetteCost, JointTwistsMatchFiniteDifferencesOfTheFrames) {
 }
 
 TEST(SilhouetteCost, JacobiansFullModeSeveralFrames) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   std::mt19937 rng(22);
   for (int trial = 0; trial < 3; ++trial) {
@@ -108,7 +107,7 @@ TEST(SilhouetteCost, JacobiansFullModeSeveralFrames) {
 }
 
 TEST(SilhouetteCost, JacobiansMeanPoseMode) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
   std::mt19937 rng(23);
   const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
@@ -123,7 +122,7 @@ TEST(SilhouetteCost, JacobiansMeanPoseMode) {
 }
 
 TEST(SilhouetteCost, ZeroAtTheTruePose) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
   costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);

@@ -19,10 +19,9 @@ namespace {
 
 using testing::random_vector;
 
-using Fixture = testing::VolumeFixture;
+using testing::make_volume_fixture;
+using testing::VolumeFixture;
 using testing::posed_volume_at;
-
-Fixture make_fixture() { return testing::make_volume_fixture(); }
 
 /// Surface points of the body at (z, phi, pose): the first intersection of rays through every
 /// `stride`-th silhouette pixel, moved by `offset_mm` along the ray (positive = behind the skin).
@@ -47,7 +46,7 @@ std::vector<Eigen::Vector3d> surface_points(costs::FrameKinematics& kin, const B
 }
 
 TEST(StereoCost, JacobiansAtRandomPoses) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   std::mt19937 rng(31);
   for (int trial = 0; trial < 3; ++trial) {
@@ -72,7 +71,7 @@ TEST(StereoCost, JacobiansAtRandomPoses) {
 }
 
 TEST(StereoCost, JacobiansMeanPoseMode) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
   std::mt19937 rng(32);
   const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
@@ -87,7 +86,7 @@ TEST(StereoCost, JacobiansMeanPoseMode) {
 }
 
 TEST(StereoCost, ZeroOnTheSkinConstantFarAway) {
-  Fixture f = make_fixture();
+  VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
   costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);

@@ -22,7 +22,7 @@
 namespace priortrack {
 namespace {
 
-struct Walk {
+struct StereoWalk {
   TrackingPrior bgpdm;
   Motion truth;
   ObservationSequence obs;
@@ -30,9 +30,9 @@ struct Walk {
   bool ok = false;
 };
 
-const Walk& walk() {
-  static const std::unique_ptr<Walk> w = [] {
-    auto w = std::make_unique<Walk>();
+const StereoWalk& stereo_walk() {
+  static const std::unique_ptr<StereoWalk> w = [] {
+    auto w = std::make_unique<StereoWalk>();
     const auto a = testing::data_file("cmu/07/07_01.amc"), b = testing::data_file("cmu/07/07_02.amc"),
                c = testing::data_file("cmu/07/07_09.amc");
     if (!a || !b || !c) return w;
@@ -78,10 +78,10 @@ const Walk& walk() {
 }
 
 #define WALK_OR_SKIP()                                                                                     \
-  const Walk& W = walk();                                                                                  \
+  const StereoWalk& W = stereo_walk();                                                                                  \
   if (!W.ok) GTEST_SKIP() << "bundled mocap cmu/07 not found: set PRIORTRACK_DATA to the folder holding cmu/"
 
-Evaluation run(const Walk& w, const ObservationSequence& obs, bool stereo, TrackResult* out = nullptr) {
+Evaluation run(const StereoWalk& w, const ObservationSequence& obs, bool stereo, TrackResult* out = nullptr) {
   TrackerOptions o;
   o.sigma_e = 1.0;
   o.estimate_proportions = false;

@@ -25,19 +25,19 @@ namespace {
 
 using testing::random_vector;
 
-struct Fixture : testing::TrackFixture {
+struct CostFixture : testing::TrackFixture {
   std::vector<int> joints;
 };
 
-Fixture make_fixture() {
-  Fixture f;
+CostFixture make_cost_fixture() {
+  CostFixture f;
   static_cast<testing::TrackFixture&>(f) = testing::make_track_fixture();
   for (int j = 0; j < f.skeleton.num_joints(); j += 3) f.joints.push_back(j);
   return f;
 }
 
 TEST(TrackerCosts, JointObservationFullMode) {
-  Fixture f = make_fixture();
+  CostFixture f = make_cost_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   std::mt19937 rng(11);
   for (int trial = 0; trial < 3; ++trial) {
@@ -53,7 +53,7 @@ TEST(TrackerCosts, JointObservationFullMode) {
 }
 
 TEST(TrackerCosts, JointObservationMeanPoseMode) {
-  Fixture f = make_fixture();
+  CostFixture f = make_cost_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, f.pose.get());
   std::mt19937 rng(12);
   const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
@@ -65,7 +65,7 @@ TEST(TrackerCosts, JointObservationMeanPoseMode) {
 }
 
 TEST(TrackerCosts, PointBehindTheCameraIsPenalisedSmoothly) {
-  Fixture f = make_fixture();
+  CostFixture f = make_cost_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
   costs::FrameKinematics kin(body, f.joints, &Q);
@@ -76,7 +76,7 @@ TEST(TrackerCosts, PointBehindTheCameraIsPenalisedSmoothly) {
 }
 
 TEST(TrackerCosts, PoseReconstructionAndLatentTerm) {
-  Fixture f = make_fixture();
+  CostFixture f = make_cost_fixture();
   std::mt19937 rng(13);
   const Eigen::VectorXd x = f.pose->latent_positions().row(7).transpose() + random_vector(3, rng, 0.5);
   const Eigen::VectorXd y = f.pose->pose_mean() + random_vector(f.layout->size(), rng, 0.2);
@@ -109,7 +109,7 @@ TEST(TrackerCosts, PoseReconstructionAndLatentTerm) {
 }
 
 TEST(TrackerCosts, DynamicsWindow) {
-  Fixture f = make_fixture();
+  CostFixture f = make_cost_fixture();
   std::mt19937 rng(14);
   const Eigen::VectorXd x0 = f.pose->latent_positions().row(3).transpose();
   std::vector<Eigen::VectorXd> window;
