@@ -106,7 +106,11 @@ foreach(area IN LISTS PRIORTRACK_AREAS)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
   endif()
   if(PRIORTRACK_SANITIZE)
-    # Consumers of an installed sanitizer build (tests/install) link the runtimes too.
+    # Consumers of an installed sanitizer build (tests/install) are instrumented and link the
+    # runtimes too (mixing instrumented and plain code that share inline functions is not a
+    # configuration the sanitizers support).
+    target_compile_options(${target} INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                                               -fno-omit-frame-pointer)
     target_link_options(${target} INTERFACE -fsanitize=address,undefined)
   endif()
   add_library(priortrack::${area} ALIAS ${target})

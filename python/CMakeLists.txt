@@ -13,8 +13,9 @@ if(Python3_FOUND)
   find_package(pybind11 CONFIG QUIET)
 endif()
 set(_python_default OFF)
-# A sanitizer build's module would need the sanitizer runtime preloaded into the interpreter.
-if(Python3_FOUND AND pybind11_FOUND AND NOT PRIORTRACK_SANITIZE)
+# In a sanitizer build the tests preload the sanitizer runtimes into the interpreter
+# (tests/python/CMakeLists.txt).
+if(Python3_FOUND AND pybind11_FOUND)
   set(_python_default ON)
 endif()
 option(PRIORTRACK_PYTHON "Build the Python package priortrack (needs pybind11 and Python 3 headers)" ${_python_default})

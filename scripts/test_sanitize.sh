@@ -34,6 +34,9 @@ fi
 # Leaks are reported too (detect_leaks); a UB report aborts (-fno-sanitize-recover in CMake).
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+# OpenCV's gphoto2 back end autodetects USB cameras whenever a video file fails to open (the
+# bad-input tests) and leaks in libgphoto2 at exit; priortrack reads files, so it is off here.
+export OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0
 log=$(mktemp -t priortrack_ctest_asan.XXXXXX)
 trap 'rm -f "$log"' EXIT
 status=0

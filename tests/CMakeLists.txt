@@ -4,6 +4,10 @@ include(GoogleTest)
 set(PRIORTRACK_TEST_AREAS core body io motion gp pca track render video data cli)
 foreach(area IN LISTS PRIORTRACK_TEST_AREAS)
   file(GLOB area_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(PRIORTRACK_SANITIZE)
+    # It interposes malloc to count allocations, which AddressSanitizer does itself.
+    list(FILTER area_sources EXCLUDE REGEX "/test_allocation_free\\.cpp$")
+  endif()
   if(area_sources)
     add_executable(test_${area} ${area_sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp ${CMAKE_CURRENT_SOURCE_DIR}/support/cost_jacobians.cpp)
     # Link only the area's own library (and what it depends on), so a half-finished file in

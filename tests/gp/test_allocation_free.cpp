@@ -1,6 +1,7 @@
 // Checks the "allocation-free queries" promise of PosePrior by interposing malloc in this
 // test executable (glibc's __libc_malloc does the real work) and counting calls while a flag
-// is set. Eigen allocates through malloc, so every heap allocation is seen.
+// is set. Eigen allocates through malloc, so every heap allocation is seen. Not built in a
+// sanitizer build (tests/CMakeLists.txt): AddressSanitizer replaces malloc itself.
 #include <gtest/gtest.h>
 
 #include <atomic>
