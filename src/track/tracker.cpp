@@ -258,8 +258,7 @@ class Engine {
  private:
   // ---- observations -------------------------------------------------------------------------
   const PinholeCamera& camera_of(const FrameObservations& fo, int k) const {
-    const PinholeCamera* c = fo.camera_of(k);
-    return c ? *c : *body_.camera;
+    return fo.camera_or(k, *body_.camera);
   }
 
   void map_observations() {

@@ -39,8 +39,7 @@ class Initialiser {
  private:
   const FrameObservations& obs_of(int s) const { return *observations_[static_cast<size_t>(s)]; }
   const PinholeCamera& camera_of(const FrameObservations& fo, int k) const {
-    const PinholeCamera* c = fo.camera_of(k);
-    return c ? *c : *body_.camera;
+    return fo.camera_or(k, *body_.camera);
   }
   Eigen::VectorXd pose_of(const FrameVars& v) {
     if (!mean_pose_) return v.y;

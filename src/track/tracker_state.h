@@ -33,6 +33,11 @@ struct FrameObservations {
   std::vector<const PinholeCamera*> camera;  ///< per measurement; empty or null: BodyModel::camera
   int size() const { return static_cast<int>(joints.size()); }
   const PinholeCamera* camera_of(int k) const { return static_cast<size_t>(k) < camera.size() ? camera[static_cast<size_t>(k)] : nullptr; }
+  /// The camera of measurement k, or `fallback` (BodyModel::camera) when it has none.
+  const PinholeCamera& camera_or(int k, const PinholeCamera& fallback) const {
+    const PinholeCamera* c = camera_of(k);
+    return c ? *c : fallback;
+  }
 };
 
 /// Folds phi into the reference rotation (o = exp(phi) Q becomes Q, phi = 0), keeping Q
