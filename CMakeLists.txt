@@ -19,12 +19,12 @@ option(PRIORTRACK_NATIVE "Compile for this machine's CPU (-march=native: AVX2/AV
 if(PRIORTRACK_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_compile_options(-march=native)
 endif()
-# Unity builds: each area's sources compile as a few combined translation units (batches of 8;
-# the CLI's in batches of 16), so the Eigen, Ceres, OpenCV and JSON headers are parsed and their
-# templates instantiated once per batch instead of once per file: the build takes about a third of
-# the time. Sources with their own compile options (the GP kernels per instruction set) stay
+# Unity builds: each area's sources and tests compile as a few combined translation units
+# (batches of 8; the CLI's in batches of 16, tests/CMakeLists.txt for the tests), so the Eigen,
+# Ceres, OpenCV and JSON headers are parsed and their templates instantiated once per batch
+# instead of once per file: the CLI and its libraries build in about half the time. Sources with their own compile options (the GP kernels per instruction set) stay
 # separate. OFF for quicker incremental rebuilds of single files while editing.
-option(PRIORTRACK_UNITY_BUILD "Compile the libraries and the CLI as unity (combined) translation units" ON)
+option(PRIORTRACK_UNITY_BUILD "Compile the libraries, the CLI and the tests as unity (combined) translation units" ON)
 option(PRIORTRACK_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (tests, CLI, benches); any UB report aborts" OFF)
 if(PRIORTRACK_SANITIZE)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
