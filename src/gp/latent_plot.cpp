@@ -109,6 +109,7 @@ bool LatentPlotOptions::IsValid(std::string* error) const {
                 std::to_string(panel_height));
   if (!(margin >= 0.0 && margin <= 10.0)) return fail("margin must be in [0, 10]");
   if (third_axis_samples < 1 || third_axis_samples > 256) return fail("third_axis_samples must be in [1, 256]");
+  if (grid_step < 1 || grid_step > 64) return fail("grid_step must be in [1, 64], found " + std::to_string(grid_step));
   if (!(jump_factor > 0)) return fail("jump_factor must be > 0");
   return true;
 }
@@ -142,24 +143,95 @@ LatentMap latent_map(const PosePrior& prior, const Eigen::Ref<const Eigen::Matri
   const int W = o.panel_width, H = o.panel_height;
   const double D = static_cast<double>(prior.pose_dim());
   const std::vector<Eigen::VectorXd> settings = hidden_settings(X, axis_u, axis_v, o);
-  map.value = Eigen::MatrixXd::Constant(H, W, -std::numeric_limits<double>::infinity());
-  // One image row at a time keeps the query matrix small.
-  Eigen::MatrixXd Q(W, d);
-  Eigen::VectorXd var;
-  for (const Eigen::VectorXd& hidden : settings) {
-    for (int r = 0; r < H; ++r) {
-      const double v = map.v_max - (map.v_max - map.v_min) * r / (H - 1);
-      for (int c = 0; c < W; ++c) {
-        Q.row(c) = hidden.transpose();
-        Q(c, axis_u) = map.u_min + (map.u_max - map.u_min) * c / (W - 1);
-        Q(c, axis_v) = v;
+  // v(x) is evaluated on every grid_step-th pixel (the last row and column included). A cell
+  // of that grid is then filled by bilinear interpolation of its corners, unless its estimated
+  // interpolation error exceeds kRefine of the map's range or a training point lies in it (v
+  // peaks sharply at the training points): such cells are evaluated at every pixel.
+  constexpr double kRefine = 0.002;
+  const int s = o.grid_step;
+  std::vector<int> cols, rows;
+  for (int c = 0; c < W; c += s) cols.push_back(c);
+  if (cols.back() != W - 1) cols.push_back(W - 1);
+  for (int r = 0; r < H; r += s) rows.push_back(r);
+  if (rows.back() != H - 1) rows.push_back(H - 1);
+  map.value = Eigen::MatrixXd::Constant(H, W, std::numeric_limits<double>::quiet_NaN());
+  // v at the listed pixels, maximised over the hidden settings, in batches of kBatch queries.
+  constexpr std::size_t kBatch = 512;
+  auto evaluate = [&](const std::vector<std::pair<int, int>>& pixels) {
+    Eigen::MatrixXd Q;
+    Eigen::VectorXd var;
+    for (std::size_t start = 0; start < pixels.size(); start += kBatch) {
+      const std::size_t n = std::min(kBatch, pixels.size() - start);
+      Q.resize(static_cast<Eigen::Index>(n), d);
+      Eigen::VectorXd best = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), -std::numeric_limits<double>::infinity());
+      for (const Eigen::VectorXd& hidden : settings) {
+        for (std::size_t k = 0; k < n; ++k) {
+          const auto [r, c] = pixels[start + k];
+          const auto row = static_cast<Eigen::Index>(k);
+          Q.row(row) = hidden.transpose();
+          Q(row, axis_u) = map.u_min + (map.u_max - map.u_min) * c / (W - 1);
+          Q(row, axis_v) = map.v_max - (map.v_max - map.v_min) * r / (H - 1);
+        }
+        prior.predict_batch(Q, nullptr, &var);
+        for (Eigen::Index k = 0; k < Q.rows(); ++k)
+          best[k] = std::max(best[k], -0.5 * D * std::log(var[k]) - 0.5 * Q.row(k).squaredNorm());
       }
-      prior.predict_batch(Q, nullptr, &var);
-      for (int c = 0; c < W; ++c) {
-        const double value = -0.5 * D * std::log(var[c]) - 0.5 * Q.row(c).squaredNorm();
-        map.value(r, c) = std::max(map.value(r, c), value);
+      for (std::size_t k = 0; k < n; ++k) map.value(pixels[start + k].first, pixels[start + k].second) = best[static_cast<Eigen::Index>(k)];
+    }
+  };
+  std::vector<std::pair<int, int>> pixels;
+  for (int r : rows)
+    for (int c : cols) pixels.emplace_back(r, c);
+  evaluate(pixels);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int r : rows)
+    for (int c : cols) lo = std::min(lo, map.value(r, c)), hi = std::max(hi, map.value(r, c));
+  // Cells holding a training point (their projection onto the plotted plane).
+  const std::size_t nr = rows.size(), nc = cols.size();
+  std::vector<bool> holds_point((nr - 1) * (nc - 1), false);
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    const Eigen::Vector2d p = map.pixel(X.row(i).transpose());
+    const int ci = std::clamp(static_cast<int>(p.x()) / s, 0, static_cast<int>(nc) - 2);
+    const int ri = std::clamp(static_cast<int>(p.y()) / s, 0, static_cast<int>(nr) - 2);
+    holds_point[static_cast<std::size_t>(ri) * (nc - 1) + static_cast<std::size_t>(ci)] = true;
+  }
+  // Linear interpolation errs by about a second difference / 8: the largest one, along rows or
+  // columns, at a cell's corners bounds its error.
+  Eigen::MatrixXd bend = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nr), static_cast<Eigen::Index>(nc));
+  auto at = [&](std::size_t ri, std::size_t ci) { return map.value(rows[ri], cols[ci]); };
+  for (std::size_t ri = 0; ri < nr; ++ri)
+    for (std::size_t ci = 0; ci < nc; ++ci) {
+      double b = 0.0;
+      if (ci > 0 && ci + 1 < nc) b = std::max(b, std::abs(at(ri, ci - 1) - 2 * at(ri, ci) + at(ri, ci + 1)));
+      if (ri > 0 && ri + 1 < nr) b = std::max(b, std::abs(at(ri - 1, ci) - 2 * at(ri, ci) + at(ri + 1, ci)));
+      bend(static_cast<Eigen::Index>(ri), static_cast<Eigen::Index>(ci)) = std::isfinite(b) ? b : std::numeric_limits<double>::infinity();
+    }
+  pixels.clear();
+  std::vector<std::pair<int, int>> interpolated;  // cells (row index, column index)
+  for (std::size_t ri = 0; ri + 1 < nr; ++ri)
+    for (std::size_t ci = 0; ci + 1 < nc; ++ci) {
+      const int r0 = rows[ri], r1 = rows[ri + 1], c0 = cols[ci], c1 = cols[ci + 1];
+      const auto R = static_cast<Eigen::Index>(ri), C = static_cast<Eigen::Index>(ci);
+      const double error = bend.block(R, C, 2, 2).maxCoeff() / 8.0;
+      if (holds_point[ri * (nc - 1) + ci] || !(error <= kRefine * (hi - lo))) {
+        for (int r = r0; r <= r1; ++r)
+          for (int cc = c0; cc <= c1; ++cc)
+            if (std::isnan(map.value(r, cc))) pixels.emplace_back(r, cc), map.value(r, cc) = 0.0;  // claimed
+      } else {
+        interpolated.emplace_back(static_cast<int>(ri), static_cast<int>(ci));
       }
     }
+  evaluate(pixels);
+  for (const auto& [ri, ci] : interpolated) {
+    const int r0 = rows[static_cast<std::size_t>(ri)], r1 = rows[static_cast<std::size_t>(ri) + 1];
+    const int c0 = cols[static_cast<std::size_t>(ci)], c1 = cols[static_cast<std::size_t>(ci) + 1];
+    const double a = map.value(r0, c0), b = map.value(r0, c1), c = map.value(r1, c0), e = map.value(r1, c1);
+    for (int r = r0; r <= r1; ++r)
+      for (int cc = c0; cc <= c1; ++cc) {
+        if (!std::isnan(map.value(r, cc))) continue;  // evaluated (a corner, or a refined neighbour's edge)
+        const double fy = static_cast<double>(r - r0) / (r1 - r0), fx = static_cast<double>(cc - c0) / (c1 - c0);
+        map.value(r, cc) = (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * e);
+      }
   }
   return map;
 }

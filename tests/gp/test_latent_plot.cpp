@@ -89,6 +89,36 @@ TEST(LatentPlot, BrightestPixelsLieNearTrainingPoints) {
   }
 }
 
+TEST(LatentPlot, CoarseGridMatchesEveryPixel) {
+  // The default grid_step interpolates between evaluated pixels; against the map evaluated at
+  // every pixel it must stay within 1% of the map's range, for d = 2 and for the maximum over
+  // the hidden axis (d = 3).
+  for (int d : {2, 3}) {
+    Eigen::MatrixXd X;
+    const PosePrior prior = clustered_prior(d, &X);
+    LatentPlotOptions fine;
+    fine.panel_width = 200;
+    fine.panel_height = 150;
+    fine.grid_step = 1;
+    LatentPlotOptions coarse = fine;
+    coarse.grid_step = LatentPlotOptions{}.grid_step;
+    ASSERT_GT(coarse.grid_step, 1);
+    const LatentMap a = latent_map(prior, X, 0, 1, fine), b = latent_map(prior, X, 0, 1, coarse);
+    ASSERT_EQ(b.value.rows(), 150);
+    ASSERT_EQ(b.value.cols(), 200);
+    const double range = a.value.maxCoeff() - a.value.minCoeff();
+    EXPECT_LT((a.value - b.value).cwiseAbs().maxCoeff(), 0.01 * range) << "d=" << d;
+    // The grid pixels are evaluated, not interpolated.
+    EXPECT_NEAR(a.value(0, 0), b.value(0, 0), 1e-9 * range) << "d=" << d;
+    EXPECT_NEAR(a.value(149, 199), b.value(149, 199), 1e-9 * range) << "d=" << d;
+  }
+  LatentPlotOptions bad;
+  bad.grid_step = 0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("grid_step"), std::string::npos) << why;
+}
+
 TEST(LatentPlot, JumpsAreCountedWithinSequencesOnly) {
   Eigen::MatrixXd X(8, 2);
   X << 0, 0, 0.1, 0, 0.2, 0, 0.3, 0, 3.0, 0,  // step 3 -> 4 is a jump (2.7 vs median 0.1)

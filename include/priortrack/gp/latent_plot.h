@@ -42,6 +42,11 @@ struct LatentPlotOptions {
   double margin = 0.15;    ///< of the latent extent, on each side
   HiddenAxes hidden_axes = HiddenAxes::kMaxOver;
   int third_axis_samples = 12;
+  /// v(x) is evaluated every grid_step pixels and interpolated bilinearly in between where it is
+  /// flat (cells that hold a training point or whose corners differ are evaluated fully; 1: at
+  /// every pixel). The default 4 costs 1/16 of the predictions; the map differs from the
+  /// per-pixel one by under 1% of its range (test LatentPlot.CoarseGridMatchesEveryPixel).
+  int grid_step = 4;
   bool all_pairs = false;
   bool draw_points = true;
   bool draw_links = true;
