@@ -15,6 +15,14 @@ endif()
 option(BUILD_TESTING "Build the GoogleTest suite" ON)
 option(BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(PRIORTRACK_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+# Release builds compile at -O2, except the GP learning kernels (src/gp/dense_core_*.cpp), which
+# stay at -O3. Measured on the demo (2 cores): -O3 everywhere costs about 10% more compile time
+# and gives the tracker nothing (234 frames/s either way); only the kernels gain from it
+# (learning 1.43 s at -O3, 1.66 s at -O2).
+option(PRIORTRACK_RELEASE_O2 "Compile Release code at -O2 (the GP learning kernels at -O3)" ON)
+if(PRIORTRACK_RELEASE_O2)
+  string(REPLACE "-O3" "-O2" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
+endif()
 option(PRIORTRACK_NATIVE "Compile for this machine's CPU (-march=native: AVX2/AVX-512 and FMA for Eigen); the binaries then run only on CPUs like it" OFF)
 if(PRIORTRACK_NATIVE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_compile_options(-march=native)
@@ -122,10 +130,15 @@ endforeach()
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 target_link_libraries(priortrack_gp PRIVATE OpenMP::OpenMP_CXX)
 target_compile_definitions(priortrack_gp PRIVATE EIGEN_DONT_PARALLELIZE)
+set(PRIORTRACK_KERNEL_OPT "")
+if(PRIORTRACK_RELEASE_O2 AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(PRIORTRACK_KERNEL_OPT "$<$<CONFIG:Release>:-O3>")
+  set_source_files_properties(src/gp/dense_core_sse2.cpp PROPERTIES COMPILE_OPTIONS "${PRIORTRACK_KERNEL_OPT}")
+endif()
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(src/gp/dense_core_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  set_source_files_properties(src/gp/dense_core_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;${PRIORTRACK_KERNEL_OPT}")
   set_source_files_properties(src/gp/dense_core_avx512.cpp PROPERTIES
-    COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mavx2;-mfma;-Wno-maybe-uninitialized")
+    COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mavx2;-mfma;-Wno-maybe-uninitialized;${PRIORTRACK_KERNEL_OPT}")
   set_source_files_properties(src/gp/dense_core.cpp PROPERTIES COMPILE_DEFINITIONS PRIORTRACK_GP_DISPATCH_X86=1)
 endif()
 

@@ -1,7 +1,6 @@
 #include "priortrack/gp/latent_init.h"
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -11,6 +10,7 @@
 #include <queue>
 
 #include "priortrack/core/error.h"
+#include "priortrack/core/thin_svd.h"
 #include "priortrack/gp/sequences.h"
 
 namespace priortrack::gp {
@@ -181,13 +181,13 @@ Eigen::MatrixXd graph_geodesic_distances(const Eigen::Ref<const Eigen::MatrixXd>
 Eigen::MatrixXd pca_embedding(const Eigen::Ref<const Eigen::MatrixXd>& Y, int latent_dim) {
   check_inputs(Y, latent_dim, "PCA initialisation");
   const Eigen::MatrixXd centred = Y.rowwise() - Y.colwise().mean();
-  Eigen::BDCSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeThinV);
-  const Eigen::VectorXd s = svd.singularValues();
+  const ThinSvd svd = thin_svd(centred);
+  const Eigen::VectorXd& s = svd.singular_values;
   const double n1 = static_cast<double>(Y.rows() - 1);
   if (s.size() < latent_dim || !(s[latent_dim - 1] > 1e-12 * std::max(1.0, s[0])))
     throw InvalidArgument("PCA initialisation: the poses span fewer than " + std::to_string(latent_dim) +
                           " dimensions (expected rank >= latent dimension)");
-  Eigen::MatrixXd V = svd.matrixV().leftCols(latent_dim);
+  Eigen::MatrixXd V = svd.V.leftCols(latent_dim);
   // Sign convention on the principal directions (not on X) so that it is independent of N.
   for (int c = 0; c < latent_dim; ++c) {
     Eigen::Index i = 0;

@@ -1,6 +1,6 @@
 #include "priortrack/pca/motion_pca.h"
 
-#include <Eigen/SVD>
+#include "priortrack/core/thin_svd.h"
 #include <algorithm>
 #include <cmath>
 #include <bit>
@@ -44,8 +44,8 @@ MotionPca MotionPca::learn(const MotionDatabase& db, const MotionPcaOptions& opt
   p.variance_target = options.variance;
   p.mean = db.vectors.colwise().mean().transpose();
   const Eigen::MatrixXd centred = db.vectors.rowwise() - p.mean.transpose();
-  const Eigen::BDCSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeThinV);
-  const Eigen::VectorXd s = svd.singularValues();
+  const ThinSvd svd = thin_svd(centred);
+  const Eigen::VectorXd& s = svd.singular_values;
   const double top = s.size() ? s[0] : 0.0;
   int rank = 0;
   while (rank < s.size() && s[rank] > 1e-10 * top && s[rank] > 0) ++rank;
@@ -67,7 +67,7 @@ MotionPca MotionPca::learn(const MotionDatabase& db, const MotionPcaOptions& opt
       }
     }
   }
-  p.basis = svd.matrixV().leftCols(d);
+  p.basis = svd.V.leftCols(d);
   for (int i = 0; i < d; ++i) {
     Eigen::Index arg = 0;
     p.basis.col(i).cwiseAbs().maxCoeff(&arg);
