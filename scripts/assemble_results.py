@@ -4,7 +4,8 @@ os.chdir(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 parts = [("Foundation (issue 2)", "foundation.md"), ("Gaussian-process priors (issue 3)", "gp.md"),
          ("Tracking (issue 4)", "track.md"),
          ("Tracking people the prior has never seen (issue 9)", "generalise.md"), ("PCA motion models (issue 5)", "pca.md"),
-         ("Python package and 3D viewer (issue 13)", "python.md"), ("Scale and speed (issue 14)", "scale.md")]
+         ("Python package and 3D viewer (issue 13)", "python.md"),
+         ("First run (issue 13)", "first_run.md"), ("Scale and speed (issue 14)", "scale.md")]
 parts.append(("Real video to 3D (issue 10)", "video.md"))
 parts.append(("A rendered video with ground truth, pixels to BVH (issue 10)", "video_rendered.md"))
 parts.append(("Several calibrated cameras (issue 11)", "multiview.md"))
