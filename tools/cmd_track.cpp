@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli_common.h"
+#include "cue_options.h"
 #include "command_registry.h"
 #include "model_commands.h"
 #include "priortrack/core/atomic_file.h"
@@ -34,10 +35,7 @@ struct TrackCliOptions {
   std::vector<std::string> videos;  ///< --video, one per --obs (the flow term)
   std::string cues = "joints";
   std::string background = "median";  ///< --background: for --silhouettes VIDEO
-  double silhouette_weight = TrackerOptions{}.silhouette_weight;
-  int silhouette_samples = TrackerOptions{}.silhouette_samples;
-  double flow_weight = TrackerOptions{}.flow_weight;
-  int flow_points = TrackerOptions{}.flow_points;
+  CueWeightOptions weights;  ///< --silhouette-weight ... --stereo-points (the stereo ones also feed pca-motion)
   int segment_frames = 30;
   double switch_margin = 0.1;
   bool fixed_style = false;
@@ -90,18 +88,8 @@ void run_track(TrackCliOptions& o) {
   const ObservationSequence& obs = views.front();
   // --cues: joints (always), silhouette (needs --silhouettes, one folder per --obs) and stereo
   // (needs --stereo, clouds files).
-  bool use_silhouettes = false, use_stereo = false, use_flow = false;
-  {
-    std::stringstream ss(o.cues);
-    std::string cue;
-    while (std::getline(ss, cue, ',')) {
-      if (cue == "silhouette" || cue == "silhouettes") use_silhouettes = true;
-      else if (cue == "stereo") use_stereo = true;
-      else if (cue == "flow") use_flow = true;
-      else if (cue != "joints")
-        throw InvalidArgument("track: unknown cue '" + cue + "' in --cues (known: joints, silhouette, stereo, flow)");
-    }
-  }
+  const CueSelection selected = parse_cues(o.cues, "track");
+  const bool use_silhouettes = selected.silhouette, use_stereo = selected.stereo, use_flow = selected.flow;
   std::vector<StereoSequence> stereo;
   if (use_stereo) {
     if (o.stereo.empty()) throw InvalidArgument("track: --cues stereo needs --stereo CLOUDS.ply (from `priortrack stereo`)");
@@ -123,9 +111,7 @@ void run_track(TrackCliOptions& o) {
     for (size_t i = 0; i < o.silhouettes.size(); ++i) {
       if (std::filesystem::is_regular_file(o.silhouettes[i])) {
         // A video: masks by background subtraction (--background median|mog2|knn|IMAGE).
-        video::BackgroundSubtractionOptions bo;
-        if (const auto m = video::parse_background_method(o.background)) bo.method = *m;
-        else bo.method = video::BackgroundMethod::Given, bo.background = o.background;
+        video::BackgroundSubtractionOptions bo = background_options(o.background);
         bo.folder_fps = views[i].fps;
         silhouettes.push_back(video::silhouettes_from_video(o.silhouettes[i], bo));
       } else {
@@ -155,6 +141,9 @@ void run_track(TrackCliOptions& o) {
   cues.stereo = stereo;
   cues.frames = frames;
   if (pca_motion) {
+    a.stereo_weight = o.weights.stereo_weight;
+    a.stereo_points = o.weights.stereo_points;
+    a.stereo_sharpness = o.weights.stereo_sharpness;
     track_pca_motion(a, cues);
     return;
   }
@@ -177,13 +166,7 @@ void run_track(TrackCliOptions& o) {
   t.sigma_z = o.sigma_z;
   t.sigma_o = o.sigma_o;
   t.sigma_y = o.sigma_y;
-  t.silhouette_weight = o.silhouette_weight;
-  t.silhouette_samples = o.silhouette_samples;
-  t.stereo_weight = a.stereo_weight;
-  t.stereo_points = a.stereo_points;
-  t.stereo_sharpness = a.stereo_sharpness;
-  t.flow_weight = o.flow_weight;
-  t.flow_points = o.flow_points;
+  o.weights.apply(&t);
   if (!o.init_motion.empty()) {
     t.initial_motion = a.input.load(o.init_motion);
   }
@@ -282,12 +265,6 @@ void add_track(CLI::App& app) {
                   "3D clouds per frame in the cameras' world frame (PLY from `priortrack stereo`); repeat for several rigs");
   sub->add_option("--video", o->videos,
                   "the video of each --obs, in order (frame f = observation frame f; the camera's size), for --cues ...,flow");
-  sub->add_option("--flow-weight", o->flow_weight,
-                  "weight of the flow (correspondence) term per frame and view (default " +
-                      std::to_string(static_cast<int>(TrackerOptions{}.flow_weight)) + ")")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--flow-points", o->flow_points, "points followed by Lucas-Kanade per frame and view (default 100)")
-      ->check(CLI::Range(1, 100000));
   sub->add_option("--cues", o->cues,
                   "image terms: joints (default), joints,silhouette (needs --silhouettes), joints,stereo (needs --stereo), "
                   "joints,flow (needs --video), or any combination");
@@ -295,16 +272,7 @@ void add_track(CLI::App& app) {
                   "pca-motion: initial phases linear (default), key-postures (legs-together frames from the ankles) or "
                   "silhouettes (from the masks' leg width, thesis 4.3.4.1; needs --silhouettes)")
       ->check(CLI::IsMember({"linear", "key-postures", "silhouettes"}));
-  sub->add_option("--stereo-weight", a.stereo_weight, "weight of the stereo term per frame (default 100)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--stereo-sharpness", a.stereo_sharpness,
-                  "the body field's sharpness a for the stereo term (default 1; 0: the volume's own, 4)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--stereo-points", a.stereo_points, "cloud points used per frame (default 300)")->check(CLI::Range(1, 100000));
-  sub->add_option("--silhouette-weight", o->silhouette_weight, "weight of the silhouette term per frame and view (default 100)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--silhouette-samples", o->silhouette_samples, "foreground pixels sampled per frame and view (default 150)")
-      ->check(CLI::Range(1, 100000));
+  o->weights.add_to(sub);
   sub->add_option("--out", a.out, "tracked motion (.bvh)")->required();
   sub->add_option_function<std::string>(
          "--sigma-e",

@@ -1,7 +1,8 @@
 // priortrack track-video --video V.mp4|FRAMES/ [--frames S:E] [--person X,Y | --person-box X,Y,W,H]
 //   [--camera CAM.json|CALIB.toml|CALIB.yml [--camera-name NAME]] [--detector movenet|points --points CLICKS.json]
 //   --prior MODEL|none [--skeleton SKEL] --out OUT.bvh [--report REPORT.json] [--keypoints-out OBS.json]
-//   [--projections-out PROJ.json] [--overlay-out OVERLAY.mp4] [--view VIEW.html | --no-view] — a video
+//   [--projections-out PROJ.json] [--overlay-out OVERLAY.mp4] [--view VIEW.html | --no-view]
+//   [--cues joints,silhouette,flow,stereo [--background median|mog2|knn|IMAGE] [weights]] — a video
 //   in, a 3D motion out (video/track_video.h), and a 3D viewer page beside it (OUT.view.html).
 #include <cctype>
 #include <csignal>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "cli_common.h"
+#include "cue_options.h"
 #include "command_registry.h"
 #include "priortrack/core/atomic_file.h"
 #include "priortrack/core/error.h"
@@ -30,6 +32,9 @@ struct TrackVideoCli {
   int window = 0;
   bool quiet = false;
   TrackArgs view;  ///< --view / --no-view (only these fields are used)
+  std::string cues = "joints", background = "median";
+  CueWeightOptions weights;
+  video::StereoOptions stereo;
 };
 
 /// `path` with the camera's name before the extension: out.json -> out.cam_01.json.
@@ -58,7 +63,9 @@ void run_several_videos(const TrackVideoCli& c, const video::VideoTrackOptions& 
                               c.camera + "'");
     views.push_back(std::move(o));
   }
-  const std::vector<video::VideoTrackResult> rs = video::track_videos(prior, views, t, report_progress);
+  const bool stereo = parse_cues(c.cues, "track-video").stereo;
+  const std::vector<video::VideoTrackResult> rs =
+      video::track_videos(prior, views, t, report_progress, stereo ? &c.stereo : nullptr);
   nlohmann::json report;
   report["views"] = nlohmann::json::array();
   for (size_t i = 0; i < rs.size(); ++i) {
@@ -108,6 +115,12 @@ void run_track_video(const TrackVideoCli& c) {
     throw InvalidArgument("--camera-name: give one per --video (" + std::to_string(c.videos.size()) + "), found " +
                           std::to_string(c.camera_names.size()));
   if (!c.camera.empty() && !several) o.camera = read_calibrated_camera(c.camera, c.camera_names.empty() ? "" : c.camera_names[0]);
+  const CueSelection cues = parse_cues(c.cues, "track-video");
+  if (cues.stereo && !several)
+    throw InvalidArgument("track-video: --cues ...,stereo needs two or more --video (calibrated camera pairs: 1+2, 3+4, ...)");
+  o.silhouette_cue = cues.silhouette;
+  o.flow_cue = cues.flow;
+  o.background = background_options(c.background);
   o.detector = c.detector;
   o.points = c.points;
   o.movenet.model = c.movenet_model;
@@ -137,12 +150,13 @@ void run_track_video(const TrackVideoCli& c) {
   TrackerOptions t;
   if (c.sigma_e > 0) t.sigma_e = c.sigma_e;
   if (c.window > 0) t.window = c.window;
+  c.weights.apply(&t);
 
   int last_percent = -1;
   const video::VideoProgress report_progress = [&](const std::string& stage, int done, int total) {
     if (c.quiet) return;
     const int percent = total > 0 ? 100 * done / total : -1;
-    if (stage.rfind("detect", 0) == 0 &&
+    if ((stage.rfind("detect", 0) == 0 || stage.rfind("stereo", 0) == 0) &&
         (done == 1 || (total > 0 && percent / 10 != last_percent / 10) || (total <= 0 && done % 50 == 0))) {
       progress("  " + stage + ": frame " + std::to_string(done) + (total > 0 ? "/" + std::to_string(total) : std::string()));
       last_percent = percent;
@@ -203,6 +217,14 @@ void add_track_video(CLI::App& app) {
   sub->add_option("--asf", c->asf, "ASF for an AMC --skeleton");
   sub->add_option("--sigma-e", c->sigma_e, "image noise, px (default: the tracker's)")->check(CLI::NonNegativeNumber);
   sub->add_option("--window", c->window, "frames optimised together (default: the tracker's)")->check(CLI::Range(0, 50));
+  sub->add_option("--cues", c->cues,
+                  "image terms: joints (default; the detections), and any of silhouette (background subtraction of the "
+                  "video, --background), flow (optical flow on the body), stereo (two or more videos: StereoSGBM clouds "
+                  "of the camera pairs 1+2, 3+4, ..., at the calibrated size), e.g. joints,silhouette,flow");
+  sub->add_option("--background", c->background,
+                  "for --cues ...,silhouette: background subtraction by median (default), mog2, knn, or an IMAGE of the "
+                  "empty scene (the video's size)");
+  c->weights.add_to(sub);
   sub->add_option("--out", c->out, "tracked motion (.bvh), at the video's frame rate")->required();
   sub->add_option("--report", c->report, "REPORT.json: frames, fps, detector_fps, failed_frames, mean reprojection px");
   sub->add_option("--keypoints-out", c->keypoints_out, "the 2D detections (observation JSON)");

@@ -70,10 +70,11 @@ struct TrackArgs {
   /// pca-motion: initial phases (pca/phase_init.h) linear, key-postures (legs-together frames from
   /// the ankles' image distance) or silhouettes (from the masks' leg width, needs --silhouettes).
   std::string phase_init = "linear";
-  /// The stereo term (--cues joints,stereo): TrackerOptions / PcaTrackerOptions fields.
-  double stereo_weight = 100.0;
-  int stereo_points = 300;
-  double stereo_sharpness = 1.0;
+  /// The stereo term (--cues joints,stereo): PcaTrackerOptions fields (set from the command's
+  /// CueWeightOptions, tools/cue_options.h).
+  double stereo_weight = TrackerOptions{}.stereo_weight;
+  int stereo_points = TrackerOptions{}.stereo_points;
+  double stereo_sharpness = TrackerOptions{}.stereo_sharpness;
 };
 
 /// Writes the viewer page of a tracking run (track/viewer.h) where `args` says, unless

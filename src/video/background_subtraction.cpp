@@ -71,15 +71,12 @@ SilhouetteMask to_mask(const cv::Mat& m, const std::string& source) {
 }
 }  // namespace
 
-SilhouetteSequence silhouettes_from_video(const std::filesystem::path& path, const BackgroundSubtractionOptions& o) {
-  std::string why;
-  if (!o.IsValid(&why)) throw InvalidArgument("background subtraction: " + why);
-  VideoSource src(path, o.folder_fps);
-  std::vector<cv::Mat> frames;
-  Image im;
-  while (src.read(&im)) frames.push_back(as_mat(im));
-  if (frames.empty()) throw IoError("background subtraction: '" + path.string() + "' has no frame");
-  const std::string name = path.string();
+namespace {
+
+// The masks of `frames` (BGR, all of one size). `given`: the Given method's background, already
+// loaded (the frames' size).
+SilhouetteSequence subtract(const std::vector<cv::Mat>& frames, const std::string& name, const BackgroundSubtractionOptions& o,
+                            const cv::Mat& given) {
   SilhouetteSequence seq;
   seq.source = name + " (background subtraction)";
   auto add = [&](cv::Mat m, size_t f) {
@@ -89,8 +86,7 @@ SilhouetteSequence silhouettes_from_video(const std::filesystem::path& path, con
   if (o.method == BackgroundMethod::Given || o.method == BackgroundMethod::Median) {
     cv::Mat background;
     if (o.method == BackgroundMethod::Given) {
-      background = cv::imread(o.background.string(), cv::IMREAD_COLOR);
-      if (background.empty()) throw IoError("background subtraction: cannot read the background image '" + o.background.string() + "'");
+      background = given;
       if (background.cols != frames[0].cols || background.rows != frames[0].rows)
         throw InvalidArgument("background subtraction: the background '" + o.background.string() + "' is " +
                               std::to_string(background.cols) + "x" + std::to_string(background.rows) + ", the video '" +
@@ -129,6 +125,49 @@ SilhouetteSequence silhouettes_from_video(const std::filesystem::path& path, con
     add(m.clone(), f);
   }
   return seq;
+}
+
+cv::Mat read_given_background(const BackgroundSubtractionOptions& o) {
+  if (o.method != BackgroundMethod::Given) return {};
+  cv::Mat background = cv::imread(o.background.string(), cv::IMREAD_COLOR);
+  if (background.empty()) throw IoError("background subtraction: cannot read the background image '" + o.background.string() + "'");
+  return background;
+}
+
+void check_options(const BackgroundSubtractionOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw InvalidArgument("background subtraction: " + why);
+}
+
+}  // namespace
+
+SilhouetteSequence silhouettes_from_video(const std::filesystem::path& path, const BackgroundSubtractionOptions& o) {
+  check_options(o);
+  VideoSource src(path, o.folder_fps);
+  std::vector<cv::Mat> frames;
+  Image im;
+  while (src.read(&im)) frames.push_back(as_mat(im));
+  if (frames.empty()) throw IoError("background subtraction: '" + path.string() + "' has no frame");
+  return subtract(frames, path.string(), o, read_given_background(o));
+}
+
+SilhouetteSequence silhouettes_from_frames(std::span<const Image> images, const std::string& name,
+                                           const BackgroundSubtractionOptions& o, const Image* background) {
+  check_options(o);
+  if (images.empty()) throw InvalidArgument("background subtraction: '" + name + "': no frame given");
+  std::vector<cv::Mat> frames;
+  for (const Image& im : images) {
+    if (im.width != images[0].width || im.height != images[0].height)
+      throw InvalidArgument("background subtraction: '" + name + "': frames of different sizes (" + std::to_string(images[0].width) +
+                            "x" + std::to_string(images[0].height) + " and " + std::to_string(im.width) + "x" +
+                            std::to_string(im.height) + ")");
+    frames.emplace_back(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.bgr.data()));  // read only
+  }
+  cv::Mat given;
+  if (o.method == BackgroundMethod::Given)
+    given = background ? cv::Mat(background->height, background->width, CV_8UC3, const_cast<std::uint8_t*>(background->bgr.data()))
+                       : read_given_background(o);
+  return subtract(frames, name, o, given);
 }
 
 }  // namespace priortrack::video

@@ -181,16 +181,16 @@ StereoSequence stereo_clouds_from_videos(const std::filesystem::path& left_video
                                          const std::filesystem::path& right_video, const PinholeCamera& left,
                                          const PinholeCamera& right, const StereoOptions& options,
                                          const ObservationSequence* region_view, int frames,
-                                         const std::function<void(int, int)>& progress) {
+                                         const std::function<void(int, int)>& progress, int first_frame) {
   return stereo_clouds_from_videos(left_video, right_video, CalibratedCamera{"left", left, {}},
-                                   CalibratedCamera{"right", right, {}}, options, region_view, frames, progress);
+                                   CalibratedCamera{"right", right, {}}, options, region_view, frames, progress, first_frame);
 }
 
 StereoSequence stereo_clouds_from_videos(const std::filesystem::path& left_video,
                                          const std::filesystem::path& right_video, const CalibratedCamera& left_calibrated,
                                          const CalibratedCamera& right_calibrated, const StereoOptions& options,
                                          const ObservationSequence* region_view, int frames,
-                                         const std::function<void(int, int)>& progress) {
+                                         const std::function<void(int, int)>& progress, int first_frame) {
   const PinholeCamera& left = left_calibrated.camera;
   const PinholeCamera& right = right_calibrated.camera;
   StereoMatcher matcher(left_calibrated, right_calibrated, options);
@@ -203,8 +203,14 @@ StereoSequence stereo_clouds_from_videos(const std::filesystem::path& left_video
   };
   check(a, left);
   check(b, right);
+  if (first_frame < 0) throw InvalidArgument("stereo: the first frame must be >= 0, found " + std::to_string(first_frame));
+  if (first_frame > 0) {
+    a.seek(first_frame);
+    b.seek(first_frame);
+  }
   int total = frames;
-  if (total <= 0 && a.frame_count() > 0 && b.frame_count() > 0) total = std::min(a.frame_count(), b.frame_count());
+  if (total <= 0 && a.frame_count() > 0 && b.frame_count() > 0)
+    total = std::min(a.frame_count(), b.frame_count()) - first_frame;
   if (region_view && total > 0) total = std::min(total, region_view->num_frames());
   StereoSequence seq;
   seq.source = left_video.string() + " + " + right_video.string();

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -48,6 +49,40 @@ void apply_resize(const Resize& z, Image* image) {
   image->bgr.assign(out.data, out.data + static_cast<size_t>(z.width) * z.height * 3);
 }
 
+/// Remaps images of the distorted lens onto the ideal pinhole camera (the tracker's model, as
+/// the keypoints are undistorted): identity when the camera has no distortion.
+class Undistorter {
+ public:
+  explicit Undistorter(const CalibratedCamera& c) {
+    if (c.distortion.is_zero()) return;
+    const PinholeCamera& k = c.camera;
+    const cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+    const cv::Matx<double, 1, 5> d(c.distortion.k1, c.distortion.k2, c.distortion.p1, c.distortion.p2, c.distortion.k3);
+    cv::initUndistortRectifyMap(K, d, cv::Matx33d::eye(), K, cv::Size(k.width, k.height), CV_32FC1, map_x_, map_y_);
+  }
+  void apply(Image* image) const {
+    if (map_x_.empty()) return;
+    const cv::Mat src(image->height, image->width, CV_8UC3, image->bgr.data());
+    cv::Mat out;
+    cv::remap(src, out, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    image->bgr.assign(out.data, out.data + static_cast<size_t>(image->width) * image->height * 3);
+  }
+
+ private:
+  cv::Mat map_x_, map_y_;
+};
+
+GreyImage to_grey(const Image& image) {
+  const cv::Mat bgr(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.bgr.data()));
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  GreyImage g;
+  g.width = image.width;
+  g.height = image.height;
+  g.pixels.assign(grey.data, grey.data + static_cast<size_t>(image.width) * image.height);
+  return g;
+}
+
 void apply_resize(const Resize& z, PinholeCamera* k) {
   if (!z.active) return;
   k->fx /= z.scale;
@@ -72,6 +107,7 @@ bool VideoTrackOptions::IsValid(std::string* error) const {
   if (detector == "points" && points.empty()) return fail("--detector points needs --points CLICKS.json");
   if (!(min_confidence >= 0 && min_confidence <= 1)) return fail("min_confidence must lie in [0, 1]");
   if (!(folder_fps > 0)) return fail("folder frame rate must be positive");
+  if (silhouette_cue && !background.IsValid(error)) return false;
   return person.IsValid(error);
 }
 
@@ -123,11 +159,22 @@ VideoTrackResult detect_video(const VideoTrackOptions& o, const VideoProgress& p
   PersonFollower follower(selection, name);
   ObservationSequence point_obs;
   Image image;
+  std::vector<Image> kept;  // silhouette_cue: the processed frames, for background subtraction
+  r.grey.source = name;
+  const bool image_cues = o.silhouette_cue || o.flow_cue;
+  const std::optional<Undistorter> undistorter = image_cues ? std::optional<Undistorter>(std::in_place, r.camera) : std::nullopt;
+  Image ideal;
   while (o.end_frame < 0 || source.position() < o.end_frame) {
     const auto t0 = Clock::now();
     if (!source.read(&image)) break;
     apply_resize(resize, &image);
     r.decode_seconds += seconds_since(t0);
+    if (image_cues) {
+      ideal = image;
+      undistorter->apply(&ideal);
+      if (o.silhouette_cue) kept.push_back(ideal);
+      if (o.flow_cue) r.grey.frames.push_back(to_grey(ideal));
+    }
     const int f = source.position() - 1;
     const auto t1 = Clock::now();
     if (detector) {
@@ -181,6 +228,27 @@ VideoTrackResult detect_video(const VideoTrackOptions& o, const VideoProgress& p
                               .dump();
   const double detect_total = r.decode_seconds + r.detect_seconds;
   r.detector_fps = detect_total > 0 ? r.frames / detect_total : 0.0;
+  if (o.silhouette_cue) {
+    // The Given background is an image of the source's size and lens: it is cut, scaled and
+    // undistorted as the frames were.
+    Image given;
+    const bool own_background = o.background.method == BackgroundMethod::Given && (resize.active || !r.camera.distortion.is_zero());
+    if (own_background) {
+      const std::string file = o.background.background.string();
+      const cv::Mat b = cv::imread(file, cv::IMREAD_COLOR);
+      if (b.empty()) throw IoError("background subtraction: cannot read the background image '" + file + "'");
+      if (b.cols != source.width() || b.rows != source.height())
+        throw InvalidArgument("background subtraction: the background '" + file + "' is " + std::to_string(b.cols) + "x" +
+                              std::to_string(b.rows) + ", the video '" + name + "' " + std::to_string(source.width()) + "x" +
+                              std::to_string(source.height()));
+      given.width = b.cols;
+      given.height = b.rows;
+      given.bgr.assign(b.data, b.data + static_cast<size_t>(b.cols) * b.rows * 3);
+      apply_resize(resize, &given);
+      undistorter->apply(&given);
+    }
+    r.silhouettes = silhouettes_from_frames(kept, name, o.background, own_background ? &given : nullptr);
+  }
   r.total_seconds = seconds_since(t_start);
   return r;
 }
@@ -236,9 +304,13 @@ VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions
                              const VideoProgress& progress) {
   VideoTrackResult r = detect_video(o, progress);
   const auto t2 = Clock::now();
-  r.track = track(prior, r.keypoints, tracker_options, [&](int f, int n, const FrameReport&) {
-    if (progress) progress("track", f + 1, n);
-  });
+  ImageCues cues;
+  if (o.silhouette_cue) cues.silhouettes = std::span<const SilhouetteSequence>(&r.silhouettes, 1);
+  if (o.flow_cue) cues.frames = std::span<const GreyFrames>(&r.grey, 1);
+  r.track = track(prior, std::span<const ObservationSequence>(&r.keypoints, 1), cues, tracker_options,
+                  [&](int f, int n, const FrameReport&) {
+                    if (progress) progress("track", f + 1, n);
+                  });
   r.track_seconds = seconds_since(t2);
   r.total_seconds += r.track_seconds;
   finish_view(r, o);
@@ -246,8 +318,19 @@ VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions
 }
 
 std::vector<VideoTrackResult> track_videos(const TrackingPrior& prior, const std::vector<VideoTrackOptions>& views,
-                                           const TrackerOptions& tracker_options, const VideoProgress& progress) {
+                                           const TrackerOptions& tracker_options, const VideoProgress& progress,
+                                           const StereoOptions* stereo) {
   if (views.empty()) throw InvalidArgument("track-video: expected at least one video, found none");
+  if (stereo) {
+    if (views.size() < 2)
+      throw InvalidArgument("track-video: the stereo cue needs two or more videos (camera pairs), found " + std::to_string(views.size()));
+    for (const VideoTrackOptions& o : views)
+      if (o.resize_width > 0 || o.resize_height > 0)
+        throw InvalidArgument("track-video: the stereo cue rectifies the videos at their calibrated size; '" + o.video.string() +
+                              "' is resized (drop --resize)");
+    std::string why;
+    if (!stereo->IsValid(&why)) throw InvalidArgument("track-video: stereo options: " + why);
+  }
   for (const VideoTrackOptions& o : views)
     if (!o.camera && views.size() > 1)
       throw InvalidArgument("track-video: '" + o.video.string() + "' has no camera; several videos need their calibration (--camera CALIB)");
@@ -259,9 +342,37 @@ std::vector<VideoTrackResult> track_videos(const TrackingPrior& prior, const std
     }));
   }
   std::vector<ObservationSequence> keypoints;
-  for (const VideoTrackResult& r : out) keypoints.push_back(r.keypoints);
+  std::vector<SilhouetteSequence> silhouettes;
+  std::vector<GreyFrames> grey;
+  for (size_t i = 0; i < out.size(); ++i) {
+    keypoints.push_back(out[i].keypoints);
+    if (views[i].silhouette_cue != views.front().silhouette_cue || views[i].flow_cue != views.front().flow_cue)
+      throw InvalidArgument("track-video: '" + views[i].video.string() + "' asks for other image cues than '" +
+                            views.front().video.string() + "' (every view takes the same cues)");
+    if (views[i].silhouette_cue) silhouettes.push_back(out[i].silhouettes);
+    if (views[i].flow_cue) grey.push_back(out[i].grey);
+  }
+  std::vector<StereoSequence> clouds;
+  if (stereo) {
+    const size_t pairs = out.size() / 2;
+    for (size_t p = 0; p < pairs; ++p) {
+      const size_t l = 2 * p, rgt = 2 * p + 1;
+      const std::string tag = "stereo " + std::to_string(p + 1) + "/" + std::to_string(pairs);
+      clouds.push_back(stereo_clouds_from_videos(
+          views[l].video, views[rgt].video, out[l].camera, out[rgt].camera, *stereo, &out[l].keypoints, out[l].frames,
+          [&](int done, int total) {
+            if (progress) progress(tag, done, total);
+          },
+          views[l].first_frame));
+      out[l].stereo = clouds.back();
+    }
+  }
+  ImageCues cues;
+  cues.silhouettes = silhouettes;
+  cues.frames = grey;
+  cues.stereo = clouds;
   const auto t2 = Clock::now();
-  TrackResult track_result = track(prior, keypoints, tracker_options, [&](int f, int n, const FrameReport&) {
+  TrackResult track_result = track(prior, keypoints, cues, tracker_options, [&](int f, int n, const FrameReport&) {
     if (progress) progress("track", f + 1, n);
   });
   const double track_seconds = seconds_since(t2);

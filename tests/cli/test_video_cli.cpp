@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <Eigen/Geometry>
 #include <fstream>
 #include <sstream>
 
@@ -140,6 +141,91 @@ TEST(VideoCli, SeveralCalibratedVideosAreTrackedTogether) {
                "cam_01", "--camera-name", "cam_01", "--prior", "none", "--skeleton", skeleton.string(), "--out", bad});
   EXPECT_NE(e.exit_code, 0);
   EXPECT_NE(e.err.find("both map to camera 'cam_01'"), std::string::npos) << e.err;
+  EXPECT_FALSE(fs::exists(bad));
+}
+
+TEST(VideoCli, TrackVideoWithSilhouetteAndFlowCues) {
+  PRIORTRACK_DATA_OR_SKIP(clip, "real/pose2sim-balance/videos/cam01.mp4");
+  PRIORTRACK_DATA_OR_SKIP(calib, "real/pose2sim-balance/calibration/Calib_qualisys.toml");
+  PRIORTRACK_DATA_OR_SKIP(skeleton, "cmu/49/49_18.amc");
+  PRIORTRACK_SKIP_UNLESS(detector_installed()) << "MoveNet packages not installed: bash scripts/setup.sh";
+  const fs::path dir = testing::temp_dir("video_cli_cues");
+  const std::vector<std::string> base{"track-video", "--video", clip.string(), "--frames", "10:16", "--camera", calib.string(),
+                                      "--camera-name", "cam_01", "--prior", "none", "--skeleton", skeleton.string(), "--no-view"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_cli(args);
+  };
+  const auto r = with({"--cues", "joints,silhouette,flow", "--out", (dir / "cues.bvh").string(), "--report", (dir / "cues.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto terms = read_json(dir / "cues.json").at("tracker").at("cost_terms_per_frame");
+  EXPECT_GT(terms.at("silhouette").get<double>(), 0.0) << "the silhouette term from background subtraction of the video: " << terms;
+  EXPECT_GT(terms.at("flow").get<double>(), 0.0) << "the flow term from the video's frames: " << terms;
+  EXPECT_GT(terms.at("joints").get<double>(), 0.0) << terms;
+  // Bad cue lists: an unknown cue, stereo with one video. Nothing is written.
+  const std::string bad = (dir / "bad.bvh").string();
+  auto e = with({"--cues", "joints,shading", "--out", bad});
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.err.find("unknown cue 'shading'"), std::string::npos) << e.err;
+  e = with({"--cues", "joints,stereo", "--out", bad});
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.err.find("two or more --video"), std::string::npos) << e.err;
+  EXPECT_FALSE(fs::exists(bad));
+}
+
+// A Pose2Sim TOML calibration (Rodrigues rotation, translation in m) of the cameras of
+// observation files, each named after its file's first dotted part (left.obs.json -> left).
+std::string pose2sim_toml(const std::vector<fs::path>& obs_files) {
+  std::ostringstream t;
+  t.precision(17);
+  for (const fs::path& f : obs_files) {
+    const auto cam = read_json(f).at("camera");
+    Eigen::Matrix3d R;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) R(i, j) = cam.at("camera_R_world")[i][j].get<double>();
+    const Eigen::AngleAxisd aa(R);
+    const Eigen::Vector3d r = aa.angle() * aa.axis();
+    const std::string name = f.filename().string().substr(0, f.filename().string().find('.'));
+    t << "[" << name << "]\nname = \"" << name << "\"\nsize = [ " << cam.at("width").get<int>() << ".0, " << cam.at("height").get<int>()
+      << ".0]\nmatrix = [ [ " << cam.at("fx").get<double>() << ", 0.0, " << cam.at("cx").get<double>() << "], [ 0.0, "
+      << cam.at("fy").get<double>() << ", " << cam.at("cy").get<double>() << "], [ 0.0, 0.0, 1.0]]\n"
+      << "distortions = [ 0.0, 0.0, 0.0, 0.0]\nrotation = [ " << r.x() << ", " << r.y() << ", " << r.z() << "]\n"
+      << "translation = [ " << cam.at("camera_t_world")[0].get<double>() / 1000 << ", " << cam.at("camera_t_world")[1].get<double>() / 1000
+      << ", " << cam.at("camera_t_world")[2].get<double>() / 1000 << "]\nfisheye = false\n\n";
+  }
+  return t.str();
+}
+
+TEST(VideoCli, TrackVideoWithStereoCueOnARenderedPair) {
+  PRIORTRACK_DATA_OR_SKIP(walk, "cmu/07/07_11.amc");
+  PRIORTRACK_SKIP_UNLESS(detector_installed()) << "MoveNet packages not installed: bash scripts/setup.sh";
+  const fs::path dir = testing::temp_dir("video_cli_stereo");
+  const auto rendered = run_cli({"render", "--mocap", walk.string() + ":0:32", "--subsample", "4", "--auto-camera", "--stereo-baseline",
+                                 "500", "--no-global-motion", "--seed", "1", "--out", (dir / "pair").string()});
+  ASSERT_EQ(rendered.exit_code, 0) << rendered.err;
+  std::ofstream(dir / "pair.toml") << pose2sim_toml({dir / "pair" / "left.obs.json", dir / "pair" / "right.obs.json"});
+  const std::vector<std::string> base{"track-video", "--video", (dir / "pair" / "left.mp4").string(), "--video",
+                                      (dir / "pair" / "right.mp4").string(), "--camera", (dir / "pair.toml").string(),
+                                      "--prior", "none", "--skeleton", walk.string(), "--no-view"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_cli(args);
+  };
+  const auto r = with({"--frames", "2:8", "--cues", "joints,stereo", "--out", (dir / "s.bvh").string(), "--report", (dir / "s.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("stereo 1/1: frame"), std::string::npos) << "progress of the clouds:\n" << r.err;
+  const auto tracker = read_json(dir / "s.json").at("tracker");
+  EXPECT_GT(tracker.at("cost_terms_per_frame").at("stereo").get<double>(), 0.0) << tracker.at("cost_terms_per_frame");
+  const auto points = tracker.at("per_frame").at("stereo_points");
+  ASSERT_EQ(points.size(), 6u);
+  for (size_t f = 0; f < points.size(); ++f) EXPECT_GT(points[f].get<int>(), 50) << "cloud points used in frame " << f;
+  // The clouds are matched at the calibrated size only.
+  const std::string bad = (dir / "bad.bvh").string();
+  const auto e = with({"--cues", "joints,stereo", "--resize", "320x240", "--out", bad});
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.err.find("drop --resize"), std::string::npos) << e.err;
   EXPECT_FALSE(fs::exists(bad));
 }
 

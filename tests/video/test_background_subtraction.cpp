@@ -66,5 +66,54 @@ TEST(BackgroundSubtraction, MovingSquareEveryMethod) {
   EXPECT_THROW(video::silhouettes_from_video(dir / "frames", bad), InvalidArgument);
 }
 
+TEST(BackgroundSubtraction, DecodedFramesGiveTheVideosMasks) {
+  // silhouettes_from_frames (track-video's frames, already decoded) is silhouettes_from_video
+  // on the same pixels, for every method; a Given background may be passed as an image.
+  const auto dir = testing::temp_dir("bgsub_frames");
+  fs::create_directories(dir / "frames");
+  const int W = 64, H = 48, N = 10;
+  std::vector<video::Image> images;
+  for (int f = 0; f < N; ++f) {
+    const SilhouetteMask m = square(W, H, 3 + 5 * f, 16, 10);
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.png", f);
+    write_silhouette_mask(dir / "frames" / name, m);
+    video::Image im;
+    im.width = W;
+    im.height = H;
+    for (std::uint8_t p : m.pixels) im.bgr.insert(im.bgr.end(), 3, p ? 255 : 0);
+    images.push_back(std::move(im));
+  }
+  write_silhouette_mask(dir / "background.png", square(W, H, 0, 0, 0));
+  video::Image black;
+  black.width = W;
+  black.height = H;
+  black.bgr.assign(static_cast<size_t>(W * H * 3), 0);
+  for (const char* method : {"given", "median", "mog2", "knn"}) {
+    video::BackgroundSubtractionOptions o;
+    o.method = *video::parse_background_method(method);
+    o.background = dir / "background.png";
+    const SilhouetteSequence a = video::silhouettes_from_video(dir / "frames", o);
+    const SilhouetteSequence b = video::silhouettes_from_frames(images, "frames in memory", o);
+    ASSERT_EQ(a.num_frames(), b.num_frames()) << method;
+    for (int f = 0; f < N; ++f)
+      EXPECT_EQ(a.frames[static_cast<size_t>(f)].pixels, b.frames[static_cast<size_t>(f)].pixels) << method << ", frame " << f;
+    if (o.method == video::BackgroundMethod::Given) {
+      o.background = dir / "not_read.png";  // the image given in memory is used instead
+      const SilhouetteSequence c = video::silhouettes_from_frames(images, "frames in memory", o, &black);
+      for (int f = 0; f < N; ++f) EXPECT_EQ(a.frames[static_cast<size_t>(f)].pixels, c.frames[static_cast<size_t>(f)].pixels) << f;
+    }
+  }
+  EXPECT_THROW(video::silhouettes_from_frames({}, "none", {}), InvalidArgument);
+  images[3].width = W / 2;
+  images[3].bgr.resize(static_cast<size_t>(W / 2 * H * 3));
+  try {
+    video::silhouettes_from_frames(images, "odd frames", {});
+    ADD_FAILURE() << "frames of different sizes accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("odd frames"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace priortrack

@@ -16,9 +16,12 @@
 
 #include <filesystem>
 #include <optional>
+#include <span>
+#include <string>
 #include <string_view>
 
 #include "priortrack/track/silhouettes.h"
+#include "priortrack/video/video_source.h"
 
 namespace priortrack::video {
 
@@ -43,5 +46,11 @@ struct BackgroundSubtractionOptions {
 /// naming the file when the video or the background cannot be read, InvalidArgument when the
 /// background's size is not the video's or the options are invalid.
 SilhouetteSequence silhouettes_from_video(const std::filesystem::path& video, const BackgroundSubtractionOptions& options);
+
+/// The same for frames already decoded (BGR, one size; track-video's frame range after its
+/// resize), `name` naming them in messages. The Given method's background is `background` when
+/// not null (the frames' size), else options.background read from disk.
+SilhouetteSequence silhouettes_from_frames(std::span<const Image> frames, const std::string& name,
+                                           const BackgroundSubtractionOptions& options, const Image* background = nullptr);
 
 }  // namespace priortrack::video

@@ -73,20 +73,21 @@ class StereoMatcher {
 /// every side, as a mask of the view's camera size; empty (no foreground) when no joint is seen.
 SilhouetteMask joint_box_region(const ObservationSequence& view, int frame, double margin);
 
-/// Clouds of two synchronised videos of the cameras (the first frames in common; the result has
-/// min(frames) clouds, or `frames` when > 0). `region_view` (optional): the left camera's 2D
-/// joints, whose box per frame bounds the cloud. Errors name the file: an unreadable video, a
+/// Clouds of two synchronised videos of the cameras, from frame `first_frame` of both (the
+/// frames in common; the result has min(frames) clouds, or `frames` when > 0). `region_view`
+/// (optional): the left camera's 2D joints, its frame f = video frame first_frame + f, whose
+/// box per frame bounds the cloud. Errors name the file: an unreadable video, a
 /// frame size that differs from its camera's. `progress(frame, frames)` after each frame.
 StereoSequence stereo_clouds_from_videos(const std::filesystem::path& left_video,
                                          const std::filesystem::path& right_video, const PinholeCamera& left,
                                          const PinholeCamera& right, const StereoOptions& options,
                                          const ObservationSequence* region_view = nullptr, int frames = 0,
-                                         const std::function<void(int, int)>& progress = {});
+                                         const std::function<void(int, int)>& progress = {}, int first_frame = 0);
 /// The same with calibrated cameras (lens distortion removed in the rectification).
 StereoSequence stereo_clouds_from_videos(const std::filesystem::path& left_video,
                                          const std::filesystem::path& right_video, const CalibratedCamera& left,
                                          const CalibratedCamera& right, const StereoOptions& options,
                                          const ObservationSequence* region_view = nullptr, int frames = 0,
-                                         const std::function<void(int, int)>& progress = {});
+                                         const std::function<void(int, int)>& progress = {}, int first_frame = 0);
 
 }  // namespace priortrack::video

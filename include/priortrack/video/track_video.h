@@ -4,7 +4,8 @@
 //
 //   frames S..E-1 of the video ──► 2D keypoints (MoveNet + person follower, or clicked points
 //   followed by Lucas-Kanade) ──► undistorted into the pinhole camera ──► observations
-//   ──► track() (track/tracker.h, the prior resampled to the video's rate by the tracker)
+//   ──► track() (track/tracker.h, the prior resampled to the video's rate by the tracker;
+//       optionally with silhouettes, optical flow and, for several videos, stereo clouds)
 //   ──► motion (BVH at the video's rate), projections of the tracked joints, overlay video.
 //
 // Everything is computed before anything is written, and every output goes through a
@@ -21,8 +22,13 @@
 #include "priortrack/motion/motion.h"
 #include "priortrack/track/observations.h"
 #include "priortrack/track/person_selection.h"
+#include "priortrack/track/frames.h"
+#include "priortrack/track/silhouettes.h"
+#include "priortrack/track/stereo_clouds.h"
 #include "priortrack/track/tracker.h"
+#include "priortrack/video/background_subtraction.h"
 #include "priortrack/video/pose_detector.h"
+#include "priortrack/video/stereo.h"
 #include "priortrack/video/point_tracker.h"
 
 namespace priortrack::video {
@@ -45,6 +51,13 @@ struct VideoTrackOptions {
   /// Process the frames at this size (0: as decoded): the largest centred region of the
   /// target aspect ratio is cut out and scaled, and the camera's intrinsics follow.
   int resize_width = 0, resize_height = 0;
+  /// Image cues besides the 2D keypoints (thesis ch. 4.3.2-4.3.3), from the same decoded frames
+  /// (the frame range, after the resize): silhouettes by background subtraction (`background`;
+  /// the range's BGR frames are held in memory for it), and grey frames for the optical-flow
+  /// (correspondence) term. The tracker's weights are TrackerOptions::silhouette_* / flow_*.
+  bool silhouette_cue = false;
+  BackgroundSubtractionOptions background;
+  bool flow_cue = false;
 
   bool IsValid(std::string* error) const;
 };
@@ -63,6 +76,9 @@ struct VideoTrackResult {
   double detect_seconds = 0.0, decode_seconds = 0.0, track_seconds = 0.0, total_seconds = 0.0;
   int person_missing_frames = 0;      ///< frames where the followed person was not found
   double mean_reprojection_px = 0.0;  ///< projections vs detections, observed points
+  SilhouetteSequence silhouettes;     ///< silhouette_cue: one mask per processed frame
+  GreyFrames grey;                    ///< flow_cue: one grey image per processed frame
+  StereoSequence stereo;              ///< track_videos with stereo: the clouds of this view's pair (left view only)
 };
 
 /// Runs the pipeline (no output written). Throws with the file named on bad input.
@@ -77,9 +93,13 @@ VideoTrackResult detect_video(const VideoTrackOptions& options, const VideoProgr
 /// stage "detect i/n"), then all are tracked together by the multi-view tracker (track/tracker.h);
 /// every view's result holds the same `track` and its own projections and reprojection error.
 /// Videos with different frame counts or rates are refused (naming both), as are videos without
-/// a camera.
+/// a camera. `stereo` (optional; thesis ch. 4.4): the stereo term joins, with clouds of the view
+/// pairs (1, 2), (3, 4), ... in the given order (StereoSGBM over the frame range, each pair's box
+/// of the left view's detections bounding its cloud; progress stage "stereo i/n"); it needs at
+/// least two videos, at their calibrated size (no resize).
 std::vector<VideoTrackResult> track_videos(const TrackingPrior& prior, const std::vector<VideoTrackOptions>& views,
-                                           const TrackerOptions& tracker_options, const VideoProgress& progress = {});
+                                           const TrackerOptions& tracker_options, const VideoProgress& progress = {},
+                                           const StereoOptions* stereo = nullptr);
 
 /// `camera` for frames of width x height: kept when the sizes differ by codec padding only
 /// (<= 16 px: 1088 coded, 1080 shown), intrinsics scaled for a uniform rescale; InvalidArgument

@@ -1,0 +1,97 @@
+// tools/cue_options.h — the image cues of `track` and `track-video` (thesis ch. 4.3.2-4.4):
+// the --cues list, the --background method of background subtraction, and the weights of the
+// silhouette, flow and stereo terms, declared once with the library's defaults (TrackerOptions).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <sstream>
+#include <string>
+
+#include "priortrack/core/error.h"
+#include "priortrack/track/tracker.h"
+#include "priortrack/video/background_subtraction.h"
+
+namespace priortrack::cli {
+
+struct CueSelection {
+  bool silhouette = false, stereo = false, flow = false;
+};
+
+/// "joints[,silhouette][,stereo][,flow]" (joints always; "silhouettes" is accepted too).
+/// InvalidArgument naming `command` for an unknown cue.
+inline CueSelection parse_cues(const std::string& list, const std::string& command) {
+  CueSelection c;
+  std::stringstream ss(list);
+  std::string cue;
+  while (std::getline(ss, cue, ',')) {
+    if (cue == "silhouette" || cue == "silhouettes") c.silhouette = true;
+    else if (cue == "stereo") c.stereo = true;
+    else if (cue == "flow") c.flow = true;
+    else if (cue != "joints")
+      throw InvalidArgument(command + ": unknown cue '" + cue + "' in --cues (known: joints, silhouette, stereo, flow)");
+  }
+  return c;
+}
+
+/// --background: median, mog2, knn (video/background_subtraction.h) or the path of an image of
+/// the empty scene (the Given method).
+inline video::BackgroundSubtractionOptions background_options(const std::string& spec) {
+  video::BackgroundSubtractionOptions bo;
+  if (const auto m = video::parse_background_method(spec)) {
+    bo.method = *m;
+  } else {
+    bo.method = video::BackgroundMethod::Given;
+    bo.background = spec;
+  }
+  return bo;
+}
+
+/// The weights of the image terms, TrackerOptions' fields and defaults.
+struct CueWeightOptions {
+  double silhouette_weight = TrackerOptions{}.silhouette_weight;
+  int silhouette_samples = TrackerOptions{}.silhouette_samples;
+  double flow_weight = TrackerOptions{}.flow_weight;
+  int flow_points = TrackerOptions{}.flow_points;
+  double stereo_weight = TrackerOptions{}.stereo_weight;
+  int stereo_points = TrackerOptions{}.stereo_points;
+  double stereo_sharpness = TrackerOptions{}.stereo_sharpness;
+
+  void add_to(CLI::App* sub) {
+    auto num = [](double v) {
+      std::ostringstream s;
+      s << v;
+      return s.str();
+    };
+    sub->add_option("--silhouette-weight", silhouette_weight,
+                    "weight of the silhouette term per frame and view (default " + num(silhouette_weight) + ")")
+        ->check(CLI::NonNegativeNumber);
+    sub->add_option("--silhouette-samples", silhouette_samples,
+                    "foreground pixels sampled per frame and view (default " + std::to_string(silhouette_samples) + ")")
+        ->check(CLI::Range(1, 100000));
+    sub->add_option("--flow-weight", flow_weight,
+                    "weight of the flow (correspondence) term per frame and view (default " + num(flow_weight) + ")")
+        ->check(CLI::NonNegativeNumber);
+    sub->add_option("--flow-points", flow_points,
+                    "points followed by Lucas-Kanade per frame and view (default " + std::to_string(flow_points) + ")")
+        ->check(CLI::Range(1, 100000));
+    sub->add_option("--stereo-weight", stereo_weight, "weight of the stereo term per frame (default " + num(stereo_weight) + ")")
+        ->check(CLI::NonNegativeNumber);
+    sub->add_option("--stereo-sharpness", stereo_sharpness,
+                    "the body field's sharpness a for the stereo term (default " + num(stereo_sharpness) + "; 0: the volume's own, 4)")
+        ->check(CLI::NonNegativeNumber);
+    sub->add_option("--stereo-points", stereo_points, "cloud points used per frame (default " + std::to_string(stereo_points) + ")")
+        ->check(CLI::Range(1, 100000));
+  }
+
+  void apply(TrackerOptions* t) const {
+    t->silhouette_weight = silhouette_weight;
+    t->silhouette_samples = silhouette_samples;
+    t->flow_weight = flow_weight;
+    t->flow_points = flow_points;
+    t->stereo_weight = stereo_weight;
+    t->stereo_points = stereo_points;
+    t->stereo_sharpness = stereo_sharpness;
+  }
+};
+
+}  // namespace priortrack::cli
