@@ -8,6 +8,7 @@
 #   docs/results/multiview.md   (issue 11: several calibrated cameras, triangulation, on the real 4-view capture)
 #   docs/results/cues.md        (issue 11: image cues, Fig. 4.19 as a measurement: joints vs joints + silhouette)
 #   docs/results/stereo.md      (issue 11: the stereo term on a rendered camera pair, GP and PCA priors)
+#   docs/results/video_cues.md  (issue 11: track-video --cues silhouette, flow, stereo on the real capture)
 # Usage: bash scripts/results.sh [--quick]   (--quick: tracking headline figures only)
 # Takes roughly half an hour on a 2-core machine; needs the bundled data (PRIORTRACK_DATA).
 # The experiments' shared settings (training sets, subsampling, iterations) are scripts/experiments.json.
@@ -34,4 +35,5 @@ bash scripts/fuzz.sh || echo "results: fuzz.sh reports crashes: see docs/results
 /usr/bin/python3 scripts/track/results_multiview.py --build build  # issue 11
 python3 scripts/track/results_cues.py --build build  # issue 11: image cues (Fig. 4.19)
 python3 scripts/track/results_stereo.py --build build  # issue 11: stereo clouds (ch. 4.4)
+/usr/bin/python3 scripts/video/results_video_cues.py --build build  # issue 11: track-video --cues on the real capture
 python3 scripts/assemble_results.py
