@@ -32,9 +32,9 @@ void track_pca_motion(const TrackArgs& a, const ImageCues& cues) {
   o.window = a.window;
   o.fix_coefficients = a.mode == "mean-pose";
   o.robust = a.robust == "huber" ? RobustLoss::Huber : a.robust == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
-  o.stereo_weight = a.stereo_weight;
-  o.stereo_points = a.stereo_points;
-  o.stereo_sharpness = a.stereo_sharpness;
+  o.stereo_weight = a.weights.stereo_weight;
+  o.stereo_points = a.weights.stereo_points;
+  o.stereo_sharpness = a.weights.stereo_sharpness;
   if (a.phase_init != "linear") o.phase.method = pca::PhaseInitMethod::KeyPostures;
   if (a.phase_init == "silhouettes") o.phase.leg_spread = silhouette_leg_widths(cues.silhouettes.front());
   const pca::PcaTrackResult r = pca::track_pca(model, obs, cues.stereo, o, [](int t, int n, const pca::PcaFrameReport& f) {

@@ -35,7 +35,6 @@ struct TrackCliOptions {
   std::vector<std::string> videos;  ///< --video, one per --obs (the flow term)
   std::string cues = "joints";
   std::string background = "median";  ///< --background: for --silhouettes VIDEO
-  CueWeightOptions weights;  ///< --silhouette-weight ... --stereo-points (the stereo ones also feed pca-motion)
   int segment_frames = 30;
   double switch_margin = 0.1;
   bool fixed_style = false;
@@ -141,9 +140,6 @@ void run_track(TrackCliOptions& o) {
   cues.stereo = stereo;
   cues.frames = frames;
   if (pca_motion) {
-    a.stereo_weight = o.weights.stereo_weight;
-    a.stereo_points = o.weights.stereo_points;
-    a.stereo_sharpness = o.weights.stereo_sharpness;
     track_pca_motion(a, cues);
     return;
   }
@@ -166,7 +162,7 @@ void run_track(TrackCliOptions& o) {
   t.sigma_z = o.sigma_z;
   t.sigma_o = o.sigma_o;
   t.sigma_y = o.sigma_y;
-  o.weights.apply(&t);
+  a.weights.apply(&t);
   if (!o.init_motion.empty()) {
     t.initial_motion = a.input.load(o.init_motion);
   }
@@ -272,7 +268,7 @@ void add_track(CLI::App& app) {
                   "pca-motion: initial phases linear (default), key-postures (legs-together frames from the ankles) or "
                   "silhouettes (from the masks' leg width, thesis 4.3.4.1; needs --silhouettes)")
       ->check(CLI::IsMember({"linear", "key-postures", "silhouettes"}));
-  o->weights.add_to(sub);
+  a.weights.add_to(sub);
   sub->add_option("--out", a.out, "tracked motion (.bvh)")->required();
   sub->add_option_function<std::string>(
          "--sigma-e",

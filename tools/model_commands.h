@@ -7,6 +7,7 @@
 #pragma once
 
 #include "cli_common.h"
+#include "cue_options.h"
 #include "pca_options.h"
 #include "priortrack/track/viewer.h"
 #include "priortrack/track/tracker.h"
@@ -70,11 +71,9 @@ struct TrackArgs {
   /// pca-motion: initial phases (pca/phase_init.h) linear, key-postures (legs-together frames from
   /// the ankles' image distance) or silhouettes (from the masks' leg width, needs --silhouettes).
   std::string phase_init = "linear";
-  /// The stereo term (--cues joints,stereo): PcaTrackerOptions fields (set from the command's
-  /// CueWeightOptions, tools/cue_options.h).
-  double stereo_weight = TrackerOptions{}.stereo_weight;
-  int stereo_points = TrackerOptions{}.stereo_points;
-  double stereo_sharpness = TrackerOptions{}.stereo_sharpness;
+  /// The image terms' weights (--silhouette-weight ... --stereo-points); the PCA tracker uses the
+  /// stereo ones.
+  CueWeightOptions weights;
 };
 
 /// Writes the viewer page of a tracking run (track/viewer.h) where `args` says, unless
