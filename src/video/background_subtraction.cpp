@@ -127,12 +127,7 @@ SilhouetteSequence subtract(const std::vector<cv::Mat>& frames, const std::strin
   return seq;
 }
 
-cv::Mat read_given_background(const BackgroundSubtractionOptions& o) {
-  if (o.method != BackgroundMethod::Given) return {};
-  cv::Mat background = cv::imread(o.background.string(), cv::IMREAD_COLOR);
-  if (background.empty()) throw IoError("background subtraction: cannot read the background image '" + o.background.string() + "'");
-  return background;
-}
+cv::Mat view_of(const Image& im) { return cv::Mat(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.bgr.data())); }
 
 void check_options(const BackgroundSubtractionOptions& o) {
   std::string why;
@@ -148,7 +143,23 @@ SilhouetteSequence silhouettes_from_video(const std::filesystem::path& path, con
   Image im;
   while (src.read(&im)) frames.push_back(as_mat(im));
   if (frames.empty()) throw IoError("background subtraction: '" + path.string() + "' has no frame");
-  return subtract(frames, path.string(), o, read_given_background(o));
+  const Image given = o.method == BackgroundMethod::Given ? read_background_image(o, frames[0].cols, frames[0].rows, path.string()) : Image{};
+  return subtract(frames, path.string(), o, view_of(given));
+}
+
+Image read_background_image(const BackgroundSubtractionOptions& o, int width, int height, const std::string& video) {
+  const std::string file = o.background.string();
+  const cv::Mat b = cv::imread(file, cv::IMREAD_COLOR);
+  if (b.empty()) throw IoError("background subtraction: cannot read the background image '" + file + "'");
+  if (b.cols != width || b.rows != height)
+    throw InvalidArgument("background subtraction: the background '" + file + "' is " + std::to_string(b.cols) + "x" +
+                          std::to_string(b.rows) + ", the video '" + video + "' " + std::to_string(width) + "x" +
+                          std::to_string(height));
+  Image im;
+  im.width = b.cols;
+  im.height = b.rows;
+  im.bgr.assign(b.data, b.data + static_cast<size_t>(b.cols) * b.rows * 3);
+  return im;
 }
 
 SilhouetteSequence silhouettes_from_frames(std::span<const Image> images, const std::string& name,
@@ -161,13 +172,11 @@ SilhouetteSequence silhouettes_from_frames(std::span<const Image> images, const 
       throw InvalidArgument("background subtraction: '" + name + "': frames of different sizes (" + std::to_string(images[0].width) +
                             "x" + std::to_string(images[0].height) + " and " + std::to_string(im.width) + "x" +
                             std::to_string(im.height) + ")");
-    frames.emplace_back(im.height, im.width, CV_8UC3, const_cast<std::uint8_t*>(im.bgr.data()));  // read only
+    frames.push_back(view_of(im));  // read only
   }
-  cv::Mat given;
-  if (o.method == BackgroundMethod::Given)
-    given = background ? cv::Mat(background->height, background->width, CV_8UC3, const_cast<std::uint8_t*>(background->bgr.data()))
-                       : read_given_background(o);
-  return subtract(frames, name, o, given);
+  Image read;
+  if (o.method == BackgroundMethod::Given && !background) read = read_background_image(o, images[0].width, images[0].height, name);
+  return subtract(frames, name, o, background ? view_of(*background) : view_of(read));
 }
 
 }  // namespace priortrack::video

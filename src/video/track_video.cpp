@@ -60,6 +60,7 @@ class Undistorter {
     const cv::Matx<double, 1, 5> d(c.distortion.k1, c.distortion.k2, c.distortion.p1, c.distortion.p2, c.distortion.k3);
     cv::initUndistortRectifyMap(K, d, cv::Matx33d::eye(), K, cv::Size(k.width, k.height), CV_32FC1, map_x_, map_y_);
   }
+  bool identity() const noexcept { return map_x_.empty(); }
   void apply(Image* image) const {
     if (map_x_.empty()) return;
     const cv::Mat src(image->height, image->width, CV_8UC3, image->bgr.data());
@@ -170,10 +171,14 @@ VideoTrackResult detect_video(const VideoTrackOptions& o, const VideoProgress& p
     apply_resize(resize, &image);
     r.decode_seconds += seconds_since(t0);
     if (image_cues) {
-      ideal = image;
-      undistorter->apply(&ideal);
-      if (o.silhouette_cue) kept.push_back(ideal);
-      if (o.flow_cue) r.grey.frames.push_back(to_grey(ideal));
+      const Image* cue_frame = &image;  // copied only when the lens must be undistorted
+      if (!undistorter->identity()) {
+        ideal = image;
+        undistorter->apply(&ideal);
+        cue_frame = &ideal;
+      }
+      if (o.silhouette_cue) kept.push_back(*cue_frame);
+      if (o.flow_cue) r.grey.frames.push_back(to_grey(*cue_frame));
     }
     const int f = source.position() - 1;
     const auto t1 = Clock::now();
@@ -232,22 +237,12 @@ VideoTrackResult detect_video(const VideoTrackOptions& o, const VideoProgress& p
     // The Given background is an image of the source's size and lens: it is cut, scaled and
     // undistorted as the frames were.
     Image given;
-    const bool own_background = o.background.method == BackgroundMethod::Given && (resize.active || !r.camera.distortion.is_zero());
-    if (own_background) {
-      const std::string file = o.background.background.string();
-      const cv::Mat b = cv::imread(file, cv::IMREAD_COLOR);
-      if (b.empty()) throw IoError("background subtraction: cannot read the background image '" + file + "'");
-      if (b.cols != source.width() || b.rows != source.height())
-        throw InvalidArgument("background subtraction: the background '" + file + "' is " + std::to_string(b.cols) + "x" +
-                              std::to_string(b.rows) + ", the video '" + name + "' " + std::to_string(source.width()) + "x" +
-                              std::to_string(source.height()));
-      given.width = b.cols;
-      given.height = b.rows;
-      given.bgr.assign(b.data, b.data + static_cast<size_t>(b.cols) * b.rows * 3);
+    if (o.background.method == BackgroundMethod::Given) {
+      given = read_background_image(o.background, source.width(), source.height(), name);
       apply_resize(resize, &given);
       undistorter->apply(&given);
     }
-    r.silhouettes = silhouettes_from_frames(kept, name, o.background, own_background ? &given : nullptr);
+    r.silhouettes = silhouettes_from_frames(kept, name, o.background, o.background.method == BackgroundMethod::Given ? &given : nullptr);
   }
   r.total_seconds = seconds_since(t_start);
   return r;
@@ -364,7 +359,6 @@ std::vector<VideoTrackResult> track_videos(const TrackingPrior& prior, const std
             if (progress) progress(tag, done, total);
           },
           views[l].first_frame));
-      out[l].stereo = clouds.back();
     }
   }
   ImageCues cues;

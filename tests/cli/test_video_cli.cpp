@@ -144,6 +144,12 @@ TEST(VideoCli, SeveralCalibratedVideosAreTrackedTogether) {
   EXPECT_FALSE(fs::exists(bad));
 }
 
+// run_cli of `base` followed by `extra`.
+testing::CliResult run_cli_with(std::vector<std::string> base, const std::vector<std::string>& extra) {
+  base.insert(base.end(), extra.begin(), extra.end());
+  return run_cli(base);
+}
+
 TEST(VideoCli, TrackVideoWithSilhouetteAndFlowCues) {
   PRIORTRACK_DATA_OR_SKIP(clip, "real/pose2sim-balance/videos/cam01.mp4");
   PRIORTRACK_DATA_OR_SKIP(calib, "real/pose2sim-balance/calibration/Calib_qualisys.toml");
@@ -152,11 +158,7 @@ TEST(VideoCli, TrackVideoWithSilhouetteAndFlowCues) {
   const fs::path dir = testing::temp_dir("video_cli_cues");
   const std::vector<std::string> base{"track-video", "--video", clip.string(), "--frames", "10:16", "--camera", calib.string(),
                                       "--camera-name", "cam_01", "--prior", "none", "--skeleton", skeleton.string(), "--no-view"};
-  auto with = [&](std::vector<std::string> extra) {
-    std::vector<std::string> args = base;
-    args.insert(args.end(), extra.begin(), extra.end());
-    return run_cli(args);
-  };
+  auto with = [&](const std::vector<std::string>& extra) { return run_cli_with(base, extra); };
   const auto r = with({"--cues", "joints,silhouette,flow", "--out", (dir / "cues.bvh").string(), "--report", (dir / "cues.json").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto terms = read_json(dir / "cues.json").at("tracker").at("cost_terms_per_frame");
@@ -208,11 +210,7 @@ TEST(VideoCli, TrackVideoWithStereoCueOnARenderedPair) {
   const std::vector<std::string> base{"track-video", "--video", (dir / "pair" / "left.mp4").string(), "--video",
                                       (dir / "pair" / "right.mp4").string(), "--camera", (dir / "pair.toml").string(),
                                       "--prior", "none", "--skeleton", walk.string(), "--no-view"};
-  auto with = [&](std::vector<std::string> extra) {
-    std::vector<std::string> args = base;
-    args.insert(args.end(), extra.begin(), extra.end());
-    return run_cli(args);
-  };
+  auto with = [&](const std::vector<std::string>& extra) { return run_cli_with(base, extra); };
   const auto r = with({"--frames", "2:8", "--cues", "joints,stereo", "--out", (dir / "s.bvh").string(), "--report", (dir / "s.json").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("stereo 1/1: frame"), std::string::npos) << "progress of the clouds:\n" << r.err;

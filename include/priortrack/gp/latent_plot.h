@@ -43,8 +43,9 @@ struct LatentPlotOptions {
   HiddenAxes hidden_axes = HiddenAxes::kMaxOver;
   int third_axis_samples = 12;
   /// v(x) is evaluated every grid_step pixels and interpolated bilinearly in between where it is
-  /// flat (cells that hold a training point or whose corners differ are evaluated fully; 1: at
-  /// every pixel). The default 4 costs 1/16 of the predictions; the map differs from the
+  /// flat (cells that hold a training point, or whose second differences predict an error above
+  /// 0.2% of the map's range, are evaluated at every pixel; 1: every pixel everywhere). The
+  /// default 4 evaluates about 1/16 of the pixels on a learned walk; the map differs from the
   /// per-pixel one by under 1% of its range (test LatentPlot.CoarseGridMatchesEveryPixel).
   int grid_step = 4;
   bool all_pairs = false;

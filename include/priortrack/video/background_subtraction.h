@@ -47,6 +47,11 @@ struct BackgroundSubtractionOptions {
 /// background's size is not the video's or the options are invalid.
 SilhouetteSequence silhouettes_from_video(const std::filesystem::path& video, const BackgroundSubtractionOptions& options);
 
+/// The Given method's background image (options.background), which must be width x height, the
+/// size of `video`'s frames. IoError naming the file when it cannot be read, InvalidArgument
+/// naming both files on another size.
+Image read_background_image(const BackgroundSubtractionOptions& options, int width, int height, const std::string& video);
+
 /// The same for frames already decoded (BGR, one size; track-video's frame range after its
 /// resize), `name` naming them in messages. The Given method's background is `background` when
 /// not null (the frames' size), else options.background read from disk.

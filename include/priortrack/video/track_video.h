@@ -78,7 +78,6 @@ struct VideoTrackResult {
   double mean_reprojection_px = 0.0;  ///< projections vs detections, observed points
   SilhouetteSequence silhouettes;     ///< silhouette_cue: one mask per processed frame
   GreyFrames grey;                    ///< flow_cue: one grey image per processed frame
-  StereoSequence stereo;              ///< track_videos with stereo: the clouds of this view's pair (left view only)
 };
 
 /// Runs the pipeline (no output written). Throws with the file named on bad input.
