@@ -18,10 +18,21 @@
 // Lucas-Kanade on up to flow_points corners per frame); its ratio to BM_TrackJointsRendered is the
 // cost of that cue. Skips when PRIORTRACK_DATA is missing.
 //
+// BM_TrackBalancedGpdmWholeBlock tracks as BM_TrackBalancedGpdm with the pose as one parameter
+// block (TrackerOptions::pose_pieces = false: the Schur solver of the earlier tracker), the
+// in-process baseline of the per-joint blocks (track/pose_pieces.h). BM_TrackLargeSparsePrior
+// tracks with a large-N prior: a sparse B-GPDM (150 inducing points) of every iClone motion at
+// 60 Hz but the held-out 007_11 (about 6,800 poses, 202-D poses of the 141-joint skeleton), on
+// synthetic thesis9 observations of 007_11 at 60 Hz; BM_TrackLargeSparsePriorWholeBlock is its
+// one-block baseline on the first 30 frames. Their model is learned on first use (50 SCG
+// iterations, 2 threads: about a minute).
+//
 // Run: build/bench/bench_tracking [--benchmark_repetitions=3]
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <memory>
+#include <optional>
 
 #include "priortrack/core/allocator.h"
 #include "priortrack/core/data_path.h"
@@ -105,12 +116,60 @@ const Setup& setup() {
   return *s;
 }
 
+struct LargeSetup {
+  TrackingPrior sparse;
+  ObservationSequence obs, obs_head;
+  int training_poses = 0;
+  bool ok = false;
+};
+
+const LargeSetup& large_setup() {
+  static const std::unique_ptr<LargeSetup> s = [] {
+    auto s = std::make_unique<LargeSetup>();
+    configure_allocator_for_solvers();
+    std::vector<Motion> train;
+    std::optional<Motion> test;
+    for (const char* subject : {"02", "03", "05", "07"}) {
+      const auto dir = find_data(std::string("cmu-bvh-iclone/") + subject);
+      if (!dir) return s;
+      std::vector<std::filesystem::path> files;
+      for (const auto& e : std::filesystem::directory_iterator(*dir))
+        if (e.path().extension() == ".bvh") files.push_back(e.path());
+      std::sort(files.begin(), files.end());
+      for (const auto& f : files) {
+        if (f.filename() == "007_11.bvh") test = load_motion(f.string());
+        else train.push_back(load_motion(f.string()));
+      }
+    }
+    if (!test || train.empty()) return s;
+    const TrainingPoses training = encode_training_motions(train, Parameterization::ExpMap);
+    gp::GpdmOptions go;
+    go.balanced = true;
+    go.optimizer.max_iterations = 50;
+    go.inducing = 150;
+    go.threads = 2;
+    const gp::Gpdm model = gp::Gpdm::learn(training.poses, training.context.sequence_lengths, go);
+    s->sparse = make_tracking_prior(training.context, model);
+    s->training_poses = static_cast<int>(training.poses.rows());
+    SynthOptions so;
+    so.joints = "thesis9";
+    so.noise_px = 1.0;
+    so.no_global_motion = true;
+    s->obs = synthesize_observations(*test, so);
+    s->obs_head = synthesize_observations(test->slice(0, 30), so);
+    s->ok = true;
+    return s;
+  }();
+  return *s;
+}
+
 /// `defaults`: the user's defaults (automatic sigma_e, estimated proportions: two passes and a
 /// proportion batch); otherwise one pass at sigma_e = 1 px on the prior's skeleton (the speed
 /// of the sliding-window tracker itself).
 void run(benchmark::State& state, const TrackingPrior& prior, const ObservationSequence& obs, bool defaults = false,
-         const ImageCues& cues = {}) {
+         const ImageCues& cues = {}, bool pose_pieces = true) {
   TrackerOptions o;
+  o.pose_pieces = pose_pieces;
   if (!defaults) {
     o.sigma_e = 1.0;
     o.estimate_proportions = false;
@@ -134,6 +193,36 @@ void BM_TrackBalancedGpdm(benchmark::State& state) {
   }
   state.counters["training_poses"] = s.training_poses;
   run(state, s.bgpdm, s.obs);
+}
+
+void BM_TrackBalancedGpdmWholeBlock(benchmark::State& state) {
+  const Setup& s = setup();
+  if (!s.ok) {
+    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
+    return;
+  }
+  state.counters["training_poses"] = s.training_poses;
+  run(state, s.bgpdm, s.obs, false, {}, false);
+}
+
+void BM_TrackLargeSparsePrior(benchmark::State& state) {
+  const LargeSetup& s = large_setup();
+  if (!s.ok) {
+    state.SkipWithError("PRIORTRACK_DATA with cmu-bvh-iclone not found");
+    return;
+  }
+  state.counters["training_poses"] = s.training_poses;
+  run(state, s.sparse, s.obs);
+}
+
+void BM_TrackLargeSparsePriorWholeBlock(benchmark::State& state) {
+  const LargeSetup& s = large_setup();
+  if (!s.ok) {
+    state.SkipWithError("PRIORTRACK_DATA with cmu-bvh-iclone not found");
+    return;
+  }
+  state.counters["training_poses"] = s.training_poses;
+  run(state, s.sparse, s.obs_head, false, {}, false);
 }
 
 void BM_TrackNone(benchmark::State& state) {
@@ -212,6 +301,9 @@ BENCHMARK(BM_TrackJointsStereoLeft)->Unit(benchmark::kMillisecond)->Iterations(3
 BENCHMARK(BM_TrackStereo)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackBalancedGpdm)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackBalancedGpdmDefaults)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TrackBalancedGpdmWholeBlock)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TrackLargeSparsePrior)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TrackLargeSparsePriorWholeBlock)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_TrackNone)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace

@@ -46,6 +46,7 @@ struct TrackCliOptions {
   double keypoint_offset_sigma = TrackerOptions{}.keypoint_offset_sigma_mm;
   std::string init_motion, latent_csv;
   int alternations = 1, max_iterations = 30, frame_step = 0;
+  bool whole_pose_block = false;
   double sigma_z = 20.0, sigma_o = 0.05, sigma_y = 0.2;
   bool quiet = false;
 };
@@ -157,6 +158,7 @@ void run_track(TrackCliOptions& o) {
   t.mode = a.mode == "mean-pose" ? TrackMode::MeanPose : TrackMode::Full;
   t.robust = a.robust == "huber" ? RobustLoss::Huber : a.robust == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
   t.alternations = o.alternations;
+  t.pose_pieces = !o.whole_pose_block;
   t.max_solver_iterations = o.max_iterations;
   t.frame_step = o.frame_step;
   t.sigma_z = o.sigma_z;
@@ -321,6 +323,8 @@ void add_track(CLI::App& app) {
   sub->add_option("--latent-csv", o->latent_csv, "write the tracked latent trajectory");
   sub->add_option("--alternations", o->alternations, "latent/all alternations of Algorithm 1 per frame");
   sub->add_option("--max-iterations", o->max_iterations, "Levenberg-Marquardt iterations per solve");
+  sub->add_flag("--whole-pose-block", o->whole_pose_block,
+                "solve each window with the pose as one parameter block (the earlier, O(D^3) solver; default: one block per joint)");
   sub->add_option("--frame-step", o->frame_step, "track every k-th frame (0: from the frame rates)");
   sub->add_option("--sigma-z", o->sigma_z, "global translation acceleration, mm/frame^2");
   sub->add_option("--sigma-o", o->sigma_o, "global rotation acceleration, rad/frame^2");

@@ -116,6 +116,8 @@ PosePrior PosePrior::from_precomputed(Eigen::MatrixXd X, Eigen::MatrixXd Y, Eige
   p.W2_ = p.W_.array().square();
   p.kernel_ = kernel;
   p.Kinv_ = std::move(Kinv);
+  // The predictions read K^-1 whole; its lower triangle is the stored one (as before).
+  p.Kinv_.triangularView<Eigen::StrictlyUpper>() = p.Kinv_.transpose();
   p.Kinv_Y_ = std::move(Kinv_Y);
   p.jitter_ = jitter;
   return p;
@@ -141,7 +143,7 @@ void PosePrior::mean(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, 
 
 double PosePrior::variance(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::VectorXd* J_var_x) const {
   kernel_.cross_covariance(X_, x, ws.k);
-  ws.Kinv_k.noalias() = Kinv_.selfadjointView<Eigen::Lower>() * ws.k;  // reads half of K^-1
+  ws.Kinv_k.noalias() = Kinv_ * ws.k;  // K^-1 is stored whole: a plain product is faster than a symmetric one
   bool clamped = false;
   const double var = clamp_variance(kernel_.self_covariance() - ws.k.dot(ws.Kinv_k), &clamped);
   if (J_var_x) {
@@ -159,7 +161,7 @@ double PosePrior::variance(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace
 double PosePrior::predict(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::Ref<Eigen::VectorXd> y,
                           Eigen::MatrixXd* J_mean_x, Eigen::VectorXd* J_var_x) const {
   kernel_.cross_covariance(X_, x, ws.k);
-  ws.Kinv_k.noalias() = Kinv_.selfadjointView<Eigen::Lower>() * ws.k;  // reads half of K^-1
+  ws.Kinv_k.noalias() = Kinv_ * ws.k;  // K^-1 is stored whole: a plain product is faster than a symmetric one
   y = mean_;
   y.noalias() += Kinv_Y_.transpose() * ws.k;
   bool clamped = false;

@@ -348,7 +348,8 @@ FrameMatrix PoseLayout::decode_rows(const Eigen::MatrixXd& rows, const Eigen::Ve
 }
 
 void PoseLayout::decode_with_jacobian(const Eigen::VectorXd& reduced, const Eigen::VectorXd& template_dofs,
-                                      std::vector<JointState>* states, std::vector<JointGenerator>* generators) const {
+                                      std::vector<JointState>* states, std::vector<JointGenerator>* generators,
+                                      const std::vector<unsigned char>* only) const {
   if (options_.parameterization == Parameterization::Positions)
     throw InvalidArgument("pose layout of '" + skeleton_.name + "': " + positions_not_decodable_reason());
   if (reduced.size() != size())
@@ -357,14 +358,17 @@ void PoseLayout::decode_with_jacobian(const Eigen::VectorXd& reduced, const Eige
   const int n = skeleton_.num_joints();
   states->resize(static_cast<size_t>(n));
   generators->clear();
+  if (only && only->size() != static_cast<size_t>(n))
+    throw InvalidArgument("pose layout: expected a joint mask of " + std::to_string(n) + " flags, found " + std::to_string(only->size()));
   for (int j = 0; j < n; ++j) {
-    if (slot_of_joint_[static_cast<size_t>(j)] >= 0) continue;
+    if (slot_of_joint_[static_cast<size_t>(j)] >= 0 || (only && !(*only)[static_cast<size_t>(j)])) continue;
     const Joint& jt = skeleton_.joint(j);
     (*states)[static_cast<size_t>(j)].dof_rotation = joint_dof_rotation(jt, template_dofs.data() + jt.first_dof);
     (*states)[static_cast<size_t>(j)].translation = joint_translation(jt, template_dofs.data() + jt.first_dof);
   }
   JointAngularJacobian omega;
   for (const JointSlots& slot : slots_) {
+    if (only && !(*only)[static_cast<size_t>(slot.joint)]) continue;
     const Joint& jt = skeleton_.joint(slot.joint);
     JointState& st = (*states)[static_cast<size_t>(slot.joint)];
     st.dof_rotation.setIdentity();

@@ -35,6 +35,14 @@ int BodyModel::calibration_size() const { return kNumProportionParams + 3 * stat
 FrameKinematics::FrameKinematics(const BodyModel& body, std::vector<int> joints, const Eigen::Matrix3d* Q_ref)
     : body_(&body), joints_(std::move(joints)), Q_ref_(Q_ref) {
   cached_.assign(static_cast<size_t>(6 + body.pose_block_size() + body.calibration_size()), 0.0);
+  // Only the chains of the evaluated joints are decoded (their FK reads nothing else).
+  const Skeleton& skeleton = body.layout->skeleton();
+  decoded_.assign(static_cast<size_t>(skeleton.num_joints()), 0);
+  for (int j : joints_) {
+    if (j < 0 || j >= skeleton.num_joints())
+      throw InvalidArgument("frame kinematics: joint " + std::to_string(j) + " is not a joint of skeleton '" + skeleton.name + "'");
+    for (int a = j; a >= 0 && !decoded_[static_cast<size_t>(a)]; a = skeleton.joint(a).parent) decoded_[static_cast<size_t>(a)] = 1;
+  }
   if (body.mean_pose_prior) {
     gp_ws_ = std::make_unique<gp::PosePrior::Workspace>(*body.mean_pose_prior);
     y_.resize(body.layout->size());
@@ -80,11 +88,12 @@ bool FrameKinematics::update(const double* z, const double* phi, const double* p
   } else {
     y_ = p;
   }
-  layout.decode_with_jacobian(y_, body_->template_dofs, &states_, &generators_);
+  layout.decode_with_jacobian(y_, body_->template_dofs, &states_, &generators_, &decoded_);
   const int L = layout.size();
   if (with_props) {
     const Skeleton& skeleton = layout.skeleton();
     for (int j = 1; j < skeleton.num_joints(); ++j) {
+      if (!decoded_[static_cast<size_t>(j)]) continue;  // off the evaluated chains
       const int seg = body_->segments.segment_of_joint[static_cast<size_t>(j)];
       const double m = std::exp(log_proportions[0] + (seg >= 0 ? log_proportions[1 + seg] : 0.0));
       const Eigen::Vector3d& offset = skeleton.joint(j).offset;
@@ -97,6 +106,7 @@ bool FrameKinematics::update(const double* z, const double* phi, const double* p
     // Offset corrections: a translation of joint j (and its subtree) in its parent's frame.
     for (size_t i = 0; i < body_->offset_joints.size(); ++i) {
       const int j = body_->offset_joints[i];
+      if (!decoded_[static_cast<size_t>(j)]) continue;
       const double* d = log_proportions + kNumProportionParams + 3 * i;
       states_[static_cast<size_t>(j)].translation += Eigen::Vector3d(d[0], d[1], d[2]);
       if (need_jacobian)

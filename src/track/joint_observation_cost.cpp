@@ -32,7 +32,10 @@ JointObservationCost::JointObservationCost(FrameKinematics* frame, int index, Ei
 }
 
 bool JointObservationCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
-  if (!frame_->update(parameters[0], parameters[1], parameters[2], jacobians != nullptr,
+  // The kinematic Jacobian is needed only for the pose and calibration blocks (z and phi come
+  // from the positions): a constant pose block (the initialisation's global fits) skips it.
+  const bool need_kinematic_jacobian = jacobians && (jacobians[2] || (with_proportions_ && jacobians[3]));
+  if (!frame_->update(parameters[0], parameters[1], parameters[2], need_kinematic_jacobian,
                       with_proportions_ ? parameters[3] : nullptr))
     return false;
   const Eigen::Vector3d p = frame_->positions().col(index_);

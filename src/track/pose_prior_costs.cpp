@@ -1,4 +1,5 @@
 #include "priortrack/track/latent_term_cost.h"
+#include "priortrack/track/pose_pieces.h"
 #include "priortrack/track/pose_prior_cost.h"
 #include "priortrack/track/pose_reconstruction_cost.h"
 
@@ -96,12 +97,22 @@ LatentTermCost::LatentTermCost(const gp::PosePrior& prior)
   mutable_parameter_block_sizes()->push_back(prior.latent_dim());
 }
 
+LatentTermCost::LatentTermCost(PosePrediction* shared) : LatentTermCost(shared->prior()) { shared_ = shared; }
+
 bool LatentTermCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
   const int d = prior_->latent_dim();
   const double D = prior_->pose_dim();
   if (!all_finite(parameters[0], d)) return false;
   Eigen::Map<const Eigen::VectorXd> x(parameters[0], d);
-  const double var = prior_->variance(x, ws_, jacobians && jacobians[0] ? &J_var_ : nullptr);
+  const bool want = jacobians && jacobians[0];
+  double var = 0;
+  if (shared_) {
+    if (!shared_->update(parameters[0], want)) return false;
+    var = shared_->variance();
+    if (want) J_var_ = shared_->J_var();
+  } else {
+    var = prior_->variance(x, ws_, want ? &J_var_ : nullptr);
+  }
   const double arg = std::max(0.0, D * (std::log(var) - log_var_min_)) + kEpsilon;
   const double rho = std::sqrt(arg);
   residuals[0] = rho;

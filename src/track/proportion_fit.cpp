@@ -10,6 +10,7 @@
 #include "priortrack/body/rotation.h"
 #include "priortrack/track/joint_observation_cost.h"
 #include "priortrack/track/latent_term_cost.h"
+#include "priortrack/track/pose_pieces.h"
 #include "priortrack/track/pose_prior_cost.h"
 
 namespace priortrack::detail {
@@ -58,30 +59,66 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
   const int K = body.calibration_size();
   std::vector<double> calibration(static_cast<size_t>(K), 0.0);
   double* l = calibration.data();
-  ceres::Problem problem;
   std::vector<std::unique_ptr<costs::FrameKinematics>> kinematics;
+  std::vector<std::unique_ptr<costs::PosePrediction>> predictions;
+  ceres::Problem problem;  // after what its costs point to, so it is destroyed first
   const int D = body.layout->size();
+  // With a GP pose prior in Full mode, y is one block per joint (track/pose_pieces.h): the
+  // batch's normal equations stay sparse instead of holding a dense D x D block per frame.
+  std::optional<costs::PosePieces> pieces;
+  if (!mean_pose && prior.pose) pieces = costs::PosePieces::from_layout(*body.layout);
   for (int f : chosen) {
     FrameVars& v = frames[static_cast<size_t>(f)];
     const FrameObservations& fo = *observations[static_cast<size_t>(f)];
-    kinematics.push_back(std::make_unique<costs::FrameKinematics>(body, fo.joints, &v.Q));
+    if (!pieces) kinematics.push_back(std::make_unique<costs::FrameKinematics>(body, fo.joints, &v.Q));
     double* pose = mean_pose ? v.x.data() : v.y.data();
     for (int k = 0; k < fo.size(); ++k) {
-      auto* cost = new costs::JointObservationCost(kinematics.back().get(), k, fo.m[static_cast<size_t>(k)],
-                                            std::sqrt(fo.confidence[static_cast<size_t>(k)]) / options.sigma_e, true,
-                                            fo.camera_of(k));
-      problem.AddResidualBlock(cost, new ceres::CauchyLoss(3.0), v.z, v.phi, pose, l);
+      const double weight = std::sqrt(fo.confidence[static_cast<size_t>(k)]) / options.sigma_e;
+      if (!pieces) {
+        auto* cost = new costs::JointObservationCost(kinematics.back().get(), k, fo.m[static_cast<size_t>(k)], weight, true,
+                                                     fo.camera_of(k));
+        problem.AddResidualBlock(cost, new ceres::CauchyLoss(3.0), v.z, v.phi, pose, l);
+        continue;
+      }
+      const int joint = fo.joints[static_cast<size_t>(k)];
+      kinematics.push_back(std::make_unique<costs::FrameKinematics>(body, std::vector<int>{joint}, &v.Q));
+      std::vector<int> used = pieces->chain[static_cast<size_t>(joint)];
+      std::vector<double*> blocks = {v.z, v.phi};
+      for (int p : used) blocks.push_back(v.y.data() + pieces->offset[static_cast<size_t>(p)]);
+      blocks.push_back(l);
+      auto inner = std::make_unique<costs::JointObservationCost>(kinematics.back().get(), 0, fo.m[static_cast<size_t>(k)],
+                                                                  weight, true, fo.camera_of(k));
+      problem.AddResidualBlock(new costs::PosePiecesCost(std::move(inner), 2, *pieces, std::move(used), v.y),
+                               new ceres::CauchyLoss(3.0), blocks);
     }
     if (prior.pose) {
-      if (mean_pose) problem.AddResidualBlock(new costs::LatentTermCost(*prior.pose), nullptr, v.x.data());
-      else problem.AddResidualBlock(new costs::PosePriorCost(*prior.pose), nullptr, v.x.data(), v.y.data());
+      if (mean_pose) {
+        problem.AddResidualBlock(new costs::LatentTermCost(*prior.pose), nullptr, v.x.data());
+      } else if (pieces) {
+        predictions.push_back(std::make_unique<costs::PosePrediction>(*prior.pose));
+        for (int p = 0; p < pieces->num_pieces(); ++p) {
+          const int off = pieces->offset[static_cast<size_t>(p)];
+          problem.AddResidualBlock(new costs::PosePieceCost(predictions.back().get(), off, pieces->size[static_cast<size_t>(p)]),
+                                   nullptr, v.x.data(), v.y.data() + off);
+        }
+        problem.AddResidualBlock(new costs::LatentTermCost(predictions.back().get()), nullptr, v.x.data());
+      } else {
+        problem.AddResidualBlock(new costs::PosePriorCost(*prior.pose), nullptr, v.x.data(), v.y.data());
+      }
     }
     if (!mean_pose && options.lower.size() == static_cast<size_t>(D) && options.upper.size() == static_cast<size_t>(D))
       for (int i = 0; i < D; ++i) {
-        if (std::isfinite(options.lower[static_cast<size_t>(i)]))
-          problem.SetParameterLowerBound(v.y.data(), i, options.lower[static_cast<size_t>(i)]);
-        if (std::isfinite(options.upper[static_cast<size_t>(i)]))
-          problem.SetParameterUpperBound(v.y.data(), i, options.upper[static_cast<size_t>(i)]);
+        double* block = v.y.data();
+        int index = i;
+        if (pieces) {
+          const int p = pieces->piece_of_entry[static_cast<size_t>(i)];
+          block += pieces->offset[static_cast<size_t>(p)];
+          index -= pieces->offset[static_cast<size_t>(p)];
+        }
+        // A piece no residual uses is not in the problem (a joint off every chain without prior).
+        if (!problem.HasParameterBlock(block)) continue;
+        if (std::isfinite(options.lower[static_cast<size_t>(i)])) problem.SetParameterLowerBound(block, index, options.lower[static_cast<size_t>(i)]);
+        if (std::isfinite(options.upper[static_cast<size_t>(i)])) problem.SetParameterUpperBound(block, index, options.upper[static_cast<size_t>(i)]);
       }
   }
   // A segment is estimated only where the observations delimit it (both end keypoints of one

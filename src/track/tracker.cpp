@@ -22,6 +22,7 @@
 #include "priortrack/track/latent_term_cost.h"
 #include "priortrack/track/orientation_smoothness_cost.h"
 #include "priortrack/track/pose_prior_cost.h"
+#include "priortrack/track/pose_pieces.h"
 #include "priortrack/track/second_difference_cost.h"
 #include "priortrack/track/silhouette_cost.h"
 #include "priortrack/track/stereo_cost.h"
@@ -122,6 +123,12 @@ class Engine {
     prepare_silhouettes();
     prepare_stereo();
     prepare_flow();
+    // One block per joint of y (pose_pieces.h) where every window term allows it: the volume
+    // image terms read the whole pose, and only the GPDM windows solve with y free and no
+    // smoothness term across frames' poses.
+    if (opt_.pose_pieces && !mean_pose_ && prior_.kind == PriorKind::Gpdm && samples_.empty() && stereo_order_.empty() &&
+        flow_.empty() && sparse_cholesky_available())
+      pieces_ = costs::PosePieces::from_layout(*prior_.layout);
     for (auto& v : vars_) {
       v.y = Eigen::VectorXd::Zero(D_);
       v.x = Eigen::VectorXd::Zero(d_);
@@ -403,6 +410,27 @@ class Engine {
     v.initialized = true;
   }
 
+  // ---- the pose's parameter blocks ----------------------------------------------------------------
+  /// y as one block, or one block per joint (pose_pieces.h).
+  std::vector<double*> pose_blocks(FrameVars& v) const {
+    if (!pieces_) return {v.y.data()};
+    std::vector<double*> out;
+    for (int off : pieces_->offset) out.push_back(v.y.data() + off);
+    return out;
+  }
+  int pose_block_size(const FrameVars& v, const double* p) const {
+    if (!pieces_) return D_;
+    const int off = static_cast<int>(p - v.y.data());
+    return pieces_->size[static_cast<size_t>(pieces_->piece_of_entry[static_cast<size_t>(off)])];
+  }
+  static ceres::SparseLinearAlgebraLibraryType sparse_library() {
+    return ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE : ceres::EIGEN_SPARSE;
+  }
+  static bool sparse_cholesky_available() {
+    return ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
+           ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE);
+  }
+
   // ---- initialisation: tracker_init.h ---------------------------------------------------------
   void initialise_first_window(int W) {
     detail::InitProblem problem{&prior_, &body_, views_, &opt_, tracked_observations(), tracked_};
@@ -413,8 +441,9 @@ class Engine {
   /// One window's problem: frames first..end-1 (first = s - 2: the two history frames, fixed).
   struct WindowProblem {
     int first = 0;
-    ceres::Problem problem;
     std::vector<std::unique_ptr<costs::FrameKinematics>> kinematics;  ///< shared by the frames' blocks
+    std::vector<std::unique_ptr<costs::PosePrediction>> predictions;  ///< per frame, with pose pieces
+    ceres::Problem problem;  ///< after what its costs point to, so it is destroyed first
     std::vector<ceres::ResidualBlockId> joint_blocks, silhouette_blocks, stereo_blocks, flow_blocks;
     int stereo_points = 0, flow_points = 0;  ///< frame s's
   };
@@ -445,7 +474,8 @@ class Engine {
       FrameVars& v = vars_[static_cast<size_t>(j)];
       w.problem.AddParameterBlock(v.z, 3);
       w.problem.AddParameterBlock(v.phi, 3);
-      if (!mean_pose_) w.problem.AddParameterBlock(v.y.data(), D_);
+      if (!mean_pose_)
+        for (double* p : pose_blocks(v)) w.problem.AddParameterBlock(p, pose_block_size(v, p));
       if (d_ > 0) w.problem.AddParameterBlock(v.x.data(), d_);
     }
     // The correspondences into frame s (frame s - 1 is final now: it is fixed in this window).
@@ -502,15 +532,29 @@ class Engine {
         }
       }
       if (fo.size() > 0) {
-        w.kinematics.push_back(std::make_unique<costs::FrameKinematics>(body_, fo.joints, &v.Q));
+        if (!pieces_) w.kinematics.push_back(std::make_unique<costs::FrameKinematics>(body_, fo.joints, &v.Q));
         for (int k = 0; k < fo.size(); ++k) {
-          auto* cost = new costs::JointObservationCost(w.kinematics.back().get(), k, fo.m[static_cast<size_t>(k)],
-                                                        std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e,
-                                                        false, &camera_of(fo, k));
+          const double weight = std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e;
           ceres::LossFunction* loss = nullptr;
           if (opt_.robust == RobustLoss::Huber) loss = new ceres::HuberLoss(robust_scale);
           if (opt_.robust == RobustLoss::Cauchy) loss = new ceres::CauchyLoss(robust_scale);
-          w.joint_blocks.push_back(w.problem.AddResidualBlock(cost, loss, v.z, v.phi, pose_param(v)));
+          if (!pieces_) {
+            auto* cost = new costs::JointObservationCost(w.kinematics.back().get(), k, fo.m[static_cast<size_t>(k)], weight,
+                                                          false, &camera_of(fo, k));
+            w.joint_blocks.push_back(w.problem.AddResidualBlock(cost, loss, v.z, v.phi, pose_param(v)));
+            continue;
+          }
+          // Per joint blocks: the keypoint's own kinematics (its chain only) and the pieces of
+          // its chain.
+          const int joint = fo.joints[static_cast<size_t>(k)];
+          w.kinematics.push_back(std::make_unique<costs::FrameKinematics>(body_, std::vector<int>{joint}, &v.Q));
+          std::vector<int> used = pieces_->chain[static_cast<size_t>(joint)];
+          std::vector<double*> blocks = {v.z, v.phi};
+          for (int p : used) blocks.push_back(v.y.data() + pieces_->offset[static_cast<size_t>(p)]);
+          auto inner = std::make_unique<costs::JointObservationCost>(w.kinematics.back().get(), 0, fo.m[static_cast<size_t>(k)],
+                                                                      weight, false, &camera_of(fo, k));
+          auto* cost = new costs::PosePiecesCost(std::move(inner), 2, *pieces_, std::move(used), v.y);
+          w.joint_blocks.push_back(w.problem.AddResidualBlock(cost, loss, blocks));
         }
       }
       if (j >= 2) {
@@ -524,13 +568,31 @@ class Engine {
                                    v.y.data());
       }
       if (prior_.pose) {
-        if (mean_pose_) w.problem.AddResidualBlock(new costs::LatentTermCost(*prior_.pose), nullptr, v.x.data());
-        else w.problem.AddResidualBlock(new costs::PosePriorCost(*prior_.pose), nullptr, v.x.data(), v.y.data());
+        if (mean_pose_) {
+          w.problem.AddResidualBlock(new costs::LatentTermCost(*prior_.pose), nullptr, v.x.data());
+        } else if (pieces_) {
+          w.predictions.push_back(std::make_unique<costs::PosePrediction>(*prior_.pose));
+          for (int p = 0; p < pieces_->num_pieces(); ++p) {
+            const int off = pieces_->offset[static_cast<size_t>(p)];
+            w.problem.AddResidualBlock(new costs::PosePieceCost(w.predictions.back().get(), off, pieces_->size[static_cast<size_t>(p)]),
+                                       nullptr, v.x.data(), v.y.data() + off);
+          }
+          w.problem.AddResidualBlock(new costs::LatentTermCost(w.predictions.back().get()), nullptr, v.x.data());
+        } else {
+          w.problem.AddResidualBlock(new costs::PosePriorCost(*prior_.pose), nullptr, v.x.data(), v.y.data());
+        }
       }
       if (!mean_pose_)
         for (int i = 0; i < D_; ++i) {
-          if (std::isfinite(lower_[static_cast<size_t>(i)])) w.problem.SetParameterLowerBound(v.y.data(), i, lower_[static_cast<size_t>(i)]);
-          if (std::isfinite(upper_[static_cast<size_t>(i)])) w.problem.SetParameterUpperBound(v.y.data(), i, upper_[static_cast<size_t>(i)]);
+          double* block = v.y.data();
+          int index = i;
+          if (pieces_) {
+            const int p = pieces_->piece_of_entry[static_cast<size_t>(i)];
+            block += pieces_->offset[static_cast<size_t>(p)];
+            index -= pieces_->offset[static_cast<size_t>(p)];
+          }
+          if (std::isfinite(lower_[static_cast<size_t>(i)])) w.problem.SetParameterLowerBound(block, index, lower_[static_cast<size_t>(i)]);
+          if (std::isfinite(upper_[static_cast<size_t>(i)])) w.problem.SetParameterUpperBound(block, index, upper_[static_cast<size_t>(i)]);
         }
     }
     if (prior_.dynamics) {
@@ -553,7 +615,8 @@ class Engine {
     for (int j = first; j < s; ++j) {
       FrameVars& v = vars_[static_cast<size_t>(j)];
       for (double* p : {v.z, v.phi}) w.problem.SetParameterBlockConstant(p);
-      if (!mean_pose_) w.problem.SetParameterBlockConstant(v.y.data());
+      if (!mean_pose_)
+        for (double* p : pose_blocks(v)) w.problem.SetParameterBlockConstant(p);
       if (d_ > 0) w.problem.SetParameterBlockConstant(v.x.data());
     }
   }
@@ -587,13 +650,19 @@ class Engine {
       for (int j = s; j < end; ++j) {
         FrameVars& v = vars_[static_cast<size_t>(j)];
         std::vector<double*> non_latent = {v.z, v.phi};
-        if (!mean_pose_) non_latent.push_back(v.y.data());
+        if (!mean_pose_)
+          for (double* p : pose_blocks(v)) non_latent.push_back(p);
         for (double* p : non_latent) {
           if (latents_only) w.problem.SetParameterBlockConstant(p);
           else w.problem.SetParameterBlockVariable(p);
         }
       }
-      if (!mean_pose_ && prior_.kind == PriorKind::Gpdm && !latents_only) {
+      if (pieces_ && !latents_only) {
+        // Block-sparse normal equations (pose_pieces.h).
+        so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+        so.sparse_linear_algebra_library_type = sparse_library();
+        so.linear_solver_ordering.reset();
+      } else if (!mean_pose_ && prior_.kind == PriorKind::Gpdm && !latents_only) {
         // The pose blocks y_j meet only their own frame's (z, phi, x): eliminate them first
         // (Schur complement), leaving a small system in the global poses and latents. Ceres
         // prunes the ordering it is given, so it is rebuilt for every solve.
@@ -867,6 +936,7 @@ class Engine {
   std::unique_ptr<gp::PosePrior::Workspace> pose_ws_;
   std::unique_ptr<gp::DynamicsPrior::Workspace> dyn_ws_;
   std::vector<double> lower_, upper_;
+  std::optional<costs::PosePieces> pieces_;  ///< y's blocks per joint, when the window terms allow
   double lambda_ = 0.5;  ///< the dynamics exponent in use
 };
 

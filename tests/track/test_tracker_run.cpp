@@ -130,6 +130,27 @@ TEST(TrackerRun, FasterObservationsAreInterpolated) {
   EXPECT_LT(evaluate_motion(truth, r.motion, eo).mpjpe_mm, 60.0);
 }
 
+TEST(TrackerRun, PosePiecesGiveTheWholeBlockSolution) {
+  SHARED_OR_SKIP();
+  // One block per joint (the default) and y as one block (the Schur solver) solve the same
+  // problems: the tracks agree to well under a millimetre, with the defaults (automatic
+  // sigma_e, proportions) and with thesis9 points.
+  Motion truth;
+  const ObservationSequence obs = make_obs(S.truth_source, "thesis9", 1.0, &truth);
+  TrackerOptions pieces;
+  TrackerOptions whole;
+  whole.pose_pieces = false;
+  const TrackResult a = track(S.bgpdm, obs, pieces), b = track(S.bgpdm, obs, whole);
+  ASSERT_TRUE(finite(a));
+  ASSERT_TRUE(finite(b));
+  EvaluationOptions eo;
+  const Evaluation ea = evaluate_motion(truth, a.motion, eo), eb = evaluate_motion(truth, b.motion, eo);
+  EXPECT_NEAR(ea.mpjpe_mm, eb.mpjpe_mm, 0.5) << "pieces " << ea.mpjpe_mm << " mm, whole block " << eb.mpjpe_mm << " mm";
+  const Evaluation between = evaluate_motion(b.motion, a.motion, eo);
+  EXPECT_LT(between.mpjpe_mm, 1.0) << "mean distance between the two tracks";
+  EXPECT_NEAR(a.mean_iterations(), b.mean_iterations(), 0.5);
+}
+
 TEST(TrackerRun, MeanPoseModeStaysOnTheModel) {
   SHARED_OR_SKIP();
   Motion truth;

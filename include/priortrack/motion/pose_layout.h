@@ -177,8 +177,11 @@ class PoseLayout {
   /// joints outside the layout from `template_dofs` — and one generator per reduced entry
   /// (param = reduced index): Rotation entries give omega (DOF frame), Translation entries a
   /// unit velocity. Reuses the vectors' capacity: no allocation once they have grown.
+  /// `only` (one flag per joint, or null for all): decode only the flagged joints; the states
+  /// and generators of the others are left out (for kinematics that evaluate a few chains).
   void decode_with_jacobian(const Eigen::VectorXd& reduced, const Eigen::VectorXd& template_dofs,
-                            std::vector<JointState>* states, std::vector<JointGenerator>* generators) const;
+                            std::vector<JointState>* states, std::vector<JointGenerator>* generators,
+                            const std::vector<unsigned char>* only = nullptr) const;
 
   // ---- serialization -----------------------------------------------------------------------
   std::string to_json_string() const;

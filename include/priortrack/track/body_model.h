@@ -116,6 +116,7 @@ class FrameKinematics {
   Eigen::Matrix3d cached_Q_ref_;
   std::vector<JointState> states_;
   std::vector<JointGenerator> generators_;
+  std::vector<unsigned char> decoded_;  ///< per skeleton joint: joints_ and their ancestors
   FkWorkspace ws_;
   Eigen::Matrix3Xd P_;
   Eigen::MatrixXd J_, J_y_, J_prop_;

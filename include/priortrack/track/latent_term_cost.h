@@ -16,9 +16,13 @@ namespace priortrack::costs {
 
 /// D/2 ln sigma^2(x) + |x|^2 / 2 as residuals (see header of tracker.h); `weight` scales the
 /// variance part (1 for eq. 5.11).
+class PosePrediction;
+
 class LatentTermCost final : public ceres::CostFunction {
  public:
   explicit LatentTermCost(const gp::PosePrior& prior);
+  /// Reads sigma^2(x) from a frame's shared prediction (track/pose_pieces.h) instead of its own.
+  explicit LatentTermCost(PosePrediction* shared);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
   static constexpr double kEpsilon = 1e-8;
 
@@ -27,6 +31,7 @@ class LatentTermCost final : public ceres::CostFunction {
   double log_var_min_;
   mutable gp::PosePrior::Workspace ws_;
   mutable Eigen::VectorXd J_var_;
+  PosePrediction* shared_ = nullptr;
 };
 
 }  // namespace priortrack::costs

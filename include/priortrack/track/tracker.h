@@ -138,6 +138,10 @@ struct TrackerOptions {
   double sigma_o = 0.05;     ///< rad per frame^2, global rotation acceleration
   double sigma_y = 0.2;      ///< rad per frame^2, pose acceleration (none, sgplvm; eq. 5.22)
   int alternations = 1;      ///< `iter` of Algorithm 1
+  /// GPDM priors, Full mode, joints only: one parameter block per joint of y in the window
+  /// solve, with a sparse Cholesky (track/pose_pieces.h; the same steps, cost about linear in
+  /// D instead of cubic). false: y as one block with the Schur solver (the earlier path).
+  bool pose_pieces = true;
   int max_solver_iterations = 30;  ///< Levenberg–Marquardt iterations per solve
   /// Relative cost decrease that ends a solve. Loose on purpose: windows overlap, so every frame
   /// is refined in tau + 1 windows; on the synthetic benchmark 1e-2 gives the same errors as

@@ -1,0 +1,101 @@
+// priortrack/track/pose_pieces.h — a frame's pose vector y as one parameter block per joint, so
+// that the window solve can use the sparsity of the tracking objective.
+//
+// With y as one D-vector block, Ceres treats every block that touches y as dense in y: the pose
+// prior's D whitened residuals (whose y-Jacobian is diagonal) make the normal equations' y-y
+// block a dense D x D matrix, and forming and factorising it costs O(D^3) per frame and
+// iteration. With one block per joint (the joint's consecutive entries of the reduced layout),
+//   - a keypoint's residual touches only the joints on its chain (ancestors and itself),
+//   - the pose prior is one residual block per joint (W_i (y_i - mu_i(x)) / sigma(x) over the
+//     joint's entries: separable given x) plus the latent term on x,
+// so the normal equations are block-sparse and a sparse Cholesky solves them in about linear
+// time in D. The blocks alias disjoint ranges of the frame's y (no copies): Ceres writes the
+// solution straight into y. The mathematics is that of the whole-block solve.
+//
+// Applies to angular layouts whose joints' entries are consecutive (every layout priortrack
+// builds); PosePieces::from_layout returns nullopt otherwise and the tracker keeps one block.
+// Thread-safety: as body_model.h (mutable workspaces; one thread per cost object).
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "priortrack/gp/pose_prior.h"
+#include "priortrack/motion/pose_layout.h"
+
+namespace priortrack::costs {
+
+/// The per-joint blocks of a reduced pose vector.
+struct PosePieces {
+  std::vector<int> offset, size, joint;  ///< per piece: first entry, entry count, skeleton joint
+  std::vector<int> piece_of_entry;       ///< per reduced entry
+  std::vector<std::vector<int>> chain;   ///< per skeleton joint: pieces of its ancestors and itself, ascending
+  int num_pieces() const { return static_cast<int>(offset.size()); }
+  /// Null when the layout is not angular (Positions) or a joint's entries are not consecutive.
+  static std::optional<PosePieces> from_layout(const PoseLayout& layout);
+  /// Pieces any of `joints` (skeleton joints) depends on, ascending.
+  std::vector<int> pieces_for(const std::vector<int>& joints) const;
+};
+
+/// Exposes an inner cost whose parameter block `pose_index` is the whole pose vector (D values)
+/// as one block per piece in `used` (the pieces the inner cost depends on; the other entries
+/// are held at `base`, so they must not change its value). Parameter blocks: the inner ones
+/// before `pose_index`, the used pieces (in `used` order), then the inner ones after it.
+class PosePiecesCost final : public ceres::CostFunction {
+ public:
+  PosePiecesCost(std::unique_ptr<ceres::CostFunction> inner, int pose_index, const PosePieces& pieces,
+                 std::vector<int> used, const Eigen::VectorXd& base);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  std::unique_ptr<ceres::CostFunction> inner_;
+  int pose_index_;
+  const PosePieces* pieces_;
+  std::vector<int> used_;
+  int after_ = 0;  ///< inner blocks after the pose block
+  mutable Eigen::VectorXd y_;
+  mutable std::vector<double> J_pose_;
+  mutable std::vector<const double*> params_;
+  mutable std::vector<double*> jacobians_;
+};
+
+/// mu_Y(x), sigma^2(x) and their Jacobians, cached on x: the per-piece prior blocks of a frame
+/// share one kernel evaluation.
+class PosePrediction {
+ public:
+  explicit PosePrediction(const gp::PosePrior& prior);
+  /// Recomputes when x differs from the cached one or a Jacobian is needed and missing; false
+  /// when x or the prediction is not finite.
+  bool update(const double* x, bool need_jacobian);
+  const gp::PosePrior& prior() const { return *prior_; }
+  double variance() const { return var_; }
+  const Eigen::VectorXd& mean() const { return mean_; }
+  const Eigen::MatrixXd& J_mean() const { return J_mean_; }  ///< D x d
+  const Eigen::VectorXd& J_var() const { return J_var_; }    ///< d
+
+ private:
+  const gp::PosePrior* prior_;
+  gp::PosePrior::Workspace ws_;
+  Eigen::VectorXd x_, mean_, J_var_;
+  Eigen::MatrixXd J_mean_;
+  double var_ = 0;
+  bool have_ = false, have_jacobian_ = false;
+};
+
+/// The whitened residuals W_i (y_i - mu_i(x)) / sigma(x) of one piece's entries i; blocks
+/// [x, y_piece]. With LatentTermCost on x, the pieces of a frame sum to PosePriorCost.
+class PosePieceCost final : public ceres::CostFunction {
+ public:
+  PosePieceCost(PosePrediction* prediction, int offset, int size);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  PosePrediction* prediction_;
+  int offset_, size_;
+};
+
+}  // namespace priortrack::costs
