@@ -13,12 +13,16 @@
 3. Large N: a sparse B-GPDM from every iClone motion at 60 Hz except three held-out files, and a
    full B-GPDM from a ~1000-pose subset of the same files (every 6th frame), the same iteration
    count; held-out reconstruction error by eval-prior; tracking speed of the sparse prior.
+4. track-many on 8 sequences with 1 and 2 threads; the Slurm recipe.
+5. Tracking speed: bench_tracking on one core (taskset), the per-joint pose blocks against the
+   one-block baseline in the same process, for the 07 B-GPDM and a large sparse iClone prior.
 """
 import argparse
 import csv
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -61,6 +65,42 @@ def bench(build, filt, isa=None):
     out = run([os.path.join(build, "bench", "bench_gp"), f"--benchmark_filter={filt}", "--benchmark_format=json"],
               env=env).stdout
     return {b["name"]: b for b in json.loads(out)["benchmarks"]}
+
+
+def tracking_speed(build):
+    """Section 5: bench_tracking's frames/s, pinned to one core when taskset is there."""
+    filt = ("BM_TrackBalancedGpdm/|BM_TrackBalancedGpdmWholeBlock|BM_TrackNone|BM_TrackLargeSparsePrior/|"
+            "BM_TrackLargeSparsePriorWholeBlock")
+    cmd = [os.path.join(build, "bench", "bench_tracking"), f"--benchmark_filter={filt}", "--benchmark_format=json"]
+    pinned = shutil.which("taskset") is not None
+    if pinned:
+        cmd = ["taskset", "-c", "0"] + cmd
+    out = run(cmd, env=dict(os.environ, PRIORTRACK_DATA=DATA)).stdout
+    b = {x["name"].split("/")[0]: x for x in json.loads(out)["benchmarks"]}
+    fps = {k: v["frames/s"] for k, v in b.items()}
+    it = {k: v["iterations/frame"] for k, v in b.items()}
+    rows = [("B-GPDM of 4 subject-07 walks (315 poses, 56-D), 07_11 at 30 Hz", "BM_TrackBalancedGpdm",
+             "BM_TrackBalancedGpdmWholeBlock"),
+            (f"sparse B-GPDM of every iClone motion but 007_11 ({b['BM_TrackLargeSparsePrior'].get('training_poses', 0):.0f} "
+             "poses, 150 inducing points, 202-D), 007_11 at 60 Hz", "BM_TrackLargeSparsePrior", "BM_TrackLargeSparsePriorWholeBlock")]
+    lines = ["## Tracking speed: `bench_tracking`, one core" + (" (taskset -c 0)" if pinned else ""), "",
+             "One pass of the sliding-window tracker at sigma_e = 1 px on the prior's skeleton (the tracker's own work: "
+             "no proportion batch), thesis9 points, 1 px noise. *per-joint blocks*: the default (the pose as one Ceres "
+             "parameter block per joint, sparse Cholesky: `track/pose_pieces.h`); *one block*: the earlier solver "
+             "(`--whole-pose-block`: the pose as one block, dense Schur complement), run in the same process. The "
+             "large prior's one-block baseline tracks only the first 30 frames (it is that slow).", "",
+             "| prior, sequence | per-joint blocks (frames/s) | iterations/frame | one block (frames/s) | iterations/frame | ratio |",
+             "|---|---|---|---|---|---|"]
+    for label, new, old in rows:
+        lines.append(f"| {label} | {fps[new]:.0f} | {it[new]:.2f} | {fps[old]:.1f} | {it[old]:.2f} | "
+                     f"{fps[new] / max(1e-9, fps[old]):.1f}x |")
+    lines += ["", f"The `none` prior on the 07_11 input: {fps['BM_TrackNone']:.0f} frames/s "
+              f"({it['BM_TrackNone']:.1f} iterations/frame).", "",
+              f"Targets (issue 14): B-GPDM thesis9 at the prior's rate >= 500 frames/s: {fps['BM_TrackBalancedGpdm']:.0f} "
+              f"({'met' if fps['BM_TrackBalancedGpdm'] >= 500 else 'not met'}); tracking with the large sparse prior "
+              f">= 100 frames/s: {fps['BM_TrackLargeSparsePrior']:.0f} "
+              f"({'met' if fps['BM_TrackLargeSparsePrior'] >= 100 else 'not met'}).", ""]
+    return lines
 
 
 def training_files():
@@ -279,6 +319,7 @@ def main():
               "priortrack track --prior \"$PRIOR\" --obs \"$OBS\" --out \"$OUT\" --report \"${OUT%.bvh}.report.json\"",
               "```", "", "A failed task fails alone (`sacct -j JOB --state=FAILED` lists them); rerun those indices "
               "with `--array=<list>`.", ""]
+    lines += tracking_speed(build)
     os.makedirs(os.path.join("docs", "results"), exist_ok=True)
     open(os.path.join("docs", "results", "scale.md"), "w").write("\n".join(lines) + "\n")
     print("wrote docs/results/scale.md")

@@ -69,7 +69,6 @@ DynamicsPrior::DynamicsPrior(Eigen::MatrixXd X_in, Eigen::MatrixXd X_out, Linear
   L.triangularView<Eigen::Lower>().transpose().solveInPlace(Kinv_X_out_);
   L_ = std::move(L);
   Z_ = L_.triangularView<Eigen::Lower>().solve(X_out_);
-  Linv_ = std::move(work);  // inverse_from_factor left L^-1 there (zero above the diagonal)
 }
 
 DynamicsPrior DynamicsPrior::from_precomputed(Eigen::MatrixXd X_in, Eigen::MatrixXd X_out, LinearRbfKernel kernel,
@@ -97,8 +96,6 @@ DynamicsPrior DynamicsPrior::from_precomputed(Eigen::MatrixXd X_in, Eigen::Matri
     throw InvalidArgument("dynamics prior: the stored " + detail::dims_text(n, n) + " kernel matrix is not positive definite");
   p.L_.triangularView<Eigen::StrictlyUpper>().setZero();
   p.Z_ = p.L_.triangularView<Eigen::Lower>().solve(p.X_out_);
-  detail::lower_triangular_inverse(p.L_, p.Linv_);
-  p.Linv_.triangularView<Eigen::StrictlyUpper>().setZero();
   return p;
 }
 
@@ -161,9 +158,9 @@ void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& prev
   kernel_.cross_covariance(X_in_, w.X_in_new, w.Ks);
   kernel_.matrix(w.X_in_new, w.Kss, &w.terms_ss);
   // C = K_** - V^T V, V = L_X^-1 K_* (header: a Gram matrix instead of K_*^T K_X^-1 K_*).
-  Eigen::MatrixXd V(size(), T);
-  V.noalias() = Linv_.triangularView<Eigen::Lower>() * w.Ks;  // L_X^-1 K_*
-  if (for_derivatives) w.Q.noalias() = Kinv_ * w.Ks;   // K_X^-1 K_*: only the derivatives need it
+  const auto L = L_.triangularView<Eigen::Lower>();
+  const Eigen::MatrixXd V = L.solve(w.Ks);
+  if (for_derivatives) w.Q = L.transpose().solve(V);  // K_X^-1 K_*: only the derivatives need it
   // M = K_*^T K_X^-1 X_out = V^T Z with Z = L_X^-1 X_out: products of moderate numbers, whereas
   // K_X^-1 X_out grows like alpha4 and its product with K_* cancels.
   w.M.noalias() = V.transpose() * Z_;

@@ -138,10 +138,6 @@ class DynamicsPrior {
 
   Eigen::MatrixXd X_in_, X_out_, Kinv_, Kinv_X_out_;
   Eigen::MatrixXd L_;  ///< lower Cholesky factor of K_X + jitter I (window conditionals)
-  /// L_^-1 (lower triangular): the window conditionals multiply by it instead of solving with
-  /// L_ at every evaluation (a triangular product is several times faster than a solve with
-  /// the few right-hand sides of a window).
-  Eigen::MatrixXd Linv_;
   Eigen::MatrixXd Z_;  ///< L_^-1 X_out (window means)
   LinearRbfKernel kernel_;
   double jitter_ = 0.0;
