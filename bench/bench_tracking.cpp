@@ -39,6 +39,7 @@
 #include "priortrack/gp/gpdm.h"
 #include "priortrack/io/model_context.h"
 #include "priortrack/io/motion_file.h"
+#include "priortrack/io/training_set.h"
 #include "priortrack/render/renderer.h"
 #include "priortrack/track/silhouettes.h"
 #include <filesystem>
@@ -127,7 +128,7 @@ const LargeSetup& large_setup() {
   static const std::unique_ptr<LargeSetup> s = [] {
     auto s = std::make_unique<LargeSetup>();
     configure_allocator_for_solvers();
-    std::vector<Motion> train;
+    std::vector<std::string> train;
     std::optional<Motion> test;
     for (const char* subject : {"02", "03", "05", "07"}) {
       const auto dir = find_data(std::string("cmu-bvh-iclone/") + subject);
@@ -138,11 +139,12 @@ const LargeSetup& large_setup() {
       std::sort(files.begin(), files.end());
       for (const auto& f : files) {
         if (f.filename() == "007_11.bvh") test = load_motion(f.string());
-        else train.push_back(load_motion(f.string()));
+        else train.push_back(f.string());
       }
     }
     if (!test || train.empty()) return s;
-    const TrainingPoses training = encode_training_motions(train, Parameterization::ExpMap);
+    // As `priortrack learn`: roots canonicalised, other subjects transferred onto the first one's skeleton.
+    const TrainingPoses training = encode_training_motions(load_training_set(train, {}).motions(), Parameterization::ExpMap);
     gp::GpdmOptions go;
     go.balanced = true;
     go.optimizer.max_iterations = 50;
