@@ -166,7 +166,14 @@ double PosePrior::predict(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace&
   y.noalias() += Kinv_Y_.transpose() * ws.k;
   bool clamped = false;
   const double var = clamp_variance(kernel_.self_covariance() - ws.k.dot(ws.Kinv_k), &clamped);
-  if (J_mean_x || J_var_x) kernel_.cross_covariance_jacobian(X_, x, ws.k, ws.J_k_x);
+  if (J_mean_x || J_var_x) predict_jacobians(x, ws, var, J_mean_x, J_var_x);
+  return var;
+}
+
+void PosePrior::predict_jacobians(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, double variance,
+                                  Eigen::MatrixXd* J_mean_x, Eigen::VectorXd* J_var_x) const {
+  const bool clamped = !(variance > kernel_.noise_variance());  // clamp_variance's floor
+  kernel_.cross_covariance_jacobian(X_, x, ws.k, ws.J_k_x);
   if (J_mean_x) {
     J_mean_x->resize(pose_dim(), latent_dim());
     J_mean_x->noalias() = Kinv_Y_.transpose() * ws.J_k_x;
@@ -178,7 +185,6 @@ double PosePrior::predict(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace&
     else
       J_var_x->noalias() = -2.0 * ws.J_k_x.transpose() * ws.Kinv_k;
   }
-  return var;
 }
 
 double PosePrior::neg_log_likelihood(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& y,

@@ -119,7 +119,13 @@ PosePrediction::PosePrediction(const gp::PosePrior& prior)
 bool PosePrediction::update(const double* x, bool need_jacobian) {
   const int d = prior_->latent_dim();
   const bool same = have_ && std::memcmp(x_.data(), x, static_cast<size_t>(d) * sizeof(double)) == 0;
-  if (same && (have_jacobian_ || !need_jacobian)) return std::isfinite(var_);
+  if (same && (have_jacobian_ || !need_jacobian)) return std::isfinite(var_) && var_ > 0;
+  if (same) {
+    // The values at this x are there (a residual-only evaluation before): only the Jacobians.
+    prior_->predict_jacobians(x_, ws_, var_, &J_mean_, &J_var_);
+    have_jacobian_ = true;
+    return std::isfinite(var_) && var_ > 0;
+  }
   if (!all_finite(x, d)) return false;
   std::memcpy(x_.data(), x, static_cast<size_t>(d) * sizeof(double));
   var_ = prior_->predict(x_, ws_, mean_, need_jacobian ? &J_mean_ : nullptr, need_jacobian ? &J_var_ : nullptr);

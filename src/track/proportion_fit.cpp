@@ -63,10 +63,10 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
   std::vector<std::unique_ptr<costs::PosePrediction>> predictions;
   ceres::Problem problem;  // after what its costs point to, so it is destroyed first
   const int D = body.layout->size();
-  // With a GP pose prior in Full mode, y is one block per joint (track/pose_pieces.h): the
-  // batch's normal equations stay sparse instead of holding a dense D x D block per frame.
+  // In Full mode y is one block per joint (track/pose_pieces.h): the batch's normal equations
+  // stay sparse instead of holding a dense D x D block per frame.
   std::optional<costs::PosePieces> pieces;
-  if (!mean_pose && prior.pose) pieces = costs::PosePieces::from_layout(*body.layout);
+  if (!mean_pose && options.pose_pieces) pieces = costs::PosePieces::from_layout(*body.layout);
   for (int f : chosen) {
     FrameVars& v = frames[static_cast<size_t>(f)];
     const FrameObservations& fo = *observations[static_cast<size_t>(f)];

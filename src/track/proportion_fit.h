@@ -37,6 +37,7 @@ struct ProportionFitOptions {
   int max_frames = 60;
   int max_iterations = 50;
   std::vector<double> lower, upper;  ///< bounds of the pose entries (the `none` prior's joint limits)
+  bool pose_pieces = true;  ///< y as one block per joint (track/pose_pieces.h), Full mode
 };
 
 struct ProportionFitResult {

@@ -123,11 +123,10 @@ class Engine {
     prepare_silhouettes();
     prepare_stereo();
     prepare_flow();
-    // One block per joint of y (pose_pieces.h) where every window term allows it: the volume
-    // image terms read the whole pose, and only the GPDM windows solve with y free and no
-    // smoothness term across frames' poses.
-    if (opt_.pose_pieces && !mean_pose_ && prior_.kind == PriorKind::Gpdm && samples_.empty() && stereo_order_.empty() &&
-        flow_.empty() && sparse_cholesky_available())
+    // One block per joint of y (pose_pieces.h) where every window term allows it: not with the
+    // volume image terms, which read the whole pose.
+    if (opt_.pose_pieces && !mean_pose_ && samples_.empty() && stereo_order_.empty() && flow_.empty() &&
+        sparse_cholesky_available())
       pieces_ = costs::PosePieces::from_layout(*prior_.layout);
     for (auto& v : vars_) {
       v.y = Eigen::VectorXd::Zero(D_);
@@ -563,9 +562,18 @@ class Engine {
         w.problem.AddResidualBlock(new costs::SecondDifferenceCost(3, opt_.sigma_z), nullptr, a.z, b.z, v.z);
         w.problem.AddResidualBlock(costs::make_orientation_smoothness(&a.Q, &b.Q, &v.Q, opt_.sigma_o, fo.size() == 0 && !image_evidence), nullptr,
                                  a.phi, b.phi, v.phi);
-        if (!mean_pose_ && prior_.kind != PriorKind::Gpdm)
-          w.problem.AddResidualBlock(new costs::SecondDifferenceCost(D_, opt_.sigma_y), nullptr, a.y.data(), b.y.data(),
-                                   v.y.data());
+        if (!mean_pose_ && prior_.kind != PriorKind::Gpdm) {
+          if (!pieces_) {
+            w.problem.AddResidualBlock(new costs::SecondDifferenceCost(D_, opt_.sigma_y), nullptr, a.y.data(), b.y.data(),
+                                       v.y.data());
+          } else {
+            for (int p = 0; p < pieces_->num_pieces(); ++p) {  // separable: one block per piece
+              const int off = pieces_->offset[static_cast<size_t>(p)];
+              w.problem.AddResidualBlock(new costs::SecondDifferenceCost(pieces_->size[static_cast<size_t>(p)], opt_.sigma_y),
+                                         nullptr, a.y.data() + off, b.y.data() + off, v.y.data() + off);
+            }
+          }
+        }
       }
       if (prior_.pose) {
         if (mean_pose_) {
@@ -1021,6 +1029,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
     po.lower = calibration.lower_bounds();
     po.upper = calibration.upper_bounds();
     po.sigma_offset_mm = options.keypoint_offset_sigma_mm;
+    po.pose_pieces = options.pose_pieces;
     costs::BodyModel body = calibration.body();
     const bool offsets = options.keypoint_offsets > 0 || (options.keypoint_offsets < 0 && views.size() >= 2);
     if (offsets) body.offset_joints = calibration.observed_keypoint_joints();

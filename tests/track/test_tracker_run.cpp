@@ -149,6 +149,21 @@ TEST(TrackerRun, PosePiecesGiveTheWholeBlockSolution) {
   const Evaluation between = evaluate_motion(b.motion, a.motion, eo);
   EXPECT_LT(between.mpjpe_mm, 1.0) << "mean distance between the two tracks";
   EXPECT_NEAR(a.mean_iterations(), b.mean_iterations(), 0.5);
+  // The `none` prior (joint limits as bounds on the pieces, the pose smoothness per piece), on
+  // every keypoint of a 30 Hz walk, one pass at the noise level: a well-determined problem (at
+  // 15 Hz the prior-free tracker loses the walk either way, and the two lose it differently).
+  const auto c = testing::data_file("cmu/07/07_09.amc");
+  Motion none_truth;
+  const ObservationSequence all = make_obs(subsample_motion(load_motion(c->string()).slice(0, 200), 4), "all", 1.0, &none_truth);
+  const TrackingPrior none = make_none_prior(S.bgpdm.skeleton(), S.bgpdm.template_dofs);
+  pieces.sigma_e = whole.sigma_e = 1.0;
+  pieces.estimate_proportions = whole.estimate_proportions = false;
+  const TrackResult na = track(none, all, pieces), nb = track(none, all, whole);
+  ASSERT_TRUE(finite(na));
+  ASSERT_TRUE(finite(nb));
+  EXPECT_LT(evaluate_motion(nb.motion, na.motion, eo).mpjpe_mm, 1.0)
+      << "none prior: distance between the two tracks (errors " << evaluate_motion(none_truth, na.motion, eo).mpjpe_mm
+      << " and " << evaluate_motion(none_truth, nb.motion, eo).mpjpe_mm << " mm)";
 }
 
 TEST(TrackerRun, MeanPoseModeStaysOnTheModel) {

@@ -108,6 +108,11 @@ class PosePrior {
   /// Both at once (one kernel evaluation); returns sigma^2(x).
   double predict(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::Ref<Eigen::VectorXd> mean,
                  Eigen::MatrixXd* J_mean_x = nullptr, Eigen::VectorXd* J_var_x = nullptr) const;
+  /// The Jacobians of the last predict(x, ws, ...) on this workspace (same x; `variance` what it
+  /// returned) without recomputing the prediction: for callers that evaluate a point first
+  /// without and then with Jacobians (a solver's accepted step).
+  void predict_jacobians(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, double variance,
+                         Eigen::MatrixXd* J_mean_x, Eigen::VectorXd* J_var_x) const;
 
   /// L(x, y) of eq. 5.11 with gradients in x (d) and y (D) when non-null.
   double neg_log_likelihood(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& y,

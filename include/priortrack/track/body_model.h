@@ -10,6 +10,8 @@
 //   PoseReconstructionCost D residuals  W (y - mu_Y(x)) / sigma(x)           [x, y]
 //   PosePriorCost          D + d + 1    the two above from one kernel evaluation   [x, y]
 //   LatentTermCost         d+1          sqrt(D ln(sigma^2/sigma^2_min) + eps), x   [x]
+//   PosePieceCost          n_j          joint j's rows of PoseReconstructionCost     [x, y_j]
+//                                       (track/pose_pieces.h: y as one block per joint)
 //   DynamicsWindowCost     T d + 1      sqrt(lambda) L_C^-1 (X'_out - M), log-det  [x_1..x_T] (+x_0)
 //   SecondDifferenceCost   n            (c - 2b + a) / sigma                 [a, b, c]
 //   OrientationSmoothness  3 (autodiff) log(o_c (o_b o_a^-1 o_b)^-1) / sigma   [phi_a, phi_b, phi_c]

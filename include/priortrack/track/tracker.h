@@ -138,9 +138,10 @@ struct TrackerOptions {
   double sigma_o = 0.05;     ///< rad per frame^2, global rotation acceleration
   double sigma_y = 0.2;      ///< rad per frame^2, pose acceleration (none, sgplvm; eq. 5.22)
   int alternations = 1;      ///< `iter` of Algorithm 1
-  /// GPDM priors, Full mode, joints only: one parameter block per joint of y in the window
-  /// solve, with a sparse Cholesky (track/pose_pieces.h; the same steps, cost about linear in
-  /// D instead of cubic). false: y as one block with the Schur solver (the earlier path).
+  /// Full mode without the volume image terms: one parameter block per joint of y in the window
+  /// solves and the proportion batch, with a sparse Cholesky (track/pose_pieces.h; the same
+  /// steps, cost about linear in D instead of cubic). false: y as one block (the earlier path:
+  /// the Schur solver for GPDM priors, dense normal equations otherwise).
   bool pose_pieces = true;
   int max_solver_iterations = 30;  ///< Levenberg–Marquardt iterations per solve
   /// Relative cost decrease that ends a solve. Loose on purpose: windows overlap, so every frame
