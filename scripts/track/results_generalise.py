@@ -73,7 +73,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--quick", action="store_true", help="headline table only")
-    ap.add_argument("--with-iclone-none", action="store_true", help="also the `none` baseline of the iClone walks (slow)")
+    ap.add_argument("--without-iclone-none", action="store_true",
+                    help="skip the `none` baseline of the iClone walks (the one-block solver took minutes per walk there)")
     ap.add_argument("--work", default=os.path.join(ROOT, "build", "results_generalise"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "generalise.md"))
     args = ap.parse_args()
@@ -121,9 +122,9 @@ def main():
         cases.append((key, f"stylised: {label}", walk07, B07, "caricature", f, E.skeleton,
                       "follows a caricatural walk (sec. 7.2.2)"))
 
-    # The prior-free tracker on the ~100-joint iClone skeleton (about 200 free angles) takes many
-    # minutes per walk on a 2-core machine; --with-iclone-none runs it.
-    skip_iclone_none = not args.with_iclone_none
+    # The prior-free tracker on the 141-joint iClone skeleton (about 300 free angles): seconds per
+    # walk with the per-joint pose blocks (track/pose_pieces.h), minutes with one block.
+    skip_iclone_none = args.without_iclone_none
     rows = {}
     for key, label, prior, prior_label, bkey, mocap, skel, thesis in cases:
         obs, truth = R.synth(key, mocap)
@@ -147,7 +148,7 @@ def main():
         b = BEFORE.get(bkey)
         md.append(f"| {label} | {prior_name} | {b if b else '—'} | **{e['mpjpe_mm']:.1f}** | {e['world_mpjpe_mm']:.0f} | "
                   f"{rep['sigma_e']:.2f} | {rep['proportions']['scale']:.3f} | "
-                  + (f"{en['mpjpe_mm']:.1f} | {en['mpjpe_mm'] / e['mpjpe_mm']:.1f}x" if en else "not run (slow) | —")
+                  + (f"{en['mpjpe_mm']:.1f} | {en['mpjpe_mm'] / e['mpjpe_mm']:.1f}x" if en else "not run | —")
                   + f" | {thesis} |")
     md.append(f"| held-out {H} | pca-motion, 07 + {O} | {BEFORE['pca']} | **{e_pca['mpjpe_mm']:.1f}** | "
               f"{e_pca['world_mpjpe_mm']:.0f} | {rep_p.get('sigma_e', float('nan')):.2f} | — | — | — | — |")
@@ -159,9 +160,9 @@ def main():
     # ---- targets ---------------------------------------------------------------------------
     loso = [rows[f"iclone_{s}"][1]["mpjpe_mm"] for s in iclone_walks]
     styl = [(rows[k][2]["mpjpe_mm"] / rows[k][1]["mpjpe_mm"], k) for k, _, _ in stylised]
-    md.append("(`none` of the iClone walks: not run by default, see `--with-iclone-none`; the previous session measured "
-              "328-539 mm there with sigma_e = 1.)")
-    md.append("")
+    if skip_iclone_none:
+        md.append("(`none` of the iClone walks: not run, `--without-iclone-none`.)")
+        md.append("")
     md += ["## Targets", "", "| target | measured | met |", "|---|---|---|",
            f"| held-out subject-07 walk <= 20 mm | {rows[H][1]['mpjpe_mm']:.1f} mm | {'yes' if rows[H][1]['mpjpe_mm'] <= 20 else 'no'} |",
            f"| {O} from the 07 prior <= 40 mm | {rows[O][1]['mpjpe_mm']:.1f} mm | {'yes' if rows[O][1]['mpjpe_mm'] <= 40 else 'no'} |",

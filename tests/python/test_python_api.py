@@ -201,6 +201,17 @@ def test_pca_motion_learn_and_track_give_the_cli_numbers(cmu07, run_cli, tmp_pat
         pt.learn("pca-motion", files, samples=1)
 
 
+def test_pose_pieces_option_reaches_the_tracker(learned, cmu07):
+    """pose_pieces=False solves with the pose as one block: the same problem, so the tracks agree
+    to well under a millimetre (the default's per-joint blocks are the faster path)."""
+    prior = learned[0]
+    obs, truth = pt.synth(pt.load_motion(str(cmu07 / "07_11.amc") + HELD_OUT_RANGE), with_truth=True, **SYNTH)
+    pieces = pt.track(prior, obs, sigma_e=SIGMA_E)
+    whole = pt.track(prior, obs, sigma_e=SIGMA_E, pose_pieces=False)
+    a, b = pt.evaluate(truth, pieces.motion)["mpjpe_mm"], pt.evaluate(truth, whole.motion)["mpjpe_mm"]
+    assert abs(a - b) < 0.5, (a, b)
+
+
 def test_track_options_are_checked(learned, fixtures):
     prior = learned[0]
     obs = pt.synth(pt.load_motion(str(fixtures / "bvh" / "cmu_motionbuilder_style.bvh")), joints="thesis9")
