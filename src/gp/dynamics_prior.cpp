@@ -19,6 +19,7 @@ struct DynamicsPrior::Window {
   Eigen::MatrixXd Ks;                   // N' x T
   Eigen::MatrixXd Kss;                  // T x T (with noise)
   KernelTerms terms_ss;                 // of Kss
+  Eigen::MatrixXd V;                    // L_X^-1 Ks, N' x T
   Eigen::MatrixXd Q;                    // K_X^-1 Ks, N' x T
   Eigen::MatrixXd M, E;                 // T x d
   Eigen::MatrixXd C, LC, Cinv;          // T x T; C is the floored C_f of the header
@@ -159,7 +160,8 @@ void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& prev
   kernel_.matrix(w.X_in_new, w.Kss, &w.terms_ss);
   // C = K_** - V^T V, V = L_X^-1 K_* (header: a Gram matrix instead of K_*^T K_X^-1 K_*).
   const auto L = L_.triangularView<Eigen::Lower>();
-  const Eigen::MatrixXd V = L.solve(w.Ks);
+  w.V = L.solve(w.Ks);
+  const Eigen::MatrixXd& V = w.V;
   if (for_derivatives) w.Q = L.transpose().solve(V);  // K_X^-1 K_*: only the derivatives need it
   // M = K_*^T K_X^-1 X_out = V^T Z with Z = L_X^-1 X_out: products of moderate numbers, whereas
   // K_X^-1 X_out grows like alpha4 and its product with K_* cancels.
@@ -258,14 +260,39 @@ void DynamicsPrior::window_residuals(const Eigen::Ref<const Eigen::VectorXd>& pr
 double DynamicsPrior::window_residuals_and_log_det(const Eigen::Ref<const Eigen::VectorXd>& previous,
                                                    const Eigen::Ref<const Eigen::MatrixXd>& window, double lambda,
                                                    Eigen::VectorXd& r, Eigen::MatrixXd* J_r_window,
-                                                   Eigen::MatrixXd* J_log_det_window) const {
+                                                   Eigen::MatrixXd* J_log_det_window, WindowCache* cache) const {
   if (!(lambda > 0)) throw InvalidArgument("dynamics window: expected lambda > 0, found " + std::to_string(lambda));
-  Window w;
-  compute_window(previous, window, w, J_r_window != nullptr || J_log_det_window != nullptr);
-  window_residuals(w, lambda, r, J_r_window);
-  if (J_log_det_window) window_gradient(w, lambda, false, true, *J_log_det_window);
-  return lambda * 0.5 * static_cast<double>(latent_dim()) * w.log_det;
+  const bool derivatives = J_r_window != nullptr || J_log_det_window != nullptr;
+  Window local;
+  Window* w = &local;
+  if (cache) {
+    if (!cache->w_) cache->w_ = std::make_unique<Window>();
+    w = cache->w_.get();
+    const bool same = cache->valid_ && cache->previous_.size() == previous.size() && cache->window_.rows() == window.rows() &&
+                      cache->window_.cols() == window.cols() && cache->previous_ == previous && cache->window_ == window;
+    if (!same) {
+      cache->valid_ = false;
+      compute_window(previous, window, *w, derivatives);  // may throw: the cache stays invalid
+      cache->previous_ = previous;
+      cache->window_ = window;
+      cache->valid_ = true;
+      cache->derivatives_ = derivatives;
+    } else if (derivatives && !cache->derivatives_) {
+      w->Q = L_.triangularView<Eigen::Lower>().transpose().solve(w->V);  // what compute_window adds for derivatives
+      cache->derivatives_ = true;
+    }
+  } else {
+    compute_window(previous, window, local, derivatives);
+  }
+  window_residuals(*w, lambda, r, J_r_window);
+  if (J_log_det_window) window_gradient(*w, lambda, false, true, *J_log_det_window);
+  return lambda * 0.5 * static_cast<double>(latent_dim()) * w->log_det;
 }
+
+DynamicsPrior::WindowCache::WindowCache() = default;
+DynamicsPrior::WindowCache::~WindowCache() = default;
+DynamicsPrior::WindowCache::WindowCache(WindowCache&&) noexcept = default;
+DynamicsPrior::WindowCache& DynamicsPrior::WindowCache::operator=(WindowCache&&) noexcept = default;
 
 void DynamicsPrior::window_residuals(const Window& w, double lambda, Eigen::VectorXd& r,
                                      Eigen::MatrixXd* J_r_window) const {

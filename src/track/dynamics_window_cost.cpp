@@ -29,7 +29,7 @@ DynamicsWindowCost::DynamicsWindowCost(const gp::DynamicsPrior& prior, int windo
 void DynamicsWindowCost::residuals_at(const Eigen::VectorXd& x0, const Eigen::MatrixXd& X, double* r, Eigen::MatrixXd* J_r_X,
                                       Eigen::MatrixXd* J_ld_X) const {
   Eigen::VectorXd rv;
-  const double ld = prior_->window_residuals_and_log_det(x0, X, lambda_, rv, J_r_X, J_ld_X);
+  const double ld = prior_->window_residuals_and_log_det(x0, X, lambda_, rv, J_r_X, J_ld_X, &cache_);
   Eigen::Map<Eigen::VectorXd>(r, T_ * d_) = rv;
   // lambda d/2 ln|C| - its minimum, as 1/2 rho^2.
   const double arg = std::max(0.0, 2.0 * (ld - lambda_ * d_ / 2.0 * log_det_min_)) + kEpsilon;

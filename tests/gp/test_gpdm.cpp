@@ -283,6 +283,25 @@ TEST(DynamicsPrior, WindowGradientsAndResidualsMatchCentralDifferences) {
       EXPECT_LT((r2 - r).norm(), 1e-14 * (1 + r.norm())) << name;
       EXPECT_LT((J_r2 - J_r).norm(), 1e-12 * (1 + J_r.norm())) << name;
       EXPECT_LT((J_logdet2 - J_logdet).norm(), 1e-12 * (1 + J_logdet.norm())) << name;
+      // Through a cache, as a solver calls it: values only, then derivatives at the same window
+      // (the cached conditionals), another window, and back: always the uncached results.
+      DynamicsPrior::WindowCache cache;
+      const Eigen::MatrixXd other = window + testdata::uniform(T, 2, 70 + T, -0.05, 0.05);
+      Eigen::VectorXd rc;
+      Eigen::MatrixXd J_rc, J_ldc;
+      EXPECT_DOUBLE_EQ(dyn.window_residuals_and_log_det(x0, window, lambda, rc, nullptr, nullptr, &cache), logdet) << name;
+      EXPECT_LT((rc - r).norm(), 1e-14 * (1 + r.norm())) << name << " cached, values";
+      dyn.window_residuals_and_log_det(x0, window, lambda, rc, &J_rc, &J_ldc, &cache);
+      EXPECT_LT((J_rc - J_r).norm(), 1e-12 * (1 + J_r.norm())) << name << " cached, then derivatives";
+      EXPECT_LT((J_ldc - J_logdet).norm(), 1e-12 * (1 + J_logdet.norm())) << name << " cached, then derivatives";
+      Eigen::VectorXd ro, rco;
+      Eigen::MatrixXd J_ro, J_rco;
+      dyn.window_residuals(x0, other, lambda, ro, &J_ro);
+      dyn.window_residuals_and_log_det(x0, other, lambda, rco, &J_rco, nullptr, &cache);
+      EXPECT_LT((rco - ro).norm(), 1e-14 * (1 + ro.norm())) << name << " cached, another window";
+      EXPECT_LT((J_rco - J_ro).norm(), 1e-12 * (1 + J_ro.norm())) << name << " cached, another window";
+      dyn.window_residuals_and_log_det(x0, window, lambda, rc, &J_rc, nullptr, &cache);
+      EXPECT_LT((J_rc - J_r).norm(), 1e-12 * (1 + J_r.norm())) << name << " cached, back";
       // Gauss-Newton consistency: J^T r + d(logdet) = dE.
       EXPECT_LT((J_r.transpose() * r + flatten(J_logdet) - flatten(J_energy)).norm(), 1e-8 * (1 + J_energy.norm()))
           << name;

@@ -67,6 +67,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 
 #include "priortrack/gp/kernel.h"
 
@@ -118,19 +119,38 @@ class DynamicsPrior {
   double window_log_det(const Eigen::Ref<const Eigen::VectorXd>& previous, const Eigen::Ref<const Eigen::MatrixXd>& window,
                         double lambda, Eigen::MatrixXd* J_window = nullptr) const;
 
+  struct Window;
+  /// The conditionals of the last window evaluated through it, kept for the next call: a solver
+  /// evaluates a point first without and then (an accepted step) with derivatives, and the
+  /// second call then only adds what the derivatives need. One thread at a time.
+  class WindowCache {
+   public:
+    WindowCache();
+    ~WindowCache();
+    WindowCache(WindowCache&&) noexcept;
+    WindowCache& operator=(WindowCache&&) noexcept;
+
+   private:
+    friend class DynamicsPrior;
+    std::unique_ptr<Window> w_;
+    Eigen::VectorXd previous_;
+    Eigen::MatrixXd window_;
+    bool valid_ = false, derivatives_ = false;
+  };
+
   /// window_residuals and window_log_det from one evaluation of the window conditionals (the
-  /// tracker needs both at every step); returns lambda d/2 ln|C|.
+  /// tracker needs both at every step); returns lambda d/2 ln|C|. With a cache, a call on the
+  /// same (previous, window) as the cache's last one reuses its conditionals (same values).
   double window_residuals_and_log_det(const Eigen::Ref<const Eigen::VectorXd>& previous,
                                       const Eigen::Ref<const Eigen::MatrixXd>& window, double lambda,
                                       Eigen::VectorXd& r, Eigen::MatrixXd* J_r_window = nullptr,
-                                      Eigen::MatrixXd* J_log_det_window = nullptr) const;
+                                      Eigen::MatrixXd* J_log_det_window = nullptr, WindowCache* cache = nullptr) const;
 
   /// A trajectory of `steps` + 1 rows starting at x0 (row 0), drawn with `seed`.
   Eigen::MatrixXd sample(const Eigen::Ref<const Eigen::VectorXd>& x0, int steps, std::uint64_t seed,
                          DynamicsSampling mode) const;
 
  private:
-  struct Window;
   void compute_window(const Eigen::Ref<const Eigen::VectorXd>& previous, const Eigen::Ref<const Eigen::MatrixXd>& window,
                       Window& w, bool for_derivatives) const;
   void window_gradient(const Window& w, double lambda, bool trace_part, bool log_det_part, Eigen::MatrixXd& J) const;

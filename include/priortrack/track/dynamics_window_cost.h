@@ -31,6 +31,7 @@ class DynamicsWindowCost final : public ceres::CostFunction {
   double lambda_;
   const double* previous_;
   double log_det_min_;
+  mutable gp::DynamicsPrior::WindowCache cache_;  ///< the residual pass's conditionals, for the Jacobian pass
 };
 
 }  // namespace priortrack::costs
