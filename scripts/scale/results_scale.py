@@ -203,6 +203,12 @@ def main():
               "baseline); *x legacy* divides two legacy evaluations (SCG's cost per iteration) by the measured "
               "ms/iteration. Wang's figure (42 ms/iteration) was measured once on this machine (issue 14). The "
               "learned objective is bit-identical for 1 and 2 threads (tests `DenseCore.*`).", ""]
+    best = rows[0]  # the run-time choice: what the portable binary runs on this CPU
+    ms1, ms2 = best[6]["ms_per_iteration"], best[7]["ms_per_iteration"]
+    lines += [f"Target (issue 14): <= 0.8 ms per iteration in the portable build, 50x Wang's code: {ms1:.2f} ms with 1 "
+              f"thread, {ms2:.2f} ms with 2 ({best[1]} kernels chosen at run time; "
+              f"{'met with one thread' if ms1 <= 0.8 else 'met with two threads' if ms2 <= 0.8 else 'not met'}); the SSE2 baseline of the same binary "
+              f"{rows[1][6]['ms_per_iteration']:.2f} / {rows[1][7]['ms_per_iteration']:.2f} ms.", ""]
 
     # 2. Scaling curve -------------------------------------------------------------------------
     files = training_files()
