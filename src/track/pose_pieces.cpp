@@ -6,6 +6,7 @@
 
 #include "cost_support.h"
 #include "priortrack/core/error.h"
+#include "priortrack/track/latent_term_cost.h"
 
 namespace priortrack::costs {
 
@@ -171,6 +172,33 @@ bool PosePieceCost::Evaluate(double const* const* parameters, double* residuals,
     J.diagonal() = W / sigma;
   }
   return true;
+}
+
+// ---- assembly helpers ---------------------------------------------------------------------
+
+PieceEntry piece_entry(const PosePieces& pieces, double* y, int i) {
+  const int p = pieces.piece_of_entry.at(static_cast<size_t>(i));
+  const int off = pieces.offset[static_cast<size_t>(p)];
+  return {y + off, i - off};
+}
+
+ceres::ResidualBlockId add_on_pieces(ceres::Problem* problem, const PosePieces& pieces, std::unique_ptr<ceres::CostFunction> inner,
+                                     ceres::LossFunction* loss, double* z, double* phi, Eigen::VectorXd& y, int joint,
+                                     const std::vector<double*>& extra) {
+  std::vector<int> used = pieces.pieces_for({joint});
+  std::vector<double*> blocks = {z, phi};
+  for (int p : used) blocks.push_back(y.data() + pieces.offset[static_cast<size_t>(p)]);
+  blocks.insert(blocks.end(), extra.begin(), extra.end());
+  return problem->AddResidualBlock(new PosePiecesCost(std::move(inner), 2, pieces, std::move(used), y), loss, blocks);
+}
+
+void add_pose_prior_on_pieces(ceres::Problem* problem, const PosePieces& pieces, PosePrediction* prediction, double* x,
+                              double* y) {
+  for (int p = 0; p < pieces.num_pieces(); ++p) {
+    const int off = pieces.offset[static_cast<size_t>(p)];
+    problem->AddResidualBlock(new PosePieceCost(prediction, off, pieces.size[static_cast<size_t>(p)]), nullptr, x, y + off);
+  }
+  problem->AddResidualBlock(new LatentTermCost(prediction), nullptr, x);
 }
 
 }  // namespace priortrack::costs

@@ -80,41 +80,29 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
         problem.AddResidualBlock(cost, new ceres::CauchyLoss(3.0), v.z, v.phi, pose, l);
         continue;
       }
+      // The keypoint's own kinematics (its chain only) on the pieces of its chain.
       const int joint = fo.joints[static_cast<size_t>(k)];
       kinematics.push_back(std::make_unique<costs::FrameKinematics>(body, std::vector<int>{joint}, &v.Q));
-      std::vector<int> used = pieces->chain[static_cast<size_t>(joint)];
-      std::vector<double*> blocks = {v.z, v.phi};
-      for (int p : used) blocks.push_back(v.y.data() + pieces->offset[static_cast<size_t>(p)]);
-      blocks.push_back(l);
-      auto inner = std::make_unique<costs::JointObservationCost>(kinematics.back().get(), 0, fo.m[static_cast<size_t>(k)],
-                                                                  weight, true, fo.camera_of(k));
-      problem.AddResidualBlock(new costs::PosePiecesCost(std::move(inner), 2, *pieces, std::move(used), v.y),
-                               new ceres::CauchyLoss(3.0), blocks);
+      costs::add_on_pieces(&problem, *pieces,
+                           std::make_unique<costs::JointObservationCost>(kinematics.back().get(), 0, fo.m[static_cast<size_t>(k)],
+                                                                        weight, true, fo.camera_of(k)),
+                           new ceres::CauchyLoss(3.0), v.z, v.phi, v.y, joint, {l});
     }
     if (prior.pose) {
       if (mean_pose) {
         problem.AddResidualBlock(new costs::LatentTermCost(*prior.pose), nullptr, v.x.data());
       } else if (pieces) {
         predictions.push_back(std::make_unique<costs::PosePrediction>(*prior.pose));
-        for (int p = 0; p < pieces->num_pieces(); ++p) {
-          const int off = pieces->offset[static_cast<size_t>(p)];
-          problem.AddResidualBlock(new costs::PosePieceCost(predictions.back().get(), off, pieces->size[static_cast<size_t>(p)]),
-                                   nullptr, v.x.data(), v.y.data() + off);
-        }
-        problem.AddResidualBlock(new costs::LatentTermCost(predictions.back().get()), nullptr, v.x.data());
+        costs::add_pose_prior_on_pieces(&problem, *pieces, predictions.back().get(), v.x.data(), v.y.data());
       } else {
         problem.AddResidualBlock(new costs::PosePriorCost(*prior.pose), nullptr, v.x.data(), v.y.data());
       }
     }
     if (!mean_pose && options.lower.size() == static_cast<size_t>(D) && options.upper.size() == static_cast<size_t>(D))
       for (int i = 0; i < D; ++i) {
-        double* block = v.y.data();
-        int index = i;
-        if (pieces) {
-          const int p = pieces->piece_of_entry[static_cast<size_t>(i)];
-          block += pieces->offset[static_cast<size_t>(p)];
-          index -= pieces->offset[static_cast<size_t>(p)];
-        }
+        const costs::PieceEntry e = pieces ? costs::piece_entry(*pieces, v.y.data(), i) : costs::PieceEntry{v.y.data(), i};
+        double* block = e.block;
+        const int index = e.index;
         // A piece no residual uses is not in the problem (a joint off every chain without prior).
         if (!problem.HasParameterBlock(block)) continue;
         if (std::isfinite(options.lower[static_cast<size_t>(i)])) problem.SetParameterLowerBound(block, index, options.lower[static_cast<size_t>(i)]);

@@ -547,13 +547,11 @@ class Engine {
           // its chain.
           const int joint = fo.joints[static_cast<size_t>(k)];
           w.kinematics.push_back(std::make_unique<costs::FrameKinematics>(body_, std::vector<int>{joint}, &v.Q));
-          std::vector<int> used = pieces_->chain[static_cast<size_t>(joint)];
-          std::vector<double*> blocks = {v.z, v.phi};
-          for (int p : used) blocks.push_back(v.y.data() + pieces_->offset[static_cast<size_t>(p)]);
-          auto inner = std::make_unique<costs::JointObservationCost>(w.kinematics.back().get(), 0, fo.m[static_cast<size_t>(k)],
-                                                                      weight, false, &camera_of(fo, k));
-          auto* cost = new costs::PosePiecesCost(std::move(inner), 2, *pieces_, std::move(used), v.y);
-          w.joint_blocks.push_back(w.problem.AddResidualBlock(cost, loss, blocks));
+          w.joint_blocks.push_back(costs::add_on_pieces(
+              &w.problem, *pieces_,
+              std::make_unique<costs::JointObservationCost>(w.kinematics.back().get(), 0, fo.m[static_cast<size_t>(k)], weight,
+                                                            false, &camera_of(fo, k)),
+              loss, v.z, v.phi, v.y, joint));
         }
       }
       if (j >= 2) {
@@ -580,25 +578,16 @@ class Engine {
           w.problem.AddResidualBlock(new costs::LatentTermCost(*prior_.pose), nullptr, v.x.data());
         } else if (pieces_) {
           w.predictions.push_back(std::make_unique<costs::PosePrediction>(*prior_.pose));
-          for (int p = 0; p < pieces_->num_pieces(); ++p) {
-            const int off = pieces_->offset[static_cast<size_t>(p)];
-            w.problem.AddResidualBlock(new costs::PosePieceCost(w.predictions.back().get(), off, pieces_->size[static_cast<size_t>(p)]),
-                                       nullptr, v.x.data(), v.y.data() + off);
-          }
-          w.problem.AddResidualBlock(new costs::LatentTermCost(w.predictions.back().get()), nullptr, v.x.data());
+          costs::add_pose_prior_on_pieces(&w.problem, *pieces_, w.predictions.back().get(), v.x.data(), v.y.data());
         } else {
           w.problem.AddResidualBlock(new costs::PosePriorCost(*prior_.pose), nullptr, v.x.data(), v.y.data());
         }
       }
       if (!mean_pose_)
         for (int i = 0; i < D_; ++i) {
-          double* block = v.y.data();
-          int index = i;
-          if (pieces_) {
-            const int p = pieces_->piece_of_entry[static_cast<size_t>(i)];
-            block += pieces_->offset[static_cast<size_t>(p)];
-            index -= pieces_->offset[static_cast<size_t>(p)];
-          }
+          const costs::PieceEntry e = pieces_ ? costs::piece_entry(*pieces_, v.y.data(), i) : costs::PieceEntry{v.y.data(), i};
+          double* block = e.block;
+          const int index = e.index;
           if (std::isfinite(lower_[static_cast<size_t>(i)])) w.problem.SetParameterLowerBound(block, index, lower_[static_cast<size_t>(i)]);
           if (std::isfinite(upper_[static_cast<size_t>(i)])) w.problem.SetParameterUpperBound(block, index, upper_[static_cast<size_t>(i)]);
         }

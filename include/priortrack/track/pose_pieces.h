@@ -98,4 +98,25 @@ class PosePieceCost final : public ceres::CostFunction {
   int offset_, size_;
 };
 
+// ---- assembly helpers (the window solves and the proportion batch) ----
+
+/// Block and index of pose entry i of the frame whose pose vector starts at y.
+struct PieceEntry {
+  double* block;
+  int index;
+};
+PieceEntry piece_entry(const PosePieces& pieces, double* y, int i);
+
+/// The keypoint cost `inner` (blocks z, phi, pose, then `extra`) of skeleton joint `joint`, added
+/// on the pieces of the joint's chain in y (the frame's pose vector, which also gives the
+/// entries held fixed).
+ceres::ResidualBlockId add_on_pieces(ceres::Problem* problem, const PosePieces& pieces, std::unique_ptr<ceres::CostFunction> inner,
+                                     ceres::LossFunction* loss, double* z, double* phi, Eigen::VectorXd& y, int joint,
+                                     const std::vector<double*>& extra = {});
+
+/// The pose prior of a frame (x, y): one PosePieceCost per piece and the latent term, all on
+/// `prediction` (which must outlive the problem).
+void add_pose_prior_on_pieces(ceres::Problem* problem, const PosePieces& pieces, PosePrediction* prediction, double* x,
+                              double* y);
+
 }  // namespace priortrack::costs
