@@ -165,6 +165,12 @@ const LargeSetup& large_setup() {
   return *s;
 }
 
+/// Marks the benchmark skipped when its data were not found.
+bool skipped(benchmark::State& state, bool ok, const char* data) {
+  if (!ok) state.SkipWithError(("PRIORTRACK_DATA with " + std::string(data) + " not found").c_str());
+  return !ok;
+}
+
 /// `defaults`: the user's defaults (automatic sigma_e, estimated proportions: two passes and a
 /// proportion batch); otherwise one pass at sigma_e = 1 px on the prior's skeleton (the speed
 /// of the sliding-window tracker itself).
@@ -189,77 +195,53 @@ void run(benchmark::State& state, const TrackingPrior& prior, const ObservationS
 
 void BM_TrackBalancedGpdm(benchmark::State& state) {
   const Setup& s = setup();
-  if (!s.ok) {
-    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
-    return;
-  }
+  if (skipped(state, s.ok, "cmu/07")) return;
   state.counters["training_poses"] = s.training_poses;
   run(state, s.bgpdm, s.obs);
 }
 
 void BM_TrackBalancedGpdmWholeBlock(benchmark::State& state) {
   const Setup& s = setup();
-  if (!s.ok) {
-    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
-    return;
-  }
+  if (skipped(state, s.ok, "cmu/07")) return;
   state.counters["training_poses"] = s.training_poses;
   run(state, s.bgpdm, s.obs, false, {}, false);
 }
 
 void BM_TrackLargeSparsePrior(benchmark::State& state) {
   const LargeSetup& s = large_setup();
-  if (!s.ok) {
-    state.SkipWithError("PRIORTRACK_DATA with cmu-bvh-iclone not found");
-    return;
-  }
+  if (skipped(state, s.ok, "cmu-bvh-iclone")) return;
   state.counters["training_poses"] = s.training_poses;
   run(state, s.sparse, s.obs);
 }
 
 void BM_TrackLargeSparsePriorWholeBlock(benchmark::State& state) {
   const LargeSetup& s = large_setup();
-  if (!s.ok) {
-    state.SkipWithError("PRIORTRACK_DATA with cmu-bvh-iclone not found");
-    return;
-  }
+  if (skipped(state, s.ok, "cmu-bvh-iclone")) return;
   state.counters["training_poses"] = s.training_poses;
   run(state, s.sparse, s.obs_head, false, {}, false);
 }
 
 void BM_TrackNone(benchmark::State& state) {
   const Setup& s = setup();
-  if (!s.ok) {
-    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
-    return;
-  }
+  if (skipped(state, s.ok, "cmu/07")) return;
   run(state, s.none, s.obs);
 }
 
 void BM_TrackBalancedGpdmDefaults(benchmark::State& state) {
   const Setup& s = setup();
-  if (!s.ok) {
-    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
-    return;
-  }
+  if (skipped(state, s.ok, "cmu/07")) return;
   run(state, s.bgpdm, s.obs, true);
 }
 
 void BM_TrackJointsRendered(benchmark::State& state) {
   const Setup& s = setup();
-  if (!s.ok) {
-    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
-    return;
-  }
+  if (skipped(state, s.ok, "cmu/07")) return;
   run(state, s.bgpdm, s.rendered_obs);
 }
 
 void BM_TrackSilhouette(benchmark::State& state) {
   const Setup& s = setup();
-  if (!s.ok) {
-    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
-    return;
-  }
+  if (skipped(state, s.ok, "cmu/07")) return;
   ImageCues cues;
   cues.silhouettes = s.silhouettes;
   run(state, s.bgpdm, s.rendered_obs, false, cues);
@@ -267,10 +249,7 @@ void BM_TrackSilhouette(benchmark::State& state) {
 
 void BM_TrackFlow(benchmark::State& state) {
   const Setup& s = setup();
-  if (!s.ok) {
-    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
-    return;
-  }
+  if (skipped(state, s.ok, "cmu/07")) return;
   ImageCues cues;
   cues.frames = s.frames;
   run(state, s.bgpdm, s.rendered_obs, false, cues);
@@ -278,19 +257,13 @@ void BM_TrackFlow(benchmark::State& state) {
 
 void BM_TrackJointsStereoLeft(benchmark::State& state) {
   const Setup& s = setup();
-  if (!s.ok) {
-    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
-    return;
-  }
+  if (skipped(state, s.ok, "cmu/07")) return;
   run(state, s.bgpdm, s.stereo_left_obs);
 }
 
 void BM_TrackStereo(benchmark::State& state) {
   const Setup& s = setup();
-  if (!s.ok) {
-    state.SkipWithError("PRIORTRACK_DATA with cmu/07 not found");
-    return;
-  }
+  if (skipped(state, s.ok, "cmu/07")) return;
   ImageCues cues;
   cues.stereo = s.stereo;
   run(state, s.bgpdm, s.stereo_left_obs, false, cues);

@@ -162,7 +162,7 @@ void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& prev
   const auto L = L_.triangularView<Eigen::Lower>();
   w.V = L.solve(w.Ks);
   const Eigen::MatrixXd& V = w.V;
-  if (for_derivatives) w.Q = L.transpose().solve(V);  // K_X^-1 K_*: only the derivatives need it
+  if (for_derivatives) add_derivative_terms(w);
   // M = K_*^T K_X^-1 X_out = V^T Z with Z = L_X^-1 X_out: products of moderate numbers, whereas
   // K_X^-1 X_out grows like alpha4 and its product with K_* cancels.
   w.M.noalias() = V.transpose() * Z_;
@@ -195,6 +195,10 @@ void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& prev
     if (Rq(i, i) < 0) Rq.row(i) *= -1.0;
   w.LC = Rq.transpose();
   w.R = w.LC.triangularView<Eigen::Lower>().solve(w.E);
+}
+
+void DynamicsPrior::add_derivative_terms(Window& w) const {
+  w.Q = L_.triangularView<Eigen::Lower>().transpose().solve(w.V);  // K_X^-1 K_*: only the derivatives need it
 }
 
 void DynamicsPrior::window_gradient(const Window& w, double lambda, bool trace_part, bool log_det_part,
@@ -278,7 +282,7 @@ double DynamicsPrior::window_residuals_and_log_det(const Eigen::Ref<const Eigen:
       cache->valid_ = true;
       cache->derivatives_ = derivatives;
     } else if (derivatives && !cache->derivatives_) {
-      w->Q = L_.triangularView<Eigen::Lower>().transpose().solve(w->V);  // what compute_window adds for derivatives
+      add_derivative_terms(*w);
       cache->derivatives_ = true;
     }
   } else {

@@ -47,18 +47,6 @@ std::optional<PosePieces> PosePieces::from_layout(const PoseLayout& layout) {
   return p;
 }
 
-std::vector<int> PosePieces::pieces_for(const std::vector<int>& joints) const {
-  std::vector<int> out;
-  for (int j : joints) {
-    if (j < 0 || j >= static_cast<int>(chain.size()))
-      throw InvalidArgument("pose pieces: joint " + std::to_string(j) + " is not a joint of the layout's skeleton");
-    out.insert(out.end(), chain[static_cast<size_t>(j)].begin(), chain[static_cast<size_t>(j)].end());
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
-}
-
 // ---- PosePiecesCost ------------------------------------------------------------------------
 
 PosePiecesCost::PosePiecesCost(std::unique_ptr<ceres::CostFunction> inner, int pose_index, const PosePieces& pieces,
@@ -112,10 +100,7 @@ bool PosePiecesCost::Evaluate(double const* const* parameters, double* residuals
 PosePrediction::PosePrediction(const gp::PosePrior& prior)
     : prior_(&prior),
       ws_(prior),
-      x_(prior.latent_dim()),
-      mean_(prior.pose_dim()),
-      J_var_(prior.latent_dim()),
-      J_mean_(prior.pose_dim(), prior.latent_dim()) {}
+      x_(prior.latent_dim()) {}
 
 bool PosePrediction::update(const double* x, bool need_jacobian) {
   const int d = prior_->latent_dim();
@@ -123,16 +108,16 @@ bool PosePrediction::update(const double* x, bool need_jacobian) {
   if (same && (have_jacobian_ || !need_jacobian)) return std::isfinite(var_) && var_ > 0;
   if (same) {
     // The values at this x are there (a residual-only evaluation before): only the Jacobians.
-    prior_->predict_jacobians(x_, ws_, var_, &J_mean_, &J_var_);
+    prior_->predict_jacobians(x_, ws_, var_, &ws_.J_mean_x, &ws_.J_var_x);
     have_jacobian_ = true;
     return std::isfinite(var_) && var_ > 0;
   }
   if (!all_finite(x, d)) return false;
   std::memcpy(x_.data(), x, static_cast<size_t>(d) * sizeof(double));
-  var_ = prior_->predict(x_, ws_, mean_, need_jacobian ? &J_mean_ : nullptr, need_jacobian ? &J_var_ : nullptr);
+  var_ = prior_->predict(x_, ws_, ws_.mean, need_jacobian ? &ws_.J_mean_x : nullptr, need_jacobian ? &ws_.J_var_x : nullptr);
   have_ = true;
   have_jacobian_ = need_jacobian;
-  return std::isfinite(var_) && var_ > 0 && mean_.allFinite();
+  return std::isfinite(var_) && var_ > 0 && ws_.mean.allFinite();
 }
 
 // ---- PosePieceCost -------------------------------------------------------------------------
@@ -176,16 +161,32 @@ bool PosePieceCost::Evaluate(double const* const* parameters, double* residuals,
 
 // ---- assembly helpers ---------------------------------------------------------------------
 
-PieceEntry piece_entry(const PosePieces& pieces, double* y, int i) {
-  const int p = pieces.piece_of_entry.at(static_cast<size_t>(i));
-  const int off = pieces.offset[static_cast<size_t>(p)];
+std::optional<ceres::SparseLinearAlgebraLibraryType> sparse_cholesky_library() {
+  for (ceres::SparseLinearAlgebraLibraryType t : {ceres::SUITE_SPARSE, ceres::EIGEN_SPARSE})
+    if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(t)) return t;
+  return std::nullopt;
+}
+
+PieceEntry piece_entry(const PosePieces* pieces, double* y, int i) {
+  if (!pieces) return {y, i};
+  const int off = pieces->offset[static_cast<size_t>(pieces->piece_of_entry.at(static_cast<size_t>(i)))];
   return {y + off, i - off};
+}
+
+std::vector<std::pair<double*, int>> pose_blocks(const PosePieces* pieces, Eigen::VectorXd& y) {
+  if (!pieces) return {{y.data(), static_cast<int>(y.size())}};
+  std::vector<std::pair<double*, int>> out;
+  for (int p = 0; p < pieces->num_pieces(); ++p)
+    out.emplace_back(y.data() + pieces->offset[static_cast<size_t>(p)], pieces->size[static_cast<size_t>(p)]);
+  return out;
 }
 
 ceres::ResidualBlockId add_on_pieces(ceres::Problem* problem, const PosePieces& pieces, std::unique_ptr<ceres::CostFunction> inner,
                                      ceres::LossFunction* loss, double* z, double* phi, Eigen::VectorXd& y, int joint,
                                      const std::vector<double*>& extra) {
-  std::vector<int> used = pieces.pieces_for({joint});
+  if (joint < 0 || joint >= static_cast<int>(pieces.chain.size()))
+    throw InvalidArgument("pose pieces: joint " + std::to_string(joint) + " is not a joint of the layout's skeleton");
+  std::vector<int> used = pieces.chain[static_cast<size_t>(joint)];
   std::vector<double*> blocks = {z, phi};
   for (int p : used) blocks.push_back(y.data() + pieces.offset[static_cast<size_t>(p)]);
   blocks.insert(blocks.end(), extra.begin(), extra.end());

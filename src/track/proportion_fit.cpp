@@ -100,9 +100,7 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
     }
     if (!mean_pose && options.lower.size() == static_cast<size_t>(D) && options.upper.size() == static_cast<size_t>(D))
       for (int i = 0; i < D; ++i) {
-        const costs::PieceEntry e = pieces ? costs::piece_entry(*pieces, v.y.data(), i) : costs::PieceEntry{v.y.data(), i};
-        double* block = e.block;
-        const int index = e.index;
+        const auto [block, index] = costs::piece_entry(pieces ? &*pieces : nullptr, v.y.data(), i);
         // A piece no residual uses is not in the problem (a joint off every chain without prior).
         if (!problem.HasParameterBlock(block)) continue;
         if (std::isfinite(options.lower[static_cast<size_t>(i)])) problem.SetParameterLowerBound(block, index, options.lower[static_cast<size_t>(i)]);
@@ -133,12 +131,9 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
   problem.AddResidualBlock(new ProportionPriorCost(inv_sigma), nullptr, l);
 
   ceres::Solver::Options so;
-  if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+  if (const auto sparse = costs::sparse_cholesky_library()) {
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  } else if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
-    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+    so.sparse_linear_algebra_library_type = *sparse;
   } else {
     so.linear_solver_type = ceres::DENSE_QR;
   }

@@ -126,7 +126,7 @@ class Engine {
     // One block per joint of y (pose_pieces.h) where every window term allows it: not with the
     // volume image terms, which read the whole pose.
     if (opt_.pose_pieces && !mean_pose_ && samples_.empty() && stereo_order_.empty() && flow_.empty() &&
-        sparse_cholesky_available())
+        costs::sparse_cholesky_library())
       pieces_ = costs::PosePieces::from_layout(*prior_.layout);
     for (auto& v : vars_) {
       v.y = Eigen::VectorXd::Zero(D_);
@@ -409,25 +409,9 @@ class Engine {
     v.initialized = true;
   }
 
-  // ---- the pose's parameter blocks ----------------------------------------------------------------
   /// y as one block, or one block per joint (pose_pieces.h).
-  std::vector<double*> pose_blocks(FrameVars& v) const {
-    if (!pieces_) return {v.y.data()};
-    std::vector<double*> out;
-    for (int off : pieces_->offset) out.push_back(v.y.data() + off);
-    return out;
-  }
-  int pose_block_size(const FrameVars& v, const double* p) const {
-    if (!pieces_) return D_;
-    const int off = static_cast<int>(p - v.y.data());
-    return pieces_->size[static_cast<size_t>(pieces_->piece_of_entry[static_cast<size_t>(off)])];
-  }
-  static ceres::SparseLinearAlgebraLibraryType sparse_library() {
-    return ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE : ceres::EIGEN_SPARSE;
-  }
-  static bool sparse_cholesky_available() {
-    return ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
-           ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE);
+  std::vector<std::pair<double*, int>> pose_blocks(FrameVars& v) const {
+    return costs::pose_blocks(pieces_ ? &*pieces_ : nullptr, v.y);
   }
 
   // ---- initialisation: tracker_init.h ---------------------------------------------------------
@@ -474,7 +458,7 @@ class Engine {
       w.problem.AddParameterBlock(v.z, 3);
       w.problem.AddParameterBlock(v.phi, 3);
       if (!mean_pose_)
-        for (double* p : pose_blocks(v)) w.problem.AddParameterBlock(p, pose_block_size(v, p));
+        for (const auto& [p, n] : pose_blocks(v)) w.problem.AddParameterBlock(p, n);
       if (d_ > 0) w.problem.AddParameterBlock(v.x.data(), d_);
     }
     // The correspondences into frame s (frame s - 1 is final now: it is fixed in this window).
@@ -585,9 +569,7 @@ class Engine {
       }
       if (!mean_pose_)
         for (int i = 0; i < D_; ++i) {
-          const costs::PieceEntry e = pieces_ ? costs::piece_entry(*pieces_, v.y.data(), i) : costs::PieceEntry{v.y.data(), i};
-          double* block = e.block;
-          const int index = e.index;
+          const auto [block, index] = costs::piece_entry(pieces_ ? &*pieces_ : nullptr, v.y.data(), i);
           if (std::isfinite(lower_[static_cast<size_t>(i)])) w.problem.SetParameterLowerBound(block, index, lower_[static_cast<size_t>(i)]);
           if (std::isfinite(upper_[static_cast<size_t>(i)])) w.problem.SetParameterUpperBound(block, index, upper_[static_cast<size_t>(i)]);
         }
@@ -613,7 +595,7 @@ class Engine {
       FrameVars& v = vars_[static_cast<size_t>(j)];
       for (double* p : {v.z, v.phi}) w.problem.SetParameterBlockConstant(p);
       if (!mean_pose_)
-        for (double* p : pose_blocks(v)) w.problem.SetParameterBlockConstant(p);
+        for (const auto& b : pose_blocks(v)) w.problem.SetParameterBlockConstant(b.first);
       if (d_ > 0) w.problem.SetParameterBlockConstant(v.x.data());
     }
   }
@@ -648,7 +630,7 @@ class Engine {
         FrameVars& v = vars_[static_cast<size_t>(j)];
         std::vector<double*> non_latent = {v.z, v.phi};
         if (!mean_pose_)
-          for (double* p : pose_blocks(v)) non_latent.push_back(p);
+          for (const auto& b : pose_blocks(v)) non_latent.push_back(b.first);
         for (double* p : non_latent) {
           if (latents_only) w.problem.SetParameterBlockConstant(p);
           else w.problem.SetParameterBlockVariable(p);
@@ -657,7 +639,7 @@ class Engine {
       if (pieces_ && !latents_only) {
         // Block-sparse normal equations (pose_pieces.h).
         so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-        so.sparse_linear_algebra_library_type = sparse_library();
+        so.sparse_linear_algebra_library_type = *costs::sparse_cholesky_library();
         so.linear_solver_ordering.reset();
       } else if (!mean_pose_ && prior_.kind == PriorKind::Gpdm && !latents_only) {
         // The pose blocks y_j meet only their own frame's (z, phi, x): eliminate them first

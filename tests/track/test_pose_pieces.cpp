@@ -45,7 +45,19 @@ TEST(PosePieces, OneBlockPerJointAndItsChains) {
     const std::vector<int>& chain = pieces->chain[static_cast<size_t>(j)];
     EXPECT_EQ(std::set<int>(chain.begin(), chain.end()), expected) << "chain of joint " << f.skeleton.joint(j).name;
   }
-  EXPECT_THROW(pieces->pieces_for({f.skeleton.num_joints()}), InvalidArgument);
+  {
+    // A keypoint of a joint the skeleton does not have is refused, naming it.
+    costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+    const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+    costs::FrameKinematics kin(body, {1}, &Q);
+    ceres::Problem problem;
+    double z[3] = {0, 0, 0}, phi[3] = {0, 0, 0};
+    Eigen::VectorXd y = f.pose->pose_mean();
+    EXPECT_THROW(costs::add_on_pieces(&problem, *pieces, std::make_unique<costs::JointObservationCost>(&kin, 0, Eigen::Vector2d(1, 1), 1.0),
+                                      nullptr, z, phi, y, f.skeleton.num_joints()),
+                 InvalidArgument);
+    EXPECT_EQ(problem.NumResidualBlocks(), 0);
+  }
   // A positions layout has no per-joint pieces.
   PoseLayoutOptions po;
   po.parameterization = Parameterization::Positions;

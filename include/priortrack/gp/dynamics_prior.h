@@ -153,6 +153,8 @@ class DynamicsPrior {
  private:
   void compute_window(const Eigen::Ref<const Eigen::VectorXd>& previous, const Eigen::Ref<const Eigen::MatrixXd>& window,
                       Window& w, bool for_derivatives) const;
+  /// What the derivatives need beyond the values (K_X^-1 K_* from w.V).
+  void add_derivative_terms(Window& w) const;
   void window_gradient(const Window& w, double lambda, bool trace_part, bool log_det_part, Eigen::MatrixXd& J) const;
   void window_residuals(const Window& w, double lambda, Eigen::VectorXd& r, Eigen::MatrixXd* J_r_window) const;
 

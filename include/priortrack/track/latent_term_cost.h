@@ -14,10 +14,10 @@
 
 namespace priortrack::costs {
 
-/// D/2 ln sigma^2(x) + |x|^2 / 2 as residuals (see header of tracker.h); `weight` scales the
-/// variance part (1 for eq. 5.11).
 class PosePrediction;
 
+/// D/2 ln sigma^2(x) + |x|^2 / 2 as residuals (see header of tracker.h); `weight` scales the
+/// variance part (1 for eq. 5.11).
 class LatentTermCost final : public ceres::CostFunction {
  public:
   explicit LatentTermCost(const gp::PosePrior& prior);

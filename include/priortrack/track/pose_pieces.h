@@ -37,8 +37,6 @@ struct PosePieces {
   int num_pieces() const { return static_cast<int>(offset.size()); }
   /// Null when the layout is not angular (Positions) or a joint's entries are not consecutive.
   static std::optional<PosePieces> from_layout(const PoseLayout& layout);
-  /// Pieces any of `joints` (skeleton joints) depends on, ascending.
-  std::vector<int> pieces_for(const std::vector<int>& joints) const;
 };
 
 /// Exposes an inner cost whose parameter block `pose_index` is the whole pose vector (D values)
@@ -73,15 +71,14 @@ class PosePrediction {
   bool update(const double* x, bool need_jacobian);
   const gp::PosePrior& prior() const { return *prior_; }
   double variance() const { return var_; }
-  const Eigen::VectorXd& mean() const { return mean_; }
-  const Eigen::MatrixXd& J_mean() const { return J_mean_; }  ///< D x d
-  const Eigen::VectorXd& J_var() const { return J_var_; }    ///< d
+  const Eigen::VectorXd& mean() const { return ws_.mean; }
+  const Eigen::MatrixXd& J_mean() const { return ws_.J_mean_x; }  ///< D x d
+  const Eigen::VectorXd& J_var() const { return ws_.J_var_x; }    ///< d
 
  private:
   const gp::PosePrior* prior_;
-  gp::PosePrior::Workspace ws_;
-  Eigen::VectorXd x_, mean_, J_var_;
-  Eigen::MatrixXd J_mean_;
+  gp::PosePrior::Workspace ws_;  ///< also holds the cached mean and Jacobians
+  Eigen::VectorXd x_;
   double var_ = 0;
   bool have_ = false, have_jacobian_ = false;
 };
@@ -100,16 +97,23 @@ class PosePieceCost final : public ceres::CostFunction {
 
 // ---- assembly helpers (the window solves and the proportion batch) ----
 
-/// Block and index of pose entry i of the frame whose pose vector starts at y.
+/// The sparse library for the pieces' normal equations (SuiteSparse, else Eigen), or none.
+std::optional<ceres::SparseLinearAlgebraLibraryType> sparse_cholesky_library();
+
+/// Parameter block and index of pose entry i of the frame whose pose vector starts at y: in its
+/// piece, or in y itself when `pieces` is null (one block).
 struct PieceEntry {
   double* block;
   int index;
 };
-PieceEntry piece_entry(const PosePieces& pieces, double* y, int i);
+PieceEntry piece_entry(const PosePieces* pieces, double* y, int i);
+
+/// The frame's pose blocks (start, size): its pieces, or y whole when `pieces` is null.
+std::vector<std::pair<double*, int>> pose_blocks(const PosePieces* pieces, Eigen::VectorXd& y);
 
 /// The keypoint cost `inner` (blocks z, phi, pose, then `extra`) of skeleton joint `joint`, added
 /// on the pieces of the joint's chain in y (the frame's pose vector, which also gives the
-/// entries held fixed).
+/// entries held fixed). InvalidArgument when `joint` is not a joint of the layout's skeleton.
 ceres::ResidualBlockId add_on_pieces(ceres::Problem* problem, const PosePieces& pieces, std::unique_ptr<ceres::CostFunction> inner,
                                      ceres::LossFunction* loss, double* z, double* phi, Eigen::VectorXd& y, int joint,
                                      const std::vector<double*>& extra = {});
