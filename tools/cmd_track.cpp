@@ -45,7 +45,7 @@ struct TrackCliOptions {
   std::string keypoint_offsets = "auto";
   double keypoint_offset_sigma = TrackerOptions{}.keypoint_offset_sigma_mm;
   std::string init_motion, latent_csv;
-  int alternations = 1, max_iterations = 30, frame_step = 0;
+  int alternations = 0, max_iterations = 30, frame_step = 0;
   bool whole_pose_block = false;
   double sigma_z = 20.0, sigma_o = 0.05, sigma_y = 0.2;
   bool quiet = false;
@@ -321,7 +321,7 @@ void add_track(CLI::App& app) {
   sub->add_flag("--no-view", a.no_view, "write no viewer page");
   sub->add_option("--init-motion", o->init_motion, "start from this motion's first frames instead of the automatic initialisation");
   sub->add_option("--latent-csv", o->latent_csv, "write the tracked latent trajectory");
-  sub->add_option("--alternations", o->alternations, "latent/all alternations of Algorithm 1 per frame");
+  sub->add_option("--alternations", o->alternations, "latents-only/full alternations of Algorithm 1 per window (0: one full solve, latents included)");
   sub->add_option("--max-iterations", o->max_iterations, "Levenberg-Marquardt iterations per solve");
   sub->add_flag("--whole-pose-block", o->whole_pose_block,
                 "solve each window with the pose as one parameter block (the earlier, O(D^3) solver; default: one block per joint)");

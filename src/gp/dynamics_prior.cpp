@@ -30,6 +30,10 @@ struct DynamicsPrior::Window {
   double noise = 0.0;                   // 1/alpha4
   Eigen::MatrixXd R;                    // L_C^-1 E (unscaled residuals), T x d
   double log_det = 0.0;
+  // Column 0 of Ks, V and Q belongs to the window's first input, the fixed previous point:
+  // a window kept across evaluations (WindowCache) computes it once while that point stays.
+  Eigen::VectorXd first_input;
+  bool first_V = false, first_Q = false;
 
   // dC_f = U (Phi o (U^T dC U)) U^T for a symmetric dC (header). Self-adjoint under the
   // trace inner product, so it also maps df/dC_f back to df/dC in reverse mode.
@@ -156,19 +160,32 @@ void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& prev
   if (T > 1) w.X_in_new.bottomRows(T - 1) = window.topRows(T - 1);
   if (!previous.allFinite() || !window.allFinite())
     throw InvalidArgument("dynamics window: non-finite latent points");
-  kernel_.cross_covariance(X_in_, w.X_in_new, w.Ks);
+  // Column 0 (the previous point) is kept when it is the one the window was last computed for.
+  const bool keep_first = w.first_V && w.Ks.rows() == size() && w.Ks.cols() == T && w.first_input == previous;
+  if (!keep_first) {
+    w.Ks.resize(size(), T);
+    w.V.resize(size(), T);
+    w.first_V = w.first_Q = false;
+  }
+  const Eigen::Index t0 = keep_first ? 1 : 0;
+  for (Eigen::Index t = t0; t < T; ++t) kernel_.cross_covariance(X_in_, w.X_in_new.row(t).transpose(), w.Ks.col(t));
   kernel_.matrix(w.X_in_new, w.Kss, &w.terms_ss);
-  // C = K_** - V^T V, V = L_X^-1 K_* (header: a Gram matrix instead of K_*^T K_X^-1 K_*).
+  // C = K_** - V^T V, V = L_X^-1 K_* (header: a Gram matrix instead of K_*^T K_X^-1 K_*). One
+  // triangular solve per column: for a few right-hand sides Eigen's vector solve is faster
+  // than its blocked matrix solve.
   const auto L = L_.triangularView<Eigen::Lower>();
-  w.V = L.solve(w.Ks);
+  for (Eigen::Index t = t0; t < T; ++t) w.V.col(t) = L.solve(w.Ks.col(t));
+  w.first_input = previous;
+  w.first_V = true;
   const Eigen::MatrixXd& V = w.V;
   if (for_derivatives) add_derivative_terms(w);
   // M = K_*^T K_X^-1 X_out = V^T Z with Z = L_X^-1 X_out: products of moderate numbers, whereas
-  // K_X^-1 X_out grows like alpha4 and its product with K_* cancels.
-  w.M.noalias() = V.transpose() * Z_;
+  // K_X^-1 X_out grows like alpha4 and its product with K_* cancels. (Lazy products: the
+  // results are T x d and T x T, too small for Eigen's blocked matrix product.)
+  w.M.noalias() = V.transpose().lazyProduct(Z_);
   w.E = w.X_out_new - w.M;
   w.C = w.Kss;
-  w.C.noalias() -= V.transpose() * V;
+  w.C.noalias() -= V.transpose().lazyProduct(V);
   w.C = 0.5 * (w.C + w.C.transpose());
   if (!w.C.allFinite() || !w.E.allFinite())
     throw InvalidArgument("dynamics window: the conditional covariance is not finite (latent points too far away)");
@@ -198,7 +215,13 @@ void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& prev
 }
 
 void DynamicsPrior::add_derivative_terms(Window& w) const {
-  w.Q = L_.triangularView<Eigen::Lower>().transpose().solve(w.V);  // K_X^-1 K_*: only the derivatives need it
+  // K_X^-1 K_*: only the derivatives need it (column 0 kept with V's, see compute_window).
+  const Eigen::Index T = w.V.cols();
+  const bool keep_first = w.first_Q && w.Q.rows() == w.V.rows() && w.Q.cols() == T;
+  if (!keep_first) w.Q.resize(w.V.rows(), T);
+  const auto Lt = L_.triangularView<Eigen::Lower>().transpose();
+  for (Eigen::Index t = keep_first ? 1 : 0; t < T; ++t) w.Q.col(t) = Lt.solve(w.V.col(t));
+  w.first_Q = true;
 }
 
 void DynamicsPrior::window_gradient(const Window& w, double lambda, bool trace_part, bool log_det_part,
@@ -217,7 +240,7 @@ void DynamicsPrior::window_gradient(const Window& w, double lambda, bool trace_p
   }
   G_C = w.floor_derivative(G_C);  // df/dC_f -> df/dC
   // df/dKs through M = Ks^T B and C = Kss - Ks^T K^-1 Ks.
-  const Eigen::MatrixXd H = Kinv_X_out_ * J_M.transpose() - 2.0 * w.Q * G_C;  // N' x T
+  const Eigen::MatrixXd H = Kinv_X_out_.lazyProduct(J_M.transpose()) - 2.0 * w.Q.lazyProduct(G_C);  // N' x T
   Eigen::MatrixXd J_in = Eigen::MatrixXd::Zero(T, d);
   Eigen::MatrixXd Jk(size(), d);
   for (Eigen::Index t = 0; t < T; ++t) {

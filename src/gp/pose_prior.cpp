@@ -137,7 +137,9 @@ void PosePrior::mean(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, 
   if (J_mean_x) {
     kernel_.cross_covariance_jacobian(X_, x, ws.k, ws.J_k_x);
     J_mean_x->resize(pose_dim(), latent_dim());
-    J_mean_x->noalias() = Kinv_Y_.transpose() * ws.J_k_x;
+    // One matrix-vector product per latent coordinate: Eigen's blocked product is slower for
+    // so few columns.
+    for (Eigen::Index c = 0; c < ws.J_k_x.cols(); ++c) J_mean_x->col(c).noalias() = Kinv_Y_.transpose() * ws.J_k_x.col(c);
   }
 }
 
@@ -176,7 +178,9 @@ void PosePrior::predict_jacobians(const Eigen::Ref<const Eigen::VectorXd>& x, Wo
   kernel_.cross_covariance_jacobian(X_, x, ws.k, ws.J_k_x);
   if (J_mean_x) {
     J_mean_x->resize(pose_dim(), latent_dim());
-    J_mean_x->noalias() = Kinv_Y_.transpose() * ws.J_k_x;
+    // One matrix-vector product per latent coordinate: Eigen's blocked product is slower for
+    // so few columns.
+    for (Eigen::Index c = 0; c < ws.J_k_x.cols(); ++c) J_mean_x->col(c).noalias() = Kinv_Y_.transpose() * ws.J_k_x.col(c);
   }
   if (J_var_x) {
     J_var_x->resize(latent_dim());

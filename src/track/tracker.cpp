@@ -166,7 +166,7 @@ class Engine {
     result.frames.assign(static_cast<size_t>(obs_.num_frames()), FrameReport{});
     const int S = static_cast<int>(tracked_.size());
     const int W = std::min(opt_.window, S);
-    initialise_first_window(W);
+    if (!warm_) initialise_first_window(W);
     result.init_seconds = seconds_since(t0);
     for (int s = 0; s < S; ++s) {
       const auto tf = Clock::now();
@@ -193,6 +193,17 @@ class Engine {
     for (const auto& r : result.frames) result.failed_frames += r.failed;
     result.seconds = seconds_since(t0);
     return result;
+  }
+
+  /// Starts every frame from `states` (a previous pass over the same frames) instead of the
+  /// initialisation and the predictions.
+  void warm_start(const std::vector<FrameVars>& states) {
+    if (states.size() != vars_.size()) return;
+    for (size_t i = 0; i < states.size(); ++i) {
+      if (!states[i].initialized || states[i].y.size() != D_ || states[i].x.size() != d_) return;
+    }
+    vars_ = states;
+    warm_ = true;
   }
 
   // ---- what the calibration steps read after run() ----------------------------------------------
@@ -667,13 +678,14 @@ class Engine {
       }
       for (int j = s; j < end; ++j) recentre(vars_[static_cast<size_t>(j)]);
     };
-    const bool alternate = d_ > 0;  // Algorithm 1 needs latents
-    if (alternate) {
+    // Algorithm 1 (latents-only and full solves, `alternations` times, then latents-only) needs
+    // latents. The full solve here moves the latents with the rest of the state, so with
+    // alternations = 0 one full solve reaches what the alternation does (TrackerOptions).
+    if (d_ > 0 && opt_.alternations > 0) {
       for (int n = 0; n < opt_.alternations; ++n) {
         run(true);
         run(false);
       }
-      if (opt_.alternations == 0) run(false);
       run(true);
     } else {
       run(false);
@@ -912,6 +924,7 @@ class Engine {
   std::vector<FrameVars> vars_;
   std::vector<std::vector<int>> column_joint_;  ///< per view, per column: skeleton joint or -1
   std::vector<FrameObservations> all_frame_obs_;
+  bool warm_ = false;  ///< warm_start() was called
   std::unique_ptr<gp::PosePrior::Workspace> pose_ws_;
   std::unique_ptr<gp::DynamicsPrior::Workspace> dyn_ws_;
   std::vector<double> lower_, upper_;
@@ -1033,6 +1046,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   TrackerOptions second = options;
   second.sigma_e = sigma;
   Engine engine(rescaled, views, second, cues);
+  if (options.warm_second_pass) engine.warm_start(calibration.states());
   TrackResult r = engine.run(progress);
   r.views = static_cast<int>(views.size());
   r.sigma_e = sigma;

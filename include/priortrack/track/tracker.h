@@ -73,7 +73,8 @@
 //      with estimate_style (GP priors, Full mode), the mean of y_t - mu_Y(x_t) over pass 1 shifts
 //      the pose prior's mean for pass 2 (the person's consistent deviation from the training
 //      subjects);
-//   3. the final pass on the rescaled skeleton with that sigma_e. The result's motion is on the
+//   3. the final pass on the rescaled skeleton with that sigma_e, every frame starting from
+//      its pass-1 state (warm_second_pass). The result's motion is on the
 //      rescaled skeleton (its BVH carries the proportions) and TrackResult reports both.
 // The priors stay in joint angles, so they apply to the rescaled skeleton unchanged.
 #pragma once
@@ -137,7 +138,17 @@ struct TrackerOptions {
   double sigma_z = 20.0;     ///< mm per frame^2, global translation acceleration (eq. 6.23)
   double sigma_o = 0.05;     ///< rad per frame^2, global rotation acceleration
   double sigma_y = 0.2;      ///< rad per frame^2, pose acceleration (none, sgplvm; eq. 5.22)
-  int alternations = 1;      ///< `iter` of Algorithm 1
+  /// `iter` of Algorithm 1: each window solve alternates a latents-only solve and a solve of
+  /// the whole state this many times, then solves the latents alone once more. 0: one solve of
+  /// the whole state. Algorithm 1's full step is over phi (global pose, pose) with the latents
+  /// held; here it moves the latents too, which makes the latents-only steps redundant: on the
+  /// synthetic walks (docs/results/scale.md) 0 and 1 give the same errors within 0.5 mm at
+  /// 1.4x the speed.
+  int alternations = 0;
+  /// With two passes: start every frame of the final pass from the calibration pass's solution
+  /// for it instead of the automatic initialisation and the mean predictions (the same windows
+  /// and terms; fewer solver iterations). false: the final pass starts afresh.
+  bool warm_second_pass = true;
   /// Full mode without the volume image terms: one parameter block per joint of y in the window
   /// solves and the proportion batch, with a sparse Cholesky (track/pose_pieces.h; the same
   /// steps, cost about linear in D instead of cubic). false: y as one block (the earlier path:
