@@ -233,6 +233,11 @@ void run_track(TrackCliOptions& o) {
   sum << "tracked " << r.frames.size() << " frames in " << std::setprecision(3) << r.seconds << " s (" << r.fps()
       << " frames/s, " << r.mean_iterations() << " iterations/frame, " << r.failed_frames << " failed); sigma_e "
       << r.sigma_e << " px";
+  if (r.sigma_e_per_view.size() > 1) {
+    sum << " (per view";
+    for (double s : r.sigma_e_per_view) sum << " " << s;
+    sum << ")";
+  }
   if (!a.fixed_proportions) sum << ", body scale " << r.proportions.scale;
   sum << "; wrote " << a.out << (view.empty() ? "" : " and " + view);
   progress(sum.str());

@@ -113,7 +113,9 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     path) per view, frame f = observation frame f, of the camera's size.
     options: TrackerOptions fields (track/tracker.h; for pca-motion the PcaTrackerOptions fields
     sigma_e, window, mode, robust, robust_scale_px, sigma_z, sigma_o, max_iterations,
-    initial_motion, stereo_*): sigma_e (px, default automatic), window (tau + 1,
+    initial_motion, stereo_*): sigma_e (px, default automatic; with several views estimated
+    per view, report["sigma_e_per_view"]), sigma_e_per_view (px, a list: one fixed noise per
+    view, replacing sigma_e), window (tau + 1,
     default 3), mode ("full" / "mean-pose"), robust ("none" / "huber" / "cauchy"),
     robust_scale_px, dynamics_lambda, dynamics_step_ratio, sigma_z, sigma_o, sigma_y,
     alternations, pose_pieces (True: the pose as one solver block per joint; False: one

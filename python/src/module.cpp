@@ -475,6 +475,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     const std::string key = py::str(item.first);
     const py::handle v = item.second;
     if (key == "sigma_e") t.sigma_e = v.cast<double>();
+    else if (key == "sigma_e_per_view") t.sigma_e_per_view = v.cast<std::vector<double>>();
     else if (key == "window") t.window = v.cast<int>();
     else if (key == "mode") t.mode = parse_mode(v) ? TrackMode::Full : TrackMode::MeanPose;
     else if (key == "robust") t.robust = parse_robust(v);
@@ -525,7 +526,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
       if (!v.is_none()) t.initial_motion = v.cast<Motion>();
     } else
       throw py::type_error("track: unknown option '" + key +
-                           "' (TrackerOptions fields: sigma_e, window, mode, robust, robust_scale_px, dynamics_lambda, "
+                           "' (TrackerOptions fields: sigma_e, sigma_e_per_view, window, mode, robust, robust_scale_px, dynamics_lambda, "
                            "dynamics_step_ratio, sigma_z, sigma_o, sigma_y, alternations, pose_pieces, max_solver_iterations, "
                            "function_tolerance, joint_limits, frame_step, init_candidates, initial_motion, "
                            "estimate_proportions, estimate_style, proportion_sigma_scale, proportion_sigma_segment, "

@@ -86,6 +86,8 @@ MultiPriorResult track_multi(const std::vector<TrackingPrior>& priors, const Obs
   result.frames.assign(static_cast<size_t>(obs.num_frames()), FrameReport{});
   result.sigma_e = calibration.sigma_e;
   result.sigma_e_first = calibration.sigma_e_first;
+  result.sigma_e_per_view = calibration.sigma_e_per_view;
+  result.sigma_e_first_per_view = calibration.sigma_e_first_per_view;
   result.proportions = calibration.proportions;
   result.passes = calibration.passes;
   result.frame_step = calibration.frame_step;

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
+#include "priortrack/core/error.h"
 #include "priortrack/core/statistics.h"
+#include "priortrack/track/triangulation.h"
 
 namespace priortrack {
 
@@ -28,6 +31,44 @@ double track_noise_px(const ObservationSequence& obs) {
 double residual_noise_px(std::vector<double> distances) {
   if (distances.empty()) return 0.0;
   return percentile(distances, 0.5) / std::sqrt(2.0 * std::log(2.0));
+}
+
+std::vector<double> triangulation_noise_px(std::span<const ObservationSequence> views) {
+  std::vector<double> out(views.size(), 0.0);
+  if (views.size() < 2) return out;
+  Triangulation t;
+  try {
+    t = triangulate(views);
+  } catch (const InvalidArgument&) {
+    return out;  // no keypoint in two views: nothing to compare
+  }
+  std::map<Keypoint, int> point_of;
+  for (size_t i = 0; i < t.keypoints.size(); ++i) point_of[t.keypoints[i]] = static_cast<int>(i);
+  std::vector<std::vector<std::optional<Keypoint>>> keys;
+  for (const ObservationSequence& o : views) keys.push_back(o.keypoints());
+  std::vector<std::vector<double>> samples(views.size());
+  for (int f = 0; f < t.num_frames(); ++f)
+    for (const auto& [keypoint, i] : point_of) {
+      const Eigen::Vector3d X = t.points[static_cast<size_t>(f)].col(i);
+      if (!X.allFinite()) continue;
+      // The views that observe the keypoint in this frame, with their column.
+      std::vector<std::pair<size_t, int>> seen;
+      for (size_t v = 0; v < views.size(); ++v)
+        for (size_t c = 0; c < keys[v].size(); ++c)
+          if (keys[v][c] == keypoint && views[v].observed(f, static_cast<int>(c))) seen.emplace_back(v, static_cast<int>(c));
+      const double n = static_cast<double>(seen.size());
+      if (n < 2) continue;
+      const double unshrink = std::sqrt(2 * n / (2 * n - 3));  // 2n measurements, 3 fitted
+      for (const auto& [v, c] : seen) {
+        const ObservationSequence& o = views[v];
+        const double r = (o.camera.project(X) - Eigen::Vector2d(o.u(f, c), o.v(f, c))).norm();
+        if (std::isfinite(r)) samples[v].push_back(r * std::sqrt(o.confidence(f, c)) * unshrink);
+      }
+    }
+  constexpr size_t kMinSamples = 20;  // as the tracker's per-view residual estimate
+  for (size_t v = 0; v < views.size(); ++v)
+    if (samples[v].size() >= kMinSamples) out[v] = residual_noise_px(std::move(samples[v]));
+  return out;
 }
 
 }  // namespace priortrack

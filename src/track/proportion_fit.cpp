@@ -73,7 +73,9 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
     if (!pieces) kinematics.push_back(std::make_unique<costs::FrameKinematics>(body, fo.joints, &v.Q));
     double* pose = mean_pose ? v.x.data() : v.y.data();
     for (int k = 0; k < fo.size(); ++k) {
-      const double weight = std::sqrt(fo.confidence[static_cast<size_t>(k)]) / options.sigma_e;
+      const size_t view = static_cast<size_t>(fo.view_of(k));
+      const double sigma = view < options.sigma_e_per_view.size() ? options.sigma_e_per_view[view] : options.sigma_e;
+      const double weight = std::sqrt(fo.confidence[static_cast<size_t>(k)]) / sigma;
       if (!pieces) {
         auto* cost = new costs::JointObservationCost(kinematics.back().get(), k, fo.m[static_cast<size_t>(k)], weight, true,
                                                      fo.camera_of(k));

@@ -9,7 +9,7 @@
 //                         + sum_f L(x_f, y_f)                       (the prior's pose term, GP priors)
 //                         + l_0^2 / (2 sigma_scale^2) + sum_s l_s^2 / (2 sigma_segment^2)
 //
-// with rho Cauchy at 3 sigma_e. With BodyModel::offset_joints, the block also holds a 3D
+// with rho Cauchy at 3 sigma_e (several views: sigma_e of each measurement's view). With BodyModel::offset_joints, the block also holds a 3D
 // correction of each of those joints' rest offsets (parent frame, mm, prior sd sigma_offset_mm):
 // where this detector's keypoints sit on this body (an OpenPose hip is not a mocap hip centre);
 // the tracker frees them when several calibrated views pin the keypoints in 3D. Only segments whose two end keypoints are observed (in a
@@ -31,6 +31,8 @@ namespace priortrack::detail {
 
 struct ProportionFitOptions {
   double sigma_e = 1.0;         ///< px, the observation noise of the pass
+  /// px per view (FrameObservations::view), replacing sigma_e for its view's measurements; empty: sigma_e
+  std::vector<double> sigma_e_per_view;
   double sigma_scale = 0.03;    ///< prior sd of the global log scale
   double sigma_segment = 0.10;  ///< prior sd of each segment's log factor
   double sigma_offset_mm = 25.0;  ///< prior sd of each offset correction (BodyModel::offset_joints), mm per axis

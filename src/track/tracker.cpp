@@ -44,6 +44,10 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(sigma_e >= 0) || !std::isfinite(sigma_e)) return fail("sigma_e must be positive (px), or 0 for automatic");
   if (!(sigma_e_min > 0) || !(sigma_e_max >= sigma_e_min) || !std::isfinite(sigma_e_max))
     return fail("sigma_e_min and sigma_e_max must satisfy 0 < min <= max");
+  for (size_t v = 0; v < sigma_e_per_view.size(); ++v)
+    if (!(sigma_e_per_view[v] > 0) || !std::isfinite(sigma_e_per_view[v]))
+      return fail("sigma_e_per_view[" + std::to_string(v) + "] must be positive (px), found " +
+                  std::to_string(sigma_e_per_view[v]));
   if (!(proportion_sigma_scale > 0) || !(proportion_sigma_segment > 0))
     return fail("proportion prior sds must be positive");
   if (proportion_frames < 1) return fail("proportion_frames must be >= 1");
@@ -90,6 +94,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double mean_of(const std::vector<double>& x) {
+  return x.empty() ? 0.0 : std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size());
+}
 
 using detail::all_state_finite;
 using detail::FrameObservations;
@@ -114,6 +121,7 @@ class Engine {
         d_(prior.latent_dim()) {
     if (mean_pose_ && prior.kind == PriorKind::None)
       throw InvalidArgument("track: mean-pose mode needs a GP prior (y = mu_Y(x)); the 'none' prior has none");
+    for (size_t v = 0; v < views_.size(); ++v) sigma_view_.push_back(opt_.sigma_e_of_view(v));
     map_observations();
     step_ = opt_.frame_step > 0 ? opt_.frame_step
                                 : (prior_.fps > 0 ? std::max(1, static_cast<int>(std::lround(obs_.fps / prior_.fps))) : 1);
@@ -242,10 +250,10 @@ class Engine {
   }
   const std::vector<double>& lower_bounds() const { return lower_; }
   const std::vector<double>& upper_bounds() const { return upper_; }
-  /// 2D distance of every observed joint of every tracked frame from its projection, times
-  /// sqrt(confidence) (the noise model is sigma_e / sqrt(c) per coordinate).
-  std::vector<double> normalised_residuals() {
-    std::vector<double> out;
+  /// Per view: the 2D distance of every observed joint of every tracked frame from its
+  /// projection, times sqrt(confidence) (the noise model is sigma_v / sqrt(c) per coordinate).
+  std::vector<std::vector<double>> normalised_residuals_per_view() {
+    std::vector<std::vector<double>> out(views_.size());
     for (size_t s = 0; s < tracked_.size(); ++s) {
       const FrameObservations& fo = obs_of(static_cast<int>(s));
       if (fo.size() == 0) continue;
@@ -255,7 +263,7 @@ class Engine {
       if (!kin.update(v.z, v.phi, block.data(), false)) continue;
       for (int k = 0; k < fo.size(); ++k) {
         const double r = (camera_of(fo, k).project(kin.positions().col(k)) - fo.m[static_cast<size_t>(k)]).norm();
-        if (std::isfinite(r)) out.push_back(r * std::sqrt(fo.confidence[static_cast<size_t>(k)]));
+        if (std::isfinite(r)) out[static_cast<size_t>(fo.view_of(k))].push_back(r * std::sqrt(fo.confidence[static_cast<size_t>(k)]));
       }
     }
     return out;
@@ -296,6 +304,7 @@ class Engine {
           fo.m.emplace_back(o.u(f, static_cast<int>(c)), o.v(f, static_cast<int>(c)));
           fo.confidence.push_back(o.confidence(f, static_cast<int>(c)));
           fo.camera.push_back(&o.camera);
+          fo.view.push_back(static_cast<int>(v));
         }
       }
     }
@@ -353,6 +362,7 @@ class Engine {
         pooled.m.push_back(m);
         pooled.confidence.push_back(std::clamp(c_out, 0.0, 1.0));
         pooled.camera.push_back(&o.camera);
+        pooled.view.push_back(static_cast<int>(view));
         }
       }
       all_frame_obs_[static_cast<size_t>(f)] = std::move(pooled);
@@ -451,7 +461,10 @@ class Engine {
   void assemble_window(int s, int end, WindowProblem* wp) {
     WindowProblem& w = *wp;
     const int first = w.first;
-    const double robust_scale = (opt_.robust_scale_px > 0 ? opt_.robust_scale_px : 3.0 * opt_.sigma_e) / opt_.sigma_e;
+    // The robust loss's scale in units of each view's sigma (3 sigma_v unless given in px).
+    auto robust_scale = [&](int view) {
+      return opt_.robust_scale_px > 0 ? opt_.robust_scale_px / sigma_view_[static_cast<size_t>(view)] : 3.0;
+    };
     auto pose_param = [&](FrameVars& v) { return mean_pose_ ? v.x.data() : v.y.data(); };
     for (int j = first; j < end; ++j) {
       FrameVars& v = vars_[static_cast<size_t>(j)];
@@ -517,10 +530,10 @@ class Engine {
       if (fo.size() > 0) {
         if (!pieces_) w.kinematics.push_back(std::make_unique<costs::FrameKinematics>(body_, fo.joints, &v.Q));
         for (int k = 0; k < fo.size(); ++k) {
-          const double weight = std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e;
+          const double weight = fo.weight(k, sigma_view_);
           ceres::LossFunction* loss = nullptr;
-          if (opt_.robust == RobustLoss::Huber) loss = new ceres::HuberLoss(robust_scale);
-          if (opt_.robust == RobustLoss::Cauchy) loss = new ceres::CauchyLoss(robust_scale);
+          if (opt_.robust == RobustLoss::Huber) loss = new ceres::HuberLoss(robust_scale(fo.view_of(k)));
+          if (opt_.robust == RobustLoss::Cauchy) loss = new ceres::CauchyLoss(robust_scale(fo.view_of(k)));
           if (!pieces_) {
             auto* cost = new costs::JointObservationCost(w.kinematics.back().get(), k, fo.m[static_cast<size_t>(k)], weight,
                                                           false, &camera_of(fo, k));
@@ -904,6 +917,7 @@ class Engine {
   std::vector<std::vector<PixelSamples>> samples_;  ///< per tracked frame, per view
   const ObservationSequence& obs_;  ///< views_.front(): frames and rate of every view
   TrackerOptions opt_;
+  std::vector<double> sigma_view_;  ///< px, per view: opt_.sigma_e_of_view
   bool mean_pose_;
   costs::BodyModel body_;
   int D_, d_;
@@ -962,30 +976,63 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
     for (size_t i = 0; i < views.size(); ++i)
       if (cues.frames[i].num_frames() > 0) check_grey_frames(cues.frames[i], views[i]);
   }
-  const bool auto_sigma = options.sigma_e == 0.0;
+  if (!options.sigma_e_per_view.empty() && options.sigma_e_per_view.size() != views.size())
+    throw InvalidArgument("track: expected one sigma_e_per_view entry per view (" + std::to_string(views.size()) +
+                          "), found " + std::to_string(options.sigma_e_per_view.size()));
+  const bool auto_sigma = options.sigma_e == 0.0 && options.sigma_e_per_view.empty();
   const bool style = options.estimate_style && prior.pose && options.mode == TrackMode::Full;
   auto clamp_sigma = [&](double s) { return std::clamp(s, options.sigma_e_min, options.sigma_e_max); };
+  std::vector<double> given(views.size());  // the per-view sigmas the options fix (not automatic)
+  for (size_t v = 0; v < views.size(); ++v) given[v] = options.sigma_e_of_view(v);
+  auto with_sigmas = [&](TrackerOptions o, const std::vector<double>& per_view) {
+    o.sigma_e = mean_of(per_view);
+    o.sigma_e_per_view = per_view;
+    return o;
+  };
   if (!auto_sigma && !options.estimate_proportions && !style) {
     Engine engine(prior, views, options, cues);
     TrackResult r = engine.run(progress);
-    r.sigma_e = r.sigma_e_first = options.sigma_e;
+    r.sigma_e_per_view = r.sigma_e_first_per_view = given;
+    r.sigma_e = r.sigma_e_first = mean_of(given);
     r.views = static_cast<int>(views.size());
     return r;
   }
-  // Pass 1: calibration.
+  // Pass 1: calibration. Automatic, per view: the larger of the views' mean track noise and,
+  // with several views, the view's noise against their triangulation (track/noise_estimate.h).
+  // Each misses part of the error the pass meets: the track noise what a detector gets wrong
+  // slowly (at 60 fps it sees only the jitter), the triangulation the body model's error (and
+  // with two views it cannot tell which view a residual belongs to). The track noise is pooled
+  // over the views because at low frame rates it measures the motion too, which differs by
+  // viewpoint, not by camera noise. Without any estimate: the clamp of 0 (sigma_e_min), as before.
   const auto t0 = Clock::now();
-  TrackerOptions first = options;
-  double track_noise = 0;  // the views' mean track noise
-  int noisy_views = 0;
-  for (const ObservationSequence& o : views)
-    if (const double n = track_noise_px(o); n > 0) track_noise += n, ++noisy_views;
-  first.sigma_e = auto_sigma ? clamp_sigma(noisy_views ? track_noise / noisy_views : 0.0) : options.sigma_e;
-  if (!(first.sigma_e > 0)) first.sigma_e = options.sigma_e_max;
+  std::vector<double> first_sigmas = given;
+  if (auto_sigma) {
+    double track_noise = 0;  // the views' mean track noise
+    int noisy_views = 0;
+    for (const ObservationSequence& o : views)
+      if (const double n = track_noise_px(o); n > 0) track_noise += n, ++noisy_views;
+    if (noisy_views) track_noise /= noisy_views;
+    first_sigmas = triangulation_noise_px(views);
+    for (double& s : first_sigmas) s = clamp_sigma(std::max(s, track_noise));
+  }
+  const TrackerOptions first = with_sigmas(options, first_sigmas);
   Engine calibration(prior, views, first, cues);
   // The calibration pass reports its frames too (a long run shows progress, and a callback
   // that throws, e.g. on Ctrl-C in Python, stops it).
   calibration.run(progress);
-  const double sigma = auto_sigma ? clamp_sigma(residual_noise_px(calibration.normalised_residuals())) : options.sigma_e;
+  // Automatic: each view's residual noise; a view with too few residuals for a stable median
+  // (missing detections, a camera that sees little) takes the estimate of all views together.
+  std::vector<double> sigmas = given;
+  if (auto_sigma) {
+    const std::vector<std::vector<double>> residuals = calibration.normalised_residuals_per_view();
+    std::vector<double> all;
+    for (const auto& r : residuals) all.insert(all.end(), r.begin(), r.end());
+    const double pooled = clamp_sigma(residual_noise_px(all));
+    constexpr size_t kMinResidualsPerView = 20;
+    for (size_t v = 0; v < views.size(); ++v)
+      sigmas[v] = residuals[v].size() >= kMinResidualsPerView ? clamp_sigma(residual_noise_px(residuals[v])) : pooled;
+  }
+  const double sigma = mean_of(sigmas);
   BodyProportions proportions;
   std::array<bool, kNumBodySegments> estimated{};
   std::vector<std::pair<std::string, Eigen::Vector3d>> keypoint_offsets;
@@ -994,6 +1041,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   if (options.estimate_proportions) {
     detail::ProportionFitOptions po;
     po.sigma_e = sigma;
+    po.sigma_e_per_view = sigmas;
     po.sigma_scale = options.proportion_sigma_scale;
     po.sigma_segment = options.proportion_sigma_segment;
     po.max_frames = options.proportion_frames;
@@ -1030,13 +1078,14 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   }
   const double calibration_seconds = seconds_since(t0);
   // Pass 2: the final track.
-  TrackerOptions second = options;
-  second.sigma_e = sigma;
+  const TrackerOptions second = with_sigmas(options, sigmas);
   Engine engine(rescaled, views, second, cues);
   TrackResult r = engine.run(progress);
   r.views = static_cast<int>(views.size());
   r.sigma_e = sigma;
   r.sigma_e_first = first.sigma_e;
+  r.sigma_e_per_view = sigmas;
+  r.sigma_e_first_per_view = first_sigmas;
   r.passes = 2;
   r.proportions = proportions;
   r.proportions_estimated = estimated;
@@ -1069,6 +1118,8 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["mode"] = options.mode == TrackMode::Full ? "full" : "mean-pose";
   j["sigma_e"] = r.sigma_e;
   j["sigma_e_first_pass"] = r.sigma_e_first;
+  j["sigma_e_per_view"] = r.sigma_e_per_view;
+  j["sigma_e_first_pass_per_view"] = r.sigma_e_first_per_view;
   j["sigma_e_automatic"] = options.sigma_e == 0.0;
   j["passes"] = r.passes;
   j["calibration_seconds"] = r.calibration_seconds;

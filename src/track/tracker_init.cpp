@@ -64,9 +64,9 @@ class Initialiser {
     ceres::Problem::Options po;
     ceres::Problem problem(po);
     for (int k = 0; k < fo.size(); ++k) {
-      auto* cost = new costs::JointObservationCost(&kin, k, fo.m[static_cast<size_t>(k)],
-                                                    std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e, false,
-                                                    &camera_of(fo, k));
+      const double weight =
+          std::sqrt(fo.confidence[static_cast<size_t>(k)]) / opt_.sigma_e_of_view(static_cast<size_t>(fo.view_of(k)));
+      auto* cost = new costs::JointObservationCost(&kin, k, fo.m[static_cast<size_t>(k)], weight, false, &camera_of(fo, k));
       problem.AddResidualBlock(cost, new ceres::CauchyLoss(3.0), v.z, v.phi, pose.data());
     }
     problem.SetParameterBlockConstant(pose.data());

@@ -25,13 +25,21 @@ struct FrameVars {
 };
 
 /// The observed joints of one frame: skeleton joint indices, measurements (px), confidences and
-/// the camera of each measurement (several views: the same joint once per view that sees it).
+/// the camera and view of each measurement (several views: the same joint once per view that
+/// sees it).
 struct FrameObservations {
   std::vector<int> joints;
   std::vector<Eigen::Vector2d> m;
   std::vector<double> confidence;
   std::vector<const PinholeCamera*> camera;  ///< per measurement; empty or null: BodyModel::camera
+  std::vector<int> view;  ///< per measurement: the index of its view (empty: view 0)
   int size() const { return static_cast<int>(joints.size()); }
+  int view_of(int k) const { return static_cast<size_t>(k) < view.size() ? view[static_cast<size_t>(k)] : 0; }
+  /// sqrt(c_k) / sigma_v of measurement k (the weight of its residual; the noise model is
+  /// sigma_v / sqrt(c) per coordinate), with sigma_v the noise of its view (px).
+  double weight(int k, const std::vector<double>& sigma_per_view) const {
+    return std::sqrt(confidence[static_cast<size_t>(k)]) / sigma_per_view[static_cast<size_t>(view_of(k))];
+  }
   const PinholeCamera* camera_of(int k) const { return static_cast<size_t>(k) < camera.size() ? camera[static_cast<size_t>(k)] : nullptr; }
   /// The camera of measurement k, or `fallback` (BodyModel::camera) when it has none.
   const PinholeCamera& camera_or(int k, const PinholeCamera& fallback) const {

@@ -182,13 +182,14 @@ const Walk& walk() {
   return w;
 }
 
-std::vector<ObservationSequence> walk_views(const Walk& w, int n, double noise_px) {
+/// One view per entry of `noise_px` (its Gaussian noise, px per coordinate), on a ring.
+std::vector<ObservationSequence> walk_views(const Walk& w, const std::vector<double>& noise_px) {
   std::vector<ObservationSequence> views;
   int i = 0;
-  for (const PinholeCamera& c : ring(w.centre, 6000, n, 600)) {
+  for (const PinholeCamera& c : ring(w.centre, 6000, static_cast<int>(noise_px.size()), 600)) {
     SynthOptions so;
     so.joints = "all";  // every common keypoint: with the `none` prior an unobserved limb is free
-    so.noise_px = noise_px;
+    so.noise_px = noise_px[static_cast<size_t>(i)];
     so.camera = c;
     so.camera->width = 4000;  // nothing leaves the image: this test is about the views, not the border
     so.camera->height = 4000;
@@ -198,6 +199,10 @@ std::vector<ObservationSequence> walk_views(const Walk& w, int n, double noise_p
     views.push_back(synthesize_observations(w.truth, so));
   }
   return views;
+}
+
+std::vector<ObservationSequence> walk_views(const Walk& w, int n, double noise_px) {
+  return walk_views(w, std::vector<double>(static_cast<size_t>(n), noise_px));
 }
 
 TEST(MultiViewTracking, ThreeViewsPinTheBodyInTheWorld) {
@@ -242,6 +247,59 @@ TEST(MultiViewTracking, DefaultsWorkWithSeveralViews) {
   EXPECT_LT(with_defaults, 1.3 * with_truth_settings) << "defaults against the true sigma_e and proportions";
 }
 
+TEST(MultiViewTracking, EachViewGetsItsOwnNoise) {
+  // Two cameras, one sharp and one four times noisier: the automatic sigma_e is estimated per
+  // view (each camera's own noise model), in the report as sigma_e_per_view, and weighting each
+  // view by its own noise tracks at least as well as one sigma for both.
+  const Walk& w = walk();
+  if (!w.ok) GTEST_SKIP() << "bundled mocap cmu/07 not found: set PRIORTRACK_DATA to the folder holding cmu/";
+  const std::vector<double> truth = {1.0, 4.0};
+  const auto views = walk_views(w, truth);
+  const TrackingPrior none = make_none_prior(w.truth.skeleton, w.truth.frame(0));
+  const TrackerOptions defaults;
+  const TrackResult r = track(none, views, defaults);
+  ASSERT_TRUE(r.motion.frames.allFinite());
+  ASSERT_EQ(r.sigma_e_per_view.size(), 2u);
+  ASSERT_EQ(r.sigma_e_first_per_view.size(), 2u);
+  for (size_t v = 0; v < truth.size(); ++v) {
+    // The residuals of a fit differ from the noise (the fit takes up part of it, most in the
+    // view that weighs most; the body model's error adds to it): within a factor 1.8 either way.
+    EXPECT_GT(r.sigma_e_per_view[v], truth[v] / 1.8) << "view " << v << ": true " << truth[v] << " px";
+    EXPECT_LT(r.sigma_e_per_view[v], truth[v] * 1.8) << "view " << v << ": true " << truth[v] << " px";
+  }
+  EXPECT_GT(r.sigma_e_per_view[1], 2.0 * r.sigma_e_per_view[0])
+      << "the 4 px view against the 1 px view (found " << r.sigma_e_per_view[0] << ", " << r.sigma_e_per_view[1] << " px)";
+  // Pass 1 cannot tell the two apart: the track noise is pooled over the views, and a two-view
+  // triangulation leaves one residual per point, shared by both views.
+  EXPECT_NEAR(r.sigma_e_first_per_view[0], r.sigma_e_first_per_view[1], 1e-9) << "pass 1, two views";
+  EXPECT_DOUBLE_EQ(r.sigma_e, 0.5 * (r.sigma_e_per_view[0] + r.sigma_e_per_view[1])) << "sigma_e: the views' mean";
+  const std::string report = track_report_json(r, none, defaults);
+  EXPECT_NE(report.find("\"sigma_e_per_view\""), std::string::npos) << report.substr(0, 400);
+  // One sigma for both views (the estimate's mean, as before per-view sigmas) against each its own.
+  TrackerOptions pooled = defaults;
+  pooled.sigma_e_per_view = {r.sigma_e, r.sigma_e};
+  const double e_own = evaluate_motion(w.truth, r.motion).world_mpjpe_mm;
+  const double e_pooled = evaluate_motion(w.truth, track(none, views, pooled).motion).world_mpjpe_mm;
+  EXPECT_LT(e_own, e_pooled) << "per-view sigma " << e_own << " mm, one sigma for both " << e_pooled << " mm";
+  // Fixed per-view sigmas are used as given; a wrong count is refused naming both counts.
+  TrackerOptions fixed;
+  fixed.sigma_e_per_view = truth;
+  fixed.estimate_proportions = false;
+  const TrackResult f = track(none, views, fixed);
+  EXPECT_EQ(f.sigma_e_per_view, truth);
+  fixed.sigma_e_per_view = {1.0};
+  try {
+    track(none, views, fixed);
+    ADD_FAILURE() << "one sigma_e_per_view entry for two views accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("(2), found 1"), std::string::npos) << e.what();
+  }
+  fixed.sigma_e_per_view = {1.0, -2.0};
+  std::string why;
+  EXPECT_FALSE(fixed.IsValid(&why));
+  EXPECT_NE(why.find("sigma_e_per_view[1]"), std::string::npos) << why;
+}
+
 TEST(MultiViewTracking, KeypointOffsetsOfTheDetectorAreLearned) {
   // The "detector" sees hips 40 mm above and 20 mm outside the mocap hip centres, and shoulders
   // 30 mm low: the observed body is the skeleton with those joints moved. Tracked on the
@@ -282,7 +340,13 @@ TEST(MultiViewTracking, KeypointOffsetsOfTheDetectorAreLearned) {
   // Against the observed keypoints (what a triangulation of the detector would give).
   const double e_with = evaluate_motion(observed, with.motion).world_mpjpe_mm;
   const double e_without = evaluate_motion(observed, without.motion).world_mpjpe_mm;
-  EXPECT_LT(e_with, e_without) << "offsets on " << e_with << " mm, off " << e_without << " mm";
+  auto sigmas = [](const TrackResult& r) {
+    std::string s;
+    for (double x : r.sigma_e_per_view) s += " " + std::to_string(x);
+    return s;
+  };
+  EXPECT_LT(e_with, e_without) << "offsets on " << e_with << " mm (sigma_e per view" << sigmas(with) << " px), off "
+                               << e_without << " mm (" << sigmas(without) << " px)";
   const double r_with = evaluate_motion(observed, with.motion).mpjpe_mm;
   const double r_without = evaluate_motion(observed, without.motion).mpjpe_mm;
   EXPECT_LT(r_with, 0.7 * r_without) << "root aligned: offsets on " << r_with << " mm, off " << r_without << " mm";

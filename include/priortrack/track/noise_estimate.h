@@ -14,8 +14,15 @@
 // * residual_noise_px(): from the residuals r_k sqrt(c_k) of a tracking pass (2D distances).
 //   For Gaussian noise |n| is Rayleigh distributed with median sigma sqrt(2 ln 2); the median
 //   is robust to the few joints the prior cannot reach.
+// * triangulation_noise_px(): several calibrated views, per view: the residuals of a linear
+//   triangulation of the views (track/triangulation.h, RANSAC over views) into each view, times
+//   sqrt(c) and sqrt(2n / (2n - 3)) for a point seen by n views (the fit takes 3 of its 2n
+//   degrees of freedom), through residual_noise_px(). Unlike the track noise it also sees what
+//   a detector gets wrong slowly (a keypoint placed consistently off for many frames, a camera's
+//   calibration): at high frame rates such errors hardly move the third differences.
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include "priortrack/track/observations.h"
@@ -27,5 +34,10 @@ double track_noise_px(const ObservationSequence& observations);
 
 /// sigma from residual distances (already multiplied by sqrt(confidence)); 0 when empty.
 double residual_noise_px(std::vector<double> distances);
+
+/// Per view (px): the noise of its observations against a triangulation of all the views; 0
+/// for a view with fewer than 20 triangulated observations, and for every view when fewer than
+/// two views are given or they share no keypoint.
+std::vector<double> triangulation_noise_px(std::span<const ObservationSequence> views);
 
 }  // namespace priortrack

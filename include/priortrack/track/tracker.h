@@ -67,6 +67,11 @@
 //   1. a pass with sigma_e_0 = the given sigma_e, or track_noise_px() of the observations
 //      (track/noise_estimate.h), clamped to [sigma_e_min, sigma_e_max];
 //   2. sigma_e = residual_noise_px() of pass 1's residuals (clamped likewise) when automatic;
+//      with several views both estimates are made per view (each camera its own noise model,
+//      m_v = P_v(p) + n_v, n_v ~ N(0, sigma_v^2 / c I_2)): pass 1 with each view's track noise,
+//      pass 2 with each view's residual noise (a view with fewer than 20 residuals, or no
+//      track estimate, takes the all-views estimate), so that a sharp camera is not drowned
+//      by a noisy one; TrackResult::sigma_e is then the views' mean;
 //      the body proportions (body/proportions.h: global scale + segment factors, left/right
 //      symmetric, regularised toward the prior's skeleton) from a batch over up to
 //      proportion_frames frames of pass 1 (src/track/proportion_fit.h);
@@ -104,6 +109,12 @@ struct TrackerOptions {
   double sigma_e = 0.0;
   double sigma_e_min = 0.5;   ///< px, bounds of the automatic estimate
   double sigma_e_max = 30.0;
+  /// px, one image noise per view (several cameras, in the views' order), replacing sigma_e for
+  /// that view's joints: cameras differ in resolution, distance and detector quality. Empty:
+  /// sigma_e for every view. Given, it is used as it is (no automatic estimate).
+  std::vector<double> sigma_e_per_view;
+  /// sigma_e_per_view[view] when given, else sigma_e.
+  double sigma_e_of_view(size_t view) const { return view < sigma_e_per_view.size() ? sigma_e_per_view[view] : sigma_e; }
   /// Estimate the tracked person's proportions (the skeleton is a starting guess); false keeps
   /// the prior's (or --skeleton's) skeleton as given.
   bool estimate_proportions = true;
@@ -227,8 +238,10 @@ struct TrackResult {
   double init_seconds = 0.0;
   int failed_frames = 0;
   int frame_step = 1;
-  double sigma_e = 0.0;           ///< px, used by the final pass
-  double sigma_e_first = 0.0;     ///< px, used by the first pass (two-pass runs)
+  double sigma_e = 0.0;           ///< px, used by the final pass (several views: their mean)
+  double sigma_e_first = 0.0;     ///< px, used by the first pass (two-pass runs; several views: their mean)
+  std::vector<double> sigma_e_per_view;        ///< px, per view, used by the final pass
+  std::vector<double> sigma_e_first_per_view;  ///< px, per view, used by the first pass
   int passes = 1;
   BodyProportions proportions;    ///< estimated (identity when not estimated)
   std::array<bool, kNumBodySegments> proportions_estimated{};  ///< segments the observations delimited
