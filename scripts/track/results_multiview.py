@@ -215,9 +215,18 @@ def write_md(rows, peer, frames, log, args):
     tracked = [r for r in rows if len(r) > 6]
     if tracked:
         L += ["", "Tracker reports: " + "; ".join(
-            f"{r[0]}: sigma_e {r[6]['sigma_e']:.2f} px, body scale {r[6]['proportions']['scale']:.3f}, "
+            f"{r[0]}: sigma_e {r[6]['sigma_e']:.2f} px (per view "
+            f"{' / '.join(f'{x:.1f}' for x in r[6].get('sigma_e_per_view', []))}), body scale {r[6]['proportions']['scale']:.3f}, "
             f"{r[6]['failed_frames']} failed frames, {r[6]['iterations_per_frame']:.1f} iterations/frame" for r in tracked) + "."]
     L += ["", "## Notes", "",
+          "- sigma_e is estimated per view (issue 11): each camera's own noise, pass 1 from the larger of the views' "
+          "mean track noise and each view's residuals against a triangulation of the views, pass 2 from each view's "
+          "residuals. Before, one sigma_e for all views (from the track noise, about 1.4 px here: at 60 fps the "
+          "detections barely jitter, their errors are slow) gave 29.4 mm and 20.4 / 13.4 / 26.5 / 14.6 px (cam01..04). "
+          "cam03, the least consistent view (its detections sit about 25 px off the other views' triangulation, for "
+          "the peer's too), now weighs least (its sigma_e at the sigma_e_max bound), so its reprojection grows while the other three shrink; "
+          "the per-view reprojection target (no worse than the triangulation in every view) is met in cam01 and cam02, "
+          "not in cam03 and cam04.",
           "- Defaults: automatic sigma_e (two passes), body proportions (global scale + 9 segments) and, with two or more "
           "views, keypoint offsets: a 3D correction of where the hip, shoulder, neck, head and chest keypoints sit on the "
           "skeleton (prior sd 25 mm), estimated with the proportions in the calibration batch. An OpenPose hip is not a "

@@ -65,13 +65,15 @@
 // Defaults that fit the data (a new person, unknown noise). With sigma_e = 0 (automatic) or
 // estimate_proportions, tracking takes two passes:
 //   1. a pass with sigma_e_0 = the given sigma_e, or track_noise_px() of the observations
-//      (track/noise_estimate.h), clamped to [sigma_e_min, sigma_e_max];
-//   2. sigma_e = residual_noise_px() of pass 1's residuals (clamped likewise) when automatic;
-//      with several views both estimates are made per view (each camera its own noise model,
-//      m_v = P_v(p) + n_v, n_v ~ N(0, sigma_v^2 / c I_2)): pass 1 with each view's track noise,
-//      pass 2 with each view's residual noise (a view with fewer than 20 residuals, or no
-//      track estimate, takes the all-views estimate), so that a sharp camera is not drowned
-//      by a noisy one; TrackResult::sigma_e is then the views' mean;
+//      (track/noise_estimate.h; several views: their mean), clamped to [sigma_e_min, sigma_e_max];
+//   2. sigma_e = residual_noise_px() of pass 1's residuals (clamped likewise) when automatic.
+//      With several views sigma_e is per view (each camera its own noise model,
+//      m_v = P_v(p) + n_v, n_v ~ N(0, sigma_v^2 / c I_2), so that a sharp camera is not drowned
+//      by a noisy one): pass 1 takes for each view the larger of the mean track noise and the
+//      view's triangulation_noise_px() (the views' own consistency, which also sees detector
+//      errors too slow for the track noise), pass 2 each view's residual noise (a view with
+//      fewer than 20 residuals takes the all-views estimate); TrackResult::sigma_e is then
+//      the views' mean and sigma_e_per_view has each;
 //      the body proportions (body/proportions.h: global scale + segment factors, left/right
 //      symmetric, regularised toward the prior's skeleton) from a batch over up to
 //      proportion_frames frames of pass 1 (src/track/proportion_fit.h);
