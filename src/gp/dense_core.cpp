@@ -13,6 +13,8 @@ namespace priortrack::gp::detail::dense {
   bool full_term(const FullTermArgs& a, double* ws, FullTermResult& r);                     \
   bool sparse_term(const SparseTermArgs& a, double* ws, SparseTermResult& r);               \
   bool sparse_predictive(const SparseTermArgs& args, double* A, double* Q);                 \
+  void matvec(const double* A, long rows, long cols, const double* x, double* y);           \
+  void lower_solve(const double* L, long n, double* b, bool transpose);                     \
   }
 PRIORTRACK_DECLARE_DENSE(baseline)
 #if defined(PRIORTRACK_GP_DISPATCH_X86)
@@ -23,10 +25,10 @@ PRIORTRACK_DECLARE_DENSE(avx512)
 
 namespace {
 
-const Implementation kBaseline{"baseline", &baseline::full_term, &baseline::sparse_term};
+const Implementation kBaseline{"baseline", &baseline::full_term, &baseline::sparse_term, &baseline::matvec, &baseline::lower_solve};
 #if defined(PRIORTRACK_GP_DISPATCH_X86)
-const Implementation kAvx2{"avx2", &avx2::full_term, &avx2::sparse_term};
-const Implementation kAvx512{"avx512", &avx512::full_term, &avx512::sparse_term};
+const Implementation kAvx2{"avx2", &avx2::full_term, &avx2::sparse_term, &avx2::matvec, &avx2::lower_solve};
+const Implementation kAvx512{"avx512", &avx512::full_term, &avx512::sparse_term, &avx512::matvec, &avx512::lower_solve};
 
 bool cpu_has_avx2() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"); }
 bool cpu_has_avx512() {

@@ -91,11 +91,17 @@ bool sparse_predictive(const SparseTermArgs& args, double* A, double* Q);
 
 using FullTermFn = bool (*)(const FullTermArgs&, double* workspace, FullTermResult&);
 using SparseTermFn = bool (*)(const SparseTermArgs&, double* workspace, SparseTermResult&);
+/// y = A x, A rows x cols column-major (the predictions' K^-1 k in tracking).
+using MatvecFn = void (*)(const double* A, long rows, long cols, const double* x, double* y);
+/// b <- L^-1 b, or L^-T b with `transpose`; L n x n column-major, lower triangle read.
+using LowerSolveFn = void (*)(const double* L, long n, double* b, bool transpose);
 
 struct Implementation {
   const char* isa;  ///< "avx512", "avx2", "baseline" (the build's own flags: SSE2 when portable)
   FullTermFn full_term;
   SparseTermFn sparse_term;
+  MatvecFn matvec;
+  LowerSolveFn lower_solve;
 };
 
 /// The fastest implementation this CPU runs (PRIORTRACK_GP_ISA=baseline|avx2|avx512 forces one

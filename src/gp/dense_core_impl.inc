@@ -545,4 +545,15 @@ bool sparse_predictive(const SparseTermArgs& args, double* A, double* Q) {
   return Am.allFinite() && Qm.allFinite();
 }
 
+void matvec(const double* A, long rows, long cols, const double* x, double* y) {
+  MapV(y, rows).noalias() = CMapM(A, rows, cols) * Eigen::Map<const Eigen::VectorXd>(x, cols);
+}
+
+void lower_solve(const double* L, long n, double* b, bool transpose) {
+  const auto T = CMapM(L, n, n).triangularView<Eigen::Lower>();
+  MapV v(b, n);
+  if (transpose) T.transpose().solveInPlace(v);
+  else T.solveInPlace(v);
+}
+
 }  // namespace priortrack::gp::detail::dense::PRIORTRACK_DENSE_NS

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "gp/dense_core.h"
 #include "gp/linalg.h"
 #include "priortrack/core/error.h"
 
@@ -171,10 +172,13 @@ void DynamicsPrior::compute_window(const Eigen::Ref<const Eigen::VectorXd>& prev
   for (Eigen::Index t = t0; t < T; ++t) kernel_.cross_covariance(X_in_, w.X_in_new.row(t).transpose(), w.Ks.col(t));
   kernel_.matrix(w.X_in_new, w.Kss, &w.terms_ss);
   // C = K_** - V^T V, V = L_X^-1 K_* (header: a Gram matrix instead of K_*^T K_X^-1 K_*). One
-  // triangular solve per column: for a few right-hand sides Eigen's vector solve is faster
-  // than its blocked matrix solve.
-  const auto L = L_.triangularView<Eigen::Lower>();
-  for (Eigen::Index t = t0; t < T; ++t) w.V.col(t) = L.solve(w.Ks.col(t));
+  // triangular solve per column (for a few right-hand sides Eigen's vector solve is faster
+  // than its blocked matrix solve), in the CPU's best instruction set (dense_core.h).
+  const detail::dense::Implementation& impl = detail::dense::best_implementation();
+  for (Eigen::Index t = t0; t < T; ++t) {
+    w.V.col(t) = w.Ks.col(t);
+    impl.lower_solve(L_.data(), size(), w.V.col(t).data(), false);
+  }
   w.first_input = previous;
   w.first_V = true;
   const Eigen::MatrixXd& V = w.V;
@@ -219,8 +223,11 @@ void DynamicsPrior::add_derivative_terms(Window& w) const {
   const Eigen::Index T = w.V.cols();
   const bool keep_first = w.first_Q && w.Q.rows() == w.V.rows() && w.Q.cols() == T;
   if (!keep_first) w.Q.resize(w.V.rows(), T);
-  const auto Lt = L_.triangularView<Eigen::Lower>().transpose();
-  for (Eigen::Index t = keep_first ? 1 : 0; t < T; ++t) w.Q.col(t) = Lt.solve(w.V.col(t));
+  const detail::dense::Implementation& impl = detail::dense::best_implementation();
+  for (Eigen::Index t = keep_first ? 1 : 0; t < T; ++t) {
+    w.Q.col(t) = w.V.col(t);
+    impl.lower_solve(L_.data(), size(), w.Q.col(t).data(), true);
+  }
   w.first_Q = true;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "gp/dense_core.h"
 #include "gp/linalg.h"
 #include "priortrack/core/error.h"
 #include "priortrack/gp/optimizer.h"
@@ -145,7 +146,10 @@ void PosePrior::mean(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, 
 
 double PosePrior::variance(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::VectorXd* J_var_x) const {
   kernel_.cross_covariance(X_, x, ws.k);
-  ws.Kinv_k.noalias() = Kinv_ * ws.k;  // K^-1 is stored whole: a plain product is faster than a symmetric one
+  // K^-1 is stored whole: a plain product is faster than a symmetric one. The tracker's
+  // hottest product, so it runs in the CPU's best instruction set (dense_core.h).
+  ws.Kinv_k.resize(ws.k.size());
+  detail::dense::best_implementation().matvec(Kinv_.data(), Kinv_.rows(), Kinv_.cols(), ws.k.data(), ws.Kinv_k.data());
   bool clamped = false;
   const double var = clamp_variance(kernel_.self_covariance() - ws.k.dot(ws.Kinv_k), &clamped);
   if (J_var_x) {
@@ -163,7 +167,10 @@ double PosePrior::variance(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace
 double PosePrior::predict(const Eigen::Ref<const Eigen::VectorXd>& x, Workspace& ws, Eigen::Ref<Eigen::VectorXd> y,
                           Eigen::MatrixXd* J_mean_x, Eigen::VectorXd* J_var_x) const {
   kernel_.cross_covariance(X_, x, ws.k);
-  ws.Kinv_k.noalias() = Kinv_ * ws.k;  // K^-1 is stored whole: a plain product is faster than a symmetric one
+  // K^-1 is stored whole: a plain product is faster than a symmetric one. The tracker's
+  // hottest product, so it runs in the CPU's best instruction set (dense_core.h).
+  ws.Kinv_k.resize(ws.k.size());
+  detail::dense::best_implementation().matvec(Kinv_.data(), Kinv_.rows(), Kinv_.cols(), ws.k.data(), ws.Kinv_k.data());
   y = mean_;
   y.noalias() += Kinv_Y_.transpose() * ws.k;
   bool clamped = false;

@@ -58,29 +58,9 @@ void FrameKinematics::root_state(const BodyModel& body, const Eigen::Matrix3d& Q
   if (world_R_root) *world_R_root = R;
 }
 
-bool FrameKinematics::update(const double* z, const double* phi, const double* pose, bool need_jacobian,
-                             const double* log_proportions) {
+void FrameKinematics::decode_pose(const double* pose, bool need_jacobian, const double* log_proportions) {
   const int n = body_->pose_block_size();
   const bool with_props = log_proportions != nullptr;
-  const int K = with_props ? body_->calibration_size() : 0;
-  const bool same = have_values_ && have_proportions_ == with_props && cached_Q_ref_ == *Q_ref_ &&
-                    std::memcmp(cached_.data(), z, 3 * sizeof(double)) == 0 &&
-                    std::memcmp(cached_.data() + 3, phi, 3 * sizeof(double)) == 0 &&
-                    std::memcmp(cached_.data() + 6, pose, static_cast<size_t>(n) * sizeof(double)) == 0 &&
-                    (!with_props ||
-                     std::memcmp(cached_.data() + 6 + n, log_proportions, static_cast<size_t>(K) * sizeof(double)) == 0);
-  if (same && (have_jacobian_ || !need_jacobian)) return P_.allFinite();
-  if (!all_finite(z, 3) || !all_finite(phi, 3) || !all_finite(pose, n)) return false;
-  if (with_props && !all_finite(log_proportions, K)) return false;
-  std::memcpy(cached_.data(), z, 3 * sizeof(double));
-  std::memcpy(cached_.data() + 3, phi, 3 * sizeof(double));
-  std::memcpy(cached_.data() + 6, pose, static_cast<size_t>(n) * sizeof(double));
-  if (with_props) std::memcpy(cached_.data() + 6 + n, log_proportions, static_cast<size_t>(K) * sizeof(double));
-  cached_Q_ref_ = *Q_ref_;
-  have_values_ = true;
-  have_jacobian_ = need_jacobian;
-  have_proportions_ = with_props;
-
   const PoseLayout& layout = *body_->layout;
   Eigen::Map<const Eigen::VectorXd> p(pose, n);
   if (body_->mean_pose_prior) {
@@ -115,6 +95,33 @@ bool FrameKinematics::update(const double* z, const double* phi, const double* p
                                                Eigen::Vector3d::Unit(a)});
     }
   }
+  pose_jacobian_ = need_jacobian;
+}
+
+bool FrameKinematics::update(const double* z, const double* phi, const double* pose, bool need_jacobian,
+                             const double* log_proportions) {
+  const int n = body_->pose_block_size();
+  const bool with_props = log_proportions != nullptr;
+  const int K = with_props ? body_->calibration_size() : 0;
+  // The pose part (decode, proportions) is kept when only the root (z, phi, Q_ref) moves.
+  const bool same_pose = have_values_ && have_proportions_ == with_props &&
+                         std::memcmp(cached_.data() + 6, pose, static_cast<size_t>(n) * sizeof(double)) == 0 &&
+                         (!with_props ||
+                          std::memcmp(cached_.data() + 6 + n, log_proportions, static_cast<size_t>(K) * sizeof(double)) == 0);
+  const bool same = same_pose && cached_Q_ref_ == *Q_ref_ && std::memcmp(cached_.data(), z, 3 * sizeof(double)) == 0 &&
+                    std::memcmp(cached_.data() + 3, phi, 3 * sizeof(double)) == 0;
+  if (same && (have_jacobian_ || !need_jacobian)) return P_.allFinite();
+  if (!all_finite(z, 3) || !all_finite(phi, 3) || !all_finite(pose, n)) return false;
+  if (with_props && !all_finite(log_proportions, K)) return false;
+  const bool keep_pose = same_pose && (pose_jacobian_ || !need_jacobian);
+  std::memcpy(cached_.data(), z, 3 * sizeof(double));
+  std::memcpy(cached_.data() + 3, phi, 3 * sizeof(double));
+  std::memcpy(cached_.data() + 6, pose, static_cast<size_t>(n) * sizeof(double));
+  if (with_props) std::memcpy(cached_.data() + 6 + n, log_proportions, static_cast<size_t>(K) * sizeof(double));
+  cached_Q_ref_ = *Q_ref_;
+  have_values_ = false;  // until the new values are computed (an exception leaves no stale cache)
+  const int L = body_->layout->size();
+  if (!keep_pose) decode_pose(pose, need_jacobian, log_proportions);
   root_state(*body_, *Q_ref_, z, phi, &states_[0], nullptr, &J_left_);
   z_ = Eigen::Vector3d(z[0], z[1], z[2]);
   body_->fk.positions_and_jacobian(states_, generators_, L + K, joints_, &ws_, &P_, need_jacobian ? &J_y_ : nullptr);
@@ -129,6 +136,9 @@ bool FrameKinematics::update(const double* z, const double* phi, const double* p
       J_ = J_y_;
     }
   }
+  have_values_ = true;
+  have_jacobian_ = need_jacobian;
+  have_proportions_ = with_props;
   return P_.allFinite();
 }
 

@@ -110,11 +110,18 @@ class FrameKinematics {
                          JointState* state, Eigen::Matrix3d* world_R_root, Eigen::Matrix3d* J_left = nullptr);
 
  private:
+  /// The pose block's joint states and generators (and the proportions' changes) into states_,
+  /// generators_; the root's state is set by update().
+  void decode_pose(const double* pose, bool need_jacobian, const double* log_proportions);
+
   const BodyModel* body_;
   std::vector<int> joints_;
   const Eigen::Matrix3d* Q_ref_;
   std::vector<double> cached_;
   bool have_values_ = false, have_jacobian_ = false, have_proportions_ = false;
+  /// states_ / generators_ hold the decoded pose of cached_ (without the root), with the
+  /// generators a Jacobian needs when pose_jacobian_: kept while only z and phi move.
+  bool pose_jacobian_ = false;
   Eigen::Matrix3d cached_Q_ref_;
   std::vector<JointState> states_;
   std::vector<JointGenerator> generators_;
