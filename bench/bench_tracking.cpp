@@ -18,9 +18,16 @@
 // Lucas-Kanade on up to flow_points corners per frame); its ratio to BM_TrackJointsRendered is the
 // cost of that cue. Skips when PRIORTRACK_DATA is missing.
 //
+// BM_TrackBalancedGpdm and the others but *Defaults run one pass at sigma_e = 1 px with the
+// prior's skeleton and mean pose (no proportion or style estimate): the sliding-window tracker
+// itself; BM_TrackBalancedGpdmDefaults runs the user's defaults (calibration pass, proportion
+// batch, style, final pass) on the same input.
 // BM_TrackBalancedGpdmWholeBlock tracks as BM_TrackBalancedGpdm with the pose as one parameter
 // block (TrackerOptions::pose_pieces = false: the Schur solver of the earlier tracker), the
-// in-process baseline of the per-joint blocks (track/pose_pieces.h). BM_TrackLargeSparsePrior
+// in-process baseline of the per-joint blocks (track/pose_pieces.h). BM_TrackBalancedGpdmEarlierSolver
+// adds Algorithm 1's alternation (alternations = 1: latents-only, full, latents-only solves per
+// window): the solver configuration of the tracker when issue 14 was filed (with today's kernels),
+// the in-process baseline of the ratio. BM_TrackLargeSparsePrior
 // tracks with a large-N prior: a sparse B-GPDM (150 inducing points) of every iClone motion at
 // 60 Hz but the held-out 007_11 (about 6,800 poses, 202-D poses of the 141-joint skeleton), on
 // synthetic thesis9 observations of 007_11 at 60 Hz; BM_TrackLargeSparsePriorWholeBlock is its
@@ -171,16 +178,25 @@ bool skipped(benchmark::State& state, bool ok, const char* data) {
   return !ok;
 }
 
-/// `defaults`: the user's defaults (automatic sigma_e, estimated proportions: two passes and a
-/// proportion batch); otherwise one pass at sigma_e = 1 px on the prior's skeleton (the speed
-/// of the sliding-window tracker itself).
-void run(benchmark::State& state, const TrackingPrior& prior, const ObservationSequence& obs, bool defaults = false,
-         const ImageCues& cues = {}, bool pose_pieces = true) {
+/// How a benchmark configures the tracker.
+struct RunMode {
+  /// The user's defaults: automatic sigma_e, estimated proportions and style (a calibration
+  /// pass, a proportion batch, the final pass). Otherwise one pass at sigma_e = 1 px on the
+  /// prior's skeleton and mean pose: the speed of the sliding-window tracker itself.
+  bool defaults = false;
+  bool pose_pieces = true;
+  int alternations = 0;
+};
+
+void run(benchmark::State& state, const TrackingPrior& prior, const ObservationSequence& obs, RunMode mode = {},
+         const ImageCues& cues = {}) {
   TrackerOptions o;
-  o.pose_pieces = pose_pieces;
-  if (!defaults) {
+  o.pose_pieces = mode.pose_pieces;
+  o.alternations = mode.alternations;
+  if (!mode.defaults) {
     o.sigma_e = 1.0;
     o.estimate_proportions = false;
+    o.estimate_style = false;
   }
   int frames = 0, iterations = 0;
   for (auto _ : state) {
@@ -204,7 +220,14 @@ void BM_TrackBalancedGpdmWholeBlock(benchmark::State& state) {
   const Setup& s = setup();
   if (skipped(state, s.ok, "cmu/07")) return;
   state.counters["training_poses"] = s.training_poses;
-  run(state, s.bgpdm, s.obs, false, {}, false);
+  run(state, s.bgpdm, s.obs, {false, false, 0});
+}
+
+void BM_TrackBalancedGpdmEarlierSolver(benchmark::State& state) {
+  const Setup& s = setup();
+  if (skipped(state, s.ok, "cmu/07")) return;
+  state.counters["training_poses"] = s.training_poses;
+  run(state, s.bgpdm, s.obs, {false, false, 1});
 }
 
 void BM_TrackLargeSparsePrior(benchmark::State& state) {
@@ -218,7 +241,7 @@ void BM_TrackLargeSparsePriorWholeBlock(benchmark::State& state) {
   const LargeSetup& s = large_setup();
   if (skipped(state, s.ok, "cmu-bvh-iclone")) return;
   state.counters["training_poses"] = s.training_poses;
-  run(state, s.sparse, s.obs_head, false, {}, false);
+  run(state, s.sparse, s.obs_head, {false, false, 0});
 }
 
 void BM_TrackNone(benchmark::State& state) {
@@ -230,7 +253,7 @@ void BM_TrackNone(benchmark::State& state) {
 void BM_TrackBalancedGpdmDefaults(benchmark::State& state) {
   const Setup& s = setup();
   if (skipped(state, s.ok, "cmu/07")) return;
-  run(state, s.bgpdm, s.obs, true);
+  run(state, s.bgpdm, s.obs, {true, true, 0});
 }
 
 void BM_TrackJointsRendered(benchmark::State& state) {
@@ -244,7 +267,7 @@ void BM_TrackSilhouette(benchmark::State& state) {
   if (skipped(state, s.ok, "cmu/07")) return;
   ImageCues cues;
   cues.silhouettes = s.silhouettes;
-  run(state, s.bgpdm, s.rendered_obs, false, cues);
+  run(state, s.bgpdm, s.rendered_obs, {}, cues);
 }
 
 void BM_TrackFlow(benchmark::State& state) {
@@ -252,7 +275,7 @@ void BM_TrackFlow(benchmark::State& state) {
   if (skipped(state, s.ok, "cmu/07")) return;
   ImageCues cues;
   cues.frames = s.frames;
-  run(state, s.bgpdm, s.rendered_obs, false, cues);
+  run(state, s.bgpdm, s.rendered_obs, {}, cues);
 }
 
 void BM_TrackJointsStereoLeft(benchmark::State& state) {
@@ -266,7 +289,7 @@ void BM_TrackStereo(benchmark::State& state) {
   if (skipped(state, s.ok, "cmu/07")) return;
   ImageCues cues;
   cues.stereo = s.stereo;
-  run(state, s.bgpdm, s.stereo_left_obs, false, cues);
+  run(state, s.bgpdm, s.stereo_left_obs, {}, cues);
 }
 
 BENCHMARK(BM_TrackJointsRendered)->Unit(benchmark::kMillisecond)->Iterations(3);
@@ -277,6 +300,7 @@ BENCHMARK(BM_TrackStereo)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackBalancedGpdm)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackBalancedGpdmDefaults)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackBalancedGpdmWholeBlock)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TrackBalancedGpdmEarlierSolver)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackLargeSparsePrior)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_TrackLargeSparsePriorWholeBlock)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_TrackNone)->Unit(benchmark::kMillisecond)->Iterations(3);
