@@ -142,7 +142,7 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
   so.max_num_iterations = options.max_iterations;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
-  so.function_tolerance = 1e-6;
+  so.function_tolerance = options.function_tolerance;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   result.frames = static_cast<int>(chosen.size());

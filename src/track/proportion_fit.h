@@ -38,6 +38,9 @@ struct ProportionFitOptions {
   double sigma_offset_mm = 25.0;  ///< prior sd of each offset correction (BodyModel::offset_joints), mm per axis
   int max_frames = 60;
   int max_iterations = 50;
+  /// Relative cost decrease that ends the batch. On the synthetic walks of docs/results 1e-4
+  /// gives the errors of 1e-6 within 0.1 mm in half the iterations.
+  double function_tolerance = 1e-4;
   std::vector<double> lower, upper;  ///< bounds of the pose entries (the `none` prior's joint limits)
   bool pose_pieces = true;  ///< y as one block per joint (track/pose_pieces.h), Full mode
 };
