@@ -14,8 +14,9 @@
    full B-GPDM from a ~1000-pose subset of the same files (every 6th frame), the same iteration
    count; held-out reconstruction error by eval-prior; tracking speed of the sparse prior.
 4. track-many on 8 sequences with 1 and 2 threads; the Slurm recipe.
-5. Tracking speed: bench_tracking on one core (taskset), the per-joint pose blocks against the
-   one-block baseline in the same process, for the 07 B-GPDM and a large sparse iClone prior.
+5. Tracking speed: bench_tracking on one core (taskset): the default solver against the earlier
+   solver and the one-block baseline in the same process, for the 07 B-GPDM and a large sparse
+   iClone prior, and the user's defaults (--tracking-only reruns this section alone).
 """
 import argparse
 import csv
@@ -69,8 +70,8 @@ def bench(build, filt, isa=None):
 
 def tracking_speed(build):
     """Section 5: bench_tracking's frames/s, pinned to one core when taskset is there."""
-    filt = ("BM_TrackBalancedGpdm/|BM_TrackBalancedGpdmWholeBlock|BM_TrackNone|BM_TrackLargeSparsePrior/|"
-            "BM_TrackLargeSparsePriorWholeBlock")
+    filt = ("BM_TrackBalancedGpdm/|BM_TrackBalancedGpdmWholeBlock|BM_TrackBalancedGpdmEarlierSolver|"
+            "BM_TrackBalancedGpdmDefaults|BM_TrackNone|BM_TrackLargeSparsePrior/|BM_TrackLargeSparsePriorWholeBlock")
     cmd = [os.path.join(build, "bench", "bench_tracking"), f"--benchmark_filter={filt}", "--benchmark_format=json"]
     pinned = shutil.which("taskset") is not None
     if pinned:
@@ -79,26 +80,38 @@ def tracking_speed(build):
     b = {x["name"].split("/")[0]: x for x in json.loads(out)["benchmarks"]}
     fps = {k: v["frames/s"] for k, v in b.items()}
     it = {k: v["iterations/frame"] for k, v in b.items()}
-    rows = [("B-GPDM of 4 subject-07 walks (315 poses, 56-D), 07_11 at 30 Hz", "BM_TrackBalancedGpdm",
-             "BM_TrackBalancedGpdmWholeBlock"),
-            (f"sparse B-GPDM of every iClone motion but 007_11 ({b['BM_TrackLargeSparsePrior'].get('training_poses', 0):.0f} "
-             "poses, 150 inducing points, 202-D), 007_11 at 60 Hz", "BM_TrackLargeSparsePrior", "BM_TrackLargeSparsePriorWholeBlock")]
+    walk = "B-GPDM of 4 subject-07 walks (315 poses, 56-D), 07_11 at 30 Hz"
+    large = (f"sparse B-GPDM of every iClone motion but 007_11 ({b['BM_TrackLargeSparsePrior'].get('training_poses', 0):.0f} "
+             "poses, 150 inducing points, 202-D), 007_11 at 60 Hz")
+    rows = [(walk, "default solver", "BM_TrackBalancedGpdm"),
+            (walk, "one pose block (`--whole-pose-block`)", "BM_TrackBalancedGpdmWholeBlock"),
+            (walk, "earlier solver: one pose block and Algorithm 1's alternation (`--whole-pose-block --alternations 1`)",
+             "BM_TrackBalancedGpdmEarlierSolver"),
+            (walk, "the user's defaults: calibration pass, proportion batch, style, final pass", "BM_TrackBalancedGpdmDefaults"),
+            ("`none` prior, same input", "default solver", "BM_TrackNone"),
+            (large, "default solver", "BM_TrackLargeSparsePrior"),
+            (large, "one pose block (first 30 frames)", "BM_TrackLargeSparsePriorWholeBlock")]
     lines = ["## Tracking speed: `bench_tracking`, one core" + (" (taskset -c 0)" if pinned else ""), "",
-             "One pass of the sliding-window tracker at sigma_e = 1 px on the prior's skeleton (the tracker's own work: "
-             "no proportion batch), thesis9 points, 1 px noise. *per-joint blocks*: the default (the pose as one Ceres "
-             "parameter block per joint, sparse Cholesky: `track/pose_pieces.h`); *one block*: the earlier solver "
-             "(`--whole-pose-block`: the pose as one block, dense Schur complement), run in the same process. The "
-             "large prior's one-block baseline tracks only the first 30 frames (it is that slow).", "",
-             "| prior, sequence | per-joint blocks (frames/s) | iterations/frame | one block (frames/s) | iterations/frame | ratio |",
-             "|---|---|---|---|---|---|"]
-    for label, new, old in rows:
-        lines.append(f"| {label} | {fps[new]:.0f} | {it[new]:.2f} | {fps[old]:.1f} | {it[old]:.2f} | "
-                     f"{fps[new] / max(1e-9, fps[old]):.1f}x |")
-    lines += ["", f"The `none` prior on the 07_11 input: {fps['BM_TrackNone']:.0f} frames/s "
-              f"({it['BM_TrackNone']:.1f} iterations/frame).", "",
-              f"Targets (issue 14): B-GPDM thesis9 at the prior's rate >= 500 frames/s: {fps['BM_TrackBalancedGpdm']:.0f} "
-              f"({'met' if fps['BM_TrackBalancedGpdm'] >= 500 else 'not met'}); tracking with the large sparse prior "
-              f">= 100 frames/s: {fps['BM_TrackLargeSparsePrior']:.0f} "
+             f"Run on {time.strftime('%Y-%m-%d %H:%M')} ({machine()}). thesis9 points, 1 px noise. All rows but the "
+             "defaults' run one pass of the sliding-window tracker at sigma_e = 1 px on the prior's skeleton and mean "
+             "pose (`--sigma-e 1 --fixed-proportions --fixed-style`: the tracker's own work). The default solver: the "
+             "pose as one Ceres parameter block per joint with a sparse Cholesky (`track/pose_pieces.h`), one solve of "
+             "the whole window state per frame (`alternations = 0`). Every row is run in the same process; the ratio "
+             "column divides by the earlier solver's frames/s (walk) or the one-block run's (large prior).", "",
+             "| prior, sequence | solver | frames/s | iterations/frame | ratio |", "|---|---|---|---|---|"]
+    base = {walk: fps["BM_TrackBalancedGpdmEarlierSolver"], large: fps["BM_TrackLargeSparsePriorWholeBlock"]}
+    for label, solver, name in rows:
+        ratio = f"{fps[name] / base[label]:.1f}x" if label in base else ""
+        lines.append(f"| {label} | {solver} | {fps[name]:.0f} | {it[name]:.2f} | {ratio} |")
+    lines += ["",
+              "Until this page's run the one-pass benchmarks ran two passes: style estimation, a default since "
+              "issue 9, added a calibration pass to them, so their earlier figure (154 frames/s in the last run) was "
+              "two passes. *iterations/frame* is the final pass's.", "",
+              f"Targets (issue 14): B-GPDM thesis9 at the prior's rate >= 500 frames/s: "
+              f"{fps['BM_TrackBalancedGpdm']:.0f} ({'met' if fps['BM_TrackBalancedGpdm'] >= 500 else 'not met'}; "
+              f"{fps['BM_TrackBalancedGpdm'] / fps['BM_TrackBalancedGpdmEarlierSolver']:.1f}x the earlier solver in the "
+              f"same run; with the user's defaults {fps['BM_TrackBalancedGpdmDefaults']:.0f}); tracking with the large "
+              f"sparse prior >= 100 frames/s: {fps['BM_TrackLargeSparsePrior']:.0f} "
               f"({'met' if fps['BM_TrackLargeSparsePrior'] >= 100 else 'not met'}).", ""]
     return lines
 
@@ -161,7 +174,21 @@ def main():
     ap.add_argument("--inducing", type=int, default=150)
     ap.add_argument("--iters", type=int, default=200)
     ap.add_argument("--plot-only", action="store_true", help="redraw docs/images/scale_curve.png from the CSV")
+    ap.add_argument("--tracking-only", action="store_true",
+                    help="rerun section 5 (bench_tracking) only and replace it in docs/results/scale.md")
     args = ap.parse_args()
+    if args.tracking_only:
+        os.chdir(ROOT)
+        path = os.path.join("docs", "results", "scale.md")
+        text = open(path).read()
+        start = text.index("## Tracking speed")
+        nxt = text.find("\n## ", start + 1)
+        section = "\n".join(tracking_speed(os.path.abspath(args.build)))
+        text = text[:start] + section + ("\n" + text[nxt + 1:] if nxt >= 0 else "\n")
+        with open(path + ".tmp", "w") as f:
+            f.write(text)
+        os.replace(path + ".tmp", path)
+        return
     if args.plot_only:
         os.chdir(ROOT)
         plot_curve(os.path.join("docs", "results", "scale_curve.csv"), os.path.join("docs", "images", "scale_curve.png"))

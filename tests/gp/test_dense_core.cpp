@@ -86,6 +86,32 @@ TEST(DenseCore, EveryInstructionSetAgreesWithTheBaseline) {
   EXPECT_NE(dense::best_implementation().isa, nullptr);
 }
 
+TEST(DenseCore, TrackingProductsAgreeWithEigenInEveryInstructionSet) {
+  // matvec and lower_solve (the tracker's K^-1 k and L^-1 k, L^-T v) against Eigen's own, on a
+  // symmetric positive definite n = 315 matrix (the size of bench_tracking's prior).
+  const Eigen::Index n = 315;
+  const Eigen::MatrixXd A = testdata::uniform(n, n, 11);
+  Eigen::MatrixXd K = A * A.transpose() / static_cast<double>(n);
+  K.diagonal().array() += 0.1;
+  const Eigen::MatrixXd L = K.llt().matrixL();
+  const Eigen::VectorXd x = testdata::uniform(n, 1, 12).col(0);
+  const Eigen::VectorXd Kx = K * x, Lx = L.triangularView<Eigen::Lower>().solve(x),
+                        Ltx = L.triangularView<Eigen::Lower>().transpose().solve(x);
+  for (const char* isa : {"baseline", "avx2", "avx512"}) {
+    const dense::Implementation* impl = dense::implementation(isa);
+    if (!impl) continue;
+    Eigen::VectorXd y(n);
+    impl->matvec(K.data(), n, n, x.data(), y.data());
+    EXPECT_LE((y - Kx).cwiseAbs().maxCoeff(), 1e-12 * Kx.cwiseAbs().maxCoeff()) << isa << " matvec";
+    Eigen::VectorXd b = x;
+    impl->lower_solve(L.data(), n, b.data(), false);
+    EXPECT_LE((b - Lx).cwiseAbs().maxCoeff(), 1e-10 * Lx.cwiseAbs().maxCoeff()) << isa << " L^-1 x";
+    b = x;
+    impl->lower_solve(L.data(), n, b.data(), true);
+    EXPECT_LE((b - Ltx).cwiseAbs().maxCoeff(), 1e-10 * Ltx.cwiseAbs().maxCoeff()) << isa << " L^-T x";
+  }
+}
+
 TEST(DenseCore, FullTermMatchesTheDirectFormula) {
   // c/2 ln|K| + 1/2 tr(K^-1 T T^T) times the weight, with K from the public kernel API.
   for (const TermCase& c : term_cases()) {

@@ -111,5 +111,50 @@ TEST(ProportionCosts, ZeroLogProportionsAreTheSkeleton) {
   EXPECT_LT((s.positions() - c.positions()).cwiseAbs().maxCoeff(), 1e-9) << "log factors vs apply_proportions";
 }
 
+TEST(ProportionCosts, KinematicsCacheMatchesAFreshEvaluation) {
+  // FrameKinematics keeps the decoded pose while only the root moves, and reuses a values pass
+  // when a Jacobian pass follows at the same point: every step of a mixed sequence of updates
+  // gives what a fresh object computes, with and without proportions and offsets.
+  Body b = make_body();
+  costs::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);
+  for (int j = 1; j < b.skeleton.num_joints(); j += 4) body.offset_joints.push_back(j);
+  std::vector<int> joints;
+  for (int j = 0; j < b.skeleton.num_joints(); j += 2) joints.push_back(j);
+  std::mt19937 rng(21);
+  Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
+  const Eigen::VectorXd z1 = random_vector(3, rng, 300), z2 = random_vector(3, rng, 300);
+  const Eigen::VectorXd p1 = random_vector(3, rng, 0.3), p2 = random_vector(3, rng, 0.3);
+  const Eigen::VectorXd y1 = random_vector(b.layout->size(), rng, 0.3), y2 = random_vector(b.layout->size(), rng, 0.3);
+  Eigen::VectorXd l1 = random_vector(body.calibration_size(), rng, 0.1), l2 = l1;
+  l2[0] += 0.05;
+  struct Step {
+    const Eigen::VectorXd *z, *phi, *y, *l;
+    bool jacobian;
+    const char* name;
+  };
+  const std::vector<Step> steps = {
+      {&z1, &p1, &y1, nullptr, false, "values"},           {&z1, &p1, &y1, nullptr, true, "jacobian at the same point"},
+      {&z2, &p2, &y1, nullptr, true, "root moved"},         {&z2, &p2, &y1, nullptr, false, "values again"},
+      {&z1, &p2, &y2, nullptr, false, "pose moved"},        {&z2, &p1, &y2, nullptr, true, "root moved, jacobian"},
+      {&z2, &p1, &y2, &l1, false, "proportions"},           {&z1, &p1, &y2, &l1, true, "proportions, root moved, jacobian"},
+      {&z1, &p1, &y2, &l2, true, "proportions changed"},    {&z1, &p2, &y2, nullptr, true, "proportions dropped"}};
+  costs::FrameKinematics kin(body, joints, &Q);
+  for (size_t i = 0; i < steps.size(); ++i) {
+    const Step& st = steps[i];
+    if (i == 5) Q = so3_exp(random_vector(3, rng, 1.0)) * Q;  // the reference rotation moves too (recentre)
+    const double* l = st.l ? st.l->data() : nullptr;
+    ASSERT_TRUE(kin.update(st.z->data(), st.phi->data(), st.y->data(), st.jacobian, l)) << st.name;
+    costs::FrameKinematics fresh(body, joints, &Q);
+    ASSERT_TRUE(fresh.update(st.z->data(), st.phi->data(), st.y->data(), st.jacobian, l)) << st.name;
+    EXPECT_LE((kin.positions() - fresh.positions()).cwiseAbs().maxCoeff(), 1e-12) << st.name;
+    if (st.jacobian) {
+      EXPECT_LE((kin.J_pose() - fresh.J_pose()).cwiseAbs().maxCoeff(), 1e-12) << st.name;
+      for (int k = 0; k < static_cast<int>(joints.size()); ++k)
+        EXPECT_LE((kin.J_phi(k) - fresh.J_phi(k)).cwiseAbs().maxCoeff(), 1e-12) << st.name << " joint " << k;
+      if (l) EXPECT_LE((kin.J_proportions() - fresh.J_proportions()).cwiseAbs().maxCoeff(), 1e-12) << st.name;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace priortrack
