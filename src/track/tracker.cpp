@@ -1051,6 +1051,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   std::vector<std::pair<std::string, Eigen::Vector3d>> keypoint_offsets;
   Eigen::VectorXd style_offset;
   TrackingPrior rescaled = prior;
+  bool proportions_changed = false;  // the final pass runs on another skeleton
   if (options.estimate_proportions) {
     detail::ProportionFitOptions po;
     po.sigma_e = sigma;
@@ -1068,6 +1069,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
     const detail::ProportionFitResult fit =
         detail::fit_proportions(body, prior, calibration.states(), calibration.tracked_observations(), po);
     if (fit.solved) {
+      proportions_changed = true;
       proportions = fit.proportions;
       estimated = fit.estimated;
       Skeleton skeleton = apply_proportions(prior.skeleton(), proportions);
@@ -1093,7 +1095,10 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   // Pass 2: the final track.
   const TrackerOptions second = with_sigmas(options, sigmas);
   Engine engine(rescaled, views, second, cues);
-  if (options.warm_second_pass) engine.warm_start(calibration.states());
+  // The calibration pass's states fit the prior's skeleton: after a proportion batch they are a
+  // solution for another body, and starting from them landed in worse optima (the real 4-view
+  // capture: 36.3 mm from the peer's triangulation against 24.3 from a fresh start).
+  if (options.warm_second_pass && !proportions_changed) engine.warm_start(calibration.states());
   TrackResult r = engine.run(progress);
   r.views = static_cast<int>(views.size());
   r.sigma_e = sigma;

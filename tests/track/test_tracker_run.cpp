@@ -168,13 +168,15 @@ TEST(TrackerRun, PosePiecesGiveTheWholeBlockSolution) {
 
 TEST(TrackerRun, OneFullSolveAndAWarmFinalPassKeepTheAlternationResult) {
   SHARED_OR_SKIP();
-  // The defaults (one solve of the whole window state, the final pass started from the
-  // calibration pass) against Algorithm 1's alternation and a final pass from scratch: the
-  // same errors within 1 mm (0.15 mm measured), with fewer solver iterations.
+  // Two passes on one body (automatic sigma_e and style, proportions kept): the defaults (one
+  // solve of the whole window state, the final pass started from the calibration pass) against
+  // Algorithm 1's alternation and a final pass from scratch: the same errors within 1 mm, with
+  // fewer solver iterations.
   Motion truth;
   const ObservationSequence obs = make_obs(S.truth_source, "thesis9", 1.0, &truth);
   TrackerOptions fast;
-  TrackerOptions thesis;
+  fast.estimate_proportions = false;
+  TrackerOptions thesis = fast;
   thesis.alternations = 1;
   thesis.warm_second_pass = false;
   const TrackResult a = track(S.bgpdm, obs, fast), b = track(S.bgpdm, obs, thesis);
@@ -185,7 +187,7 @@ TEST(TrackerRun, OneFullSolveAndAWarmFinalPassKeepTheAlternationResult) {
   EXPECT_NEAR(ea.mpjpe_mm, eb.mpjpe_mm, 1.0) << "defaults " << ea.mpjpe_mm << " mm, alternation " << eb.mpjpe_mm << " mm";
   EXPECT_LT(a.mean_iterations(), b.mean_iterations()) << "final-pass iterations per frame";
   // Each change on its own gives the same track too.
-  TrackerOptions cold;
+  TrackerOptions cold = fast;
   cold.warm_second_pass = false;
   const TrackResult c = track(S.bgpdm, obs, cold);
   EXPECT_NEAR(evaluate_motion(truth, c.motion, eo).mpjpe_mm, ea.mpjpe_mm, 1.0) << "cold final pass";
