@@ -119,7 +119,7 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     default 3), mode ("full" / "mean-pose"), robust ("none" / "huber" / "cauchy"),
     robust_scale_px, dynamics_lambda, dynamics_step_ratio, sigma_z, sigma_o, sigma_y,
     alternations (default 0: one solve of the window's whole state; k: Algorithm 1's
-    latents-only / full alternation k times), warm_second_pass, pose_pieces (True: the pose as one solver block per joint; False: one
+    latents-only / full alternation k times), pose_pieces (True: the pose as one solver block per joint; False: one
     block, the earlier solver), max_solver_iterations, function_tolerance, joint_limits, frame_step,
     init_candidates, initial_motion (a Motion), estimate_proportions, estimate_style,
     proportion_sigma_scale, proportion_sigma_segment, proportion_frames, keypoint_offsets

@@ -486,7 +486,6 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     else if (key == "sigma_o") t.sigma_o = v.cast<double>();
     else if (key == "sigma_y") t.sigma_y = v.cast<double>();
     else if (key == "alternations") t.alternations = v.cast<int>();
-    else if (key == "warm_second_pass") t.warm_second_pass = v.cast<bool>();
     else if (key == "pose_pieces") t.pose_pieces = v.cast<bool>();
     else if (key == "max_solver_iterations") t.max_solver_iterations = v.cast<int>();
     else if (key == "function_tolerance") t.function_tolerance = v.cast<double>();
@@ -528,7 +527,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     } else
       throw py::type_error("track: unknown option '" + key +
                            "' (TrackerOptions fields: sigma_e, sigma_e_per_view, window, mode, robust, robust_scale_px, dynamics_lambda, "
-                           "dynamics_step_ratio, sigma_z, sigma_o, sigma_y, alternations, warm_second_pass, pose_pieces, max_solver_iterations, "
+                           "dynamics_step_ratio, sigma_z, sigma_o, sigma_y, alternations, pose_pieces, max_solver_iterations, "
                            "function_tolerance, joint_limits, frame_step, init_candidates, initial_motion, "
                            "estimate_proportions, estimate_style, proportion_sigma_scale, proportion_sigma_segment, "
                            "proportion_frames, keypoint_offsets, keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm, "

@@ -174,7 +174,7 @@ class Engine {
     result.frames.assign(static_cast<size_t>(obs_.num_frames()), FrameReport{});
     const int S = static_cast<int>(tracked_.size());
     const int W = std::min(opt_.window, S);
-    if (!warm_) initialise_first_window(W);
+    initialise_first_window(W);
     result.init_seconds = seconds_since(t0);
     for (int s = 0; s < S; ++s) {
       const auto tf = Clock::now();
@@ -201,17 +201,6 @@ class Engine {
     for (const auto& r : result.frames) result.failed_frames += r.failed;
     result.seconds = seconds_since(t0);
     return result;
-  }
-
-  /// Starts every frame from `states` (a previous pass over the same frames) instead of the
-  /// initialisation and the predictions.
-  void warm_start(const std::vector<FrameVars>& states) {
-    if (states.size() != vars_.size()) return;
-    for (size_t i = 0; i < states.size(); ++i) {
-      if (!states[i].initialized || states[i].y.size() != D_ || states[i].x.size() != d_) return;
-    }
-    vars_ = states;
-    warm_ = true;
   }
 
   // ---- what the calibration steps read after run() ----------------------------------------------
@@ -938,7 +927,6 @@ class Engine {
   std::vector<FrameVars> vars_;
   std::vector<std::vector<int>> column_joint_;  ///< per view, per column: skeleton joint or -1
   std::vector<FrameObservations> all_frame_obs_;
-  bool warm_ = false;  ///< warm_start() was called
   std::unique_ptr<gp::PosePrior::Workspace> pose_ws_;
   std::unique_ptr<gp::DynamicsPrior::Workspace> dyn_ws_;
   std::vector<double> lower_, upper_;
@@ -1051,7 +1039,6 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   std::vector<std::pair<std::string, Eigen::Vector3d>> keypoint_offsets;
   Eigen::VectorXd style_offset;
   TrackingPrior rescaled = prior;
-  bool proportions_changed = false;  // the final pass runs on another skeleton
   if (options.estimate_proportions) {
     detail::ProportionFitOptions po;
     po.sigma_e = sigma;
@@ -1069,7 +1056,6 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
     const detail::ProportionFitResult fit =
         detail::fit_proportions(body, prior, calibration.states(), calibration.tracked_observations(), po);
     if (fit.solved) {
-      proportions_changed = true;
       proportions = fit.proportions;
       estimated = fit.estimated;
       Skeleton skeleton = apply_proportions(prior.skeleton(), proportions);
@@ -1095,10 +1081,6 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   // Pass 2: the final track.
   const TrackerOptions second = with_sigmas(options, sigmas);
   Engine engine(rescaled, views, second, cues);
-  // The calibration pass's states fit the prior's skeleton: after a proportion batch they are a
-  // solution for another body, and starting from them landed in worse optima (the real 4-view
-  // capture: 36.3 mm from the peer's triangulation against 24.3 from a fresh start).
-  if (options.warm_second_pass && !proportions_changed) engine.warm_start(calibration.states());
   TrackResult r = engine.run(progress);
   r.views = static_cast<int>(views.size());
   r.sigma_e = sigma;

@@ -213,13 +213,13 @@ def test_pose_pieces_option_reaches_the_tracker(learned, cmu07):
 
 
 def test_solver_schedule_options_reach_the_tracker(learned, cmu07):
-    """alternations=1 (Algorithm 1's latents-only / full alternation) and warm_second_pass=False
-    solve the same problems more slowly: the errors agree within 1 mm and the default takes
-    fewer solver iterations per frame."""
+    """alternations=1 (Algorithm 1's latents-only / full alternation) solves the same problems
+    more slowly: the errors agree within 1 mm and the default takes fewer solver iterations per
+    frame."""
     prior = learned[0]
     obs, truth = pt.synth(pt.load_motion(str(cmu07 / "07_11.amc") + HELD_OUT_RANGE), with_truth=True, **SYNTH)
     fast = pt.track(prior, obs, estimate_proportions=False)
-    thesis = pt.track(prior, obs, estimate_proportions=False, alternations=1, warm_second_pass=False)
+    thesis = pt.track(prior, obs, estimate_proportions=False, alternations=1)
     a, b = pt.evaluate(truth, fast.motion)["mpjpe_mm"], pt.evaluate(truth, thesis.motion)["mpjpe_mm"]
     assert abs(a - b) < 1.0, (a, b)
     assert fast.report["iterations_per_frame"] < thesis.report["iterations_per_frame"], (fast.report, thesis.report)

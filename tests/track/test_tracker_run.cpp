@@ -166,31 +166,23 @@ TEST(TrackerRun, PosePiecesGiveTheWholeBlockSolution) {
       << " and " << evaluate_motion(none_truth, nb.motion, eo).mpjpe_mm << " mm)";
 }
 
-TEST(TrackerRun, OneFullSolveAndAWarmFinalPassKeepTheAlternationResult) {
+TEST(TrackerRun, OneFullSolveKeepsTheAlternationResult) {
   SHARED_OR_SKIP();
-  // Two passes on one body (automatic sigma_e and style, proportions kept): the defaults (one
-  // solve of the whole window state, the final pass started from the calibration pass) against
-  // Algorithm 1's alternation and a final pass from scratch: the same errors within 1 mm, with
-  // fewer solver iterations.
+  // The default (one solve of the whole window state per frame) against Algorithm 1's
+  // alternation (latents-only, full, latents-only solves): the same errors within 1 mm
+  // (0.2 mm measured), with fewer solver iterations.
   Motion truth;
   const ObservationSequence obs = make_obs(S.truth_source, "thesis9", 1.0, &truth);
   TrackerOptions fast;
-  fast.estimate_proportions = false;
-  TrackerOptions thesis = fast;
+  TrackerOptions thesis;
   thesis.alternations = 1;
-  thesis.warm_second_pass = false;
   const TrackResult a = track(S.bgpdm, obs, fast), b = track(S.bgpdm, obs, thesis);
   ASSERT_TRUE(finite(a));
   ASSERT_TRUE(finite(b));
   EvaluationOptions eo;
   const Evaluation ea = evaluate_motion(truth, a.motion, eo), eb = evaluate_motion(truth, b.motion, eo);
-  EXPECT_NEAR(ea.mpjpe_mm, eb.mpjpe_mm, 1.0) << "defaults " << ea.mpjpe_mm << " mm, alternation " << eb.mpjpe_mm << " mm";
+  EXPECT_NEAR(ea.mpjpe_mm, eb.mpjpe_mm, 1.0) << "one solve " << ea.mpjpe_mm << " mm, alternation " << eb.mpjpe_mm << " mm";
   EXPECT_LT(a.mean_iterations(), b.mean_iterations()) << "final-pass iterations per frame";
-  // Each change on its own gives the same track too.
-  TrackerOptions cold = fast;
-  cold.warm_second_pass = false;
-  const TrackResult c = track(S.bgpdm, obs, cold);
-  EXPECT_NEAR(evaluate_motion(truth, c.motion, eo).mpjpe_mm, ea.mpjpe_mm, 1.0) << "cold final pass";
 }
 
 TEST(TrackerRun, MeanPoseModeStaysOnTheModel) {

@@ -80,8 +80,7 @@
 //      with estimate_style (GP priors, Full mode), the mean of y_t - mu_Y(x_t) over pass 1 shifts
 //      the pose prior's mean for pass 2 (the person's consistent deviation from the training
 //      subjects);
-//   3. the final pass on the rescaled skeleton with that sigma_e (on an unchanged skeleton every
-//      frame starts from its pass-1 state: warm_second_pass). The result's motion is on the
+//   3. the final pass on the rescaled skeleton with that sigma_e. The result's motion is on the
 //      rescaled skeleton (its BVH carries the proportions) and TrackResult reports both.
 // The priors stay in joint angles, so they apply to the rescaled skeleton unchanged.
 #pragma once
@@ -158,12 +157,6 @@ struct TrackerOptions {
   /// synthetic walks (docs/results/scale.md) 0 and 1 give the same errors within 0.5 mm at
   /// 1.4x the speed.
   int alternations = 0;
-  /// With two passes on the same body (no proportion batch, or one that failed): start every
-  /// frame of the final pass from the calibration pass's solution for it instead of the
-  /// automatic initialisation and the mean predictions (the same windows and terms; fewer
-  /// solver iterations). After a proportion batch the final pass always starts afresh: the
-  /// calibration states fit the prior's skeleton, not the rescaled one. false: always afresh.
-  bool warm_second_pass = true;
   /// Full mode without the volume image terms: one parameter block per joint of y in the window
   /// solves and the proportion batch, with a sparse Cholesky (track/pose_pieces.h; the same
   /// steps, cost about linear in D instead of cubic). false: y as one block (the earlier path:
