@@ -101,12 +101,13 @@ def tracking_speed(build):
              "| prior, sequence | solver | frames/s | iterations/frame | ratio |", "|---|---|---|---|---|"]
     base = {walk: fps["BM_TrackBalancedGpdmEarlierSolver"], large: fps["BM_TrackLargeSparsePriorWholeBlock"]}
     for label, solver, name in rows:
-        ratio = f"{fps[name] / base[label]:.1f}x" if label in base else ""
+        # The defaults' row runs more than one pass: no ratio against the one-pass baseline.
+        ratio = f"{fps[name] / base[label]:.1f}x" if label in base and name != "BM_TrackBalancedGpdmDefaults" else ""
         lines.append(f"| {label} | {solver} | {fps[name]:.0f} | {it[name]:.2f} | {ratio} |")
     lines += ["",
-              "Until this page's run the one-pass benchmarks ran two passes: style estimation, a default since "
-              "issue 9, added a calibration pass to them, so their earlier figure (154 frames/s in the last run) was "
-              "two passes. *iterations/frame* is the final pass's.", "",
+              "Before this section was rerun (2026-12-22) the one-pass benchmarks ran two passes: style "
+              "estimation, a default since issue 9, had added a calibration pass to them, so their earlier figure "
+              "(154 frames/s) was two passes. *iterations/frame* is the final pass's.", "",
               f"Targets (issue 14): B-GPDM thesis9 at the prior's rate >= 500 frames/s: "
               f"{fps['BM_TrackBalancedGpdm']:.0f} ({'met' if fps['BM_TrackBalancedGpdm'] >= 500 else 'not met'}; "
               f"{fps['BM_TrackBalancedGpdm'] / fps['BM_TrackBalancedGpdmEarlierSolver']:.1f}x the earlier solver in the "
