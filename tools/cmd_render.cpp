@@ -2,8 +2,11 @@
 //   --out DIR [--background IMG|VIDEO] [--seed s] [--joints all|thesis9|KEYPOINT,...] [--noise-px s] [--drop-prob p]
 //   [--no-global-motion] [--subsample k]
 //   [--width W --height H] [--volume BODY.json] [--volume-out BODY.json]
+//   [--other M2 --other-offset X,Y,Z [--other-start F] [--other-turn DEG] ...]
 // — synthetic videos of the volumetric body with ground truth (render/renderer.h): per camera
 // NAME.mp4, NAME.obs.json, NAME_silhouette/, NAME_depth/, and truth.bvh.
+#include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "cli_common.h"
@@ -21,7 +24,19 @@ struct RenderCliOptions {
   int width = 0, height = 0;
   RenderOptions render;
   MotionInputOptions input;
+  std::vector<std::string> others, other_offsets;  ///< --other, --other-offset (one per --other)
+  std::vector<int> other_starts;                  ///< --other-start (default 0)
+  std::vector<double> other_turns;                ///< --other-turn (default 0)
 };
+
+Eigen::Vector3d parse_offset(const std::string& text) {
+  double x = 0, y = 0, z = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !std::isfinite(x) || !std::isfinite(y) ||
+      !std::isfinite(z))
+    throw InvalidArgument("--other-offset: expected X,Y,Z in mm, found '" + text + "'");
+  return {x, y, z};
+}
 
 // The camera at another image size: intrinsics scaled with the image.
 PinholeCamera resized(PinholeCamera c, int width, int height) {
@@ -66,6 +81,23 @@ void run_render(RenderCliOptions& o) {
   }
   if (!o.background.empty()) o.render.background = o.background;
   if (!o.volume.empty()) o.render.volume = read_body_volume(o.volume, m.skeleton);
+  if (o.other_offsets.size() != o.others.size())
+    throw InvalidArgument("render: give one --other-offset X,Y,Z per --other (" + std::to_string(o.others.size()) + "), found " +
+                          std::to_string(o.other_offsets.size()));
+  if (o.other_turns.size() > o.others.size())
+    throw InvalidArgument("render: more --other-turn (" + std::to_string(o.other_turns.size()) + ") than --other (" +
+                          std::to_string(o.others.size()) + ")");
+  if (o.other_starts.size() > o.others.size())
+    throw InvalidArgument("render: more --other-start (" + std::to_string(o.other_starts.size()) + ") than --other (" +
+                          std::to_string(o.others.size()) + ")");
+  for (size_t i = 0; i < o.others.size(); ++i) {
+    ScenePerson p;
+    p.motion = load_motion(o.others[i], std::nullopt, o.input.bvh());
+    p.offset_mm = parse_offset(o.other_offsets[i]);
+    p.first_frame = i < o.other_starts.size() ? o.other_starts[i] : 0;
+    p.turn_deg = i < o.other_turns.size() ? o.other_turns[i] : 0.0;
+    o.render.others.push_back(std::move(p));
+  }
   const int frames = (m.num_frames() + o.render.synth.subsample - 1) / o.render.synth.subsample;
   const RenderSummary s = render_motion(m, o.render, o.out, [&](int f, int n) {
     if (n >= 100 && (f + 1) % 100 == 0) progress("render: frame " + std::to_string(f + 1) + " / " + std::to_string(n));
@@ -107,6 +139,16 @@ void add_render(CLI::App& app) {
   sub->add_option("--width", o->width, "image width (px; auto camera: its size, else the camera is rescaled)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--height", o->height, "image height (px)")->check(CLI::PositiveNumber);
+  sub->add_option("--other", o->others,
+                  "another person in view: a motion file (FILE[:START:END], an AMC finds its ASF beside it); repeat it "
+                  "for several. Drawn tinted, occluding by depth; the outputs' 2D joints, silhouettes and truth stay the "
+                  "main person's");
+  sub->add_option("--other-offset", o->other_offsets,
+                  "X,Y,Z mm, one per --other: its start, from the main person's root where it enters (world axes)");
+  sub->add_option("--other-start", o->other_starts, "frame where each --other enters (default 0; it leaves after its last frame)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--other-turn", o->other_turns,
+                  "degrees about the vertical through its start, one per --other (180: it walks the other way; default 0)");
   sub->add_option("--volume", o->volume, "body volume JSON (metaball sizes, body/volume.h); default from the bones");
   sub->add_option("--volume-out", o->volume_out, "also write the body volume used, as JSON, to edit");
   o->input.add_to(sub);

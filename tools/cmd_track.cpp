@@ -1,5 +1,5 @@
 // priortrack track --prior MODEL|none [--skeleton SKEL] --obs OBS.json [--obs OBS2.json ...] --out RESULT.bvh [--sigma-e px|auto]
-//   [--fixed-proportions]
+//   [--fixed-proportions] [--refine-focal]
 //   [--window n] [--mode full|mean-pose] [--robust none|huber|cauchy] [--init-motion FILE]
 //   [--report REPORT.json] [--view VIEW.html | --no-view]
 //   [--cues joints,silhouette,stereo,flow --silhouettes DIR ... --stereo CLOUDS.ply --video V.mp4 ...] — sliding-window MAP tracking (thesis ch. 5.2, 6.2).
@@ -37,7 +37,8 @@ struct TrackCliOptions {
   std::string background = "median";  ///< --background: for --silhouettes VIDEO
   int segment_frames = 30;
   double switch_margin = 0.1;
-  bool fixed_style = false;
+  bool fixed_style = false, refine_focal = false;
+  double focal_sigma_log = TrackerOptions{}.focal_sigma_log;
   double dynamics_lambda = 0.5;
   double proportion_sigma_scale = TrackerOptions{}.proportion_sigma_scale;
   double proportion_sigma_segment = TrackerOptions{}.proportion_sigma_segment;
@@ -81,6 +82,7 @@ void run_track(TrackCliOptions& o) {
   } else {
     pca_motion = gp::model_file_type(a.prior) == "pca-motion";
     if (pca_motion && multi_view) throw InvalidArgument("track: a pca-motion prior tracks one view; give one --obs");
+    if (pca_motion && o.refine_focal) throw InvalidArgument("track: --refine-focal is for the GP priors and none, not pca-motion");
     if (!pca_motion) prior = load_tracking_prior(a.prior);
   }
   std::vector<ObservationSequence> views;
@@ -148,6 +150,8 @@ void run_track(TrackCliOptions& o) {
   t.sigma_e = a.sigma_e;
   t.estimate_proportions = !a.fixed_proportions;
   t.estimate_style = !o.fixed_style;
+  t.refine_focal = o.refine_focal;
+  t.focal_sigma_log = o.focal_sigma_log;
   t.dynamics_lambda = o.dynamics_lambda;
   t.proportion_sigma_scale = o.proportion_sigma_scale;
   t.proportion_sigma_segment = o.proportion_sigma_segment;
@@ -239,6 +243,7 @@ void run_track(TrackCliOptions& o) {
     sum << ")";
   }
   if (!a.fixed_proportions) sum << ", body scale " << r.proportions.scale;
+  for (size_t v = 0; v < r.focal_scale.size(); ++v) sum << (v ? " " : ", focal scale ") << r.focal_scale[v];
   sum << "; wrote " << a.out << (view.empty() ? "" : " and " + view);
   progress(sum.str());
 }
@@ -303,6 +308,11 @@ void add_track(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_flag("--fixed-proportions", a.fixed_proportions,
                 "keep the skeleton's proportions as given (default: estimate a global scale and segment lengths)");
+  sub->add_flag("--refine-focal", o->refine_focal,
+                "refine each camera's focal length (fx, fy by one factor) in the calibration batch; for a camera whose "
+                "field of view is only a guess (reported as focal_scale_per_view)");
+  sub->add_option("--focal-sigma-log", o->focal_sigma_log, "prior sd of the log focal factor of --refine-focal (default 0.3)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--proportion-sigma-scale", o->proportion_sigma_scale,
                   "prior sd of the body's global log scale (default 0.03)")
       ->check(CLI::PositiveNumber);

@@ -1,5 +1,5 @@
 // priortrack track-video --video V.mp4|FRAMES/ [--frames S:E] [--person X,Y | --person-box X,Y,W,H]
-//   [--camera CAM.json|CALIB.toml|CALIB.yml [--camera-name NAME]] [--detector movenet|points --points CLICKS.json]
+//   [--camera CAM.json|CALIB.toml|CALIB.yml [--camera-name NAME]] [--refine-focal] [--detector movenet|points --points CLICKS.json]
 //   --prior MODEL|none [--skeleton SKEL] --out OUT.bvh [--report REPORT.json] [--keypoints-out OBS.json]
 //   [--projections-out PROJ.json] [--overlay-out OVERLAY.mp4] [--view VIEW.html | --no-view]
 //   [--cues joints,silhouette,flow,stereo [--background median|mog2|knn|IMAGE] [weights]] — a video
@@ -30,7 +30,7 @@ struct TrackVideoCli {
   std::string prior, skeleton, asf, out, report, keypoints_out, projections_out, overlay_out, overlay_png, resize;
   double sigma_e = 0.0, folder_fps = 30.0, min_confidence = 0.3;
   int window = 0;
-  bool quiet = false;
+  bool quiet = false, refine_focal = false;
   TrackArgs view;  ///< --view / --no-view (only these fields are used)
   std::string cues = "joints", background = "median";
   CueWeightOptions weights;
@@ -150,6 +150,7 @@ void run_track_video(const TrackVideoCli& c) {
   TrackerOptions t;
   if (c.sigma_e > 0) t.sigma_e = c.sigma_e;
   if (c.window > 0) t.window = c.window;
+  t.refine_focal = c.refine_focal;
   c.weights.apply(&t);
 
   int last_percent = -1;
@@ -186,7 +187,9 @@ void run_track_video(const TrackVideoCli& c) {
   std::ostringstream sum;
   sum << std::setprecision(3) << "tracked " << r.frames << " frames of " << c.videos.front() << " at " << r.fps << " frames/s end to end (detector "
       << r.detector_fps << " frames/s), person missing in " << r.person_missing_frames << " frames, " << r.track.failed_frames
-      << " failed, reprojection " << r.mean_reprojection_px << " px; wrote " << c.out << (view.empty() ? "" : " and " + view);
+      << " failed, reprojection " << r.mean_reprojection_px << " px";
+  if (!r.track.focal_scale.empty()) sum << ", focal refined to " << r.camera.camera.fx << " px";
+  sum << "; wrote " << c.out << (view.empty() ? "" : " and " + view);
   if (!c.quiet) progress(sum.str());
 }
 
@@ -201,6 +204,9 @@ void add_track_video(CLI::App& app) {
   sub->add_option("--person", c->person, "X,Y: the person under this pixel of the first processed frame");
   sub->add_option("--person-box", c->person_box, "X,Y,W,H: the person in this box of the first processed frame (default: the largest)");
   sub->add_option("--camera", c->camera, "camera JSON, Pose2Sim/AniPose TOML or OpenCV YAML (default: guessed from the image size, 65 deg diagonal)");
+  sub->add_flag("--refine-focal", c->refine_focal,
+                "refine the camera's focal length with the body's proportions (for a camera guessed from the image "
+                "size; reported as focal_px)");
   sub->add_option("--camera-name", c->camera_names,
                   "camera of a multi-camera calibration (default: the first; several videos: matched by name); repeat "
                   "it, one per --video in order");

@@ -13,7 +13,10 @@
 #include <unistd.h>
 
 #include "priortrack/core/error.h"
+#include "priortrack/body/rotation.h"
+#include "priortrack/io/convert.h"
 #include "priortrack/io/motion_file.h"
+#include "priortrack/motion/resample.h"
 #include "priortrack/track/observations.h"
 
 namespace priortrack {
@@ -144,6 +147,7 @@ bool ShadingOptions::IsValid(std::string* error) const {
   if (!(texture_amplitude >= 0 && texture_amplitude < 1)) return fail("texture amplitude must be in [0, 1)");
   if (!(ambient >= 0 && ambient <= 1)) return fail("ambient must be in [0, 1]");
   if (!light_camera.allFinite() || light_camera.norm() == 0) return fail("light direction must be finite and non-zero");
+  if (!tint.allFinite() || (tint.array() < 0).any()) return fail("tint must be finite and >= 0 per channel");
   return true;
 }
 
@@ -182,7 +186,7 @@ RgbImage shade_volume(const PosedVolume& volume, const VolumeImage& image, const
         noise = texture_noise(joint_T_world[static_cast<size_t>(m.joint)] * x, m.joint, options.seed, options.texture_period_mm);
       const double shade =
           (options.ambient + (1.0 - options.ambient) * lambert) * (1.0 + options.texture_amplitude * (2.0 * noise - 1.0));
-      const Eigen::Vector3d rgb = part_colour(m.part) * shade;
+      const Eigen::Vector3d rgb = part_colour(m.part).cwiseProduct(options.tint) * shade;
       std::uint8_t* px = out.at(u, v);
       px[0] = to_byte(rgb.z());
       px[1] = to_byte(rgb.y());
@@ -211,6 +215,19 @@ bool RenderOptions::IsValid(std::string* error) const {
   std::string why;
   if (!s.IsValid(&why)) return fail(why);
   if (!shading.IsValid(&why)) return fail(why);
+  for (size_t i = 0; i < others.size(); ++i) {
+    const ScenePerson& p = others[i];
+    const std::string who = "other person " + std::to_string(i + 1) + " ('" + p.motion.source + "')";
+    if (p.motion.num_frames() == 0) return fail(who + " has no frames");
+    if (p.first_frame < 0) return fail(who + ": first frame must be >= 0, found " + std::to_string(p.first_frame));
+    if (!p.offset_mm.allFinite()) return fail(who + ": the offset must be finite");
+    if (!std::isfinite(p.turn_deg)) return fail(who + ": the turn must be finite");
+    if (!p.tint.allFinite() || (p.tint.array() < 0).any()) return fail(who + ": tint must be finite and >= 0 per channel");
+    if (p.motion.skeleton.num_joints() == 0) return fail(who + " has no skeleton");
+    bool translates = false;
+    for (Channel ch : p.motion.skeleton.joint(0).channels) translates = translates || !is_rotation(ch);
+    if (!translates) return fail(who + ": its root has no translation channels to place it in the scene");
+  }
   return true;
 }
 
@@ -238,6 +255,69 @@ std::string frame_name(int f) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%06d.png", f);
   return buf;
+}
+
+Eigen::Vector3d root_position(const Motion& m, int f) {
+  const Joint& root = m.skeleton.joint(0);
+  return joint_translation(root, m.frames.row(f).data() + root.first_dof);
+}
+
+/// Adds `shift` (world, mm) to the root's translation channels in every frame.
+void translate_root(Motion* m, const Eigen::Vector3d& shift) {
+  const Joint& root = m->skeleton.joint(0);
+  for (int c = 0; c < root.num_dofs(); ++c) {
+    const Channel ch = root.channels[static_cast<size_t>(c)];
+    if (!is_rotation(ch)) m->frames.col(root.first_dof + c).array() += shift[channel_axis(ch)];
+  }
+}
+
+/// `m` (canonical root: position then three rotation channels) turned by `angle` about `up`
+/// through its frame-0 root position.
+Motion turned_about(const Motion& motion, double angle, const Eigen::Vector3d& up) {
+  Motion m = canonicalize_root(motion);
+  if (angle == 0.0) return m;
+  const Joint& root = m.skeleton.joint(0);
+  std::vector<int> axes;
+  for (Channel ch : root.channels)
+    if (is_rotation(ch)) axes.push_back(channel_axis(ch));
+  const AxisOrder order{axes[0], axes[1], axes[2]};
+  const Eigen::Matrix3d Y = Eigen::AngleAxisd(angle, up.normalized()).toRotationMatrix();
+  const Eigen::Vector3d p0 = m.frames.row(0).head<3>().transpose();
+  Eigen::Vector3d previous;
+  for (int f = 0; f < m.num_frames(); ++f) {
+    auto row = m.frames.row(f);
+    const Eigen::Vector3d p = row.head<3>().transpose();
+    row.head<3>() = (p0 + Y * (p - p0)).transpose();
+    const Eigen::Vector3d angles = matrix_to_euler(Y * euler_to_matrix(order, row.segment<3>(3).transpose()), order, f ? &previous : nullptr);
+    row.segment<3>(3) = angles.transpose();
+    previous = angles;
+  }
+  return m;
+}
+
+/// One other person of the scene, placed and posed per output frame.
+struct Other {
+  Motion motion;
+  int first_frame = 0;
+  ShadingOptions shading;
+  std::unique_ptr<VolumeKinematics> kinematics;
+  bool present(int f) const { return f >= first_frame && f - first_frame < motion.num_frames(); }
+};
+
+/// The pixels where `image` is nearest of all `images` (the others' pixels and depth cleared).
+VolumeImage visible_part(const VolumeImage& image, const std::vector<const VolumeImage*>& images) {
+  VolumeImage out = image;
+  for (int v = 0; v < image.height; ++v)
+    for (int u = 0; u < image.width; ++u) {
+      if (image.metaball(v, u) < 0) continue;
+      for (const VolumeImage* o : images)
+        if (o != &image && o->metaball(v, u) >= 0 && o->depth(v, u) < image.depth(v, u)) {
+          out.metaball(v, u) = out.part(v, u) = -1;
+          out.depth(v, u) = 0;
+          break;
+        }
+    }
+  return out;
 }
 
 }  // namespace
@@ -293,6 +373,30 @@ RenderSummary render_motion(const Motion& motion, const RenderOptions& options, 
   }
   ShadingOptions shading = options.shading;
   shading.seed = options.synth.seed;
+  // The other people: subsampled, placed beside the main person where they enter.
+  std::vector<Other> others;
+  const Eigen::Vector3d up = estimate_up_axis(truth.skeleton, &frame0);
+  for (size_t i = 0; i < options.others.size(); ++i) {
+    const ScenePerson& p = options.others[i];
+    p.motion.validate();
+    Other o;
+    o.motion = subsample_motion(p.motion, options.synth.subsample);
+    const Eigen::VectorXd start = o.motion.frame(0);
+    o.motion = turned_about(o.motion, p.turn_deg * M_PI / 180.0, estimate_up_axis(o.motion.skeleton, &start));
+    o.first_frame = p.first_frame;
+    if (o.first_frame >= truth.num_frames())
+      warnings.push_back("other person " + std::to_string(i + 1) + " enters at frame " + std::to_string(o.first_frame) +
+                         ", after the video's last frame " + std::to_string(truth.num_frames() - 1));
+    Eigen::Vector3d shift = root_position(truth, std::min(o.first_frame, truth.num_frames() - 1)) - root_position(o.motion, 0);
+    shift -= up * up.dot(shift);
+    translate_root(&o.motion, shift + p.offset_mm);
+    o.shading = shading;
+    o.shading.seed = options.synth.seed + 104729 * (i + 1);
+    o.shading.tint = p.tint;
+    const Eigen::VectorXd first = o.motion.frame(0);
+    o.kinematics = std::make_unique<VolumeKinematics>(o.motion.skeleton, default_body_volume(o.motion.skeleton, {}, &first));
+    others.push_back(std::move(o));
+  }
 
   // Everything goes into a temporary folder inside out_dir, moved into place at the end.
   const bool created = !fs::exists(out_dir, ec);
@@ -317,17 +421,46 @@ RenderSummary render_motion(const Motion& motion, const RenderOptions& options, 
       for (CameraOutput& o : outputs) {
         const PinholeCamera& c = o.named.camera;
         const auto t0 = std::chrono::steady_clock::now();
-        const VolumeImage img = project_volume(posed, c);
-        RgbImage frame = shade_volume(posed, img, c, o.background, shading);
+        VolumeImage img = project_volume(posed, c);
+        RgbImage frame;
+        VolumeImage scene;  // everyone's nearest surface, for the depth output
+        if (others.empty()) {
+          frame = shade_volume(posed, img, c, o.background, shading);
+        } else {
+          std::vector<VolumeImage> images;
+          std::vector<const PosedVolume*> volumes;
+          std::vector<const ShadingOptions*> shadings;
+          for (Other& p : others)
+            if (p.present(f)) {
+              volumes.push_back(&p.kinematics->update(p.motion.frame(f - p.first_frame)));
+              images.push_back(project_volume(*volumes.back(), c));
+              shadings.push_back(&p.shading);
+            }
+          images.push_back(img);
+          std::vector<const VolumeImage*> all;
+          for (const VolumeImage& i : images) all.push_back(&i);
+          scene = img;
+          frame = o.background;
+          for (size_t k = 0; k < images.size(); ++k) {
+            const bool main = k + 1 == images.size();
+            const VolumeImage visible = visible_part(images[k], all);
+            frame = shade_volume(main ? posed : *volumes[k], visible, c, frame, main ? shading : *shadings[k]);
+            for (int v = 0; v < c.height; ++v)
+              for (int u = 0; u < c.width; ++u)
+                if (visible.metaball(v, u) >= 0) scene.depth(v, u) = visible.depth(v, u);
+            if (main) img = visible;
+          }
+        }
         shading_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         o.writer.write(as_mat(frame));
         cv::Mat silhouette(c.height, c.width, CV_8UC1), depth(c.height, c.width, CV_16UC1);
+        const VolumeImage& depth_image = others.empty() ? img : scene;
         for (int v = 0; v < c.height; ++v)
           for (int u = 0; u < c.width; ++u) {
             const bool fg = img.metaball(v, u) >= 0;
+            const float d = depth_image.depth(v, u);
             silhouette.at<std::uint8_t>(v, u) = fg ? 255 : 0;
-            depth.at<std::uint16_t>(v, u) =
-                fg ? static_cast<std::uint16_t>(std::clamp<long>(std::lround(img.depth(v, u)), 1L, 65535L)) : 0;
+            depth.at<std::uint16_t>(v, u) = d > 0 ? static_cast<std::uint16_t>(std::clamp<long>(std::lround(d), 1L, 65535L)) : 0;
           }
         write_png(tmp / (o.named.name + "_silhouette") / frame_name(f), silhouette);
         write_png(tmp / (o.named.name + "_depth") / frame_name(f), depth);

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "priortrack/body/rotation.h"
+#include "priortrack/track/focal_scale_cost.h"
 #include "priortrack/track/joint_observation_cost.h"
 #include "priortrack/track/latent_term_cost.h"
 #include "priortrack/track/pose_pieces.h"
@@ -61,6 +62,13 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
   double* l = calibration.data();
   std::vector<std::unique_ptr<costs::FrameKinematics>> kinematics;
   std::vector<std::unique_ptr<costs::PosePrediction>> predictions;
+  // refine_focal: log a_v of each view, and whether a measurement of the view is in the batch.
+  int num_views = 1;
+  for (int f : chosen)
+    for (int k = 0; k < observations[static_cast<size_t>(f)]->size(); ++k)
+      num_views = std::max(num_views, observations[static_cast<size_t>(f)]->view_of(k) + 1);
+  std::vector<double> log_focal(static_cast<size_t>(num_views), 0.0);
+  std::vector<bool> focal_used(static_cast<size_t>(num_views), false);
   ceres::Problem problem;  // after what its costs point to, so it is destroyed first
   const int D = body.layout->size();
   // In Full mode y is one block per joint (track/pose_pieces.h): the batch's normal equations
@@ -76,19 +84,30 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
       const size_t view = static_cast<size_t>(fo.view_of(k));
       const double sigma = view < options.sigma_e_per_view.size() ? options.sigma_e_per_view[view] : options.sigma_e;
       const double weight = std::sqrt(fo.confidence[static_cast<size_t>(k)]) / sigma;
+      const PinholeCamera& camera = fo.camera_or(k, *body.camera);
+      const Eigen::Vector2d& m = fo.m[static_cast<size_t>(k)];
+      // The keypoint's own kinematics (its chain only) on the pieces of its chain, or the frame's.
+      std::unique_ptr<ceres::CostFunction> cost;
       if (!pieces) {
-        auto* cost = new costs::JointObservationCost(kinematics.back().get(), k, fo.m[static_cast<size_t>(k)], weight, true,
-                                                     fo.camera_of(k));
-        problem.AddResidualBlock(cost, new ceres::CauchyLoss(3.0), v.z, v.phi, pose, l);
-        continue;
+        cost = std::make_unique<costs::JointObservationCost>(kinematics.back().get(), k, m, weight, true, &camera);
+      } else {
+        kinematics.push_back(std::make_unique<costs::FrameKinematics>(body, std::vector<int>{fo.joints[static_cast<size_t>(k)]}, &v.Q));
+        cost = std::make_unique<costs::JointObservationCost>(kinematics.back().get(), 0, m, weight, true, &camera);
       }
-      // The keypoint's own kinematics (its chain only) on the pieces of its chain.
-      const int joint = fo.joints[static_cast<size_t>(k)];
-      kinematics.push_back(std::make_unique<costs::FrameKinematics>(body, std::vector<int>{joint}, &v.Q));
-      costs::add_on_pieces(&problem, *pieces,
-                           std::make_unique<costs::JointObservationCost>(kinematics.back().get(), 0, fo.m[static_cast<size_t>(k)],
-                                                                        weight, true, fo.camera_of(k)),
-                           new ceres::CauchyLoss(3.0), v.z, v.phi, v.y, joint, {l});
+      std::vector<double*> extra = {l};
+      if (options.refine_focal) {
+        cost = std::make_unique<costs::FocalScaleCost>(std::move(cost), weight, Eigen::Vector2d(camera.cx, camera.cy), m);
+        extra.push_back(&log_focal[view]);
+        focal_used[view] = true;
+      }
+      if (!pieces) {
+        std::vector<double*> blocks = {v.z, v.phi, pose};
+        blocks.insert(blocks.end(), extra.begin(), extra.end());
+        problem.AddResidualBlock(cost.release(), new ceres::CauchyLoss(3.0), blocks);
+      } else {
+        costs::add_on_pieces(&problem, *pieces, std::move(cost), new ceres::CauchyLoss(3.0), v.z, v.phi, v.y,
+                             fo.joints[static_cast<size_t>(k)], extra);
+      }
     }
     if (prior.pose) {
       if (mean_pose) {
@@ -128,9 +147,16 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
     const bool estimable = body.segments.present[static_cast<size_t>(s)] &&
                            3 * seen_frames[static_cast<size_t>(s)] >= static_cast<int>(chosen.size());
     result.estimated[static_cast<size_t>(s)] = estimable;
-    inv_sigma[static_cast<size_t>(1 + s)] = estimable ? 1.0 / options.sigma_segment : 1e4;
+    inv_sigma[static_cast<size_t>(1 + s)] = estimable && !options.fixed_proportions ? 1.0 / options.sigma_segment : 1e4;
+  }
+  if (options.fixed_proportions) {
+    inv_sigma[0] = 1e4;
+    result.estimated = {};
   }
   problem.AddResidualBlock(new ProportionPriorCost(inv_sigma), nullptr, l);
+  for (int view = 0; view < num_views; ++view)
+    if (focal_used[static_cast<size_t>(view)])
+      problem.AddResidualBlock(new ProportionPriorCost({1.0 / options.focal_sigma_log}), nullptr, &log_focal[static_cast<size_t>(view)]);
 
   ceres::Solver::Options so;
   if (const auto sparse = costs::sparse_cholesky_library()) {
@@ -151,8 +177,12 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
   result.final_cost = summary.final_cost;
   bool finite = std::isfinite(summary.final_cost);
   for (double v : calibration) finite = finite && std::isfinite(v);
+  for (double v : log_focal) finite = finite && std::isfinite(v);
   result.solved = summary.termination_type != ceres::FAILURE && finite;
   if (!result.solved) return result;
+  if (options.refine_focal)
+    for (double lf : log_focal) result.focal_scale.push_back(std::exp(lf));
+  if (options.fixed_proportions) return result;  // identity proportions, no offsets
   result.proportions.scale = std::exp(l[0]);
   for (int s = 0; s < kNumBodySegments; ++s) result.proportions.factor[static_cast<size_t>(s)] = std::exp(l[1 + s]);
   for (size_t i = 0; i < body.offset_joints.size(); ++i) {

@@ -43,12 +43,19 @@ struct ProportionFitOptions {
   double function_tolerance = 1e-4;
   std::vector<double> lower, upper;  ///< bounds of the pose entries (the `none` prior's joint limits)
   bool pose_pieces = true;  ///< y as one block per joint (track/pose_pieces.h), Full mode
+  /// Also a focal-length scale a_v per view (TrackerOptions::refine_focal): the views' cameras
+  /// with focal a_v f_v (track/focal_scale_cost.h), prior log a_v ~ N(0, focal_sigma_log^2).
+  bool refine_focal = false;
+  double focal_sigma_log = 0.3;
+  /// The proportions stay the prior's (only the focal lengths are refined): estimate_proportions off.
+  bool fixed_proportions = false;
 };
 
 struct ProportionFitResult {
   BodyProportions proportions;
   std::array<bool, kNumBodySegments> estimated{};  ///< segments the observations delimit
   std::vector<Eigen::Vector3d> offsets;           ///< per BodyModel::offset_joints, mm, parent frame
+  std::vector<double> focal_scale;                ///< refine_focal: a_v per view (view order), else empty
   int frames = 0;
   int iterations = 0;
   double initial_cost = 0.0, final_cost = 0.0;

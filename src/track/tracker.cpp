@@ -53,6 +53,8 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (proportion_frames < 1) return fail("proportion_frames must be >= 1");
   if (keypoint_offsets < -1 || keypoint_offsets > 1) return fail("keypoint_offsets must be -1 (auto), 0 or 1");
   if (!(keypoint_offset_sigma_mm > 0)) return fail("keypoint_offset_sigma_mm must be positive");
+  if (!(focal_sigma_log > 0) || !std::isfinite(focal_sigma_log))
+    return fail("focal_sigma_log must be positive and finite, found " + std::to_string(focal_sigma_log));
   if (window < 1 || window > 50) return fail("window must be 1..50 frames");
   if (!(dynamics_lambda > 0)) return fail("dynamics_lambda must be positive");
   if (!(dynamics_step_ratio >= 0)) return fail("dynamics_step_ratio must be >= 0");
@@ -990,7 +992,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
     o.sigma_e_per_view = per_view;
     return o;
   };
-  if (!auto_sigma && !options.estimate_proportions && !style) {
+  if (!auto_sigma && !options.estimate_proportions && !options.refine_focal && !style) {
     Engine engine(prior, views, options, cues);
     TrackResult r = engine.run(progress);
     r.sigma_e_per_view = r.sigma_e_first_per_view = given;
@@ -1017,15 +1019,16 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
     for (double& s : first_sigmas) s = clamp_sigma(std::max(s, track_noise));
   }
   const TrackerOptions first = with_sigmas(options, first_sigmas);
-  Engine calibration(prior, views, first, cues);
+  auto calibration_pass = std::make_unique<Engine>(prior, views, first, cues);
   // The calibration pass reports its frames too (a long run shows progress, and a callback
   // that throws, e.g. on Ctrl-C in Python, stops it).
-  calibration.run(progress);
+  calibration_pass->run(progress);
+  Engine& pass1 = *calibration_pass;
   // Automatic: each view's residual noise; a view with too few residuals for a stable median
   // (missing detections, a camera that sees little) takes the estimate of all views together.
   std::vector<double> sigmas = given;
   if (auto_sigma) {
-    const std::vector<std::vector<double>> residuals = calibration.normalised_residuals_per_view();
+    const std::vector<std::vector<double>> residuals = pass1.normalised_residuals_per_view();
     std::vector<double> all;
     for (const auto& r : residuals) all.insert(all.end(), r.begin(), r.end());
     const double pooled = clamp_sigma(residual_noise_px(all));
@@ -1039,17 +1042,48 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   std::vector<std::pair<std::string, Eigen::Vector3d>> keypoint_offsets;
   Eigen::VectorXd style_offset;
   TrackingPrior rescaled = prior;
-  if (options.estimate_proportions) {
+  auto batch_options = [&](Engine& pass) {
     detail::ProportionFitOptions po;
     po.sigma_e = sigma;
     po.sigma_e_per_view = sigmas;
     po.sigma_scale = options.proportion_sigma_scale;
     po.sigma_segment = options.proportion_sigma_segment;
     po.max_frames = options.proportion_frames;
-    po.lower = calibration.lower_bounds();
-    po.upper = calibration.upper_bounds();
+    po.lower = pass.lower_bounds();
+    po.upper = pass.upper_bounds();
     po.sigma_offset_mm = options.keypoint_offset_sigma_mm;
     po.pose_pieces = options.pose_pieces;
+    return po;
+  };
+  // refine_focal: a batch of the focal scales alone (the proportions held: with both free the
+  // solve slid along the similarity valley, the body growing with a focal length left too
+  // long), then pass 1 again on the refined cameras, whose states the proportions start from.
+  std::vector<double> focal_scale;
+  std::vector<ObservationSequence> refined;
+  if (options.refine_focal) {
+    detail::ProportionFitOptions po = batch_options(*calibration_pass);
+    po.refine_focal = true;
+    po.focal_sigma_log = options.focal_sigma_log;
+    po.fixed_proportions = true;
+    po.function_tolerance = 1e-8;
+    po.max_iterations = 200;
+    const detail::ProportionFitResult fit = detail::fit_proportions(
+        calibration_pass->body(), prior, calibration_pass->states(), calibration_pass->tracked_observations(), po);
+    focal_scale.assign(views.size(), 1.0);  // a view without a measurement in the batch keeps its camera
+    if (fit.solved)
+      for (size_t v = 0; v < views.size() && v < fit.focal_scale.size(); ++v) focal_scale[v] = fit.focal_scale[v];
+    refined.assign(views.begin(), views.end());
+    for (size_t v = 0; v < refined.size(); ++v) {
+      refined[v].camera.fx *= focal_scale[v];
+      refined[v].camera.fy *= focal_scale[v];
+    }
+    calibration_pass = std::make_unique<Engine>(prior, refined, with_sigmas(options, sigmas), cues);
+    calibration_pass->run(progress);
+  }
+  Engine& calibration = *calibration_pass;
+  const std::span<const ObservationSequence> final_views = refined.empty() ? views : std::span<const ObservationSequence>(refined);
+  if (options.estimate_proportions) {
+    detail::ProportionFitOptions po = batch_options(calibration);
     costs::BodyModel body = calibration.body();
     const bool offsets = options.keypoint_offsets > 0 || (options.keypoint_offsets < 0 && views.size() >= 2);
     if (offsets) body.offset_joints = calibration.observed_keypoint_joints();
@@ -1080,14 +1114,15 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   const double calibration_seconds = seconds_since(t0);
   // Pass 2: the final track.
   const TrackerOptions second = with_sigmas(options, sigmas);
-  Engine engine(rescaled, views, second, cues);
+  Engine engine(rescaled, final_views, second, cues);
   TrackResult r = engine.run(progress);
+  r.focal_scale = focal_scale;
   r.views = static_cast<int>(views.size());
   r.sigma_e = sigma;
   r.sigma_e_first = first.sigma_e;
   r.sigma_e_per_view = sigmas;
   r.sigma_e_first_per_view = first_sigmas;
-  r.passes = 2;
+  r.passes = options.refine_focal ? 3 : 2;
   r.proportions = proportions;
   r.proportions_estimated = estimated;
   r.keypoint_offsets = keypoint_offsets;
@@ -1125,6 +1160,8 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["passes"] = r.passes;
   j["calibration_seconds"] = r.calibration_seconds;
   j["style_offset_norm"] = r.style_offset.size() ? r.style_offset.norm() : 0.0;
+  j["focal_refined"] = !r.focal_scale.empty();
+  j["focal_scale_per_view"] = r.focal_scale;
   {
     nlohmann::json p;
     p["estimated"] = options.estimate_proportions;

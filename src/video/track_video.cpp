@@ -250,8 +250,13 @@ VideoTrackResult detect_video(const VideoTrackOptions& o, const VideoProgress& p
 
 namespace {
 
-/// The tracked joints projected into the view and their distance from its detections.
-void finish_view(VideoTrackResult& r, const VideoTrackOptions& o) {
+/// The tracked joints projected into the view and their distance from its detections; the
+/// view's camera first takes the tracker's refined focal length (TrackerOptions::refine_focal).
+void finish_view(VideoTrackResult& r, const VideoTrackOptions& o, size_t view) {
+  if (view < r.track.focal_scale.size()) {
+    r.camera.camera.fx *= r.track.focal_scale[view];
+    r.camera.camera.fy *= r.track.focal_scale[view];
+  }
   const std::string name = o.video.string();
   const double fps = r.keypoints.fps;
   SynthOptions so;
@@ -308,7 +313,7 @@ VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions
                   });
   r.track_seconds = seconds_since(t2);
   r.total_seconds += r.track_seconds;
-  finish_view(r, o);
+  finish_view(r, o, 0);
   return r;
 }
 
@@ -374,7 +379,7 @@ std::vector<VideoTrackResult> track_videos(const TrackingPrior& prior, const std
     out[i].track = track_result;
     out[i].track_seconds = track_seconds;
     out[i].total_seconds += track_seconds;
-    finish_view(out[i], views[i]);
+    finish_view(out[i], views[i], i);
   }
   return out;
 }
@@ -428,6 +433,7 @@ std::string video_report_json(const VideoTrackResult& r, const TrackingPrior& pr
   j["person_missing_frames"] = r.person_missing_frames;
   j["mean_reprojection_px"] = r.mean_reprojection_px;
   j["camera"] = r.camera.name;
+  j["focal_px"] = {r.camera.camera.fx, r.camera.camera.fy};
   j["tracker"] = nlohmann::json::parse(track_report_json(r.track, prior, t));
   return j.dump(2) + "\n";
 }

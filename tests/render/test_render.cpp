@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -203,6 +204,66 @@ TEST(Render, StereoPairHasTheDisparityOfItsBaseline) {
   RenderOptions bad = o;
   bad.cameras = {{"c", left}};
   EXPECT_THROW(render_motion(m, bad, dir), InvalidArgument) << "a baseline with explicit cameras";
+}
+
+TEST(Render, AnotherPersonEntersInFrontAndHidesTheMainOne) {
+  PRIORTRACK_DATA_OR_SKIP(amc, "cmu/07/07_11.amc");
+  PRIORTRACK_DATA_OR_SKIP(other_amc, "cmu/07/07_01.amc");
+  const Motion m = load_motion(amc.string() + ":0:48");
+  const auto base = testing::temp_dir("render_others");
+  RenderOptions alone = small_options(160, 120);
+  const RenderSummary s1 = render_motion(m, alone, base / "alone");
+  // A second walker enters at frame 2, 1.2 m nearer the camera than the main one.
+  RenderOptions crowd = alone;
+  crowd.cameras = s1.cameras;  // the same camera (the automatic one frames the main person)
+  ScenePerson p;
+  p.motion = load_motion(other_amc.string() + ":0:48");
+  p.first_frame = 2;
+  p.offset_mm = -1200.0 * s1.cameras[0].camera.view_direction_world();
+  crowd.others.push_back(p);
+  const RenderSummary s2 = render_motion(m, crowd, base / "crowd");
+  ASSERT_EQ(s2.frames, s1.frames);
+  // The outputs of the main person: the same 2D joints and truth.
+  EXPECT_EQ(slurp(base / "alone/cam.obs.json"), slurp(base / "crowd/cam.obs.json"));
+  EXPECT_EQ(slurp(base / "alone/truth.bvh"), slurp(base / "crowd/truth.bvh"));
+  int hidden = 0, other_pixels = 0;
+  for (int f = 0; f < s1.frames; ++f) {
+    char file[32];
+    std::snprintf(file, sizeof file, "%06d.png", f);
+    const cv::Mat sa = cv::imread((base / "alone/cam_silhouette" / file).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat sc = cv::imread((base / "crowd/cam_silhouette" / file).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat da = cv::imread((base / "alone/cam_depth" / file).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat dc = cv::imread((base / "crowd/cam_depth" / file).string(), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(sa.empty() || sc.empty() || da.empty() || dc.empty()) << file;
+    if (f < 2) {  // before the other person enters: the same images
+      EXPECT_EQ(cv::countNonZero(sa != sc), 0) << "silhouette of frame " << f << " before the other person enters";
+      EXPECT_EQ(cv::countNonZero(da != dc), 0) << "depth of frame " << f << " before the other person enters";
+      continue;
+    }
+    // The main person's silhouette is its visible part: never more than alone; where the
+    // other person covers it, the depth is the nearer one.
+    EXPECT_EQ(cv::countNonZero(sc & ~sa), 0) << "frame " << f << ": the silhouette grew";
+    for (int v = 0; v < sa.rows; ++v)
+      for (int u = 0; u < sa.cols; ++u) {
+        const int a = da.at<std::uint16_t>(v, u), c = dc.at<std::uint16_t>(v, u);
+        if (sa.at<std::uint8_t>(v, u) && !sc.at<std::uint8_t>(v, u)) {
+          ++hidden;
+          EXPECT_GT(c, 0) << "frame " << f << " pixel " << u << "," << v << ": hidden but no depth";
+          EXPECT_LT(c, a) << "frame " << f << " pixel " << u << "," << v << ": hidden by something farther";
+        }
+        if (!sa.at<std::uint8_t>(v, u) && c > 0) ++other_pixels;
+      }
+  }
+  EXPECT_GT(other_pixels, 500) << "the other person is not drawn";
+  EXPECT_GT(hidden, 20) << "the nearer person never hides the main one";
+  // Bad other people are refused before anything is written.
+  RenderOptions bad = crowd;
+  bad.others[0].first_frame = -1;
+  EXPECT_THROW(render_motion(m, bad, base / "bad"), InvalidArgument);
+  bad = crowd;
+  bad.others[0].offset_mm.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(render_motion(m, bad, base / "bad"), InvalidArgument);
+  EXPECT_FALSE(fs::exists(base / "bad"));
 }
 
 TEST(Render, BadInputLeavesNothing) {

@@ -7,6 +7,7 @@
 
 #include "../../src/track/proportion_fit.h"
 #include "priortrack/track/body_model.h"
+#include "priortrack/track/focal_scale_cost.h"
 #include "priortrack/track/joint_observation_cost.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/io/asf_amc.h"
@@ -78,6 +79,41 @@ TEST(ProportionCosts, ObservationJacobianWithKeypointOffsets) {
       costs::JointObservationCost cost(&kin, k, Eigen::Vector2d(300, 200), 0.7, true);
       EXPECT_COST_JACOBIANS(cost, {z, phi, y, l}, 1e-6) << "keypoint offsets trial " + std::to_string(trial) + " joint " +
                                                                  std::to_string(k);
+    }
+  }
+}
+
+TEST(ProportionCosts, FocalScaleIsTheScaledCameraWithExactJacobians) {
+  Body b = make_body();
+  costs::BodyModel body(*b.layout, b.template_dofs, b.camera, nullptr);
+  std::vector<int> joints;
+  for (int j = 0; j < b.skeleton.num_joints(); j += 3) joints.push_back(j);
+  std::mt19937 rng(13);
+  const Eigen::Vector2d m(310, 190);
+  const double w = 0.7;
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1.0));
+    costs::FrameKinematics kin(body, joints, &Q);
+    const Eigen::VectorXd z = random_vector(3, rng, 300), phi = random_vector(3, rng, 0.3);
+    const Eigen::VectorXd y = random_vector(b.layout->size(), rng, 0.3);
+    const Eigen::VectorXd l = random_vector(costs::kNumProportionParams, rng, 0.1);
+    const Eigen::VectorXd log_a = random_vector(1, rng, 0.3);
+    for (int k = 0; k < static_cast<int>(joints.size()); k += 2) {
+      const std::string name = "focal trial " + std::to_string(trial) + " joint " + std::to_string(k);
+      costs::FocalScaleCost cost(std::make_unique<costs::JointObservationCost>(&kin, k, m, w, true, &b.camera), w,
+                                 Eigen::Vector2d(b.camera.cx, b.camera.cy), m);
+      EXPECT_COST_JACOBIANS(cost, {z, phi, y, l, log_a}, 1e-6) << name;
+      // Its residual is the plain cost's with the camera's focal lengths scaled by a.
+      PinholeCamera scaled = b.camera;
+      scaled.fx *= std::exp(log_a[0]);
+      scaled.fy *= std::exp(log_a[0]);
+      costs::JointObservationCost direct(&kin, k, m, w, true, &scaled);
+      const double* p[] = {z.data(), phi.data(), y.data(), l.data(), log_a.data()};
+      double r[2], rd[2];
+      ASSERT_TRUE(cost.Evaluate(p, r, nullptr)) << name;
+      ASSERT_TRUE(direct.Evaluate(p, rd, nullptr)) << name;
+      EXPECT_NEAR(r[0], rd[0], 1e-9 * (1 + std::abs(rd[0]))) << name;
+      EXPECT_NEAR(r[1], rd[1], 1e-9 * (1 + std::abs(rd[1]))) << name;
     }
   }
 }

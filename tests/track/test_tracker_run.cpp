@@ -333,6 +333,40 @@ TEST(TrackerDefaults, ProportionsOfARescaledBodyAreRecovered) {
   EXPECT_TRUE(rf.proportions.is_identity());
 }
 
+TEST(TrackerDefaults, RefinedFocalLengthMovesTowardTheTrueCamera) {
+  SHARED_OR_SKIP();
+  // The walk seen by the synthetic camera, tracked with a camera whose focal length is 25% too
+  // long, then 20% too short (a wrong field-of-view guess). refine_focal must bring it at least
+  // half way back toward the truth (in log), and the refined camera must be the one the final
+  // pass tracks with: its error no worse than with the wrong camera.
+  Motion truth;
+  const ObservationSequence exact = make_obs(S.truth_source, "all", 0.5, &truth);
+  const double true_f = exact.camera.fx;
+  EvaluationOptions eo;
+  for (const double wrong : {1.25, 0.8}) {
+    const std::string name = "focal x" + std::to_string(wrong);
+    ObservationSequence obs = exact;
+    obs.camera.fx *= wrong;
+    obs.camera.fy *= wrong;
+    TrackerOptions o;
+    o.refine_focal = true;
+    const TrackResult r = track(S.bgpdm, obs, o);
+    ASSERT_TRUE(finite(r)) << name;
+    ASSERT_EQ(r.focal_scale.size(), 1u) << name;
+    EXPECT_EQ(r.passes, 3) << name;
+    const double refined_f = obs.camera.fx * r.focal_scale[0];
+    const double before = std::abs(std::log(obs.camera.fx / true_f)), after = std::abs(std::log(refined_f / true_f));
+    EXPECT_LT(after, 0.5 * before) << name << ": " << obs.camera.fx << " px refined to " << refined_f << " px, truth " << true_f;
+    // Off by default, and then not reported.
+    TrackerOptions plain;
+    EXPECT_FALSE(plain.refine_focal);
+    const TrackResult rp = track(S.bgpdm, obs, plain);
+    EXPECT_TRUE(rp.focal_scale.empty()) << name;
+    const double e_refined = evaluate_motion(truth, r.motion, eo).mpjpe_mm, e_wrong = evaluate_motion(truth, rp.motion, eo).mpjpe_mm;
+    EXPECT_LT(e_refined, e_wrong + 1.0) << name << ": refined " << e_refined << " mm vs the wrong camera " << e_wrong << " mm";
+  }
+}
+
 TEST(TrackerDefaults, SeveralPriorsKeepTheRightOneAndRejectOtherSkeletons) {
   SHARED_OR_SKIP();
   Motion truth;

@@ -69,6 +69,8 @@ struct ShadingOptions {
   double texture_amplitude = 0.35;      ///< relative brightness variation, in [0, 1)
   double ambient = 0.3;                 ///< in [0, 1]
   Eigen::Vector3d light_camera = Eigen::Vector3d(-0.4, -0.6, -1.0);  ///< towards the light, camera frame
+  /// Multiplies the part colours (per channel R, G, B; >= 0): other people look different.
+  Eigen::Vector3d tint = Eigen::Vector3d::Ones();
   bool IsValid(std::string* error) const;
 };
 
@@ -80,6 +82,25 @@ double texture_noise(const Eigen::Vector3d& joint_point, int joint, std::uint64_
 /// (same size as the camera).
 RgbImage shade_volume(const PosedVolume& volume, const VolumeImage& image, const PinholeCamera& camera,
                       const RgbImage& background, const ShadingOptions& options = {});
+
+/// Another person in the scene (several people in view, people entering and leaving mid-video),
+/// drawn with the same volume model (sized from its own skeleton) and a tint, occluding and
+/// occluded by depth. It has no 2D joints and no truth of its own: the rendered person (the
+/// motion given to render_motion) is the one tracked.
+struct ScenePerson {
+  Motion motion;  ///< subsampled like the main motion (RenderOptions::synth.subsample), global motion kept
+  /// Output frame where the person's frame 0 is drawn; before it and after its last frame the
+  /// person is not in the scene.
+  int first_frame = 0;
+  /// Where the person starts: its root at its frame 0 is moved to the main person's root at
+  /// `first_frame` plus this offset (world, mm; the vertical component of the move is only the
+  /// offset's, so each person keeps its own height above the floor).
+  Eigen::Vector3d offset_mm = Eigen::Vector3d::Zero();
+  /// Turns the whole motion about the vertical through its start (degrees; 180: it walks the
+  /// other way, towards and past the main person).
+  double turn_deg = 0.0;
+  Eigen::Vector3d tint = Eigen::Vector3d(0.55, 0.85, 1.35);  ///< ShadingOptions::tint
+};
 
 struct NamedCamera {
   std::string name;
@@ -99,6 +120,10 @@ struct RenderOptions {
   std::optional<std::filesystem::path> background;  ///< default: clutter_background(seed)
   ShadingOptions shading;                           ///< its seed is replaced by synth.seed
   std::optional<BodyVolume> volume;                 ///< default: default_body_volume(skeleton, {}, &first frame)
+  /// Other people in view. The outputs stay those of the main person: NAME.obs.json its joints,
+  /// NAME_silhouette/ its visible pixels (without what the others hide), truth.bvh its motion;
+  /// NAME.mp4 and NAME_depth/ show everyone.
+  std::vector<ScenePerson> others;
   bool IsValid(std::string* error) const;
 };
 

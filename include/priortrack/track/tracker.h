@@ -130,6 +130,15 @@ struct TrackerOptions {
   /// are pinned in 3D; 0: never; 1: always (one view leaves them to the prior along the depth).
   int keypoint_offsets = -1;
   double keypoint_offset_sigma_mm = 25.0;
+  /// Refine each view's focal length (fx and fy by one factor a_v, principal point kept) in the
+  /// calibration batch with the proportions; pass 2 and the result use the refined cameras
+  /// (TrackResult::focal_scale). For a camera guessed from the image size
+  /// (calibration/calibration.h), whose field of view is only a guess. Off by default: with one
+  /// view the focal length trades against the person's distance and size, so only perspective
+  /// (the body's depth extent against its distance) and the prior's bone lengths pin it; a
+  /// calibration is always better. Prior: log a_v ~ N(0, focal_sigma_log^2).
+  bool refine_focal = false;
+  double focal_sigma_log = 0.3;
   /// GP priors, Full mode: shift the pose prior's mean mu_Y(x) by the person's mean deviation
   /// from it in pass 1 (the mean of y_t - mu_Y(x_t)), so that a consistent style (posture, arm
   /// carriage) is not pulled back to the training subjects' in every frame.
@@ -250,7 +259,7 @@ struct TrackResult {
   double sigma_e_first = 0.0;     ///< px, used by the first pass (two-pass runs; several views: their mean)
   std::vector<double> sigma_e_per_view;        ///< px, per view, used by the final pass
   std::vector<double> sigma_e_first_per_view;  ///< px, per view, used by the first pass
-  int passes = 1;
+  int passes = 1;                 ///< 1, 2 (calibration + final), 3 (refine_focal: pass 1 again on the refined cameras)
   BodyProportions proportions;    ///< estimated (identity when not estimated)
   std::array<bool, kNumBodySegments> proportions_estimated{};  ///< segments the observations delimited
   /// Keypoint joints whose rest offset was corrected (the joint's name, the change in mm in its
@@ -259,6 +268,9 @@ struct TrackResult {
   double calibration_seconds = 0; ///< first pass + estimation
   int views = 1;                  ///< cameras whose observations were tracked together
   Eigen::VectorXd style_offset;   ///< the mean shift of mu_Y applied (empty: none)
+  /// refine_focal: each view's focal scale a_v (view order; pass 2 tracked with fx a_v, fy a_v).
+  /// Empty when not refined.
+  std::vector<double> focal_scale;
   double fps() const { return seconds > 0 ? frames.size() / seconds : 0.0; }
   double mean_iterations() const;
 };
