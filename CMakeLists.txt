@@ -49,7 +49,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d tracking)
 find_package(Threads REQUIRED)
 
 # ---- libraries ---------------------------------------------------------------
@@ -82,7 +82,7 @@ set(PRIORTRACK_LIBS_track Ceres::ceres ${PRIORTRACK_JSON} opencv_core opencv_img
 set(PRIORTRACK_LIBS_render ${PRIORTRACK_JSON} opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 set(PRIORTRACK_LIBS_pca Ceres::ceres ${PRIORTRACK_JSON} opencv_core opencv_imgproc opencv_imgcodecs)
 set(PRIORTRACK_LIBS_video ${PRIORTRACK_JSON} opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video
-    opencv_calib3d Threads::Threads)
+    opencv_calib3d opencv_tracking Threads::Threads)
 set(PRIORTRACK_AREA_TARGETS "")
 foreach(area IN LISTS PRIORTRACK_AREAS)
   file(GLOB area_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${area}/*.cpp)
@@ -144,7 +144,7 @@ endif()
 
 # (track links OpenCV's video module for the Lucas-Kanade correspondences of the flow term,
 # src/track/flow_matching.h; render videoio for the mp4 writer; video decoding (videoio), the
-# point tracker (video) and stereo matching (calib3d).)
+# point tracker (video: Lucas-Kanade; tracking, of opencv-contrib: CSRT) and stereo matching (calib3d).)
 if(TARGET priortrack_video)
   target_compile_definitions(priortrack_video PRIVATE PRIORTRACK_DETECTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}/detector")
 endif()

@@ -1,5 +1,5 @@
 // priortrack track-video --video V.mp4|FRAMES/ [--frames S:E] [--person X,Y | --person-box X,Y,W,H]
-//   [--camera CAM.json|CALIB.toml|CALIB.yml [--camera-name NAME]] [--refine-focal] [--detector movenet|points --points CLICKS.json]
+//   [--camera CAM.json|CALIB.toml|CALIB.yml [--camera-name NAME]] [--refine-focal] [--detector movenet|points --points CLICKS.json [--point-tracker lk|csrt]]
 //   --prior MODEL|none [--skeleton SKEL] --out OUT.bvh [--report REPORT.json] [--keypoints-out OBS.json]
 //   [--projections-out PROJ.json] [--overlay-out OVERLAY.mp4] [--view VIEW.html | --no-view]
 //   [--cues joints,silhouette,flow,stereo [--background median|mog2|knn|IMAGE] [weights]] — a video
@@ -26,7 +26,7 @@ namespace {
 
 struct TrackVideoCli {
   std::vector<std::string> videos, camera_names;
-  std::string frames, person, person_box, camera, detector = "movenet", points, movenet_model = "thunder";
+  std::string frames, person, person_box, camera, detector = "movenet", points, movenet_model = "thunder", point_tracker = "lk";
   std::string prior, skeleton, asf, out, report, keypoints_out, projections_out, overlay_out, overlay_png, resize;
   double sigma_e = 0.0, folder_fps = 30.0, min_confidence = 0.3;
   int window = 0;
@@ -123,6 +123,8 @@ void run_track_video(const TrackVideoCli& c) {
   o.background = background_options(c.background);
   o.detector = c.detector;
   o.points = c.points;
+  o.point_tracker.method = c.point_tracker == "csrt" ? video::PointTrackerOptions::Method::Csrt
+                                                     : video::PointTrackerOptions::Method::LucasKanade;
   o.movenet.model = c.movenet_model;
   o.min_confidence = c.min_confidence;
   if (!c.resize.empty()) {
@@ -215,6 +217,10 @@ void add_track_video(CLI::App& app) {
   sub->add_option("--movenet-model", c->movenet_model, "thunder (default, accurate) or lightning (faster)")
       ->check(CLI::IsMember({"thunder", "lightning"}));
   sub->add_option("--points", c->points, "clicks JSON for --detector points (video/point_tracker.h)");
+  sub->add_option("--point-tracker", c->point_tracker,
+                  "for --detector points: lk (default: pyramidal Lucas-Kanade, forward-backward check) or csrt "
+                  "(OpenCV's CSRT per point, slower, steadier on plain limbs)")
+      ->check(CLI::IsMember({"lk", "csrt"}));
   sub->add_option("--min-confidence", c->min_confidence, "detected points below are missing")->check(CLI::Range(0.0, 1.0));
   sub->add_option("--resize", c->resize, "WIDTHxHEIGHT: process the frames at this size (centred crop to its aspect ratio, camera follows)");
   sub->add_option("--fps", c->folder_fps, "frame rate of an image folder")->check(CLI::PositiveNumber);

@@ -15,6 +15,7 @@ The walks and the B-GPDM's options are the experiment `walk07` of scripts/experi
 Usage: /usr/bin/python3 scripts/video/results_rendered.py [--build build]
 """
 import argparse
+import csv
 import json
 import os
 import subprocess
@@ -135,10 +136,100 @@ def main():
             rows.append((bg_label, prior_label, "pixels (MoveNet Thunder)", r, wd,
                          f"detector vs true 2D: median {med:.1f} px, mean {mean:.1f} px, {100 * rate:.0f} % of the limb points found; "
                          f"{rep['detector_fps']:.1f} detector frames/s", png))
-    write_md(rows, log, args, E)
+    crowd = crowd_and_focal(cli, out, walk, prior, plain_bg, w, h, E, log)
+    write_md(rows, log, args, E, crowd)
 
 
-def write_md(rows, log, args, E):
+def follow_check(det_path, obs_path, names=("left_shoulder", "right_shoulder", "left_hip", "right_hip", "left_knee",
+                                             "right_knee", "left_ankle", "right_ankle")):
+    """Per frame, the median distance (px) of the detections from the main person's true 2D."""
+    d, c = json.load(open(det_path)), json.load(open(obs_path))
+    out = []
+    for fd, fc in zip(d["frames"], c["clean"]):
+        e = []
+        for n in names:
+            if n not in d["joints"] or n not in c["joints"]:
+                continue
+            p, q = fd[d["joints"].index(n)], fc[c["joints"].index(n)]
+            if p is None or q is None or (len(p) > 2 and p[2] <= 0):
+                continue
+            e.append(np.hypot(p[0] - q[0], p[1] - q[1]))
+        out.append(float(np.median(e)) if e else float("nan"))
+    return np.array(out)
+
+
+def camera_frame_errors(cli, truth_bvh, result_bvh, cam, result_in_world, log):
+    """Root-aligned (pelvis) and unaligned mean joint errors (mm) in the camera's frame: the truth
+    (world) moved into it by the camera; the result too when it is in the calibration's world
+    (tracked with `--camera`), as it is when tracked with a guessed camera (its world is the
+    guessed camera's frame)."""
+    R, t = np.array(cam["camera_R_world"]), np.array(cam["camera_t_world"])
+    def joints(bvh, to_camera):
+        csv_path = bvh + ".fk.csv"
+        run([cli, "fk", bvh, "--out", csv_path], log)
+        rows = list(csv.DictReader(open(csv_path)))
+        names = [k[:-2] for k in rows[0] if k.endswith("_x")]
+        P = np.array([[[float(r[f"{n}_{c}"]) for c in "xyz"] for n in names] for r in rows])
+        return names, (P @ R.T + t if to_camera else P)
+    tn, T = joints(truth_bvh, True)
+    rn, P = joints(result_bvh, result_in_world)
+    common = [n for n in tn if n in rn]
+    T = T[:, [tn.index(n) for n in common]]
+    P = P[:len(T), [rn.index(n) for n in common]]
+    T = T[:len(P)]
+    root = common.index("pelvis")
+    aligned = np.linalg.norm((P - P[:, root:root + 1]) - (T - T[:, root:root + 1]), axis=2).mean()
+    return float(aligned), float(np.linalg.norm(P - T, axis=2).mean())
+
+
+def crowd_and_focal(cli, out, walk, prior, plain_bg, w, h, E, log):
+    """Two more cases on the plain background: a passer-by (another subject, CMU 35_01) who enters
+    at frame 10 ahead of the walker, 1 m nearer the camera, and walks the other way across it; and
+    the walk without its camera (guessed from the image size), with and without --refine-focal."""
+    res = {}
+    plain = os.path.join(out, "plain")
+    cam = json.load(open(os.path.join(plain, "camera.json")))
+    R = np.array(cam["camera_R_world"])
+    view, across = R[2], R[0]  # the camera's viewing direction and image x axis, world
+    truth_obs = json.load(open(os.path.join(plain, "cam.obs.json")))
+    us = [f[0][0] for f in truth_obs["clean"] if f[0] is not None]
+    ahead = across * (1.0 if us[-1] > us[0] else -1.0)  # the walker's direction across the image
+    offset = -1000.0 * view + 3000.0 * ahead
+    other = os.path.join(DATA, "cmu", "35", "35_01.amc")
+    d = os.path.join(out, "crowd")
+    run([cli, "render", "--mocap", walk, *E.rate_args(), "--camera", os.path.join(plain, "camera.json"), "--background",
+         plain_bg, "--joints", "all", "--noise-px", "0", "--seed", "1", "--out", d, "--other", other,
+         "--other-offset", ",".join(f"{x:.0f}" for x in offset), "--other-turn", "180", "--other-start", "10"], log)
+    obs = os.path.join(d, "cam.obs.json")
+    truth = os.path.join(d, "truth.bvh")
+    cases = {"alone": (os.path.join(plain, "cam.mp4"), os.path.join(plain, "cam.obs.json"), os.path.join(plain, "truth.bvh")),
+             "crowd": (os.path.join(d, "cam.mp4"), obs, truth)}
+    for tag, (video, tobs, ttruth) in cases.items():
+        bvh, det = os.path.join(d, f"{tag}.bvh"), os.path.join(d, f"{tag}.det.json")
+        png = os.path.join(ROOT, "docs", "images", "rendered_crowd.png") if tag == "crowd" else None
+        cmd = [cli, "track-video", "--video", video, "--camera", os.path.join(plain, "camera.json"), "--prior", prior,
+               "--out", bvh, "--keypoints-out", det, "--no-view", "--quiet"]
+        if png:
+            cmd += ["--overlay-png", png]
+        run(cmd, log)
+        per_frame = follow_check(det, tobs)
+        r, wd = evaluate(cli, ttruth, bvh, log)
+        res[tag] = dict(err=r, world=wd, per_frame=per_frame, png=png)
+    plain_truth = os.path.join(plain, "truth.bvh")
+    r, wd = camera_frame_errors(cli, plain_truth, os.path.join(d, "alone.bvh"), cam, True, log)
+    res["true_camera"] = dict(err=r, world=wd, focal=cam["fx"])
+    for tag, extra in [("guessed", []), ("guessed_refined", ["--refine-focal"])]:
+        bvh, rep = os.path.join(d, f"{tag}.bvh"), os.path.join(d, f"{tag}.report.json")
+        run([cli, "track-video", "--video", os.path.join(plain, "cam.mp4"), "--prior", prior, "--out", bvh, "--report", rep,
+             "--no-view", "--quiet"] + extra, log)
+        r, wd = camera_frame_errors(cli, plain_truth, bvh, cam, False, log)
+        res[tag] = dict(err=r, world=wd, focal=json.load(open(rep))["focal_px"][0])
+    res["true_focal"] = cam["fx"]
+    res["offset"] = offset
+    return res
+
+
+def write_md(rows, log, args, E, crowd):
     L = ["# A rendered video with ground truth: pixels to BVH (issue 10)", "",
          f"Generated by `/usr/bin/python3 scripts/video/results_rendered.py --build {args.build}` on {time.strftime('%Y-%m-%d')} "
          f"({machine()}).", "",
@@ -165,7 +256,38 @@ def write_md(rows, log, args, E):
           "multi-view tracker estimates that offset, one view cannot), it misses or swaps limbs in some frames, and one view "
           "does not undo that in depth. On the real lab frame MoveNet does not find the small rendered walker beside the real "
           "person standing there; the person follower then refuses the real person that only reaches into the given box "
-          "(it used to take any overlap), so the run stops with a clear error instead of tracking the wrong person.", "",
+          "(it used to take any overlap), so the run stops with a clear error instead of tracking the wrong person.", ""]
+    a, c = crowd["alone"], crowd["crowd"]
+    off = (c["per_frame"] > 30).sum()
+    worst = np.nanmax(c["per_frame"])
+    bad = [int(i) for i in np.where(c["per_frame"] > 30)[0]]
+    L += ["## Several people: a passer-by crosses in front", "",
+          "The same walk and camera on the plain background with a second person (`render --other`: CMU 35_01, another "
+          "subject, tinted) who enters at frame 10 three metres ahead of the walker and one metre nearer the camera, turned "
+          "to walk the other way (`--other-turn 180`), so the two cross and the passer-by hides the walker for a few frames. "
+          "`track-video` with the defaults (the largest person of the first frame, followed by keypoint proximity) and the "
+          "B-GPDM; the detections are compared per frame with the walker's true 2D (median over shoulders, hips, knees, ankles).", "",
+          "| video | root-aligned mm | world mm | frames whose detections are > 30 px from the walker | worst frame px |", "|---|---|---|---|---|",
+          f"| the walker alone | {a['err']:.1f} | {a['world']:.0f} | {(a['per_frame'] > 30).sum()} of {len(a['per_frame'])} | {np.nanmax(a['per_frame']):.1f} |",
+          f"| with the passer-by | {c['err']:.1f} | {c['world']:.0f} | {off} of {len(c['per_frame'])} (frames {bad}) | {worst:.1f} |", "",
+          "Reading: the follower never moves to the passer-by for good: after the crossing the detections are back on the walker "
+          "within a few pixels. During the crossing the single-person crop sees mostly the nearer person, so the listed frames' "
+          "keypoints lie partly on the passer-by instead of being missing; the tracker's prior and smoothness carry the 3D "
+          "through them. What a tracked-identity detector would add is the rejection of those few frames.", ""]
+    if c.get("png"):
+        L += [f"Overlay of the middle frame: ![crowd](../images/{os.path.basename(c['png'])})", ""]
+    g, gr = crowd["guessed"], crowd["guessed_refined"]
+    L += ["## Without a calibration: the guessed camera and --refine-focal", "",
+          "The plain-background walk tracked without `--camera`: the camera is guessed from the image size (65 degrees "
+          "diagonal field of view, calibration.h), then with `--refine-focal` (the focal length estimated in the calibration "
+          "batch, tracker.h). The true focal length of the rendering camera is "
+          f"{crowd['true_focal']:.0f} px.", "",
+          "Errors in the camera's frame (the truth moved into it by the true camera; a track with a guessed camera is in "
+          "the guessed camera's frame), over every joint both skeletons have: root-aligned (pelvis) and unaligned, mm.", "",
+          "| camera | focal px | root-aligned mm | unaligned (camera frame) mm |", "|---|---|---|---|",
+          f"| the true camera (`--camera`) | {crowd['true_focal']:.0f} | {crowd['true_camera']['err']:.1f} | {crowd['true_camera']['world']:.0f} |",
+          f"| guessed from the image size | {g['focal']:.0f} | {g['err']:.1f} | {g['world']:.0f} |",
+          f"| guessed, `--refine-focal` | {gr['focal']:.0f} | {gr['err']:.1f} | {gr['world']:.0f} |", "",
           "Commands:", "", "```"] + log + ["```", ""]
     path = os.path.join(ROOT, "docs", "results", "video_rendered.md")
     open(path, "w").write("\n".join(L))

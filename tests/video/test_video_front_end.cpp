@@ -18,8 +18,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// A textured frame (fixed-seed noise, smoothed by 2x2 blocks) with bright 9x9 squares with
-/// a dark centre at the given points; `hide` blanks square k with the background.
+/// A textured frame (fixed-seed noise, smoothed by 2x2 blocks) with bright 13x13 squares at the
+/// given points, each marked differently (square 0: a dark centre; the others: a dark bar, as
+/// two joints look different); `hide` blanks square k with the background.
 Image synthetic_frame(int w, int h, const std::vector<Eigen::Vector2d>& squares, int hide = -1) {
   Image im;
   im.width = w;
@@ -40,7 +41,7 @@ Image synthetic_frame(int w, int h, const std::vector<Eigen::Vector2d>& squares,
     for (int y = cy - 6; y <= cy + 6; ++y)
       for (int x = cx - 6; x <= cx + 6; ++x) {
         if (x < 0 || y < 0 || x >= w || y >= h) continue;
-        const bool centre = std::abs(x - cx) <= 2 && std::abs(y - cy) <= 2;
+        const bool centre = k == 0 ? std::abs(x - cx) <= 2 && std::abs(y - cy) <= 2 : std::abs(y - cy) <= 1 && std::abs(x - cx) <= 5;
         const std::uint8_t v = centre ? 20 : 250;
         for (int c = 0; c < 3; ++c) im.bgr[(static_cast<size_t>(y) * w + x) * 3 + c] = v;
       }
@@ -49,31 +50,42 @@ Image synthetic_frame(int w, int h, const std::vector<Eigen::Vector2d>& squares,
 }
 
 TEST(PointTracker, FollowsClickedPointsAndLostPointsBecomeMissing) {
-  // Two squares move 2 px/frame; square 1 is hidden in frames 8..11 and comes back.
+  // Two squares move 2 px/frame; square 1 is hidden in frames 8..11 and comes back. Both
+  // trackers: Lucas-Kanade with the forward-backward check, and CSRT.
   PointClicks clicks;
   clicks.joint_set = "thesis9";
   clicks.names = {"head", "left_knee"};
   auto where = [](int f) { return std::vector<Eigen::Vector2d>{{60.0 + 2 * f, 50.0 + f}, {120.0 - 2 * f, 90.0}}; };
   clicks.u = {where(0)[0].x(), where(0)[1].x()};
   clicks.v = {where(0)[0].y(), where(0)[1].y()};
-  PointTracker tracker(clicks);
-  int redetected = 0;
-  for (int f = 0; f < 20; ++f) {
-    const bool hidden = f >= 8 && f < 12;
-    const Image im = synthetic_frame(200, 150, where(f), hidden ? 1 : -1);
-    const PersonKeypoints p = tracker.track(im.view());
-    ASSERT_EQ(p.size(), 2);
-    EXPECT_EQ(p.confidence[0], 1.0) << "frame " << f << ": the visible square 0 was lost";
-    EXPECT_NEAR(p.u[0], where(f)[0].x(), 1.0) << "frame " << f;
-    EXPECT_NEAR(p.v[0], where(f)[0].y(), 1.0) << "frame " << f;
-    if (hidden) {
-      EXPECT_EQ(p.confidence[1], 0.0) << "frame " << f << ": a hidden point must be missing, not guessed";
-    } else if (p.confidence[1] > 0) {
-      EXPECT_NEAR(p.u[1], where(f)[1].x(), 1.5) << "frame " << f << ": a tracked point must be right";
-      redetected += f >= 12;
+  for (const auto method : {PointTrackerOptions::Method::LucasKanade, PointTrackerOptions::Method::Csrt}) {
+    const std::string name = method == PointTrackerOptions::Method::Csrt ? "csrt" : "lk";
+    PointTrackerOptions o;
+    o.method = method;
+    PointTracker tracker(clicks, o);
+    // px: LK is sub-pixel; CSRT reports an integer box that also adapts its scale.
+    const double tol = method == PointTrackerOptions::Method::Csrt ? 3.0 : 1.0;
+    int redetected = 0;
+    for (int f = 0; f < 20; ++f) {
+      const bool hidden = f >= 8 && f < 12;
+      const Image im = synthetic_frame(200, 150, where(f), hidden ? 1 : -1);
+      const PersonKeypoints p = tracker.track(im.view());
+      ASSERT_EQ(p.size(), 2) << name;
+      EXPECT_EQ(p.confidence[0], 1.0) << name << " frame " << f << ": the visible square 0 was lost";
+      EXPECT_NEAR(p.u[0], where(f)[0].x(), tol) << name << " frame " << f;
+      EXPECT_NEAR(p.v[0], where(f)[0].y(), tol) << name << " frame " << f;
+      if (hidden) {
+        EXPECT_EQ(p.confidence[1], 0.0) << name << " frame " << f << ": a hidden point must be missing, not guessed";
+      } else if (p.confidence[1] > 0) {
+        EXPECT_NEAR(p.u[1], where(f)[1].x(), 1.5 * tol) << name << " frame " << f << ": a tracked point must be right";
+        redetected += f >= 12;
+      }
     }
+    EXPECT_GE(redetected, 6) << name << ": square 1 must be re-detected after it reappears (frames 12..19)";
   }
-  EXPECT_GE(redetected, 6) << "square 1 must be re-detected after it reappears (frames 12..19)";
+  PointTrackerOptions bad;
+  bad.csrt_box_px = 4;
+  EXPECT_FALSE(bad.IsValid());
 }
 
 TEST(PointTracker, ClicksFileErrorsNameTheFile) {

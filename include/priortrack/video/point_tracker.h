@@ -9,6 +9,11 @@
 // resembles the click-frame template (normalised cross-correlation >= 0.6). A lost point becomes missing (never a wrong position) and is searched again by
 // template re-detection: normalised cross-correlation of its patch from the click frame in a
 // window around its last position, accepted above `redetect_correlation`.
+// method = Csrt follows each point's patch with OpenCV's CSRT tracker (opencv-contrib tracking:
+// discriminative correlation filter with channel and spatial reliability, Lukezic et al. 2017)
+// instead, a box of csrt_box_px around the point; a point is lost when CSRT reports a failure or
+// the patch no longer resembles its template, and is re-detected as above. Slower than LK
+// (a filter per point), steadier on textureless or blurred limbs.
 //
 // Clicks file (JSON): {"joint_set": "thesis9", "frame": 0,
 //                      "points": {"left_ankle": [u, v], "head": [u, v], ...}}
@@ -36,6 +41,8 @@ struct PointClicks {
 PointClicks read_point_clicks(const std::filesystem::path& path);
 
 struct PointTrackerOptions {
+  enum class Method : unsigned char { LucasKanade, Csrt } method = Method::LucasKanade;
+  int csrt_box_px = 41;     ///< side of each point's CSRT box (Csrt)
   int window_px = 21;
   int pyramid_levels = 3;
   double max_forward_backward_px = 1.0;
@@ -59,9 +66,9 @@ class PointTracker {
   /// confidence 1 tracked, 0 lost.
   PersonKeypoints track(const ImageView& frame);
   const PointClicks& clicks() const noexcept { return clicks_; }
+  struct Impl;  ///< the tracker's state (opaque)
 
  private:
-  struct Impl;
   PointClicks clicks_;
   std::unique_ptr<Impl> impl_;
 };
