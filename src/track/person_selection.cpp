@@ -135,8 +135,18 @@ int PersonFollower::first(const std::vector<PersonKeypoints>& people) const {
   return best;
 }
 
+void PersonFollower::reject_last() {
+  if (!can_reject_) return;
+  can_reject_ = false;
+  others_.push_back(last_);
+  last_ = before_last_;
+  missing_ = before_missing_ + 1;
+  if (last_.size() == 0) started_ = false;  // the first choice refused: choose again
+}
+
 int PersonFollower::next(const std::vector<PersonKeypoints>& people) {
   const int frame = frame_++;
+  can_reject_ = false;
   const double mc = selection_.min_confidence;
   if (!started_) {
     const bool anyone = std::any_of(people.begin(), people.end(), [&](const PersonKeypoints& p) { return p.count(mc) >= selection_.min_points; });
@@ -156,6 +166,9 @@ int PersonFollower::next(const std::vector<PersonKeypoints>& people) {
       return -1;
     }
     started_ = true;
+    before_last_ = PersonKeypoints{};
+    before_missing_ = 0;
+    can_reject_ = true;
     last_ = people[static_cast<size_t>(i)];
     others_.clear();
     for (size_t j = 0; j < people.size(); ++j)
@@ -186,6 +199,9 @@ int PersonFollower::next(const std::vector<PersonKeypoints>& people) {
     ++missing_;
     return -1;
   }
+  before_last_ = last_;
+  before_missing_ = missing_;
+  can_reject_ = true;
   last_ = people[static_cast<size_t>(best)];
   missing_ = 0;
   return best;

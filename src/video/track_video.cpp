@@ -108,6 +108,7 @@ bool VideoTrackOptions::IsValid(std::string* error) const {
   if (detector == "points" && points.empty()) return fail("--detector points needs --points CLICKS.json");
   if (!(min_confidence >= 0 && min_confidence <= 1)) return fail("min_confidence must lie in [0, 1]");
   if (!(folder_fps > 0)) return fail("folder frame rate must be positive");
+  if (std::string why; !appearance.IsValid(&why)) return fail("appearance: " + why);
   if (silhouette_cue && !background.IsValid(error)) return false;
   return person.IsValid(error);
 }
@@ -158,6 +159,7 @@ VideoTrackResult detect_video(const VideoTrackOptions& o, const VideoProgress& p
   PersonSelection selection = o.person;
   selection.require_in_first_frame = true;
   PersonFollower follower(selection, name);
+  PersonAppearance appearance(o.appearance);
   ObservationSequence point_obs;
   Image image;
   std::vector<Image> kept;  // silhouette_cue: the processed frames, for background subtraction
@@ -185,7 +187,18 @@ VideoTrackResult detect_video(const VideoTrackOptions& o, const VideoProgress& p
     if (detector) {
       const PersonKeypoints* hint = follower.started() && follower.frames_since_seen() == 0 ? &follower.last() : nullptr;
       std::vector<PersonKeypoints> people = detector->detect(image.view(), hint);
-      chosen.push_back(follower.next(people));
+      int c = follower.next(people);
+      // The person's look: a candidate unlike it is a passer-by in the person's place.
+      if (c >= 0) {
+        const PersonKeypoints& p = people[static_cast<size_t>(c)];
+        if (appearance.refuses(image.view(), p)) {
+          follower.reject_last();
+          c = -1;
+        } else {
+          appearance.update(image.view(), p);
+        }
+      }
+      chosen.push_back(c);
       frames.frames.push_back(std::move(people));
       frames.frame_sources.push_back(name + " frame " + std::to_string(f));
     } else {

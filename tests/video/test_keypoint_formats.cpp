@@ -188,6 +188,26 @@ TEST(PersonSelection, FollowsThePickedPersonWhenAnotherCrossesOrIsLarger) {
   EXPECT_NEAR(frames[39][largest[39]].u.mean(), 600 - 8 * 39, 2.0);
 }
 
+TEST(PersonSelection, ARejectedCandidateIsMissingAndTheFollowerGoesBack) {
+  // A is followed; in frame 2 the follower takes B (who stands where A was), the caller rejects
+  // it (appearance): the frame is missing, and in frame 3 A is found again from frame 1's place.
+  PersonFollower follower(PersonSelection{}, "test");
+  EXPECT_EQ(follower.next({person_at(200, 300)}), 0);
+  EXPECT_EQ(follower.next({person_at(204, 300)}), 0);
+  EXPECT_EQ(follower.next({person_at(230, 300)}), 0);
+  follower.reject_last();
+  EXPECT_EQ(follower.frames_since_seen(), 1);
+  EXPECT_NEAR(follower.last().u.mean(), person_at(204, 300).u.mean(), 1e-9) << "the follower must go back to A's last keypoints";
+  // B (now far right) and A (near its old place): A.
+  const int who = follower.next({person_at(330, 300), person_at(210, 300)});
+  EXPECT_EQ(who, 1) << "A must be found again";
+  // Rejecting that too makes it the second missing frame; a second reject without a new
+  // acceptance does nothing more.
+  follower.reject_last();
+  follower.reject_last();
+  EXPECT_EQ(follower.frames_since_seen(), 2);
+}
+
 TEST(PersonSelection, ClickOnNobodyIsAClearError) {
   std::vector<std::vector<PersonKeypoints>> frames{{person_at(100, 300)}};
   try {

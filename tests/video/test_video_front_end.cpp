@@ -2,12 +2,15 @@
 // tracker from clicks, the MoveNet detector on real frames.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <array>
 #include <random>
 
 #include "priortrack/core/error.h"
 #include "priortrack/track/openpose.h"
+#include "priortrack/video/appearance.h"
 #include "priortrack/video/pose_detector.h"
 #include "priortrack/video/point_tracker.h"
 #include "priortrack/video/video_source.h"
@@ -86,6 +89,64 @@ TEST(PointTracker, FollowsClickedPointsAndLostPointsBecomeMissing) {
   PointTrackerOptions bad;
   bad.csrt_box_px = 4;
   EXPECT_FALSE(bad.IsValid());
+}
+
+/// A 320x240 grey frame with a person-sized torso rectangle of the given colour (BGR) at
+/// x = 100..140, y = 60..140, lit by `light` (a multiplier), with fixed-seed noise.
+Image torso_frame(const std::array<int, 3>& colour, double light, int seed) {
+  Image im;
+  im.width = 320;
+  im.height = 240;
+  im.bgr.assign(static_cast<size_t>(320) * 240 * 3, 128);
+  std::mt19937 rng(static_cast<unsigned>(seed));
+  std::uniform_int_distribution<int> noise(-12, 12);
+  for (int y = 60; y < 140; ++y)
+    for (int x = 100; x < 140; ++x)
+      for (int c = 0; c < 3; ++c)
+        im.bgr[(static_cast<size_t>(y) * 320 + x) * 3 + c] =
+            static_cast<std::uint8_t>(std::clamp(static_cast<int>(light * colour[static_cast<size_t>(c)]) + noise(rng), 0, 255));
+  return im;
+}
+
+/// COCO-17 keypoints whose shoulders and hips frame that torso.
+PersonKeypoints torso_person() {
+  PersonKeypoints p;
+  p.u.setConstant(17, 120);
+  p.v.setConstant(17, 100);
+  p.confidence.setConstant(17, 0.9);
+  p.u[5] = 100, p.v[5] = 60, p.u[6] = 140, p.v[6] = 60;    // shoulders
+  p.u[11] = 100, p.v[11] = 140, p.u[12] = 140, p.v[12] = 140;  // hips
+  return p;
+}
+
+TEST(PersonAppearance, RefusesSomeoneDressedOtherwiseAndRelearnsAChangedLook) {
+  const PersonKeypoints p = torso_person();
+  const std::array<int, 3> red{40, 40, 200}, blue{200, 80, 30};
+  PersonAppearance a;
+  EXPECT_FALSE(a.distance(torso_frame(red, 1.0, 1).view(), p)) << "no model before the first update";
+  ASSERT_TRUE(a.update(torso_frame(red, 1.0, 1).view(), p));
+  // The same person under other light and noise: close, accepted.
+  for (int f = 2; f < 8; ++f) {
+    const Image im = torso_frame(red, 0.8 + 0.05 * f, f);
+    const auto d = a.distance(im.view(), p);
+    ASSERT_TRUE(d) << "frame " << f;
+    EXPECT_LT(*d, 0.4) << "frame " << f << ": the same red torso";
+    EXPECT_FALSE(a.refuses(im.view(), p)) << "frame " << f;
+    a.update(im.view(), p);
+  }
+  // Someone in blue where the person was: refused, until relearn_after refusals in a row.
+  const Image other = torso_frame(blue, 1.0, 9);
+  EXPECT_GT(*a.distance(other.view(), p), 0.8);
+  for (int k = 0; k < a.options().relearn_after; ++k) EXPECT_TRUE(a.refuses(other.view(), p)) << "refusal " << k;
+  EXPECT_FALSE(a.refuses(other.view(), p)) << "after relearn_after refusals the model restarts";
+  // A torso not seen (a hip missing) is not judged.
+  PersonKeypoints half = p;
+  half.confidence[11] = 0;
+  EXPECT_FALSE(a.distance(other.view(), half));
+  AppearanceOptions bad;
+  bad.max_distance = 0;
+  EXPECT_FALSE(bad.IsValid());
+  EXPECT_THROW(PersonAppearance{bad}, InvalidArgument);
 }
 
 TEST(PointTracker, ClicksFileErrorsNameTheFile) {

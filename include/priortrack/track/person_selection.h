@@ -58,6 +58,10 @@ class PersonFollower {
   int next(const std::vector<PersonKeypoints>& people);
   /// The last accepted keypoints (empty before the first).
   const PersonKeypoints& last() const noexcept { return last_; }
+  /// The person next() just accepted is not ours after all (e.g. video/appearance.h judged it
+  /// another person): the frame becomes missing, the follower goes back to the person's last
+  /// keypoints before it, and the refused candidate counts among the others.
+  void reject_last();
   bool started() const noexcept { return started_; }
   int frames_since_seen() const noexcept { return missing_; }
 
@@ -66,6 +70,9 @@ class PersonFollower {
   PersonSelection selection_;
   std::string source_;
   PersonKeypoints last_;
+  PersonKeypoints before_last_;          ///< last_ before next() accepted a candidate (reject_last)
+  int before_missing_ = 0;
+  bool can_reject_ = false;
   std::vector<PersonKeypoints> others_;  ///< the other people of the last frame
   bool started_ = false;
   int frame_ = 0;

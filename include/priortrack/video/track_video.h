@@ -26,6 +26,7 @@
 #include "priortrack/track/silhouettes.h"
 #include "priortrack/track/stereo_clouds.h"
 #include "priortrack/track/tracker.h"
+#include "priortrack/video/appearance.h"
 #include "priortrack/video/background_subtraction.h"
 #include "priortrack/video/pose_detector.h"
 #include "priortrack/video/stereo.h"
@@ -47,6 +48,7 @@ struct VideoTrackOptions {
   std::filesystem::path points;       ///< clicks JSON for "points"
   PointTrackerOptions point_tracker;
   PersonSelection person;             ///< who to follow (movenet)
+  AppearanceOptions appearance;       ///< the followed person's look (video/appearance.h; movenet)
   double min_confidence = 0.3;        ///< detector points below are missing (MoveNet demos: 0.3)
   /// Process the frames at this size (0: as decoded): the largest centred region of the
   /// target aspect ratio is cut out and scaled, and the camera's intrinsics follow.
