@@ -214,7 +214,10 @@ def crowd_and_focal(cli, out, walk, prior, plain_bg, w, h, E, log):
         run(cmd, log)
         per_frame = follow_check(det, tobs)
         r, wd = evaluate(cli, ttruth, bvh, log)
-        res[tag] = dict(err=r, world=wd, per_frame=per_frame, png=png)
+        err_csv = bvh + ".err.csv"
+        run([cli, "eval", "--truth", ttruth, "--result", bvh, "--csv", err_csv], log)
+        per_frame_mm = np.array([float(row["mpjpe_mm"]) for row in csv.DictReader(open(err_csv))])
+        res[tag] = dict(err=r, world=wd, per_frame=per_frame, per_frame_mm=per_frame_mm, png=png)
     plain_truth = os.path.join(plain, "truth.bvh")
     r, wd = camera_frame_errors(cli, plain_truth, os.path.join(d, "alone.bvh"), cam, True, log)
     res["true_camera"] = dict(err=r, world=wd, focal=cam["fx"])
@@ -267,13 +270,16 @@ def write_md(rows, log, args, E, crowd):
           "to walk the other way (`--other-turn 180`), so the two cross and the passer-by hides the walker for a few frames. "
           "`track-video` with the defaults (the largest person of the first frame, followed by keypoint proximity) and the "
           "B-GPDM; the detections are compared per frame with the walker's true 2D (median over shoulders, hips, knees, ankles).", "",
-          "| video | root-aligned mm | world mm | frames whose detections are > 30 px from the walker | worst frame px |", "|---|---|---|---|---|",
-          f"| the walker alone | {a['err']:.1f} | {a['world']:.0f} | {(a['per_frame'] > 30).sum()} of {len(a['per_frame'])} | {np.nanmax(a['per_frame']):.1f} |",
-          f"| with the passer-by | {c['err']:.1f} | {c['world']:.0f} | {off} of {len(c['per_frame'])} (frames {bad}) | {worst:.1f} |", "",
+          "| video | root-aligned mm | world mm | frames whose detections are > 30 px from the walker | worst frame px | frames with 3D error > 150 mm |", "|---|---|---|---|---|---|",
+          f"| the walker alone | {a['err']:.1f} | {a['world']:.0f} | {(a['per_frame'] > 30).sum()} of {len(a['per_frame'])} | {np.nanmax(a['per_frame']):.1f} | {[int(i) for i in np.where(a['per_frame_mm'] > 150)[0]]} |",
+          f"| with the passer-by | {c['err']:.1f} | {c['world']:.0f} | {off} of {len(c['per_frame'])} (frames {bad}) | {worst:.1f} | {[int(i) for i in np.where(c['per_frame_mm'] > 150)[0]]} |", "",
           "Reading: the follower never moves to the passer-by for good: after the crossing the detections are back on the walker "
           "within a few pixels. During the crossing the single-person crop sees mostly the nearer person, so the listed frames' "
-          "keypoints lie partly on the passer-by instead of being missing; the tracker's prior and smoothness carry the 3D "
-          "through them. What a tracked-identity detector would add is the rejection of those few frames.", ""]
+          "limb keypoints lie on the passer-by instead of being missing. The torso-colour check (video/appearance.h), which "
+          "refuses a differently dressed person taken whole, does not catch them: the shoulders and hips stay on the walker. "
+          "The 3D track goes wrong through the crossing and for some frames after it (last column), and the first pass's noise "
+          "and proportion estimates see those frames too. A robust loss on the keypoints (`--robust huber|cauchy`) made both "
+          "videos worse when tried by hand. Per-keypoint identity (which limb belongs to whom) is what is missing.", ""]
     if c.get("png"):
         L += [f"Overlay of the middle frame: ![crowd](../images/{os.path.basename(c['png'])})", ""]
     g, gr = crowd["guessed"], crowd["guessed_refined"]
@@ -288,6 +294,15 @@ def write_md(rows, log, args, E, crowd):
           f"| the true camera (`--camera`) | {crowd['true_focal']:.0f} | {crowd['true_camera']['err']:.1f} | {crowd['true_camera']['world']:.0f} |",
           f"| guessed from the image size | {g['focal']:.0f} | {g['err']:.1f} | {g['world']:.0f} |",
           f"| guessed, `--refine-focal` | {gr['focal']:.0f} | {gr['err']:.1f} | {gr['world']:.0f} |", "",
+          "Reading: with one view the focal length trades against the person's distance, so only perspective (the body's depth "
+          "extent against its distance) and the prior's bone lengths pin it. "
+          + ("Here the refinement moved toward the true focal length. " if abs(np.log(gr['focal'] / crowd['true_focal'])) <
+             abs(np.log(g['focal'] / crowd['true_focal'])) else
+             "Here it did not move toward the true focal length: MoveNet's keypoints are not the skeleton's joint centres "
+             "(a detector's hip is not a mocap hip), which biases that weak cue. ")
+          + "With exact 2D joints it recovers most of a 25% focal error (test "
+          "`TrackerDefaults.RefinedFocalLengthMovesTowardTheTrueCamera`: 1180 px back to 990, truth 944). It is off by default; a "
+          "calibration is always better.", "",
           "Commands:", "", "```"] + log + ["```", ""]
     path = os.path.join(ROOT, "docs", "results", "video_rendered.md")
     open(path, "w").write("\n".join(L))

@@ -225,6 +225,20 @@ def test_solver_schedule_options_reach_the_tracker(learned, cmu07):
     assert fast.report["iterations_per_frame"] < thesis.report["iterations_per_frame"], (fast.report, thesis.report)
 
 
+def test_refine_focal_reaches_the_tracker(learned, cmu07):
+    """refine_focal=True runs the focal batch (three passes) and reports each view's focal scale;
+    the default does not."""
+    prior = learned[0]
+    obs = pt.synth(pt.load_motion(str(cmu07 / "07_11.amc") + HELD_OUT_RANGE), **SYNTH)
+    refined = pt.track(prior, obs, refine_focal=True, focal_sigma_log=0.2)
+    assert refined.report["focal_refined"] is True, refined.report
+    assert len(refined.report["focal_scale_per_view"]) == 1, refined.report
+    assert 0.5 < refined.report["focal_scale_per_view"][0] < 2.0, refined.report
+    assert refined.report["passes"] == 3, refined.report
+    plain = pt.track(prior, obs)
+    assert plain.report["focal_refined"] is False and plain.report["focal_scale_per_view"] == [], plain.report
+
+
 def test_track_options_are_checked(learned, fixtures):
     prior = learned[0]
     obs = pt.synth(pt.load_motion(str(fixtures / "bvh" / "cmu_motionbuilder_style.bvh")), joints="thesis9")
