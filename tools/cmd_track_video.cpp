@@ -207,7 +207,7 @@ void add_track_video(CLI::App& app) {
   sub->add_option("--person-box", c->person_box, "X,Y,W,H: the person in this box of the first processed frame (default: the largest)");
   sub->add_option("--camera", c->camera, "camera JSON, Pose2Sim/AniPose TOML or OpenCV YAML (default: guessed from the image size, 65 deg diagonal)");
   sub->add_flag("--refine-focal", c->refine_focal,
-                "refine the camera's focal length with the body's proportions (for a camera guessed from the image "
+                "refine the camera's focal length from the body's perspective in a calibration batch (for a camera guessed from the image "
                 "size; reported as focal_px)");
   sub->add_option("--camera-name", c->camera_names,
                   "camera of a multi-camera calibration (default: the first; several videos: matched by name); repeat "
