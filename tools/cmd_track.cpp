@@ -40,6 +40,7 @@ struct TrackCliOptions {
   bool fixed_style = false, refine_focal = false;
   double focal_sigma_log = TrackerOptions{}.focal_sigma_log;
   double dynamics_lambda = 0.5;
+  double dynamics_step_ratio = TrackerOptions{}.dynamics_step_ratio;
   double proportion_sigma_scale = TrackerOptions{}.proportion_sigma_scale;
   double proportion_sigma_segment = TrackerOptions{}.proportion_sigma_segment;
   int proportion_frames = TrackerOptions{}.proportion_frames;
@@ -153,6 +154,7 @@ void run_track(TrackCliOptions& o) {
   t.refine_focal = o.refine_focal;
   t.focal_sigma_log = o.focal_sigma_log;
   t.dynamics_lambda = o.dynamics_lambda;
+  t.dynamics_step_ratio = o.dynamics_step_ratio;
   t.proportion_sigma_scale = o.proportion_sigma_scale;
   t.proportion_sigma_segment = o.proportion_sigma_segment;
   t.proportion_frames = o.proportion_frames;
@@ -304,6 +306,10 @@ void add_track(CLI::App& app) {
       ->type_name("PX|auto");
   sub->add_flag("--fixed-style", o->fixed_style,
                 "GP priors: keep the prior's mean pose (default: shift it by the person's mean deviation from a first pass)");
+  sub->add_option("--dynamics-step-ratio", o->dynamics_step_ratio,
+                  "further annealing of overconfident dynamics: the exponent is at most sigma_noise^2 / (r s)^2, s the "
+                  "median training latent step (default 0.25; 0: the plain --dynamics-lambda)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--dynamics-lambda", o->dynamics_lambda, "annealing exponent of the GPDM dynamics (thesis ch. 6.2: 0.5)")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--fixed-proportions", a.fixed_proportions,

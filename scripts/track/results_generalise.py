@@ -195,6 +195,7 @@ def main():
     if not args.quick:
         ablations(R, md, rows, cases, (H, O))
         global_motion(R, md, walk07, held)
+        stretch(R, md, rows, cases, (H, O), first_cycle, IC)
         multi_model(R, md, bvh, IC)
 
     md += ["## Commands", "", f"Total time {time.time() - t_start:.0f} s.", "", "```"] + R.log + ["```", ""]
@@ -222,6 +223,58 @@ def ablations(R, md, rows, cases, walks):
             vals.append(R.evaluate(truth, out, obs)["mpjpe_mm"])
         md.append(f"| {label} | " + " | ".join(f"{v:.1f}" for v in vals) + " |")
     md.append("")
+
+
+def stretch(R, md, rows, cases, walks, first_cycle, IC):
+    """Priors that stretch (issue 9): the dynamics' annealing exponent lambda (thesis eq. 6.26, default
+    0.5) and multi-subject against single-subject training, on the same observations."""
+    md += ["## Priors that stretch", "",
+           "Same observations and defaults; mean root-aligned error (mm). Annealing (thesis eq. 6.26): the GPDM "
+           "dynamics term enters with an exponent lambda (`--dynamics-lambda`, the thesis's 0.5), lowered further to "
+           "sigma_noise^2 / (r s)^2 (s: the median training latent step) so that the latent may move r steps per frame "
+           "off the mean prediction at the cost of one unit of energy (`--dynamics-step-ratio r`, default 0.25; 0: "
+           "lambda alone). A smaller exponent trusts the learned dynamics less, so a motion unlike the training set is "
+           "followed more by its images.", "",
+           "| case | r = 0.1 | r = 0.25 (default) | r = 0.5 | r = 1 | r = 0, lambda 0.5 (thesis) | r = 0, lambda 1 |",
+           "|---|---|---|---|---|---|---|"]
+    settings = [("r0.1", ["--dynamics-step-ratio", 0.1]), ("default", None), ("r0.5", ["--dynamics-step-ratio", 0.5]),
+                ("r1", ["--dynamics-step-ratio", 1]), ("thesis", ["--dynamics-step-ratio", 0]),
+                ("lambda1", ["--dynamics-step-ratio", 0, "--dynamics-lambda", 1])]
+    ratios = []
+    for key, label, prior, _, _, mocap, skel, thesis in cases:
+        if key not in (*walks, "iclone_007_12", "iclone_03"):
+            continue
+        obs, truth = R.path(key + ".obs.json"), R.path(key + ".truth.bvh")
+        vals = []
+        for tag, extra in settings:
+            if extra is None:
+                vals.append(rows[key][1]["mpjpe_mm"])
+                continue
+            out, _ = R.track(f"{key}_anneal_{tag}", prior, obs, extra)
+            vals.append(R.evaluate(truth, out, obs)["mpjpe_mm"])
+        md.append(f"| {label} | " + " | ".join(f"{v:.1f}" for v in vals) + " |")
+        ratios.append(vals[4] / vals[1])
+    md += ["", f"Without the step-ratio bound (the thesis's fixed exponent) the errors are {min(ratios):.1f}-"
+           f"{max(ratios):.1f}x the default's; between r = 0.1 and 1 they change little.", ""]
+    # Multi-subject training: each left-out iClone subject tracked by the prior of the three others
+    # (the table above) and by a prior of one other subject alone (07, or 02 for 07).
+    md += ["", "Multi-subject training: each left-out iClone subject tracked with the B-GPDM of the three other "
+           "subjects (the table above) and with a B-GPDM of one other subject's cycle alone:", "",
+           "| left-out subject | three other subjects | one other subject | that subject |", "|---|---|---|---|"]
+    gains = []
+    for s in sorted(first_cycle):
+        single = "07" if s != "07" else "02"
+        model = R.learn(f"iclone_only{single}_bgpdm", IC.model, [first_cycle[single]], IC.rate_args() + IC.iters_args(), exp=IC)
+        key = f"iclone_{s}"
+        obs, truth = R.path(key + ".obs.json"), R.path(key + ".truth.bvh")
+        out, _ = R.track(f"{key}_only{single}", model, obs)
+        e = R.evaluate(truth, out, obs)["mpjpe_mm"]
+        md.append(f"| {s} | {rows[key][1]['mpjpe_mm']:.1f} | {e:.1f} | {single} |")
+        gains.append(e / rows[key][1]["mpjpe_mm"])
+    md += ["", f"One subject's cycle alone gives {min(gains):.1f}-{max(gains):.1f}x the error of the three-subject prior.", ""]
+    md += ["Not measured here: the thesis's lower-dimensional pose vector (its 20-D against 80-D models, sec. 7.2.2; "
+           "priortrack's pose vector is every non-constant joint angle, 56 entries for the CMU walk) and robust prior "
+           "terms (the robust loss available is on the 2D observations: `--robust`, in the table above).", ""]
 
 
 def global_motion(R, md, walk07, held):
