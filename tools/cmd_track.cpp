@@ -41,6 +41,7 @@ struct TrackCliOptions {
   double focal_sigma_log = TrackerOptions{}.focal_sigma_log;
   double dynamics_lambda = 0.5;
   double dynamics_step_ratio = TrackerOptions{}.dynamics_step_ratio;
+  double robust_prior = TrackerOptions{}.robust_prior_scale;
   double proportion_sigma_scale = TrackerOptions{}.proportion_sigma_scale;
   double proportion_sigma_segment = TrackerOptions{}.proportion_sigma_segment;
   int proportion_frames = TrackerOptions{}.proportion_frames;
@@ -155,6 +156,7 @@ void run_track(TrackCliOptions& o) {
   t.focal_sigma_log = o.focal_sigma_log;
   t.dynamics_lambda = o.dynamics_lambda;
   t.dynamics_step_ratio = o.dynamics_step_ratio;
+  t.robust_prior_scale = o.robust_prior;
   t.proportion_sigma_scale = o.proportion_sigma_scale;
   t.proportion_sigma_segment = o.proportion_sigma_segment;
   t.proportion_frames = o.proportion_frames;
@@ -306,6 +308,10 @@ void add_track(CLI::App& app) {
       ->type_name("PX|auto");
   sub->add_flag("--fixed-style", o->fixed_style,
                 "GP priors: keep the prior's mean pose (default: shift it by the person's mean deviation from a first pass)");
+  sub->add_option("--robust-prior", o->robust_prior,
+                  "GP priors: each joint's pose-prior residuals under a Cauchy loss of this scale (whitened units; "
+                  "default 3; 0: the thesis's Gaussian prior)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--dynamics-step-ratio", o->dynamics_step_ratio,
                   "further annealing of overconfident dynamics: the exponent is at most sigma_noise^2 / (r s)^2, s the "
                   "median training latent step (default 0.25; 0: the plain --dynamics-lambda)")

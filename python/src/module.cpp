@@ -495,6 +495,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     else if (key == "estimate_proportions") t.estimate_proportions = v.cast<bool>();
     else if (key == "estimate_style") t.estimate_style = v.cast<bool>();
     else if (key == "refine_focal") t.refine_focal = v.cast<bool>();
+    else if (key == "robust_prior_scale") t.robust_prior_scale = v.cast<double>();
     else if (key == "focal_sigma_log") t.focal_sigma_log = v.cast<double>();
     else if (key == "proportion_sigma_scale") t.proportion_sigma_scale = v.cast<double>();
     else if (key == "proportion_sigma_segment") t.proportion_sigma_segment = v.cast<double>();
@@ -531,7 +532,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
                            "' (TrackerOptions fields: sigma_e, sigma_e_per_view, window, mode, robust, robust_scale_px, dynamics_lambda, "
                            "dynamics_step_ratio, sigma_z, sigma_o, sigma_y, alternations, pose_pieces, max_solver_iterations, "
                            "function_tolerance, joint_limits, frame_step, init_candidates, initial_motion, "
-                           "estimate_proportions, estimate_style, refine_focal, focal_sigma_log, proportion_sigma_scale, proportion_sigma_segment, "
+                           "estimate_proportions, estimate_style, refine_focal, focal_sigma_log, robust_prior_scale, proportion_sigma_scale, proportion_sigma_segment, "
                            "proportion_frames, keypoint_offsets, keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm, "
                            "silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma, stereo_points, "
                            "stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px, flow_levels, "

@@ -194,10 +194,11 @@ ceres::ResidualBlockId add_on_pieces(ceres::Problem* problem, const PosePieces& 
 }
 
 void add_pose_prior_on_pieces(ceres::Problem* problem, const PosePieces& pieces, PosePrediction* prediction, double* x,
-                              double* y) {
+                              double* y, double robust_scale) {
   for (int p = 0; p < pieces.num_pieces(); ++p) {
     const int off = pieces.offset[static_cast<size_t>(p)];
-    problem->AddResidualBlock(new PosePieceCost(prediction, off, pieces.size[static_cast<size_t>(p)]), nullptr, x, y + off);
+    ceres::LossFunction* loss = robust_scale > 0 ? new ceres::CauchyLoss(robust_scale) : nullptr;
+    problem->AddResidualBlock(new PosePieceCost(prediction, off, pieces.size[static_cast<size_t>(p)]), loss, x, y + off);
   }
   problem->AddResidualBlock(new LatentTermCost(prediction), nullptr, x);
 }

@@ -202,12 +202,13 @@ def test_pca_motion_learn_and_track_give_the_cli_numbers(cmu07, run_cli, tmp_pat
 
 
 def test_pose_pieces_option_reaches_the_tracker(learned, cmu07):
-    """pose_pieces=False solves with the pose as one block: the same problem, so the tracks agree
-    to well under a millimetre (the default's per-joint blocks are the faster path)."""
+    """pose_pieces=False solves with the pose as one block: the same problem on the Gaussian pose
+    prior (the robust one exists on the pieces only), so the tracks agree to well under a
+    millimetre (the default's per-joint blocks are the faster path)."""
     prior = learned[0]
     obs, truth = pt.synth(pt.load_motion(str(cmu07 / "07_11.amc") + HELD_OUT_RANGE), with_truth=True, **SYNTH)
-    pieces = pt.track(prior, obs, sigma_e=SIGMA_E)
-    whole = pt.track(prior, obs, sigma_e=SIGMA_E, pose_pieces=False)
+    pieces = pt.track(prior, obs, sigma_e=SIGMA_E, robust_prior_scale=0)
+    whole = pt.track(prior, obs, sigma_e=SIGMA_E, pose_pieces=False, robust_prior_scale=0)
     a, b = pt.evaluate(truth, pieces.motion)["mpjpe_mm"], pt.evaluate(truth, whole.motion)["mpjpe_mm"]
     assert abs(a - b) < 0.5, (a, b)
 

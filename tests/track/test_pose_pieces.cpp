@@ -5,6 +5,8 @@
 // sum to PosePriorCost. The tracker-level equivalence is in test_tracker_run.cpp.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <random>
 #include <set>
 
@@ -156,6 +158,28 @@ TEST(PosePieces, PriorPiecesSumToThePosePrior) {
   ASSERT_TRUE(both.Evaluate(pb, rb.data(), nullptr));
   EXPECT_NEAR(sum, rb.squaredNorm(), 1e-9 * rb.squaredNorm()) << "pieces + latent term vs PosePriorCost";
   EXPECT_THROW(costs::PosePieceCost(&prediction, D - 1, 2), InvalidArgument);
+
+  // The robust prior (TrackerOptions::robust_prior_scale): each piece under a Cauchy loss,
+  // rho(s) = c^2 log(1 + s / c^2), the latent term unchanged. Ceres' cost is half the sum.
+  for (const double c : {0.0, 1.0, 3.0}) {
+    ceres::Problem problem;
+    Eigen::VectorXd xv = x, yv = y;
+    costs::PosePrediction shared(*f.pose);
+    costs::add_pose_prior_on_pieces(&problem, *pieces, &shared, xv.data(), yv.data(), c);
+    double expected = rl.squaredNorm();
+    for (int p = 0; p < pieces->num_pieces(); ++p) {
+      const int off = pieces->offset[static_cast<size_t>(p)], n = pieces->size[static_cast<size_t>(p)];
+      costs::PosePieceCost cost(&prediction, off, n);
+      const Eigen::VectorXd yp = y.segment(off, n);
+      Eigen::VectorXd r(n);
+      const double* pp[] = {x.data(), yp.data()};
+      ASSERT_TRUE(cost.Evaluate(pp, r.data(), nullptr));
+      expected += c > 0 ? c * c * std::log1p(r.squaredNorm() / (c * c)) : r.squaredNorm();
+    }
+    double cost = 0;
+    ASSERT_TRUE(problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr));
+    EXPECT_NEAR(2 * cost, expected, 1e-9 * expected) << "robust prior scale " << c;
+  }
 }
 
 }  // namespace

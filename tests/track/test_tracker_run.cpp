@@ -134,11 +134,13 @@ TEST(TrackerRun, PosePiecesGiveTheWholeBlockSolution) {
   SHARED_OR_SKIP();
   // One block per joint (the default) and y as one block (the Schur solver) solve the same
   // problems: the tracks agree to well under a millimetre, with the defaults (automatic
-  // sigma_e, proportions) and with thesis9 points.
+  // sigma_e, proportions) and with thesis9 points, on the Gaussian pose prior (the robust one
+  // exists on the pieces only).
   Motion truth;
   const ObservationSequence obs = make_obs(S.truth_source, "thesis9", 1.0, &truth);
   TrackerOptions pieces;
-  TrackerOptions whole;
+  pieces.robust_prior_scale = 0;
+  TrackerOptions whole = pieces;
   whole.pose_pieces = false;
   const TrackResult a = track(S.bgpdm, obs, pieces), b = track(S.bgpdm, obs, whole);
   ASSERT_TRUE(finite(a));

@@ -119,8 +119,10 @@ ceres::ResidualBlockId add_on_pieces(ceres::Problem* problem, const PosePieces& 
                                      const std::vector<double*>& extra = {});
 
 /// The pose prior of a frame (x, y): one PosePieceCost per piece and the latent term, all on
-/// `prediction` (which must outlive the problem).
+/// `prediction` (which must outlive the problem). `robust_scale` > 0: each piece's whitened
+/// residuals under a Cauchy loss of that scale (a joint far off the prior's prediction costs
+/// log-like, not quadratically: TrackerOptions::robust_prior_scale).
 void add_pose_prior_on_pieces(ceres::Problem* problem, const PosePieces& pieces, PosePrediction* prediction, double* x,
-                              double* y);
+                              double* y, double robust_scale = 0.0);
 
 }  // namespace priortrack::costs

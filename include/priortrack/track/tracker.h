@@ -147,6 +147,14 @@ struct TrackerOptions {
   TrackMode mode = TrackMode::Full;
   RobustLoss robust = RobustLoss::None;
   double robust_scale_px = 0.0;   ///< 0: 3 sigma_e
+  /// GP priors, Full mode, per-joint pose blocks (pose_pieces; the whole-block solver and the
+  /// proportion batch keep the Gaussian prior): > 0 puts each joint's whitened pose-prior
+  /// residuals under a Cauchy loss of this scale, rho(s) = c^2 log(1 + s / c^2) (a robust prior
+  /// term, issue 9: a joint far from the prior's prediction, as in another person's or a
+  /// stylised motion, costs about the log of its distance instead of its square, so it does not
+  /// drag the other joints and the latent off). Default 3: quadratic within about 3 standard
+  /// deviations. 0: the Gaussian prior of the thesis.
+  double robust_prior_scale = 3.0;
   double dynamics_lambda = 0.5;   ///< annealing exponent of the dynamics (ch. 6.2)
   /// Further annealing when the learned dynamics are overconfident: the exponent is lowered to
   /// min(dynamics_lambda, sigma_X,noise^2 / (r * s)^2) with s the median training latent step and
