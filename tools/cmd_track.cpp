@@ -310,7 +310,7 @@ void add_track(CLI::App& app) {
                 "GP priors: keep the prior's mean pose (default: shift it by the person's mean deviation from a first pass)");
   sub->add_option("--robust-prior", o->robust_prior,
                   "GP priors: each joint's pose-prior residuals under a Cauchy loss of this scale (whitened units; "
-                  "default 3; 0: the thesis's Gaussian prior)")
+                  "0: the thesis's Gaussian prior; default: 3 for GPDM / B-GPDM priors, 0 for SGPLVM)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--dynamics-step-ratio", o->dynamics_step_ratio,
                   "further annealing of overconfident dynamics: the exponent is at most sigma_noise^2 / (r s)^2, s the "

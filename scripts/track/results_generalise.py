@@ -256,6 +256,18 @@ def stretch(R, md, rows, cases, walks, first_cycle, IC):
         ratios.append(vals[4] / vals[1])
     md += ["", f"Without the step-ratio bound (the thesis's fixed exponent) the errors are {min(ratios):.1f}-"
            f"{max(ratios):.1f}x the default's; between r = 0.1 and 1 they change little.", ""]
+    # Robust prior terms: each joint's pose-prior residuals under a Cauchy loss (the default) against
+    # the thesis's Gaussian prior.
+    md += ["Robust prior terms: each joint's whitened pose-prior residuals under a Cauchy loss of scale 3 "
+           "(`--robust-prior 3`, the default with these B-GPDM priors; tracker.h robust_prior_scale) against the thesis's Gaussian prior "
+           "(`--robust-prior 0`):", "",
+           "| case | robust prior (default) | Gaussian prior | Gaussian / robust |", "|---|---|---|---|"]
+    for key, label, prior, _, _, mocap, skel, thesis in cases:
+        obs, truth = R.path(key + ".obs.json"), R.path(key + ".truth.bvh")
+        out, _ = R.track(f"{key}_gaussian_prior", prior, obs, ["--robust-prior", 0])
+        g, d = R.evaluate(truth, out, obs)["mpjpe_mm"], rows[key][1]["mpjpe_mm"]
+        md.append(f"| {label} | {d:.1f} | {g:.1f} | {g / d:.2f} |")
+    md.append("")
     # Multi-subject training: each left-out iClone subject tracked by the prior of the three others
     # (the table above) and by a prior of one other subject alone (07, or 02 for 07).
     md += ["", "Multi-subject training: each left-out iClone subject tracked with the B-GPDM of the three other "

@@ -53,8 +53,8 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (proportion_frames < 1) return fail("proportion_frames must be >= 1");
   if (keypoint_offsets < -1 || keypoint_offsets > 1) return fail("keypoint_offsets must be -1 (auto), 0 or 1");
   if (!(keypoint_offset_sigma_mm > 0)) return fail("keypoint_offset_sigma_mm must be positive");
-  if (!(robust_prior_scale >= 0) || !std::isfinite(robust_prior_scale))
-    return fail("robust_prior_scale must be >= 0 (0: off), found " + std::to_string(robust_prior_scale));
+  if (!(robust_prior_scale >= 0 || robust_prior_scale == -1.0) || !std::isfinite(robust_prior_scale))
+    return fail("robust_prior_scale must be >= 0 (0: off) or -1 (automatic), found " + std::to_string(robust_prior_scale));
   if (!(focal_sigma_log > 0) || !std::isfinite(focal_sigma_log))
     return fail("focal_sigma_log must be positive and finite, found " + std::to_string(focal_sigma_log));
   if (window < 1 || window > 50) return fail("window must be 1..50 frames");
@@ -580,7 +580,7 @@ class Engine {
         } else if (pieces_) {
           w.predictions.push_back(std::make_unique<costs::PosePrediction>(*prior_.pose));
           costs::add_pose_prior_on_pieces(&w.problem, *pieces_, w.predictions.back().get(), v.x.data(), v.y.data(),
-                                          opt_.robust_prior_scale);
+                                          opt_.robust_prior_scale_for(prior_.dynamics.has_value()));
         } else {
           w.problem.AddResidualBlock(new costs::PosePriorCost(*prior_.pose), nullptr, v.x.data(), v.y.data());
         }
@@ -1163,7 +1163,7 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["passes"] = r.passes;
   j["calibration_seconds"] = r.calibration_seconds;
   j["style_offset_norm"] = r.style_offset.size() ? r.style_offset.norm() : 0.0;
-  j["robust_prior_scale"] = options.robust_prior_scale;
+  j["robust_prior_scale"] = options.robust_prior_scale_for(prior.dynamics.has_value());
   j["focal_refined"] = !r.focal_scale.empty();
   j["focal_scale_per_view"] = r.focal_scale;
   {

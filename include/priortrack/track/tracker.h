@@ -152,9 +152,16 @@ struct TrackerOptions {
   /// residuals under a Cauchy loss of this scale, rho(s) = c^2 log(1 + s / c^2) (a robust prior
   /// term, issue 9: a joint far from the prior's prediction, as in another person's or a
   /// stylised motion, costs about the log of its distance instead of its square, so it does not
-  /// drag the other joints and the latent off). Default 3: quadratic within about 3 standard
-  /// deviations. 0: the Gaussian prior of the thesis.
-  double robust_prior_scale = 3.0;
+  /// drag the other joints and the latent off). 0: the Gaussian prior of the thesis.
+  /// -1 (default): 3 (quadratic within about 3 standard deviations) for priors with dynamics
+  /// (GPDM, B-GPDM), whose dynamics hold the latent trajectory while a joint strays; 0 for the
+  /// SGPLVM, whose pose term is its only hold on the pose (robust, it lost accuracy on the
+  /// thesis protocol: docs/results/track.md).
+  double robust_prior_scale = -1.0;
+  /// The scale used with `prior` (resolves -1).
+  double robust_prior_scale_for(bool has_dynamics) const {
+    return robust_prior_scale >= 0 ? robust_prior_scale : (has_dynamics ? 3.0 : 0.0);
+  }
   double dynamics_lambda = 0.5;   ///< annealing exponent of the dynamics (ch. 6.2)
   /// Further annealing when the learned dynamics are overconfident: the exponent is lowered to
   /// min(dynamics_lambda, sigma_X,noise^2 / (r * s)^2) with s the median training latent step and
