@@ -304,20 +304,26 @@ struct Other {
   bool present(int f) const { return f >= first_frame && f - first_frame < motion.num_frames(); }
 };
 
-/// The pixels where `image` is nearest of all `images` (the others' pixels and depth cleared).
-VolumeImage visible_part(const VolumeImage& image, const std::vector<const VolumeImage*>& images) {
-  VolumeImage out = image;
-  for (int v = 0; v < image.height; ++v)
-    for (int u = 0; u < image.width; ++u) {
-      if (image.metaball(v, u) < 0) continue;
-      for (const VolumeImage* o : images)
-        if (o != &image && o->metaball(v, u) >= 0 && o->depth(v, u) < image.depth(v, u)) {
-          out.metaball(v, u) = out.part(v, u) = -1;
-          out.depth(v, u) = 0;
-          break;
+/// The people's images of one camera composited by depth: on return each image holds only the
+/// pixels where its surface is the nearest (the rest cleared to background), and `depth` holds
+/// everyone's nearest surface (0: background).
+void keep_nearest(std::vector<VolumeImage>& images, VolumeImage::Depth* depth) {
+  const VolumeImage& first = images.front();
+  depth->setZero(first.height, first.width);
+  for (int v = 0; v < first.height; ++v)
+    for (int u = 0; u < first.width; ++u) {
+      int owner = -1;
+      for (size_t k = 0; k < images.size(); ++k)
+        if (images[k].metaball(v, u) >= 0 && (owner < 0 || images[k].depth(v, u) < (*depth)(v, u))) {
+          owner = static_cast<int>(k);
+          (*depth)(v, u) = images[k].depth(v, u);
+        }
+      for (size_t k = 0; k < images.size(); ++k)
+        if (static_cast<int>(k) != owner && images[k].metaball(v, u) >= 0) {
+          images[k].metaball(v, u) = images[k].part(v, u) = -1;
+          images[k].depth(v, u) = 0;
         }
     }
-  return out;
 }
 
 }  // namespace
@@ -417,49 +423,34 @@ RenderSummary render_motion(const Motion& motion, const RenderOptions& options, 
     double shading_seconds = 0.0;
     const int nf = truth.num_frames();
     for (int f = 0; f < nf; ++f) {
-      const PosedVolume& posed = vk.update(truth.frame(f));
+      // Everyone in the scene this frame, posed once for all cameras; the main person last.
+      std::vector<const PosedVolume*> volumes;
+      std::vector<const ShadingOptions*> shadings;
+      for (Other& p : others)
+        if (p.present(f)) {
+          volumes.push_back(&p.kinematics->update(p.motion.frame(f - p.first_frame)));
+          shadings.push_back(&p.shading);
+        }
+      volumes.push_back(&vk.update(truth.frame(f)));
+      shadings.push_back(&shading);
       for (CameraOutput& o : outputs) {
         const PinholeCamera& c = o.named.camera;
         const auto t0 = std::chrono::steady_clock::now();
-        VolumeImage img = project_volume(posed, c);
-        RgbImage frame;
-        VolumeImage scene;  // everyone's nearest surface, for the depth output
-        if (others.empty()) {
-          frame = shade_volume(posed, img, c, o.background, shading);
-        } else {
-          std::vector<VolumeImage> images;
-          std::vector<const PosedVolume*> volumes;
-          std::vector<const ShadingOptions*> shadings;
-          for (Other& p : others)
-            if (p.present(f)) {
-              volumes.push_back(&p.kinematics->update(p.motion.frame(f - p.first_frame)));
-              images.push_back(project_volume(*volumes.back(), c));
-              shadings.push_back(&p.shading);
-            }
-          images.push_back(img);
-          std::vector<const VolumeImage*> all;
-          for (const VolumeImage& i : images) all.push_back(&i);
-          scene = img;
-          frame = o.background;
-          for (size_t k = 0; k < images.size(); ++k) {
-            const bool main = k + 1 == images.size();
-            const VolumeImage visible = visible_part(images[k], all);
-            frame = shade_volume(main ? posed : *volumes[k], visible, c, frame, main ? shading : *shadings[k]);
-            for (int v = 0; v < c.height; ++v)
-              for (int u = 0; u < c.width; ++u)
-                if (visible.metaball(v, u) >= 0) scene.depth(v, u) = visible.depth(v, u);
-            if (main) img = visible;
-          }
-        }
+        std::vector<VolumeImage> images;
+        for (const PosedVolume* v : volumes) images.push_back(project_volume(*v, c));
+        VolumeImage::Depth scene;
+        if (images.size() > 1) keep_nearest(images, &scene);
+        const VolumeImage& img = images.back();  // the main person's visible pixels
+        const VolumeImage::Depth& nearest = images.size() > 1 ? scene : img.depth;
+        RgbImage frame = o.background;
+        for (size_t k = 0; k < images.size(); ++k) frame = shade_volume(*volumes[k], images[k], c, frame, *shadings[k]);
         shading_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         o.writer.write(as_mat(frame));
         cv::Mat silhouette(c.height, c.width, CV_8UC1), depth(c.height, c.width, CV_16UC1);
-        const VolumeImage& depth_image = others.empty() ? img : scene;
         for (int v = 0; v < c.height; ++v)
           for (int u = 0; u < c.width; ++u) {
-            const bool fg = img.metaball(v, u) >= 0;
-            const float d = depth_image.depth(v, u);
-            silhouette.at<std::uint8_t>(v, u) = fg ? 255 : 0;
+            const float d = nearest(v, u);
+            silhouette.at<std::uint8_t>(v, u) = img.metaball(v, u) >= 0 ? 255 : 0;
             depth.at<std::uint16_t>(v, u) = d > 0 ? static_cast<std::uint16_t>(std::clamp<long>(std::lround(d), 1L, 65535L)) : 0;
           }
         write_png(tmp / (o.named.name + "_silhouette") / frame_name(f), silhouette);
