@@ -147,13 +147,13 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
     const bool estimable = body.segments.present[static_cast<size_t>(s)] &&
                            3 * seen_frames[static_cast<size_t>(s)] >= static_cast<int>(chosen.size());
     result.estimated[static_cast<size_t>(s)] = estimable;
-    inv_sigma[static_cast<size_t>(1 + s)] = estimable && !options.fixed_proportions ? 1.0 / options.sigma_segment : 1e4;
-  }
-  if (options.fixed_proportions) {
-    inv_sigma[0] = 1e4;
-    result.estimated = {};
+    inv_sigma[static_cast<size_t>(1 + s)] = estimable ? 1.0 / options.sigma_segment : 1e4;
   }
   problem.AddResidualBlock(new ProportionPriorCost(inv_sigma), nullptr, l);
+  if (options.fixed_proportions) {  // the skeleton as given: the calibration block held at zero
+    problem.SetParameterBlockConstant(l);
+    result.estimated = {};
+  }
   for (int view = 0; view < num_views; ++view)
     if (focal_used[static_cast<size_t>(view)])
       problem.AddResidualBlock(new ProportionPriorCost({1.0 / options.focal_sigma_log}), nullptr, &log_focal[static_cast<size_t>(view)]);
