@@ -300,8 +300,8 @@ def write_md(rows, log, args, E, crowd):
              abs(np.log(g['focal'] / crowd['true_focal'])) else
              "Here it did not move toward the true focal length: MoveNet's keypoints are not the skeleton's joint centres "
              "(a detector's hip is not a mocap hip), which biases that weak cue. ")
-          + "With exact 2D joints it recovers most of a 25% focal error (test "
-          "`TrackerDefaults.RefinedFocalLengthMovesTowardTheTrueCamera`: 1180 px back to 990, truth 944). It is off by default; a "
+          + "With exact 2D joints the test `TrackerDefaults.RefinedFocalLengthMovesTowardTheTrueCamera` requires it to "
+          "remove at least half of a 25% (or 20%) focal error, in log. It is off by default; a "
           "calibration is always better.", "",
           "Commands:", "", "```"] + log + ["```", ""]
     path = os.path.join(ROOT, "docs", "results", "video_rendered.md")
