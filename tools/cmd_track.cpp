@@ -42,6 +42,7 @@ struct TrackCliOptions {
   double dynamics_lambda = 0.5;
   double dynamics_step_ratio = TrackerOptions{}.dynamics_step_ratio;
   double robust_prior = TrackerOptions{}.robust_prior_scale;
+  double root_velocity = TrackerOptions{}.root_velocity_weight;
   double proportion_sigma_scale = TrackerOptions{}.proportion_sigma_scale;
   double proportion_sigma_segment = TrackerOptions{}.proportion_sigma_segment;
   int proportion_frames = TrackerOptions{}.proportion_frames;
@@ -157,6 +158,7 @@ void run_track(TrackCliOptions& o) {
   t.dynamics_lambda = o.dynamics_lambda;
   t.dynamics_step_ratio = o.dynamics_step_ratio;
   t.robust_prior_scale = o.robust_prior;
+  t.root_velocity_weight = o.root_velocity;
   t.proportion_sigma_scale = o.proportion_sigma_scale;
   t.proportion_sigma_segment = o.proportion_sigma_segment;
   t.proportion_frames = o.proportion_frames;
@@ -311,6 +313,10 @@ void add_track(CLI::App& app) {
   sub->add_option("--robust-prior", o->robust_prior,
                   "GP priors: each joint's pose-prior residuals under a Cauchy loss of this scale (whitened units; "
                   "0: the thesis's Gaussian prior; default: 3 for GPDM / B-GPDM priors, 0 for SGPLVM)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--root-velocity-weight", o->root_velocity,
+                  "priors learned from a walk or a run: weight of the term that keeps the root moving along the body's "
+                  "forward direction, as in the training motion (default 0: off; 1: the training spread)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--dynamics-step-ratio", o->dynamics_step_ratio,
                   "further annealing of overconfident dynamics: the exponent is at most sigma_noise^2 / (r s)^2, s the "

@@ -15,6 +15,7 @@ TrackingPrior base_prior(const ModelContext& context, const std::string& type) {
                         ? context.template_dofs
                         : Eigen::VectorXd::Zero(context.skeleton.num_dofs());
   p.fps = context.fps;
+  p.root_velocity = parse_root_velocity(context.extra_json, "the model's extra.root_velocity");
   return p;
 }
 }  // namespace

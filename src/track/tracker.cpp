@@ -21,6 +21,7 @@
 #include "priortrack/track/joint_observation_cost.h"
 #include "priortrack/track/latent_term_cost.h"
 #include "priortrack/track/orientation_smoothness_cost.h"
+#include "priortrack/track/root_velocity_cost.h"
 #include "priortrack/track/pose_prior_cost.h"
 #include "priortrack/track/pose_pieces.h"
 #include "priortrack/track/second_difference_cost.h"
@@ -53,6 +54,9 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (proportion_frames < 1) return fail("proportion_frames must be >= 1");
   if (keypoint_offsets < -1 || keypoint_offsets > 1) return fail("keypoint_offsets must be -1 (auto), 0 or 1");
   if (!(keypoint_offset_sigma_mm > 0)) return fail("keypoint_offset_sigma_mm must be positive");
+  if (!(root_velocity_weight >= 0) || !std::isfinite(root_velocity_weight)) return fail("root_velocity_weight must be >= 0");
+  if (!(root_velocity_cauchy > 0) || !std::isfinite(root_velocity_cauchy)) return fail("root_velocity_cauchy must be positive");
+  if (!(root_velocity_min_sd > 0) || !std::isfinite(root_velocity_min_sd)) return fail("root_velocity_min_sd must be positive (mm per frame)");
   if (!(robust_prior_scale >= 0 || robust_prior_scale == -1.0) || !std::isfinite(robust_prior_scale))
     return fail("robust_prior_scale must be >= 0 (0: off) or -1 (automatic), found " + std::to_string(robust_prior_scale));
   if (!(focal_sigma_log > 0) || !std::isfinite(focal_sigma_log))
@@ -130,6 +134,10 @@ class Engine {
     step_ = opt_.frame_step > 0 ? opt_.frame_step
                                 : (prior_.fps > 0 ? std::max(1, static_cast<int>(std::lround(obs_.fps / prior_.fps))) : 1);
     for (int f = 0; f < obs_.num_frames(); f += step_) tracked_.push_back(f);
+    if (opt_.root_velocity_weight > 0 && prior_.root_velocity && prior_.root_velocity->directed()) {
+      root_velocity_ = costs::RootVelocityModel::from(*prior_.root_velocity, opt_.root_velocity_min_sd);
+      model_frames_per_step_ = prior_.fps > 0 && obs_.fps > 0 ? step_ * prior_.fps / obs_.fps : 1.0;
+    }
     if (opt_.pool_observations && step_ > 1) pool_observations();
     vars_.resize(tracked_.size());
     prepare_silhouettes();
@@ -555,6 +563,18 @@ class Engine {
               loss, v.z, v.phi, v.y, joint));
         }
       }
+      if (root_velocity_ && s >= 2) {
+        // The displacement of the final history: frames s - 1 - k .. s - 1 (k <= 4).
+        const int k = std::min(s - 1, kRootVelocityHistory);
+        const FrameVars& last = vars_[static_cast<size_t>(s - 1)];
+        const FrameVars& early = vars_[static_cast<size_t>(s - 1 - k)];
+        const Eigen::Vector3d displacement = (Eigen::Vector3d(last.z[0], last.z[1], last.z[2]) -
+                                              Eigen::Vector3d(early.z[0], early.z[1], early.z[2])) / k;
+        if (displacement.allFinite())
+          w.problem.AddResidualBlock(costs::make_root_velocity_cost(*root_velocity_, &v.Q, displacement, model_frames_per_step_,
+                                                                    opt_.root_velocity_weight),
+                                     new ceres::CauchyLoss(opt_.root_velocity_cauchy), v.phi);
+      }
       if (j >= 2) {
         FrameVars& a = vars_[static_cast<size_t>(j - 2)];
         FrameVars& b = vars_[static_cast<size_t>(j - 1)];
@@ -924,6 +944,9 @@ class Engine {
   const ObservationSequence& obs_;  ///< views_.front(): frames and rate of every view
   TrackerOptions opt_;
   std::vector<double> sigma_view_;  ///< px, per view: opt_.sigma_e_of_view
+  std::optional<costs::RootVelocityModel> root_velocity_;  ///< the root-velocity term, when on
+  double model_frames_per_step_ = 1.0;  ///< the prior's frames per tracked step
+  static constexpr int kRootVelocityHistory = 4;  ///< final frames whose mean displacement the term uses
   bool mean_pose_;
   costs::BodyModel body_;
   int D_, d_;
@@ -1164,6 +1187,7 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["calibration_seconds"] = r.calibration_seconds;
   j["style_offset_norm"] = r.style_offset.size() ? r.style_offset.norm() : 0.0;
   j["robust_prior_scale"] = options.robust_prior_scale_for(prior.dynamics.has_value());
+  j["root_velocity_term"] = options.root_velocity_weight > 0 && prior.root_velocity && prior.root_velocity->directed();
   j["focal_refined"] = !r.focal_scale.empty();
   j["focal_scale_per_view"] = r.focal_scale;
   {

@@ -13,8 +13,10 @@
 #include "priortrack/track/orientation_smoothness_cost.h"
 #include "priortrack/track/pose_prior_cost.h"
 #include "priortrack/track/pose_reconstruction_cost.h"
+#include "priortrack/track/root_velocity_cost.h"
 #include "priortrack/track/second_difference_cost.h"
 #include "priortrack/body/rotation.h"
+#include "priortrack/core/error.h"
 #include "priortrack/io/asf_amc.h"
 #include "support/cost_jacobians.h"
 #include "support/test_support.h"
@@ -24,6 +26,7 @@ namespace priortrack {
 namespace {
 
 using testing::random_vector;
+using testing::kPi;
 
 struct CostFixture : testing::TrackFixture {
   std::vector<int> joints;
@@ -149,6 +152,46 @@ TEST(TrackerCosts, Smoothness) {
   double r[3];
   ASSERT_TRUE(zero->Evaluate(p, r, nullptr));
   EXPECT_LT(Eigen::Map<Eigen::Vector3d>(r).norm(), 1e-9);
+}
+
+TEST(TrackerCosts, RootVelocity) {
+  // A walk forward along the root's +Z at 40 mm per frame, sd 5 forward, 3 across.
+  RootVelocityStatistics stats;
+  stats.mean = Eigen::Vector3d(0, 0, 40);
+  stats.covariance = Eigen::Vector3d(9, 9, 25).asDiagonal();
+  stats.samples = 100;
+  const costs::RootVelocityModel model = costs::RootVelocityModel::from(stats, 1e-3);
+  std::mt19937 rng(21);
+  const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1));
+  const Eigen::Vector3d forward = Q * Eigen::Vector3d(0, 0, 80);  // 2 model frames per step
+  auto residual = [&](const Eigen::Vector3d& displacement, const Eigen::Vector3d& phi) {
+    std::unique_ptr<ceres::CostFunction> c(costs::make_root_velocity_cost(model, &Q, displacement, 2.0, 4.0));
+    const double* p[] = {phi.data()};
+    Eigen::Vector3d r;
+    EXPECT_TRUE(c->Evaluate(p, r.data(), nullptr));
+    return r;
+  };
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  EXPECT_LT(residual(forward, zero).norm(), 1e-9) << "moving forward, at any speed, costs nothing";
+  EXPECT_LT(residual(0.3 * forward, zero).norm(), 1e-9) << "slower";
+  EXPECT_LT(residual(zero, zero).norm(), 1e-12) << "standing still";
+  // 30 mm per model frame across: 10 sd, times sqrt(weight) = 2.
+  const Eigen::Vector3d across = Q * Eigen::Vector3d(60, 0, 0);
+  EXPECT_NEAR(residual(across, zero).norm(), 20.0, 1e-4) << "sideways (the floor of 1e-3 mm adds 1e-6 to the variance)";
+  // Backwards: the hinge, 20 mm per model frame = 4 sd, times 2.
+  EXPECT_NEAR(residual(-0.5 * forward, zero).norm(), 8.0, 1e-4) << "backwards";
+  // The body turned 90 degrees about its own vertical while the root goes straight: across.
+  const Eigen::Vector3d turned = so3_log(Eigen::Matrix3d(Q * so3_exp(Eigen::Vector3d(0, kPi / 2, 0)) * Q.transpose()));
+  EXPECT_GT(residual(forward, turned).norm(), 20.0) << "spun body";
+  // Jacobians against central differences, forward and backward of the hinge.
+  for (const Eigen::Vector3d& d : {Eigen::Vector3d(forward + across), Eigen::Vector3d(-0.5 * forward + across)}) {
+    std::unique_ptr<ceres::CostFunction> c(costs::make_root_velocity_cost(model, &Q, d, 2.0, 4.0));
+    EXPECT_COST_JACOBIANS(*c, {random_vector(3, rng, 0.2)}, 1e-6) << "root velocity";
+  }
+  RootVelocityStatistics still = stats;
+  still.mean.setZero();
+  EXPECT_THROW(costs::RootVelocityModel::from(still, 1.0), InvalidArgument) << "no direction of travel";
+  EXPECT_THROW(costs::RootVelocityModel::from(stats, 0.0), InvalidArgument) << "zero floor";
 }
 
 }  // namespace

@@ -16,6 +16,16 @@
 //       + [silhouettes] sum_j sum_views w_s / N sum_i rho_C(e_ji / sigma_s) / 2    (O^fg/bg, 4.3.2)
 //       + [stereo] sum_j w_3 / N sum_i rho_C(((h^b(p_ji) - C) / C) / sigma_3) / 2       (O^stereo, 4.14-4.15)
 //       + [flow] sum_j sum_views w_c / N sum_i rho_C(|P(world_T_joint_j x_i) - m_ji| / sigma_c) / 2  (O^corr, 4.3.3)
+//       + [directed GP priors] sum_j rho_C(|r_v(z_j-1, z_j, o_j)|^2) / 2     (root velocity, ch. 8.2)
+//
+// The root-velocity term (track/root_velocity_cost.h): a prior learned from a walk or a run
+// carries how its root moved in its own frame (motion/root_velocity.h); the term keeps the
+// tracked root moving along the body's forward direction (across-track and backward
+// components whitened by the training spread, Cauchy loss of scale root_velocity_cauchy), so
+// that one camera's blindness to a turn about the vertical does not let the body spin while it
+// walks straight. Opt-in (root_velocity_weight > 0). Zero for a root standing still; off for priors
+// without the statistics (none, SGPLVM or GPDM files learned before them, matrices) or
+// motions without a direction (a punch).
 //
 // The foreground/background term (when silhouettes are given, track(prior, views, silhouettes,
 // ...)): per tracked frame and view, silhouette_samples foreground pixels of the mask and
@@ -171,6 +181,12 @@ struct TrackerOptions {
   /// with such models the thesis's fixed lambda = 0.5 forbids the speed changes it is meant to
   /// allow (ch. 6.2). 0 disables (plain lambda).
   double dynamics_step_ratio = 0.25;
+  /// Weight of the root-velocity term (1: the training statistics' own Gaussian, under the
+  /// Cauchy loss). 0 (default): off. Measured on the issue-9 cases it moved errors both ways
+  /// (docs/results/generalise.md), so it is not a default.
+  double root_velocity_weight = 0.0;
+  double root_velocity_cauchy = 3.0;    ///< its Cauchy scale (whitened units)
+  double root_velocity_min_sd = 2.0;    ///< mm per model frame: floor of its standard deviations
   double sigma_z = 20.0;     ///< mm per frame^2, global translation acceleration (eq. 6.23)
   double sigma_o = 0.05;     ///< rad per frame^2, global rotation acceleration
   double sigma_y = 0.2;      ///< rad per frame^2, pose acceleration (none, sgplvm; eq. 5.22)

@@ -17,6 +17,7 @@
 #include "priortrack/gp/dynamics_prior.h"
 #include "priortrack/gp/pose_prior.h"
 #include "priortrack/motion/pose_layout.h"
+#include "priortrack/motion/root_velocity.h"
 
 namespace priortrack {
 
@@ -34,6 +35,9 @@ struct TrackingPrior {
   /// vectors, not mean-subtracted) and their latent positions (rows; empty for `none`).
   Eigen::MatrixXd init_poses;
   Eigen::MatrixXd init_latents;
+  /// How the training root moved in its own frame (motion/root_velocity.h; model files learned
+  /// from motions carry it): the tracker's root-velocity term. Empty: no such term.
+  std::optional<RootVelocityStatistics> root_velocity;
 
   const Skeleton& skeleton() const { return layout->skeleton(); }
   int pose_dim() const { return layout->size(); }

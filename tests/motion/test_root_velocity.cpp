@@ -1,0 +1,105 @@
+// Root-velocity statistics (motion/root_velocity.h): the displacement in the root's own frame
+// is the same whichever way the walker faces in the world; a walker is directed, a body
+// standing still is not; the JSON form round-trips and malformed forms name the file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "priortrack/core/error.h"
+#include "priortrack/motion/root_velocity.h"
+
+namespace priortrack {
+namespace {
+
+// A 2-joint body walking `speed` mm per frame along its heading (Y rotation), with a small
+// random wobble of its orientation.
+Motion walker(int frames, double heading, double speed, unsigned seed) {
+  Motion m;
+  m.source = "walker" + std::to_string(seed);
+  m.frame_time = 1.0 / 30;
+  Joint root;
+  root.name = "hips";
+  root.channels = {Channel::Xposition, Channel::Yposition, Channel::Zposition, Channel::Zrotation, Channel::Yrotation,
+                   Channel::Xrotation};
+  m.skeleton.add_joint(root);
+  Joint leg;
+  leg.name = "leg";
+  leg.parent = 0;
+  leg.offset = Eigen::Vector3d(100, -450, 0);
+  leg.channels = {Channel::Xrotation};
+  m.skeleton.add_joint(leg);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, 0.02);
+  m.frames = FrameMatrix::Zero(frames, m.skeleton.num_dofs());
+  for (int f = 0; f < frames; ++f) {
+    m.frames(f, 0) = speed * f * std::sin(heading);
+    m.frames(f, 1) = 900;
+    m.frames(f, 2) = speed * f * std::cos(heading);
+    m.frames(f, 3) = n(rng);
+    m.frames(f, 4) = heading + n(rng);
+    m.frames(f, 5) = n(rng);
+  }
+  return m;
+}
+
+TEST(RootVelocity, AWalkMovesForwardInItsOwnFrameWhicheverWayItFaces) {
+  for (double heading : {0.0, 1.0, -2.5}) {
+    const auto s = root_velocity_statistics({walker(60, heading, 40.0, 3)});
+    ASSERT_TRUE(s) << "heading " << heading;
+    EXPECT_EQ(s->samples, 59);
+    // Forward is the root's +Z (the heading rotates +Z to the direction of travel); the
+    // wobble of 0.02 rad tilts it by about 1 mm per frame.
+    EXPECT_NEAR(s->mean.z(), 40.0, 0.5) << "heading " << heading;
+    EXPECT_NEAR(s->mean.x(), 0.0, 1.0) << "heading " << heading;
+    EXPECT_NEAR(s->mean.y(), 0.0, 1.0) << "heading " << heading;
+    EXPECT_TRUE(s->directed()) << "heading " << heading;
+  }
+}
+
+TEST(RootVelocity, StandingStillHasNoDirection) {
+  const auto s = root_velocity_statistics({walker(40, 0.3, 0.0, 5)});
+  ASSERT_TRUE(s);
+  EXPECT_LT(s->mean.norm(), 1e-9);
+  EXPECT_FALSE(s->directed());
+}
+
+TEST(RootVelocity, NoTranslationOrTooFewFramesGiveNothing) {
+  Motion m = walker(1, 0.0, 40.0, 1);
+  EXPECT_FALSE(root_velocity_statistics({m})) << "one frame, no pair";
+  EXPECT_FALSE(root_velocity_statistics({})) << "no motion";
+  Motion fixed;
+  Joint root;
+  root.name = "hips";
+  root.channels = {Channel::Yrotation};
+  fixed.skeleton.add_joint(root);
+  fixed.frames = FrameMatrix::Zero(10, 1);
+  EXPECT_FALSE(root_velocity_statistics({fixed})) << "a root without translation channels";
+}
+
+TEST(RootVelocity, JsonRoundTripsAndMalformedFormsNameTheSource) {
+  const auto s = root_velocity_statistics({walker(50, 0.7, 30.0, 9)});
+  ASSERT_TRUE(s);
+  const std::string extra = std::string("{\"model\": \"bgpdm\", \"root_velocity\": ") + root_velocity_json(*s) + "}";
+  const auto back = parse_root_velocity(extra, "walk.model");
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->samples, s->samples);
+  EXPECT_LT((back->mean - s->mean).norm(), 1e-12);
+  EXPECT_LT((back->covariance - s->covariance).norm(), 1e-12);
+  EXPECT_FALSE(parse_root_velocity("{\"model\": \"bgpdm\"}", "old.model")) << "files learned before the statistics";
+  for (const char* bad : {"{\"root_velocity\": {\"mean\": [1, 2], \"covariance\": [[1,0,0],[0,1,0],[0,0,1]], \"samples\": 5}}",
+                          "{\"root_velocity\": {\"mean\": [1, 2, \"x\"], \"covariance\": [[1,0,0],[0,1,0],[0,0,1]], \"samples\": 5}}",
+                          "{\"root_velocity\": {\"mean\": [1, 2, 3], \"covariance\": [[1,0,0],[0,1,0]], \"samples\": 5}}",
+                          "{\"root_velocity\": {\"mean\": [1, 2, 3], \"covariance\": [[1,0,0],[0,1,0],[0,0,1]], \"samples\": 1}}",
+                          "{\"root_velocity\": 7}"}) {
+    try {
+      parse_root_velocity(bad, "broken.model");
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find("broken.model"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace priortrack
