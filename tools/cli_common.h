@@ -2,12 +2,16 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "priortrack/core/error.h"
 #include "priortrack/io/motion_file.h"
 
 namespace priortrack::cli {
@@ -33,6 +37,16 @@ struct MotionInputOptions {
   }
   Motion load(const std::string& argument) const { return load_motion(argument, asf_path(), bvh()); }
 };
+
+/// "X,Y,Z" (three finite numbers) or InvalidArgument "<option>: expected X,Y,Z <what>, found ...".
+inline Eigen::Vector3d parse_xyz(const std::string& text, const std::string& option, const std::string& what) {
+  double x = 0, y = 0, z = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !std::isfinite(x) || !std::isfinite(y) ||
+      !std::isfinite(z))
+    throw InvalidArgument(option + ": expected X,Y,Z " + what + ", found '" + text + "'");
+  return {x, y, z};
+}
 
 /// Prints a progress line to stderr (long runs), flushing so it appears at once.
 inline void progress(const std::string& line) { std::cerr << line << std::endl; }

@@ -51,7 +51,7 @@
 #include "priortrack/io/model_context.h"
 #include "priortrack/io/motion_file.h"
 #include "priortrack/io/training_set.h"
-#include "priortrack/motion/root_velocity.h"
+#include "priortrack/motion/root_statistics.h"
 #include "priortrack/motion/cycles.h"
 #include "priortrack/motion/normalize.h"
 #include "priortrack/motion/pose_layout.h"
@@ -352,7 +352,7 @@ void run_learn(LearnArgs a) {
     extra["source_fps"] = t.source_fps;
     extra["up"] = {up.x(), up.y(), up.z()};
     extra["root_velocity_mm_per_frame"] = {velocity.x(), velocity.y(), velocity.z()};
-    if (const auto rv = root_velocity_statistics(t.motions())) extra["root_velocity"] = nlohmann::json::parse(root_velocity_json(*rv));
+    for (const auto& [key, text] : root_statistics_members(t.motions(), up)) extra[key] = nlohmann::json::parse(text);
     extra["transferred_files"] = t.transferred_files;
     data["source"] = "motion";
     data["full_entries"] = layout.full_size();

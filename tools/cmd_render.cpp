@@ -29,15 +29,6 @@ struct RenderCliOptions {
   std::vector<double> other_turns;                ///< --other-turn (default 0)
 };
 
-Eigen::Vector3d parse_offset(const std::string& text) {
-  double x = 0, y = 0, z = 0;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !std::isfinite(x) || !std::isfinite(y) ||
-      !std::isfinite(z))
-    throw InvalidArgument("--other-offset: expected X,Y,Z in mm, found '" + text + "'");
-  return {x, y, z};
-}
-
 // The camera at another image size: intrinsics scaled with the image.
 PinholeCamera resized(PinholeCamera c, int width, int height) {
   if (width <= 0 && height <= 0) return c;
@@ -93,7 +84,7 @@ void run_render(RenderCliOptions& o) {
   for (size_t i = 0; i < o.others.size(); ++i) {
     ScenePerson p;
     p.motion = load_motion(o.others[i], std::nullopt, o.input.bvh());
-    p.offset_mm = parse_offset(o.other_offsets[i]);
+    p.offset_mm = cli::parse_xyz(o.other_offsets[i], "--other-offset", "in mm");
     p.first_frame = i < o.other_starts.size() ? o.other_starts[i] : 0;
     p.turn_deg = i < o.other_turns.size() ? o.other_turns[i] : 0.0;
     o.render.others.push_back(std::move(p));

@@ -43,6 +43,8 @@ struct TrackCliOptions {
   double dynamics_step_ratio = TrackerOptions{}.dynamics_step_ratio;
   double robust_prior = TrackerOptions{}.robust_prior_scale;
   double root_velocity = TrackerOptions{}.root_velocity_weight;
+  double root_up = TrackerOptions{}.root_up_weight;
+  std::string world_up;
   double proportion_sigma_scale = TrackerOptions{}.proportion_sigma_scale;
   double proportion_sigma_segment = TrackerOptions{}.proportion_sigma_segment;
   int proportion_frames = TrackerOptions{}.proportion_frames;
@@ -159,6 +161,8 @@ void run_track(TrackCliOptions& o) {
   t.dynamics_step_ratio = o.dynamics_step_ratio;
   t.robust_prior_scale = o.robust_prior;
   t.root_velocity_weight = o.root_velocity;
+  t.root_up_weight = o.root_up;
+  if (!o.world_up.empty()) t.world_up = cli::parse_xyz(o.world_up, "--world-up", "(the world's up direction)");
   t.proportion_sigma_scale = o.proportion_sigma_scale;
   t.proportion_sigma_segment = o.proportion_sigma_segment;
   t.proportion_frames = o.proportion_frames;
@@ -318,6 +322,13 @@ void add_track(CLI::App& app) {
                   "priors learned from a walk or a run: weight of the term that keeps the root moving along the body's "
                   "forward direction, as in the training motion (default 0: off; 1: the training spread)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--root-up-weight", o->root_up,
+                  "priors learned from motions: weight of the term that keeps the body as upright as the training "
+                  "pelvis (default 1; 0: off)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--world-up", o->world_up,
+                  "X,Y,Z: the world's up direction, for the upright term and the initial facing search (default: the "
+                  "cameras' image-up axis, exact for level cameras)");
   sub->add_option("--dynamics-step-ratio", o->dynamics_step_ratio,
                   "further annealing of overconfident dynamics: the exponent is at most sigma_noise^2 / (r s)^2, s the "
                   "median training latent step (default 0.25; 0: the plain --dynamics-lambda)")

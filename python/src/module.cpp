@@ -37,7 +37,7 @@
 #include "priortrack/io/model_context.h"
 #include "priortrack/io/motion_file.h"
 #include "priortrack/io/training_set.h"
-#include "priortrack/motion/root_velocity.h"
+#include "priortrack/motion/root_statistics.h"
 #include "priortrack/motion/normalize.h"
 #include "priortrack/pca/motion_pca.h"
 #include "priortrack/pca/motion_sources.h"
@@ -430,7 +430,7 @@ Prior learn_prior(const std::vector<Motion>& motions, const std::vector<std::str
   extra["source_fps"] = t.source_fps;
   extra["up"] = {up.x(), up.y(), up.z()};
   extra["root_velocity_mm_per_frame"] = {velocity.x(), velocity.y(), velocity.z()};
-  if (const auto rv = root_velocity_statistics(t.motions())) extra["root_velocity"] = nlohmann::json::parse(root_velocity_json(*rv));
+  for (const auto& [key, text] : root_statistics_members(t.motions(), up)) extra[key] = nlohmann::json::parse(text);
   extra["transferred_files"] = t.transferred_files;
   extra["model"] = a.model;
   extra["latent_dim"] = a.latent_dim;
@@ -499,6 +499,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     else if (key == "refine_focal") t.refine_focal = v.cast<bool>();
     else if (key == "robust_prior_scale") t.robust_prior_scale = v.cast<double>();
     else if (key == "root_velocity_weight") t.root_velocity_weight = v.cast<double>();
+    else if (key == "root_up_weight") t.root_up_weight = v.cast<double>();
     else if (key == "focal_sigma_log") t.focal_sigma_log = v.cast<double>();
     else if (key == "proportion_sigma_scale") t.proportion_sigma_scale = v.cast<double>();
     else if (key == "proportion_sigma_segment") t.proportion_sigma_segment = v.cast<double>();
@@ -535,7 +536,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
                            "' (TrackerOptions fields: sigma_e, sigma_e_per_view, window, mode, robust, robust_scale_px, dynamics_lambda, "
                            "dynamics_step_ratio, sigma_z, sigma_o, sigma_y, alternations, pose_pieces, max_solver_iterations, "
                            "function_tolerance, joint_limits, frame_step, init_candidates, initial_motion, "
-                           "estimate_proportions, estimate_style, refine_focal, focal_sigma_log, robust_prior_scale, root_velocity_weight, proportion_sigma_scale, proportion_sigma_segment, "
+                           "estimate_proportions, estimate_style, refine_focal, focal_sigma_log, robust_prior_scale, root_velocity_weight, root_up_weight, proportion_sigma_scale, proportion_sigma_segment, "
                            "proportion_frames, keypoint_offsets, keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm, "
                            "silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma, stereo_points, "
                            "stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px, flow_levels, "

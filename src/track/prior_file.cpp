@@ -15,7 +15,8 @@ TrackingPrior base_prior(const ModelContext& context, const std::string& type) {
                         ? context.template_dofs
                         : Eigen::VectorXd::Zero(context.skeleton.num_dofs());
   p.fps = context.fps;
-  p.root_velocity = parse_root_velocity(context.extra_json, "the model's extra.root_velocity");
+  p.root_velocity = parse_root_statistics(context.extra_json, "root_velocity", "the model's extra");
+  p.root_up = parse_root_statistics(context.extra_json, "root_up", "the model's extra");
   return p;
 }
 }  // namespace

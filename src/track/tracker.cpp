@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -21,7 +22,7 @@
 #include "priortrack/track/joint_observation_cost.h"
 #include "priortrack/track/latent_term_cost.h"
 #include "priortrack/track/orientation_smoothness_cost.h"
-#include "priortrack/track/root_velocity_cost.h"
+#include "priortrack/track/root_direction_cost.h"
 #include "priortrack/track/pose_prior_cost.h"
 #include "priortrack/track/pose_pieces.h"
 #include "priortrack/track/second_difference_cost.h"
@@ -55,8 +56,11 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (keypoint_offsets < -1 || keypoint_offsets > 1) return fail("keypoint_offsets must be -1 (auto), 0 or 1");
   if (!(keypoint_offset_sigma_mm > 0)) return fail("keypoint_offset_sigma_mm must be positive");
   if (!(root_velocity_weight >= 0) || !std::isfinite(root_velocity_weight)) return fail("root_velocity_weight must be >= 0");
+  if (!(root_up_weight >= 0) || !std::isfinite(root_up_weight)) return fail("root_up_weight must be >= 0");
   if (!(root_velocity_cauchy > 0) || !std::isfinite(root_velocity_cauchy)) return fail("root_velocity_cauchy must be positive");
   if (!(root_velocity_min_sd > 0) || !std::isfinite(root_velocity_min_sd)) return fail("root_velocity_min_sd must be positive (mm per frame)");
+  if (!(root_up_min_sd > 0) || !std::isfinite(root_up_min_sd)) return fail("root_up_min_sd must be positive");
+  if (!world_up.allFinite()) return fail("world_up must be finite (zero: automatic)");
   if (!(robust_prior_scale >= 0 || robust_prior_scale == -1.0) || !std::isfinite(robust_prior_scale))
     return fail("robust_prior_scale must be >= 0 (0: off) or -1 (automatic), found " + std::to_string(robust_prior_scale));
   if (!(focal_sigma_log > 0) || !std::isfinite(focal_sigma_log))
@@ -135,8 +139,12 @@ class Engine {
                                 : (prior_.fps > 0 ? std::max(1, static_cast<int>(std::lround(obs_.fps / prior_.fps))) : 1);
     for (int f = 0; f < obs_.num_frames(); f += step_) tracked_.push_back(f);
     if (opt_.root_velocity_weight > 0 && prior_.root_velocity && prior_.root_velocity->directed()) {
-      root_velocity_ = costs::RootVelocityModel::from(*prior_.root_velocity, opt_.root_velocity_min_sd);
+      root_velocity_ = costs::RootDirectionModel::from(*prior_.root_velocity, opt_.root_velocity_min_sd);
       model_frames_per_step_ = prior_.fps > 0 && obs_.fps > 0 ? step_ * prior_.fps / obs_.fps : 1.0;
+    }
+    if (opt_.root_up_weight > 0 && prior_.root_up && prior_.root_up->directed()) {
+      root_up_ = costs::RootDirectionModel::from(*prior_.root_up, opt_.root_up_min_sd);
+      world_up_ = opt_.world_up.norm() > 0 ? Eigen::Vector3d(opt_.world_up.normalized()) : detail::cameras_up(views_);
     }
     if (opt_.pool_observations && step_ > 1) pool_observations();
     vars_.resize(tracked_.size());
@@ -571,10 +579,13 @@ class Engine {
         const Eigen::Vector3d displacement = (Eigen::Vector3d(last.z[0], last.z[1], last.z[2]) -
                                               Eigen::Vector3d(early.z[0], early.z[1], early.z[2])) / k;
         if (displacement.allFinite())
-          w.problem.AddResidualBlock(costs::make_root_velocity_cost(*root_velocity_, &v.Q, displacement, model_frames_per_step_,
-                                                                    opt_.root_velocity_weight),
+          w.problem.AddResidualBlock(costs::make_root_direction_cost(*root_velocity_, &v.Q, displacement, model_frames_per_step_,
+                                                                     opt_.root_velocity_weight),
                                      new ceres::CauchyLoss(opt_.root_velocity_cauchy), v.phi);
       }
+      if (root_up_)  // Gaussian: a lean far outside the training spread must cost more, not less (see tracker.h)
+        w.problem.AddResidualBlock(costs::make_root_direction_cost(*root_up_, &v.Q, world_up_, 1.0, opt_.root_up_weight),
+                                   nullptr, v.phi);
       if (j >= 2) {
         FrameVars& a = vars_[static_cast<size_t>(j - 2)];
         FrameVars& b = vars_[static_cast<size_t>(j - 1)];
@@ -944,7 +955,9 @@ class Engine {
   const ObservationSequence& obs_;  ///< views_.front(): frames and rate of every view
   TrackerOptions opt_;
   std::vector<double> sigma_view_;  ///< px, per view: opt_.sigma_e_of_view
-  std::optional<costs::RootVelocityModel> root_velocity_;  ///< the root-velocity term, when on
+  std::optional<costs::RootDirectionModel> root_velocity_;  ///< the root-velocity term, when on
+  std::optional<costs::RootDirectionModel> root_up_;        ///< the root-up term, when on
+  Eigen::Vector3d world_up_ = Eigen::Vector3d::UnitY();      ///< its world up axis
   double model_frames_per_step_ = 1.0;  ///< the prior's frames per tracked step
   static constexpr int kRootVelocityHistory = 4;  ///< final frames whose mean displacement the term uses
   bool mean_pose_;
@@ -1188,6 +1201,7 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["style_offset_norm"] = r.style_offset.size() ? r.style_offset.norm() : 0.0;
   j["robust_prior_scale"] = options.robust_prior_scale_for(prior.dynamics.has_value());
   j["root_velocity_term"] = options.root_velocity_weight > 0 && prior.root_velocity && prior.root_velocity->directed();
+  j["root_up_term"] = options.root_up_weight > 0 && prior.root_up && prior.root_up->directed();
   j["focal_refined"] = !r.focal_scale.empty();
   j["focal_scale_per_view"] = r.focal_scale;
   {

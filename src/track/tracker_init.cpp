@@ -1,4 +1,5 @@
 #include "tracker_init.h"
+#include "views.h"
 
 #include <ceres/ceres.h>
 
@@ -169,9 +170,7 @@ class Initialiser {
       return poses.row(c).transpose();
     };
     // Stage 1: full facing search on a dozen candidates. Up: the cameras' mean -y axis.
-    Eigen::Vector3d world_up = Eigen::Vector3d::Zero();
-    for (const ObservationSequence& o : views_) world_up -= o.camera.camera_R_world.row(1).transpose();
-    world_up = world_up.norm() > 1e-9 ? Eigen::Vector3d(world_up.normalized()) : Eigen::Vector3d(-obs_.camera.camera_R_world.row(1).transpose());
+    const Eigen::Vector3d world_up = opt_.world_up.norm() > 0 ? Eigen::Vector3d(opt_.world_up.normalized()) : cameras_up(views_);
     GlobalFit best;
     int best_c = candidates.front();
     const int stride = std::max(1, static_cast<int>(candidates.size()) / 12);

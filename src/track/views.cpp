@@ -25,4 +25,11 @@ void validate_views(std::span<const ObservationSequence> views, const std::strin
   }
 }
 
+Eigen::Vector3d cameras_up(std::span<const ObservationSequence> views) {
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();
+  for (const ObservationSequence& o : views) up -= o.camera.camera_R_world.row(1).transpose();
+  if (up.norm() > 1e-9) return up.normalized();
+  return views.empty() ? Eigen::Vector3d::UnitY() : Eigen::Vector3d(-views.front().camera.camera_R_world.row(1).transpose());
+}
+
 }  // namespace priortrack::detail

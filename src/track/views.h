@@ -13,4 +13,8 @@ namespace priortrack::detail {
 /// otherwise InvalidArgument "<who>: ..." naming both files. At least one view, with frames.
 void validate_views(std::span<const ObservationSequence> views, const std::string& who);
 
+/// The world's up axis as the cameras see it: the mean of their image-up (-y) axes, unit
+/// (level cameras: exact; a camera pitched by a few degrees tilts it by a fraction of that).
+Eigen::Vector3d cameras_up(std::span<const ObservationSequence> views);
+
 }  // namespace priortrack::detail

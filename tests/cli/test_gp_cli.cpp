@@ -14,7 +14,7 @@
 #include "priortrack/io/convert.h"
 #include "priortrack/io/model_context.h"
 #include "priortrack/io/motion_file.h"
-#include "priortrack/motion/root_velocity.h"
+#include "priortrack/motion/root_statistics.h"
 #include "support/test_support.h"
 
 namespace priortrack {
@@ -91,11 +91,15 @@ TEST(GpCli, LearnReportAndModelContext) {
   ASSERT_EQ(c.training_files.size(), 1u);
   EXPECT_NEAR(c.learn_seconds, r["seconds"].get<double>(), 1e-9);
   // The root's velocity in its own frame (the tracker's root-velocity term): 07_01 walks.
-  const auto rv = parse_root_velocity(c.extra_json, w.model.string());
+  const auto rv = parse_root_statistics(c.extra_json, "root_velocity", w.model.string());
   ASSERT_TRUE(rv) << "the model's extra lacks root_velocity: " << c.extra_json;
   EXPECT_EQ(rv->samples, expected_rows - 1);
   EXPECT_GT(rv->mean.norm(), 5.0 * 8) << "about 1.4 m/s: 12 mm per 120 Hz frame, 8 frames per model frame";
   EXPECT_TRUE(rv->directed()) << "a walk has a direction of travel";
+  const auto up = parse_root_statistics(c.extra_json, "root_up", w.model.string());
+  ASSERT_TRUE(up) << "the model's extra lacks root_up: " << c.extra_json;
+  EXPECT_EQ(up->samples, expected_rows);
+  EXPECT_NEAR(up->mean.norm(), 1.0, 0.05) << "a walker's pelvis stays near upright";
 }
 
 TEST(GpCli, PlotSampleEvalRoundTrip) {

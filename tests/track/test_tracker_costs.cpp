@@ -13,7 +13,7 @@
 #include "priortrack/track/orientation_smoothness_cost.h"
 #include "priortrack/track/pose_prior_cost.h"
 #include "priortrack/track/pose_reconstruction_cost.h"
-#include "priortrack/track/root_velocity_cost.h"
+#include "priortrack/track/root_direction_cost.h"
 #include "priortrack/track/second_difference_cost.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
@@ -156,16 +156,16 @@ TEST(TrackerCosts, Smoothness) {
 
 TEST(TrackerCosts, RootVelocity) {
   // A walk forward along the root's +Z at 40 mm per frame, sd 5 forward, 3 across.
-  RootVelocityStatistics stats;
+  RootFrameStatistics stats;
   stats.mean = Eigen::Vector3d(0, 0, 40);
   stats.covariance = Eigen::Vector3d(9, 9, 25).asDiagonal();
   stats.samples = 100;
-  const costs::RootVelocityModel model = costs::RootVelocityModel::from(stats, 1e-3);
+  const costs::RootDirectionModel model = costs::RootDirectionModel::from(stats, 1e-3);
   std::mt19937 rng(21);
   const Eigen::Matrix3d Q = so3_exp(random_vector(3, rng, 1));
   const Eigen::Vector3d forward = Q * Eigen::Vector3d(0, 0, 80);  // 2 model frames per step
   auto residual = [&](const Eigen::Vector3d& displacement, const Eigen::Vector3d& phi) {
-    std::unique_ptr<ceres::CostFunction> c(costs::make_root_velocity_cost(model, &Q, displacement, 2.0, 4.0));
+    std::unique_ptr<ceres::CostFunction> c(costs::make_root_direction_cost(model, &Q, displacement, 2.0, 4.0));
     const double* p[] = {phi.data()};
     Eigen::Vector3d r;
     EXPECT_TRUE(c->Evaluate(p, r.data(), nullptr));
@@ -185,13 +185,37 @@ TEST(TrackerCosts, RootVelocity) {
   EXPECT_GT(residual(forward, turned).norm(), 20.0) << "spun body";
   // Jacobians against central differences, forward and backward of the hinge.
   for (const Eigen::Vector3d& d : {Eigen::Vector3d(forward + across), Eigen::Vector3d(-0.5 * forward + across)}) {
-    std::unique_ptr<ceres::CostFunction> c(costs::make_root_velocity_cost(model, &Q, d, 2.0, 4.0));
+    std::unique_ptr<ceres::CostFunction> c(costs::make_root_direction_cost(model, &Q, d, 2.0, 4.0));
     EXPECT_COST_JACOBIANS(*c, {random_vector(3, rng, 0.2)}, 1e-6) << "root velocity";
   }
-  RootVelocityStatistics still = stats;
+  // Up: the world's up seen from the root; a body leaning 30 degrees costs 0.5 / 0.05 = 10 sd
+  // across (times 2), a body upside down pays the hinge too.
+  RootFrameStatistics up_stats;
+  up_stats.mean = Eigen::Vector3d(0, 1, 0);
+  up_stats.covariance = Eigen::Vector3d(0.0025, 1e-6, 0.0025).asDiagonal();
+  up_stats.samples = 50;
+  const costs::RootDirectionModel up_model = costs::RootDirectionModel::from(up_stats, 1e-4);
+  const Eigen::Vector3d world_up = Q * Eigen::Vector3d::UnitY();  // the root's own vertical, upright
+  auto up_residual = [&](const Eigen::Vector3d& phi) {
+    std::unique_ptr<ceres::CostFunction> c(costs::make_root_direction_cost(up_model, &Q, world_up, 1.0, 4.0));
+    const double* p[] = {phi.data()};
+    Eigen::Vector3d r;
+    EXPECT_TRUE(c->Evaluate(p, r.data(), nullptr));
+    return r;
+  };
+  EXPECT_LT(up_residual(zero).norm(), 1e-9) << "upright";
+  const Eigen::Vector3d lean = Q * Eigen::Vector3d(30 * kPi / 180, 0, 0);  // about the root's own x
+  EXPECT_NEAR(up_residual(lean).norm(), 2 * 0.5 / 0.05, 1e-2) << "leaning 30 degrees";
+  EXPECT_GT(up_residual(Q * Eigen::Vector3d(kPi * 0.9, 0, 0))[2], -1e9) << "finite upside down";
+  EXPECT_LT(up_residual(Q * Eigen::Vector3d(kPi * 0.9, 0, 0))[2], -1.0) << "upside down pays the hinge";
+  {
+    std::unique_ptr<ceres::CostFunction> c(costs::make_root_direction_cost(up_model, &Q, world_up, 1.0, 4.0));
+    EXPECT_COST_JACOBIANS(*c, {random_vector(3, rng, 0.3)}, 1e-6) << "root up";
+  }
+  RootFrameStatistics still = stats;
   still.mean.setZero();
-  EXPECT_THROW(costs::RootVelocityModel::from(still, 1.0), InvalidArgument) << "no direction of travel";
-  EXPECT_THROW(costs::RootVelocityModel::from(stats, 0.0), InvalidArgument) << "zero floor";
+  EXPECT_THROW(costs::RootDirectionModel::from(still, 1.0), InvalidArgument) << "no direction of travel";
+  EXPECT_THROW(costs::RootDirectionModel::from(stats, 0.0), InvalidArgument) << "zero floor";
 }
 
 }  // namespace

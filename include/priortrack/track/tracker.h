@@ -16,16 +16,19 @@
 //       + [silhouettes] sum_j sum_views w_s / N sum_i rho_C(e_ji / sigma_s) / 2    (O^fg/bg, 4.3.2)
 //       + [stereo] sum_j w_3 / N sum_i rho_C(((h^b(p_ji) - C) / C) / sigma_3) / 2       (O^stereo, 4.14-4.15)
 //       + [flow] sum_j sum_views w_c / N sum_i rho_C(|P(world_T_joint_j x_i) - m_ji| / sigma_c) / 2  (O^corr, 4.3.3)
-//       + [directed GP priors] sum_j rho_C(|r_v(z_j-1, z_j, o_j)|^2) / 2     (root velocity, ch. 8.2)
+//       + [learned priors] sum_j rho_C(|r_v(o_j)|^2 w_v) / 2 + rho_C(|r_g(o_j)|^2 w_g) / 2   (root direction, ch. 8.2)
 //
-// The root-velocity term (track/root_velocity_cost.h): a prior learned from a walk or a run
-// carries how its root moved in its own frame (motion/root_velocity.h); the term keeps the
-// tracked root moving along the body's forward direction (across-track and backward
-// components whitened by the training spread, Cauchy loss of scale root_velocity_cauchy), so
-// that one camera's blindness to a turn about the vertical does not let the body spin while it
-// walks straight. Opt-in (root_velocity_weight > 0). Zero for a root standing still; off for priors
-// without the statistics (none, SGPLVM or GPDM files learned before them, matrices) or
-// motions without a direction (a punch).
+// The root-direction terms (track/root_direction_cost.h): a prior learned from motions carries
+// how its root moved and leaned in its own frame (motion/root_statistics.h). The up term keeps
+// the world's up axis (world_up; automatic: the cameras' image-up) where the training pelvis
+// saw it, whitened by the training spread; the velocity term keeps the root's recent
+// displacement along the body's forward direction (a walk or a run). Both only turn the body
+// (they never move the root), so that one camera's blindness to a lean towards it or a turn
+// about the vertical does not let the body pitch or spin. The up term is Gaussian: under a
+// Cauchy loss (scale 3) a left-out walk that had leaned 36 degrees away from the camera stayed
+// there (the loss's pull fades far out) and its error grew from 124 to 159 mm; Gaussian, 57 mm.
+// The velocity term is under a Cauchy loss of scale root_velocity_cauchy (a turn, a sidestep). Zero for a root standing still (velocity); off for priors without the
+// statistics (none, files learned before them, matrices) and motions without a direction.
 //
 // The foreground/background term (when silhouettes are given, track(prior, views, silhouettes,
 // ...)): per tracked frame and view, silhouette_samples foreground pixels of the mask and
@@ -181,12 +184,17 @@ struct TrackerOptions {
   /// with such models the thesis's fixed lambda = 0.5 forbids the speed changes it is meant to
   /// allow (ch. 6.2). 0 disables (plain lambda).
   double dynamics_step_ratio = 0.25;
-  /// Weight of the root-velocity term (1: the training statistics' own Gaussian, under the
-  /// Cauchy loss). 0 (default): off. Measured on the issue-9 cases it moved errors both ways
-  /// (docs/results/generalise.md), so it is not a default.
+  /// Weights of the root-direction terms (1: the training statistics' own Gaussian, under the
+  /// Cauchy loss; 0: off). Velocity: 0 by default (measured on the issue-9 cases it moved the
+  /// errors both ways, docs/results/generalise.md).
   double root_velocity_weight = 0.0;
-  double root_velocity_cauchy = 3.0;    ///< its Cauchy scale (whitened units)
-  double root_velocity_min_sd = 2.0;    ///< mm per model frame: floor of its standard deviations
+  double root_up_weight = 1.0;
+  double root_velocity_cauchy = 3.0;    ///< the velocity term's Cauchy scale (whitened units)
+  double root_velocity_min_sd = 2.0;    ///< mm per model frame: floor of the velocity's standard deviations
+  double root_up_min_sd = 0.03;         ///< floor of the up vector's standard deviations (about 1.7 degrees)
+  /// The tracking world's up axis for the up term and the initial facing search; zero
+  /// (default): the cameras' mean image-up axis (level cameras).
+  Eigen::Vector3d world_up = Eigen::Vector3d::Zero();
   double sigma_z = 20.0;     ///< mm per frame^2, global translation acceleration (eq. 6.23)
   double sigma_o = 0.05;     ///< rad per frame^2, global rotation acceleration
   double sigma_y = 0.2;      ///< rad per frame^2, pose acceleration (none, sgplvm; eq. 5.22)

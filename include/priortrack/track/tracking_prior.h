@@ -17,7 +17,7 @@
 #include "priortrack/gp/dynamics_prior.h"
 #include "priortrack/gp/pose_prior.h"
 #include "priortrack/motion/pose_layout.h"
-#include "priortrack/motion/root_velocity.h"
+#include "priortrack/motion/root_statistics.h"
 
 namespace priortrack {
 
@@ -35,9 +35,10 @@ struct TrackingPrior {
   /// vectors, not mean-subtracted) and their latent positions (rows; empty for `none`).
   Eigen::MatrixXd init_poses;
   Eigen::MatrixXd init_latents;
-  /// How the training root moved in its own frame (motion/root_velocity.h; model files learned
-  /// from motions carry it): the tracker's root-velocity term. Empty: no such term.
-  std::optional<RootVelocityStatistics> root_velocity;
+  /// How the training root moved and leaned in its own frame (motion/root_statistics.h; model
+  /// files learned from motions carry them): the tracker's root-direction terms. Empty: no term.
+  std::optional<RootFrameStatistics> root_velocity;
+  std::optional<RootFrameStatistics> root_up;
 
   const Skeleton& skeleton() const { return layout->skeleton(); }
   int pose_dim() const { return layout->size(); }

@@ -1,4 +1,4 @@
-#include "priortrack/track/root_velocity_cost.h"
+#include "priortrack/track/root_direction_cost.h"
 
 #include <ceres/rotation.h>
 
@@ -9,11 +9,11 @@
 
 namespace priortrack::costs {
 
-RootVelocityModel RootVelocityModel::from(const RootVelocityStatistics& stats, double min_sd) {
+RootDirectionModel RootDirectionModel::from(const RootFrameStatistics& stats, double min_sd) {
   if (!(min_sd > 0) || !std::isfinite(min_sd))
-    throw InvalidArgument("root-velocity term: the floor of its standard deviations must be positive");
-  if (!stats.directed()) throw InvalidArgument("root-velocity term: the prior's training motion has no direction of travel");
-  RootVelocityModel m;
+    throw InvalidArgument("root-direction term: the floor of its standard deviations must be positive");
+  if (!stats.directed()) throw InvalidArgument("root-direction term: the prior's statistics have no direction");
+  RootDirectionModel m;
   m.direction = stats.mean.normalized();
   // An orthonormal basis (e_1, e_2) of the plane normal to d.
   Eigen::Vector3d a = std::abs(m.direction.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
@@ -23,7 +23,7 @@ RootVelocityModel RootVelocityModel::from(const RootVelocityStatistics& stats, d
   E << e1, e2;
   const Eigen::Matrix2d P = E.transpose() * stats.covariance * E + min_sd * min_sd * Eigen::Matrix2d::Identity();
   const Eigen::LLT<Eigen::Matrix2d> llt(P);
-  if (llt.info() != Eigen::Success) throw InvalidArgument("root-velocity term: the prior's velocity covariance is not positive");
+  if (llt.info() != Eigen::Success) throw InvalidArgument("root-direction term: the prior's covariance is not positive");
   const Eigen::Matrix2d L = llt.matrixL();
   m.across = L.inverse() * E.transpose();
   const double var_along = m.direction.dot(stats.covariance * m.direction);
@@ -33,15 +33,15 @@ RootVelocityModel RootVelocityModel::from(const RootVelocityStatistics& stats, d
 
 namespace {
 
-struct RootVelocityFunctor {
-  RootVelocityModel model;
+struct RootDirectionFunctor {
+  RootDirectionModel model;
   const Eigen::Matrix3d* Q;
-  double c;  // 1 / model frames per tracked step
+  double c;  // 1 / unit
   double scale;  // sqrt(weight)
-  Eigen::Vector3d displacement;  // world mm per tracked step
+  Eigen::Vector3d v;  // the world vector
   template <typename T>
   bool operator()(const T* phi, T* r) const {
-    const T dz[3] = {T(displacement.x()), T(displacement.y()), T(displacement.z())};
+    const T dz[3] = {T(v.x()), T(v.y()), T(v.z())};
     const T minus_phi[3] = {-phi[0], -phi[1], -phi[2]};
     T turned[3];
     ceres::AngleAxisRotatePoint(minus_phi, dz, turned);  // exp(phi)^T dz
@@ -58,15 +58,14 @@ struct RootVelocityFunctor {
 
 }  // namespace
 
-ceres::CostFunction* make_root_velocity_cost(const RootVelocityModel& model, const Eigen::Matrix3d* Q_t,
-                                             const Eigen::Vector3d& displacement, double frames_per_step, double weight) {
-  if (!displacement.allFinite()) throw InvalidArgument("root-velocity term: non-finite root displacement");
-  if (!Q_t) throw InvalidArgument("root-velocity term: no reference rotation");
-  if (!(frames_per_step > 0) || !std::isfinite(frames_per_step))
-    throw InvalidArgument("root-velocity term: model frames per tracked step must be positive");
-  if (!(weight >= 0) || !std::isfinite(weight)) throw InvalidArgument("root-velocity term: weight must be >= 0");
-  return new ceres::AutoDiffCostFunction<RootVelocityFunctor, 3, 3>(
-      new RootVelocityFunctor{model, Q_t, 1.0 / frames_per_step, std::sqrt(weight), displacement});
+ceres::CostFunction* make_root_direction_cost(const RootDirectionModel& model, const Eigen::Matrix3d* Q_t,
+                                              const Eigen::Vector3d& v, double unit, double weight) {
+  if (!v.allFinite()) throw InvalidArgument("root-direction term: non-finite vector");
+  if (!Q_t) throw InvalidArgument("root-direction term: no reference rotation");
+  if (!(unit > 0) || !std::isfinite(unit)) throw InvalidArgument("root-direction term: the unit must be positive");
+  if (!(weight >= 0) || !std::isfinite(weight)) throw InvalidArgument("root-direction term: weight must be >= 0");
+  return new ceres::AutoDiffCostFunction<RootDirectionFunctor, 3, 3>(
+      new RootDirectionFunctor{model, Q_t, 1.0 / unit, std::sqrt(weight), v});
 }
 
 }  // namespace priortrack::costs

@@ -1,4 +1,4 @@
-// Root-velocity statistics (motion/root_velocity.h): the displacement in the root's own frame
+// Root statistics (motion/root_statistics.h): the displacement in the root's own frame
 // is the same whichever way the walker faces in the world; a walker is directed, a body
 // standing still is not; the JSON form round-trips and malformed forms name the file.
 #include <gtest/gtest.h>
@@ -7,7 +7,7 @@
 #include <random>
 
 #include "priortrack/core/error.h"
-#include "priortrack/motion/root_velocity.h"
+#include "priortrack/motion/root_statistics.h"
 
 namespace priortrack {
 namespace {
@@ -57,6 +57,22 @@ TEST(RootVelocity, AWalkMovesForwardInItsOwnFrameWhicheverWayItFaces) {
   }
 }
 
+TEST(RootVelocity, UpIsSeenNearTheRootsVerticalWhateverTheHeading) {
+  for (double heading : {0.0, 2.0}) {
+    const auto g = root_up_statistics({walker(60, heading, 40.0, 4)}, Eigen::Vector3d(0, 3, 0));
+    ASSERT_TRUE(g) << "heading " << heading;
+    EXPECT_EQ(g->samples, 60);
+    EXPECT_NEAR(g->mean.y(), 1.0, 1e-3) << "heading " << heading << ": wobble of 0.02 rad";
+    EXPECT_LT(std::sqrt(g->covariance.trace()), 0.05) << "heading " << heading;
+    EXPECT_TRUE(g->directed());
+  }
+  EXPECT_THROW(root_up_statistics({walker(5, 0.0, 1.0, 1)}, Eigen::Vector3d::Zero()), InvalidArgument) << "zero up";
+  const auto members = root_statistics_members({walker(20, 0.0, 40.0, 2)}, Eigen::Vector3d::UnitY());
+  ASSERT_EQ(members.size(), 2u);
+  EXPECT_EQ(members[0].first, "root_velocity");
+  EXPECT_EQ(members[1].first, "root_up");
+}
+
 TEST(RootVelocity, StandingStillHasNoDirection) {
   const auto s = root_velocity_statistics({walker(40, 0.3, 0.0, 5)});
   ASSERT_TRUE(s);
@@ -80,20 +96,20 @@ TEST(RootVelocity, NoTranslationOrTooFewFramesGiveNothing) {
 TEST(RootVelocity, JsonRoundTripsAndMalformedFormsNameTheSource) {
   const auto s = root_velocity_statistics({walker(50, 0.7, 30.0, 9)});
   ASSERT_TRUE(s);
-  const std::string extra = std::string("{\"model\": \"bgpdm\", \"root_velocity\": ") + root_velocity_json(*s) + "}";
-  const auto back = parse_root_velocity(extra, "walk.model");
+  const std::string extra = std::string("{\"model\": \"bgpdm\", \"root_velocity\": ") + root_statistics_json(*s) + "}";
+  const auto back = parse_root_statistics(extra, "root_velocity", "walk.model");
   ASSERT_TRUE(back);
   EXPECT_EQ(back->samples, s->samples);
   EXPECT_LT((back->mean - s->mean).norm(), 1e-12);
   EXPECT_LT((back->covariance - s->covariance).norm(), 1e-12);
-  EXPECT_FALSE(parse_root_velocity("{\"model\": \"bgpdm\"}", "old.model")) << "files learned before the statistics";
+  EXPECT_FALSE(parse_root_statistics("{\"model\": \"bgpdm\"}", "root_velocity", "old.model")) << "files learned before the statistics";
   for (const char* bad : {"{\"root_velocity\": {\"mean\": [1, 2], \"covariance\": [[1,0,0],[0,1,0],[0,0,1]], \"samples\": 5}}",
                           "{\"root_velocity\": {\"mean\": [1, 2, \"x\"], \"covariance\": [[1,0,0],[0,1,0],[0,0,1]], \"samples\": 5}}",
                           "{\"root_velocity\": {\"mean\": [1, 2, 3], \"covariance\": [[1,0,0],[0,1,0]], \"samples\": 5}}",
                           "{\"root_velocity\": {\"mean\": [1, 2, 3], \"covariance\": [[1,0,0],[0,1,0],[0,0,1]], \"samples\": 1}}",
                           "{\"root_velocity\": 7}"}) {
     try {
-      parse_root_velocity(bad, "broken.model");
+      parse_root_statistics(bad, "root_velocity", "broken.model");
       ADD_FAILURE() << "accepted: " << bad;
     } catch (const ParseError& e) {
       EXPECT_NE(std::string(e.what()).find("broken.model"), std::string::npos) << e.what();
