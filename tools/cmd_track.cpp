@@ -324,7 +324,7 @@ void add_track(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--root-up-weight", o->root_up,
                   "priors learned from motions: weight of the term that keeps the body as upright as the training "
-                  "pelvis (default 1; 0: off)")
+                  "pelvis (default: 1 with one view, 0 with several; 0: off)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--world-up", o->world_up,
                   "X,Y,Z: the world's up direction, for the upright term and the initial facing search (default: the "

@@ -56,7 +56,8 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (keypoint_offsets < -1 || keypoint_offsets > 1) return fail("keypoint_offsets must be -1 (auto), 0 or 1");
   if (!(keypoint_offset_sigma_mm > 0)) return fail("keypoint_offset_sigma_mm must be positive");
   if (!(root_velocity_weight >= 0) || !std::isfinite(root_velocity_weight)) return fail("root_velocity_weight must be >= 0");
-  if (!(root_up_weight >= 0) || !std::isfinite(root_up_weight)) return fail("root_up_weight must be >= 0");
+  if (!(root_up_weight >= 0 || root_up_weight == -1.0) || !std::isfinite(root_up_weight))
+    return fail("root_up_weight must be >= 0 (0: off) or -1 (automatic)");
   if (!(root_velocity_cauchy > 0) || !std::isfinite(root_velocity_cauchy)) return fail("root_velocity_cauchy must be positive");
   if (!(root_velocity_min_sd > 0) || !std::isfinite(root_velocity_min_sd)) return fail("root_velocity_min_sd must be positive (mm per frame)");
   if (!(root_up_min_sd > 0) || !std::isfinite(root_up_min_sd)) return fail("root_up_min_sd must be positive");
@@ -142,7 +143,7 @@ class Engine {
       root_velocity_ = costs::RootDirectionModel::from(*prior_.root_velocity, opt_.root_velocity_min_sd);
       model_frames_per_step_ = prior_.fps > 0 && obs_.fps > 0 ? step_ * prior_.fps / obs_.fps : 1.0;
     }
-    if (opt_.root_up_weight > 0 && prior_.root_up && prior_.root_up->directed()) {
+    if (opt_.root_up_weight_for(views_.size()) > 0 && prior_.root_up && prior_.root_up->directed()) {
       root_up_ = costs::RootDirectionModel::from(*prior_.root_up, opt_.root_up_min_sd);
       world_up_ = opt_.world_up.norm() > 0 ? Eigen::Vector3d(opt_.world_up.normalized()) : detail::cameras_up(views_);
     }
@@ -584,7 +585,7 @@ class Engine {
                                      new ceres::CauchyLoss(opt_.root_velocity_cauchy), v.phi);
       }
       if (root_up_)  // Gaussian: a lean far outside the training spread must cost more, not less (see tracker.h)
-        w.problem.AddResidualBlock(costs::make_root_direction_cost(*root_up_, &v.Q, world_up_, 1.0, opt_.root_up_weight),
+        w.problem.AddResidualBlock(costs::make_root_direction_cost(*root_up_, &v.Q, world_up_, 1.0, opt_.root_up_weight_for(views_.size())),
                                    nullptr, v.phi);
       if (j >= 2) {
         FrameVars& a = vars_[static_cast<size_t>(j - 2)];
@@ -1201,7 +1202,7 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["style_offset_norm"] = r.style_offset.size() ? r.style_offset.norm() : 0.0;
   j["robust_prior_scale"] = options.robust_prior_scale_for(prior.dynamics.has_value());
   j["root_velocity_term"] = options.root_velocity_weight > 0 && prior.root_velocity && prior.root_velocity->directed();
-  j["root_up_term"] = options.root_up_weight > 0 && prior.root_up && prior.root_up->directed();
+  j["root_up_term"] = options.root_up_weight_for(static_cast<size_t>(std::max(1, r.views))) > 0 && prior.root_up && prior.root_up->directed();
   j["focal_refined"] = !r.focal_scale.empty();
   j["focal_scale_per_view"] = r.focal_scale;
   {

@@ -184,11 +184,15 @@ struct TrackerOptions {
   /// with such models the thesis's fixed lambda = 0.5 forbids the speed changes it is meant to
   /// allow (ch. 6.2). 0 disables (plain lambda).
   double dynamics_step_ratio = 0.25;
-  /// Weights of the root-direction terms (1: the training statistics' own Gaussian, under the
-  /// Cauchy loss; 0: off). Velocity: 0 by default (measured on the issue-9 cases it moved the
-  /// errors both ways, docs/results/generalise.md).
+  /// Weights of the root-direction terms (1: the training statistics' own Gaussian; 0: off).
+  /// Velocity: 0 by default (measured on the issue-9 cases it moved the errors both ways,
+  /// docs/results/generalise.md). Up: -1 (default) is 1 with one view and 0 with several,
+  /// whose calibrated geometry fixes the tilt (on the real 4-view capture the term cost 1.4 mm
+  /// with the lab's true up and 8.5 mm with the phones' image-up).
   double root_velocity_weight = 0.0;
-  double root_up_weight = 1.0;
+  double root_up_weight = -1.0;
+  /// root_up_weight with -1 resolved for `views` views.
+  double root_up_weight_for(size_t views) const { return root_up_weight >= 0 ? root_up_weight : (views >= 2 ? 0.0 : 1.0); }
   double root_velocity_cauchy = 3.0;    ///< the velocity term's Cauchy scale (whitened units)
   double root_velocity_min_sd = 2.0;    ///< mm per model frame: floor of the velocity's standard deviations
   double root_up_min_sd = 0.03;         ///< floor of the up vector's standard deviations (about 1.7 degrees)
