@@ -195,6 +195,7 @@ def main():
     if not args.quick:
         ablations(R, md, rows, cases, (H, O))
         global_motion(R, md, walk07, held)
+        root_terms(R, md, rows, cases)
         stretch(R, md, rows, cases, (H, O), first_cycle, IC)
         multi_model(R, md, bvh, IC)
 
@@ -285,8 +286,48 @@ def stretch(R, md, rows, cases, walks, first_cycle, IC):
         gains.append(e / rows[key][1]["mpjpe_mm"])
     md += ["", f"One subject's cycle alone gives {min(gains):.1f}-{max(gains):.1f}x the error of the three-subject prior.", ""]
     md += ["Not measured here: the thesis's lower-dimensional pose vector (its 20-D against 80-D models, sec. 7.2.2; "
-           "priortrack's pose vector is every non-constant joint angle, 56 entries for the CMU walk) and robust prior "
-           "terms (the robust loss available is on the 2D observations: `--robust`, in the table above).", ""]
+           "priortrack's pose vector is every non-constant joint angle, 56 entries for the CMU walk).", ""]
+
+
+def root_terms(R, md, rows, cases):
+    """The root-direction terms (track/root_direction_cost.h): how the root moved and leaned in the
+    training motions, learned with the prior. The default has the up term (one view) and not the
+    velocity term."""
+    variants = [("no root terms", ["--root-up-weight", 0]), ("up (default)", None),
+                ("up + velocity", ["--root-velocity-weight", 1]), ("velocity only", ["--root-up-weight", 0, "--root-velocity-weight", 1])]
+    md += ["## Global motion: the root's heading and lean, learned with the prior", "",
+           "A prior learned from motions carries how the training root moved and leaned in its own frame "
+           "(motion/root_statistics.h): the root's displacement per frame (a walk: forward, with a small spread) and "
+           "the world's up axis seen from the pelvis (people walk upright). The tracker turns them into two terms on "
+           "the global orientation (track/root_direction_cost.h): **up** keeps the world's up axis (the cameras' "
+           "image-up) where the training pelvis saw it, Gaussian with the training spread (`--root-up-weight`, default "
+           "1 with one view); **velocity** keeps the root's recent displacement along the body's forward direction, "
+           "under a Cauchy loss (`--root-velocity-weight`, default 0). Both only turn the body. They answer two "
+           "failures one camera cannot see: the whole body pitching towards the camera (a 30-degree lean at the start of "
+           "the left-out subject-07 walk) and spinning about the vertical while the root goes straight (100 degrees over "
+           "25 frames there). Same observations and defaults otherwise; mean root-aligned error (mm), world frame in "
+           "brackets:", "",
+           "| case | " + " | ".join(v for v, _ in variants) + " |", "|---|" + "---|" * len(variants)]
+    totals = [[] for _ in variants]
+    for key, label, prior, _, _, mocap, skel, thesis in cases:
+        obs, truth = R.path(key + ".obs.json"), R.path(key + ".truth.bvh")
+        cells = []
+        for i, (tag, extra) in enumerate(variants):
+            if extra is None:
+                e = rows[key][1]
+            else:
+                out, _ = R.track(f"{key}_root_{i}", prior, obs, extra)
+                e = R.evaluate(truth, out, obs)
+            totals[i].append(e["mpjpe_mm"])
+            cells.append(f"{e['mpjpe_mm']:.1f} ({e['world_mpjpe_mm']:.0f})")
+        md.append(f"| {label} | " + " | ".join(cells) + " |")
+    md.append("| **mean / worst** | " + " | ".join(f"**{sum(t) / len(t):.1f} / {max(t):.1f}**" for t in totals) + " |")
+    md += ["", "The velocity term is not a default: it moves the errors both ways, and by amounts that change with "
+           "small perturbations of the setting (its weight, its loss): these monocular tracks are near bifurcations "
+           "(which leg is in front, which way the body faces), and a term that changes an early frame can send a walk "
+           "down the other branch. The up term's gain holds over the cases above; with a Cauchy loss instead of the "
+           "Gaussian (hand-measured) the left-out subject-07 walk stayed 36 degrees off the vertical for a second "
+           "(the loss's pull fades far out) and gave 159 mm.", ""]
 
 
 def global_motion(R, md, walk07, held):
