@@ -6,9 +6,12 @@
 // round-trips through the observation file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <memory>
+
+#include <Eigen/Geometry>
 
 #include "priortrack/core/error.h"
 
@@ -333,6 +336,51 @@ TEST(TrackerDefaults, ProportionsOfARescaledBodyAreRecovered) {
   const double e_est = evaluate_motion(truth, r.motion, eo).mpjpe_mm, e_fix = evaluate_motion(truth, rf.motion, eo).mpjpe_mm;
   EXPECT_LT(e_est, e_fix) << "estimated " << e_est << " mm vs fixed " << e_fix << " mm";
   EXPECT_TRUE(rf.proportions.is_identity());
+}
+
+TEST(TrackerDefaults, UprightTermHoldsTheLeanThePriorLearned) {
+  SHARED_OR_SKIP();
+  // One side view, thesis9, 3 px noise: a lean of the body towards or away from the camera
+  // (about its own forward axis) barely changes the image. Give the prior up statistics that say the pelvis
+  // leans 20 degrees that way: with the term the tracked body follows, without it it does not;
+  // with the training walk's own statistics the body stays as upright as without the term.
+  Motion truth;
+  const ObservationSequence obs = make_obs(S.truth_source, "thesis9", 3.0, &truth);
+  const auto learned = root_up_statistics({S.truth_source}, Eigen::Vector3d::UnitY());
+  ASSERT_TRUE(learned);
+  auto mean_up = [](const Motion& m) {  // mean of R_t^T up over the frames
+    const auto g = root_up_statistics({m}, Eigen::Vector3d::UnitY());
+    return Eigen::Vector3d(g ? g->mean.normalized() : Eigen::Vector3d::Zero());
+  };
+  auto angle_deg = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / testing::kPi;
+  };
+  // The lean: the learned mean turned by 20 degrees about the root's forward (+Z) axis.
+  RootFrameStatistics lean = *learned;
+  lean.mean = Eigen::AngleAxisd(20.0 * testing::kPi / 180.0, Eigen::Vector3d::UnitZ()) * learned->mean;
+  TrackerOptions o;
+  o.sigma_e = 3.0;
+  o.estimate_proportions = false;
+  o.estimate_style = false;
+  o.root_up_weight = 1.0;
+  TrackingPrior leaning = S.bgpdm, plain = S.bgpdm, own = S.bgpdm;
+  leaning.root_up = lean;
+  own.root_up = learned;
+  plain.root_up.reset();
+  const TrackResult with = track(leaning, obs, o), without = track(plain, obs, o), with_own = track(own, obs, o);
+  ASSERT_TRUE(finite(with) && finite(without) && finite(with_own));
+  const double off_with = angle_deg(mean_up(with.motion), lean.mean), off_without = angle_deg(mean_up(without.motion), lean.mean);
+  // 3 px noise: the data leave the lean loose; hand-measured 18.6 -> 11.6 degrees (7 of the 20).
+  EXPECT_LT(off_with, off_without - 5.0) << "with the term " << off_with << " deg from the prior's lean, without " << off_without;
+  const double tilt_own = angle_deg(mean_up(with_own.motion), mean_up(truth)),
+               tilt_plain = angle_deg(mean_up(without.motion), mean_up(truth));
+  EXPECT_LT(tilt_own, tilt_plain + 2.0) << "own statistics: " << tilt_own << " deg off the truth's lean, no term: " << tilt_plain;
+  // The report says whether the term ran; several views turn it off by default.
+  EXPECT_NE(track_report_json(with, leaning, o).find("\"root_up_term\": true"), std::string::npos);
+  TrackerOptions automatic = o;
+  automatic.root_up_weight = -1.0;
+  EXPECT_DOUBLE_EQ(automatic.root_up_weight_for(1), 1.0);
+  EXPECT_DOUBLE_EQ(automatic.root_up_weight_for(2), 0.0);
 }
 
 TEST(TrackerDefaults, RefinedFocalLengthMovesTowardTheTrueCamera) {
