@@ -44,6 +44,7 @@ struct TrackCliOptions {
   double robust_prior = TrackerOptions{}.robust_prior_scale;
   double root_velocity = TrackerOptions{}.root_velocity_weight;
   double root_up = TrackerOptions{}.root_up_weight;
+  double root_turn = TrackerOptions{}.root_turn_weight;
   std::string world_up;
   double proportion_sigma_scale = TrackerOptions{}.proportion_sigma_scale;
   double proportion_sigma_segment = TrackerOptions{}.proportion_sigma_segment;
@@ -162,6 +163,7 @@ void run_track(TrackCliOptions& o) {
   t.robust_prior_scale = o.robust_prior;
   t.root_velocity_weight = o.root_velocity;
   t.root_up_weight = o.root_up;
+  t.root_turn_weight = o.root_turn;
   if (!o.world_up.empty()) t.world_up = cli::parse_xyz(o.world_up, "--world-up", "(the world's up direction)");
   t.proportion_sigma_scale = o.proportion_sigma_scale;
   t.proportion_sigma_segment = o.proportion_sigma_segment;
@@ -325,6 +327,10 @@ void add_track(CLI::App& app) {
   sub->add_option("--root-up-weight", o->root_up,
                   "priors learned from motions: weight of the term that keeps the body as upright as the training "
                   "pelvis (default: 1 with one view, 0 with several; 0: off)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--root-turn-weight", o->root_turn,
+                  "priors learned from motions: weight of the term that holds the root's angular velocity near the "
+                  "training motion's (default: 1 with one view, 0 with several; 0: off)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--world-up", o->world_up,
                   "X,Y,Z: the world's up direction, for the upright term and the initial facing search (default: the "

@@ -126,7 +126,8 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     report["focal_scale_per_view"]), focal_sigma_log, robust_prior_scale (Cauchy scale of each
     joint's pose-prior residuals; 0: Gaussian; default -1: 3 with GPDM / B-GPDM priors, 0 with SGPLVM), root_velocity_weight
     (the root-velocity term of priors learned from a walk or a run; default 0: off), root_up_weight (the
-    upright term of priors learned from motions; default -1: 1 with one view, 0 with several), proportion_sigma_scale, proportion_sigma_segment, proportion_frames, keypoint_offsets
+    upright term of priors learned from motions; default -1: 1 with one view, 0 with several),
+    root_turn_weight (their angular-velocity term; the same default), proportion_sigma_scale, proportion_sigma_segment, proportion_frames, keypoint_offsets
     ("auto" / "on" / "off"), keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm,
     silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma,
     stereo_points, stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px,

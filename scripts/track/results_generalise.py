@@ -290,23 +290,26 @@ def stretch(R, md, rows, cases, walks, first_cycle, IC):
 
 
 def root_terms(R, md, rows, cases):
-    """The root-direction terms (track/root_direction_cost.h): how the root moved and leaned in the
-    training motions, learned with the prior. The default has the up term (one view) and not the
-    velocity term."""
-    variants = [("no root terms", ["--root-up-weight", 0]), ("up (default)", None),
-                ("up + velocity", ["--root-velocity-weight", 1]), ("velocity only", ["--root-up-weight", 0, "--root-velocity-weight", 1])]
-    md += ["## Global motion: the root's heading and lean, learned with the prior", "",
-           "A prior learned from motions carries how the training root moved and leaned in its own frame "
-           "(motion/root_statistics.h): the root's displacement per frame (a walk: forward, with a small spread) and "
-           "the world's up axis seen from the pelvis (people walk upright). The tracker turns them into two terms on "
-           "the global orientation (track/root_direction_cost.h): **up** keeps the world's up axis (the cameras' "
-           "image-up) where the training pelvis saw it, Gaussian with the training spread (`--root-up-weight`, default "
-           "1 with one view); **velocity** keeps the root's recent displacement along the body's forward direction, "
-           "under a Cauchy loss (`--root-velocity-weight`, default 0). Both only turn the body. They answer two "
-           "failures one camera cannot see: the whole body pitching towards the camera (a 30-degree lean at the start of "
-           "the left-out subject-07 walk) and spinning about the vertical while the root goes straight (100 degrees over "
-           "25 frames there). Same observations and defaults otherwise; mean root-aligned error (mm), world frame in "
-           "brackets:", "",
+    """The root terms (track/root_direction_cost.h): how the root moved, leaned and turned in the
+    training motions, learned with the prior. The default has up and turn (one view), not velocity."""
+    off = ["--root-up-weight", 0, "--root-turn-weight", 0]
+    variants = [("no root terms", off), ("up", ["--root-turn-weight", 0]), ("turn", ["--root-up-weight", 0]),
+                ("up + turn (default)", None), ("up + turn + velocity", ["--root-velocity-weight", 1]),
+                ("velocity only", off + ["--root-velocity-weight", 1])]
+    md += ["## Global motion: the root's lean and turn, learned with the prior", "",
+           "A prior learned from motions carries how the training root moved, leaned and turned in its own frame "
+           "(motion/root_statistics.h): the root's displacement per frame (a walk: forward, with a small spread), the "
+           "world's up axis seen from the pelvis (people walk upright) and the root's angular velocity (a straight walk "
+           "barely turns). The tracker turns them into terms on the global orientation (track/root_direction_cost.h): "
+           "**up** keeps the world's up axis (the cameras' image-up) where the training pelvis saw it (`--root-up-weight`); "
+           "**turn** holds the rate of turn near the training motion's, which the orientation's smoothness term (constant "
+           "angular velocity) leaves free (`--root-turn-weight`); both Gaussian with the training spread, default 1 with one "
+           "view. **velocity** keeps the root's recent displacement along the body's forward direction, under a Cauchy "
+           "loss (`--root-velocity-weight`, default 0). All only turn the body. They answer failures one camera cannot "
+           "see: the whole body pitching towards the camera (a 30-degree lean at the start of the left-out subject-07 "
+           "walk) and spinning about the vertical while the root goes straight (100 degrees over 25 frames there, 50 "
+           "degrees in the subject-03 walk). Same observations and defaults otherwise; mean root-aligned error (mm), "
+           "world frame in brackets:", "",
            "| case | " + " | ".join(v for v, _ in variants) + " |", "|---|" + "---|" * len(variants)]
     totals = [[] for _ in variants]
     for key, label, prior, _, _, mocap, skel, thesis in cases:
@@ -322,12 +325,12 @@ def root_terms(R, md, rows, cases):
             cells.append(f"{e['mpjpe_mm']:.1f} ({e['world_mpjpe_mm']:.0f})")
         md.append(f"| {label} | " + " | ".join(cells) + " |")
     md.append("| **mean / worst** | " + " | ".join(f"**{sum(t) / len(t):.1f} / {max(t):.1f}**" for t in totals) + " |")
-    md += ["", "The velocity term is not a default: it moves the errors both ways, and by amounts that change with "
+    md += ["", "The velocity term is not a default: alone it moved the errors both ways, and by amounts that changed with "
            "small perturbations of the setting (its weight, its loss): these monocular tracks are near bifurcations "
            "(which leg is in front, which way the body faces), and a term that changes an early frame can send a walk "
-           "down the other branch. The up term's gain holds over the cases above; with a Cauchy loss instead of the "
-           "Gaussian (hand-measured) the left-out subject-07 walk stayed 36 degrees off the vertical for a second "
-           "(the loss's pull fades far out) and gave 159 mm.", ""]
+           "down the other branch. With a Cauchy loss on the up term instead of the Gaussian (hand-measured, before the "
+           "turn term) the left-out subject-07 walk stayed 36 degrees off the vertical for a second (the loss's pull "
+           "fades far out) and gave 159 mm.", ""]
 
 
 def global_motion(R, md, walk07, held):

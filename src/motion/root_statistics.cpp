@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "priortrack/body/kinematics.h"
+#include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
 
 namespace priortrack {
@@ -79,11 +80,22 @@ std::string root_statistics_json(const RootFrameStatistics& s) {
   return j.dump();
 }
 
+std::optional<RootFrameStatistics> root_turn_statistics(const std::vector<Motion>& motions) {
+  std::vector<Eigen::Vector3d> w;
+  Eigen::Matrix3d previous = Eigen::Matrix3d::Identity();
+  for_each_root(motions, "root_turn_statistics", [&](const Eigen::Isometry3d& T, int t) {
+    if (t > 0) w.push_back(so3_log(Eigen::Matrix3d(previous.transpose() * T.linear())));
+    previous = T.linear();
+  });
+  return statistics_of(w);
+}
+
 std::vector<std::pair<std::string, std::string>> root_statistics_members(const std::vector<Motion>& motions,
                                                                          const Eigen::Vector3d& up) {
   std::vector<std::pair<std::string, std::string>> out;
   if (const auto v = root_velocity_statistics(motions)) out.emplace_back("root_velocity", root_statistics_json(*v));
   if (const auto g = root_up_statistics(motions, up)) out.emplace_back("root_up", root_statistics_json(*g));
+  if (const auto w = root_turn_statistics(motions)) out.emplace_back("root_turn", root_statistics_json(*w));
   return out;
 }
 

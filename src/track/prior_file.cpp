@@ -17,6 +17,7 @@ TrackingPrior base_prior(const ModelContext& context, const std::string& type) {
   p.fps = context.fps;
   p.root_velocity = parse_root_statistics(context.extra_json, "root_velocity", "the model's extra");
   p.root_up = parse_root_statistics(context.extra_json, "root_up", "the model's extra");
+  p.root_turn = parse_root_statistics(context.extra_json, "root_turn", "the model's extra");
   return p;
 }
 }  // namespace

@@ -56,7 +56,46 @@ struct RootDirectionFunctor {
   }
 };
 
+struct RootTurnFunctor {
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d whiten;  // sqrt(weight) L^-1
+  const Eigen::Matrix3d* Q_prev;
+  const Eigen::Matrix3d* Q;
+  double c;  // 1 / unit
+  template <typename T>
+  bool operator()(const T* phi_prev, const T* phi, T* r) const {
+    // M = o_prev^T o = Q_prev^T exp(phi_prev)^T exp(phi) Q
+    T Rp[9], R[9];  // column-major
+    ceres::AngleAxisToRotationMatrix(phi_prev, Rp);
+    ceres::AngleAxisToRotationMatrix(phi, R);
+    Eigen::Map<const Eigen::Matrix<T, 3, 3>> Ep(Rp), E(R);
+    const Eigen::Matrix<T, 3, 3> M = Q_prev->cast<T>().transpose() * Ep.transpose() * E * Q->cast<T>();
+    T m[9];
+    Eigen::Map<Eigen::Matrix<T, 3, 3>> m_map(m);
+    m_map = M;
+    T w[3];
+    ceres::RotationMatrixToAngleAxis(m, w);
+    const Eigen::Matrix<T, 3, 1> d(c * w[0] - T(mean.x()), c * w[1] - T(mean.y()), c * w[2] - T(mean.z()));
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> r_map(r);
+    r_map = whiten.cast<T>() * d;
+    return true;
+  }
+};
+
 }  // namespace
+
+ceres::CostFunction* make_root_turn_cost(const RootFrameStatistics& stats, double min_sd, const Eigen::Matrix3d* Q_prev,
+                                         const Eigen::Matrix3d* Q_t, double unit, double weight) {
+  if (!(min_sd > 0) || !std::isfinite(min_sd)) throw InvalidArgument("root-turn term: the floor of its standard deviations must be positive");
+  if (!Q_prev || !Q_t) throw InvalidArgument("root-turn term: no reference rotation");
+  if (!(unit > 0) || !std::isfinite(unit)) throw InvalidArgument("root-turn term: the unit must be positive");
+  if (!(weight >= 0) || !std::isfinite(weight)) throw InvalidArgument("root-turn term: weight must be >= 0");
+  const Eigen::LLT<Eigen::Matrix3d> llt(stats.covariance + min_sd * min_sd * Eigen::Matrix3d::Identity());
+  if (llt.info() != Eigen::Success || !stats.mean.allFinite()) throw InvalidArgument("root-turn term: the covariance is not positive");
+  const Eigen::Matrix3d L = llt.matrixL();
+  return new ceres::AutoDiffCostFunction<RootTurnFunctor, 3, 3, 3>(
+      new RootTurnFunctor{stats.mean, std::sqrt(weight) * L.inverse(), Q_prev, Q_t, 1.0 / unit});
+}
 
 ceres::CostFunction* make_root_direction_cost(const RootDirectionModel& model, const Eigen::Matrix3d* Q_t,
                                               const Eigen::Vector3d& v, double unit, double weight) {

@@ -61,6 +61,9 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(root_velocity_cauchy > 0) || !std::isfinite(root_velocity_cauchy)) return fail("root_velocity_cauchy must be positive");
   if (!(root_velocity_min_sd > 0) || !std::isfinite(root_velocity_min_sd)) return fail("root_velocity_min_sd must be positive (mm per frame)");
   if (!(root_up_min_sd > 0) || !std::isfinite(root_up_min_sd)) return fail("root_up_min_sd must be positive");
+  if (!(root_turn_weight >= 0 || root_turn_weight == -1.0) || !std::isfinite(root_turn_weight))
+    return fail("root_turn_weight must be >= 0 (0: off) or -1 (automatic)");
+  if (!(root_turn_min_sd > 0) || !std::isfinite(root_turn_min_sd)) return fail("root_turn_min_sd must be positive");
   if (!world_up.allFinite()) return fail("world_up must be finite (zero: automatic)");
   if (!(robust_prior_scale >= 0 || robust_prior_scale == -1.0) || !std::isfinite(robust_prior_scale))
     return fail("robust_prior_scale must be >= 0 (0: off) or -1 (automatic), found " + std::to_string(robust_prior_scale));
@@ -141,6 +144,10 @@ class Engine {
     for (int f = 0; f < obs_.num_frames(); f += step_) tracked_.push_back(f);
     if (opt_.root_velocity_weight > 0 && prior_.root_velocity && prior_.root_velocity->directed()) {
       root_velocity_ = costs::RootDirectionModel::from(*prior_.root_velocity, opt_.root_velocity_min_sd);
+      model_frames_per_step_ = prior_.fps > 0 && obs_.fps > 0 ? step_ * prior_.fps / obs_.fps : 1.0;
+    }
+    if (opt_.root_turn_weight_for(views_.size()) > 0 && prior_.root_turn) {
+      root_turn_ = prior_.root_turn;
       model_frames_per_step_ = prior_.fps > 0 && obs_.fps > 0 ? step_ * prior_.fps / obs_.fps : 1.0;
     }
     if (opt_.root_up_weight_for(views_.size()) > 0 && prior_.root_up && prior_.root_up->directed()) {
@@ -587,6 +594,12 @@ class Engine {
       if (root_up_)  // Gaussian: a lean far outside the training spread must cost more, not less (see tracker.h)
         w.problem.AddResidualBlock(costs::make_root_direction_cost(*root_up_, &v.Q, world_up_, 1.0, opt_.root_up_weight_for(views_.size())),
                                    nullptr, v.phi);
+      if (root_turn_ && j >= 1) {
+        FrameVars& b = vars_[static_cast<size_t>(j - 1)];
+        w.problem.AddResidualBlock(costs::make_root_turn_cost(*root_turn_, opt_.root_turn_min_sd, &b.Q, &v.Q, model_frames_per_step_,
+                                                              opt_.root_turn_weight_for(views_.size())),
+                                   nullptr, b.phi, v.phi);
+      }
       if (j >= 2) {
         FrameVars& a = vars_[static_cast<size_t>(j - 2)];
         FrameVars& b = vars_[static_cast<size_t>(j - 1)];
@@ -958,6 +971,7 @@ class Engine {
   std::vector<double> sigma_view_;  ///< px, per view: opt_.sigma_e_of_view
   std::optional<costs::RootDirectionModel> root_velocity_;  ///< the root-velocity term, when on
   std::optional<costs::RootDirectionModel> root_up_;        ///< the root-up term, when on
+  std::optional<RootFrameStatistics> root_turn_;            ///< the turn term's statistics, when on
   Eigen::Vector3d world_up_ = Eigen::Vector3d::UnitY();      ///< its world up axis
   double model_frames_per_step_ = 1.0;  ///< the prior's frames per tracked step
   static constexpr int kRootVelocityHistory = 4;  ///< final frames whose mean displacement the term uses
@@ -1202,6 +1216,7 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["style_offset_norm"] = r.style_offset.size() ? r.style_offset.norm() : 0.0;
   j["robust_prior_scale"] = options.robust_prior_scale_for(prior.dynamics.has_value());
   j["root_velocity_term"] = options.root_velocity_weight > 0 && prior.root_velocity && prior.root_velocity->directed();
+  j["root_turn_term"] = options.root_turn_weight_for(static_cast<size_t>(std::max(1, r.views))) > 0 && prior.root_turn.has_value();
   j["root_up_term"] = options.root_up_weight_for(static_cast<size_t>(std::max(1, r.views))) > 0 && prior.root_up && prior.root_up->directed();
   j["focal_refined"] = !r.focal_scale.empty();
   j["focal_scale_per_view"] = r.focal_scale;

@@ -100,6 +100,10 @@ TEST(GpCli, LearnReportAndModelContext) {
   ASSERT_TRUE(up) << "the model's extra lacks root_up: " << c.extra_json;
   EXPECT_EQ(up->samples, expected_rows);
   EXPECT_NEAR(up->mean.norm(), 1.0, 0.05) << "a walker's pelvis stays near upright";
+  const auto turn = parse_root_statistics(c.extra_json, "root_turn", w.model.string());
+  ASSERT_TRUE(turn) << "the model's extra lacks root_turn: " << c.extra_json;
+  EXPECT_EQ(turn->samples, expected_rows - 1);
+  EXPECT_LT(turn->mean.norm(), 0.1) << "a straight walk barely turns (rad per model frame)";
 }
 
 TEST(GpCli, PlotSampleEvalRoundTrip) {

@@ -68,9 +68,26 @@ TEST(RootVelocity, UpIsSeenNearTheRootsVerticalWhateverTheHeading) {
   }
   EXPECT_THROW(root_up_statistics({walker(5, 0.0, 1.0, 1)}, Eigen::Vector3d::Zero()), InvalidArgument) << "zero up";
   const auto members = root_statistics_members({walker(20, 0.0, 40.0, 2)}, Eigen::Vector3d::UnitY());
-  ASSERT_EQ(members.size(), 2u);
+  ASSERT_EQ(members.size(), 3u);
   EXPECT_EQ(members[0].first, "root_velocity");
   EXPECT_EQ(members[1].first, "root_up");
+  EXPECT_EQ(members[2].first, "root_turn");
+}
+
+TEST(RootVelocity, TurnIsTheRootsAngularVelocity) {
+  // A walker turning at 0.05 rad per frame about the vertical (its heading grows linearly).
+  Motion m = walker(40, 0.0, 30.0, 6);
+  for (int f = 0; f < m.num_frames(); ++f) m.frames(f, 4) += 0.05 * f;
+  const auto w = root_turn_statistics({m});
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->samples, 39);
+  EXPECT_NEAR(w->mean.y(), 0.05, 5e-3) << "about the root's own vertical";
+  EXPECT_NEAR(w->mean.x(), 0.0, 5e-3);
+  EXPECT_NEAR(w->mean.z(), 0.0, 5e-3);
+  // The wobble (0.02 rad per frame, independent) gives a spread of about 0.03 rad per frame.
+  EXPECT_GT(std::sqrt(w->covariance(0, 0)), 0.01);
+  EXPECT_LT(std::sqrt(w->covariance(0, 0)), 0.06);
+  EXPECT_FALSE(root_turn_statistics({walker(1, 0.0, 1.0, 1)})) << "one frame, no pair";
 }
 
 TEST(RootVelocity, StandingStillHasNoDirection) {

@@ -381,6 +381,9 @@ TEST(TrackerDefaults, UprightTermHoldsTheLeanThePriorLearned) {
   automatic.root_up_weight = -1.0;
   EXPECT_DOUBLE_EQ(automatic.root_up_weight_for(1), 1.0);
   EXPECT_DOUBLE_EQ(automatic.root_up_weight_for(2), 0.0);
+  automatic.root_turn_weight = -1.0;
+  EXPECT_DOUBLE_EQ(automatic.root_turn_weight_for(1), 1.0);
+  EXPECT_DOUBLE_EQ(automatic.root_turn_weight_for(3), 0.0);
 }
 
 TEST(TrackerDefaults, RefinedFocalLengthMovesTowardTheTrueCamera) {

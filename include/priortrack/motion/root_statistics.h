@@ -1,10 +1,11 @@
 // priortrack/motion/root_statistics.h — how a motion's root moves and leans, in its own frame.
 //
-// Two vectors per frame t of a motion, both expressed in the root's own frame (R_t =
+// Three vectors per frame t of a motion, all expressed in the root's own frame (R_t =
 // world_R_root and p_t = world position of the root joint, from the skeleton's forward
 // kinematics):
 //   velocity  u_t = R_t^T (p_t - p_{t-1})   mm per frame (pairs of consecutive frames)
 //   up        g_t = R_t^T up                the world's up axis (unit), seen from the root
+//   turn      w_t = log(R_{t-1}^T R_t)      rad per frame: the root's angular velocity
 // Their mean and covariance over a training set are statistics a learned prior carries: for a
 // walk, u points forward in the body with a small spread (people face where they walk) and g
 // stays within a few degrees of the pelvis's own vertical (people walk upright); for a punch
@@ -44,8 +45,12 @@ std::optional<RootFrameStatistics> root_up_statistics(const std::vector<Motion>&
 
 /// {"mean": [3], "covariance": [[3], [3], [3]], "samples": n} (model files' "extra").
 std::string root_statistics_json(const RootFrameStatistics& stats);
-/// The model-file members of a training set: ("root_velocity", json) and ("root_up", json),
-/// each when its statistics exist (`up`: the motions' world up axis).
+/// The turn statistics of consecutive frames (rad per frame). Empty with fewer than 2 pairs.
+/// Throws InvalidArgument on non-finite DOFs.
+std::optional<RootFrameStatistics> root_turn_statistics(const std::vector<Motion>& motions);
+
+/// The model-file members of a training set: ("root_velocity", json), ("root_up", json) and
+/// ("root_turn", json), each when its statistics exist (`up`: the motions' world up axis).
 std::vector<std::pair<std::string, std::string>> root_statistics_members(const std::vector<Motion>& motions,
                                                                          const Eigen::Vector3d& up);
 /// The member `key` ("root_velocity", "root_up"; root_statistics_json) of a model file's

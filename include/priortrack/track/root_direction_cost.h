@@ -1,6 +1,7 @@
-// priortrack/track/root_direction_cost.h — the root-direction terms: learned couplings of the
-// global orientation with the global motion and with gravity (thesis ch. 8.2 future work), by
-// Ceres autodiff.
+// priortrack/track/root_direction_cost.h — the root terms: learned couplings of the global
+// orientation with the global motion, with gravity and with its own rate of turn (thesis ch.
+// 8.2 future work), by Ceres autodiff. The direction terms (velocity, up) are below; the turn
+// term is make_root_turn_cost at the end.
 //
 // A prior learned from motions knows how a world vector looks from the root's own frame
 // (motion/root_statistics.h): the root's velocity (for a walk or a run: forward, with a small
@@ -55,5 +56,15 @@ struct RootDirectionModel {
 /// outlive the cost.
 ceres::CostFunction* make_root_direction_cost(const RootDirectionModel& model, const Eigen::Matrix3d* Q_t,
                                               const Eigen::Vector3d& v, double unit, double weight);
+
+/// The turn term of frames (t - 1, t) on blocks [phi_{t-1}, phi_t] (3 each), 3 residuals:
+///   r = sqrt(weight) L^-1 (log(o_{t-1}^T o_t) / n - mean),  Sigma + s0^2 I = L L^T
+/// with the turn statistics (rad per model frame, in the root's frame) and n model frames per
+/// tracked step. A constant angular velocity costs nothing in the orientation's smoothness
+/// term; this one holds the rate itself near the training motion's (a straight walk barely
+/// turns). `Q_prev`, `Q_t` are read at every evaluation and must outlive the cost. Throws
+/// InvalidArgument for s0 <= 0, n <= 0 or a covariance that is not positive.
+ceres::CostFunction* make_root_turn_cost(const RootFrameStatistics& stats, double min_sd, const Eigen::Matrix3d* Q_prev,
+                                         const Eigen::Matrix3d* Q_t, double unit, double weight);
 
 }  // namespace priortrack::costs

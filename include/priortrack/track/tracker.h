@@ -16,19 +16,22 @@
 //       + [silhouettes] sum_j sum_views w_s / N sum_i rho_C(e_ji / sigma_s) / 2    (O^fg/bg, 4.3.2)
 //       + [stereo] sum_j w_3 / N sum_i rho_C(((h^b(p_ji) - C) / C) / sigma_3) / 2       (O^stereo, 4.14-4.15)
 //       + [flow] sum_j sum_views w_c / N sum_i rho_C(|P(world_T_joint_j x_i) - m_ji| / sigma_c) / 2  (O^corr, 4.3.3)
-//       + [learned priors] sum_j rho_C(|r_v(o_j)|^2 w_v) / 2 + rho_C(|r_g(o_j)|^2 w_g) / 2   (root direction, ch. 8.2)
+//       + [learned priors] sum_j w_g |r_g(o_j)|^2 / 2 + w_w |r_w(o_j-1, o_j)|^2 / 2 + rho_C(w_v |r_v(o_j)|^2) / 2  (root terms, ch. 8.2)
 //
-// The root-direction terms (track/root_direction_cost.h): a prior learned from motions carries
-// how its root moved and leaned in its own frame (motion/root_statistics.h). The up term keeps
+// The root terms (track/root_direction_cost.h): a prior learned from motions carries how its
+// root moved, leaned and turned in its own frame (motion/root_statistics.h). The up term keeps
 // the world's up axis (world_up; automatic: the cameras' image-up) where the training pelvis
-// saw it, whitened by the training spread; the velocity term keeps the root's recent
-// displacement along the body's forward direction (a walk or a run). Both only turn the body
-// (they never move the root), so that one camera's blindness to a lean towards it or a turn
-// about the vertical does not let the body pitch or spin. The up term is Gaussian: under a
-// Cauchy loss (scale 3) a left-out walk that had leaned 36 degrees away from the camera stayed
-// there (the loss's pull fades far out) and its error grew from 124 to 159 mm; Gaussian, 57 mm.
-// The velocity term is under a Cauchy loss of scale root_velocity_cauchy (a turn, a sidestep). Zero for a root standing still (velocity); off for priors without the
-// statistics (none, files learned before them, matrices) and motions without a direction.
+// saw it; the turn term holds the root's angular velocity near the training motion's (the
+// smoothness term lets a constant spin go free); both Gaussian with the training spread, on
+// by default with one view (several calibrated views fix the orientation themselves). The
+// opt-in velocity term keeps the root's recent displacement along the body's forward direction
+// (a walk or a run), under a Cauchy loss of scale root_velocity_cauchy. All of them only turn
+// the body, never move the root, so that one camera's blindness to a lean towards it or a turn
+// about the vertical does not let the body pitch or spin. The up term is Gaussian because
+// under a Cauchy loss (scale 3) a left-out walk that had leaned 36 degrees away from the camera
+// stayed there (the loss's pull fades far out): 159 mm against 57 Gaussian. Off for priors
+// without the statistics (none, files learned before them, matrices); the velocity term also
+// for motions without a direction (a punch).
 //
 // The foreground/background term (when silhouettes are given, track(prior, views, silhouettes,
 // ...)): per tracked frame and view, silhouette_samples foreground pixels of the mask and
@@ -191,6 +194,12 @@ struct TrackerOptions {
   /// with the lab's true up and 8.5 mm with the phones' image-up).
   double root_velocity_weight = 0.0;
   double root_up_weight = -1.0;
+  /// Weight of the turn term (track/root_direction_cost.h make_root_turn_cost): the root's
+  /// angular velocity against the training motion's, Gaussian. Same automatic rule as up.
+  double root_turn_weight = -1.0;
+  double root_turn_min_sd = 0.01;       ///< rad per model frame: floor of its standard deviations
+  /// root_turn_weight with -1 resolved for `views` views.
+  double root_turn_weight_for(size_t views) const { return root_turn_weight >= 0 ? root_turn_weight : (views >= 2 ? 0.0 : 1.0); }
   /// root_up_weight with -1 resolved for `views` views.
   double root_up_weight_for(size_t views) const { return root_up_weight >= 0 ? root_up_weight : (views >= 2 ? 0.0 : 1.0); }
   double root_velocity_cauchy = 3.0;    ///< the velocity term's Cauchy scale (whitened units)

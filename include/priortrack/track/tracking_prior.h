@@ -39,6 +39,7 @@ struct TrackingPrior {
   /// files learned from motions carry them): the tracker's root-direction terms. Empty: no term.
   std::optional<RootFrameStatistics> root_velocity;
   std::optional<RootFrameStatistics> root_up;
+  std::optional<RootFrameStatistics> root_turn;
 
   const Skeleton& skeleton() const { return layout->skeleton(); }
   int pose_dim() const { return layout->size(); }
