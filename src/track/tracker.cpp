@@ -64,6 +64,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(root_turn_weight >= 0 || root_turn_weight == -1.0) || !std::isfinite(root_turn_weight))
     return fail("root_turn_weight must be >= 0 (0: off) or -1 (automatic)");
   if (!(root_turn_min_sd > 0) || !std::isfinite(root_turn_min_sd)) return fail("root_turn_min_sd must be positive");
+  if (!(root_turn_cauchy > 0) || !std::isfinite(root_turn_cauchy)) return fail("root_turn_cauchy must be positive");
   if (!world_up.allFinite()) return fail("world_up must be finite (zero: automatic)");
   if (!(robust_prior_scale >= 0 || robust_prior_scale == -1.0) || !std::isfinite(robust_prior_scale))
     return fail("robust_prior_scale must be >= 0 (0: off) or -1 (automatic), found " + std::to_string(robust_prior_scale));
@@ -598,7 +599,7 @@ class Engine {
         FrameVars& b = vars_[static_cast<size_t>(j - 1)];
         w.problem.AddResidualBlock(costs::make_root_turn_cost(*root_turn_, opt_.root_turn_min_sd, &b.Q, &v.Q, model_frames_per_step_,
                                                               opt_.root_turn_weight_for(views_.size())),
-                                   nullptr, b.phi, v.phi);
+                                   new ceres::CauchyLoss(opt_.root_turn_cauchy), b.phi, v.phi);
       }
       if (j >= 2) {
         FrameVars& a = vars_[static_cast<size_t>(j - 2)];

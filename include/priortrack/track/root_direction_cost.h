@@ -62,7 +62,7 @@ ceres::CostFunction* make_root_direction_cost(const RootDirectionModel& model, c
 /// with the turn statistics (rad per model frame, in the root's frame) and n model frames per
 /// tracked step. A constant angular velocity costs nothing in the orientation's smoothness
 /// term; this one holds the rate itself near the training motion's (a straight walk barely
-/// turns). `Q_prev`, `Q_t` are read at every evaluation and must outlive the cost. Throws
+/// turns; the tracker puts it under a Cauchy loss, track/tracker.h). `Q_prev`, `Q_t` are read at every evaluation and must outlive the cost. Throws
 /// InvalidArgument for s0 <= 0, n <= 0 or a covariance that is not positive.
 ceres::CostFunction* make_root_turn_cost(const RootFrameStatistics& stats, double min_sd, const Eigen::Matrix3d* Q_prev,
                                          const Eigen::Matrix3d* Q_t, double unit, double weight);

@@ -21,9 +21,10 @@
 // The root terms (track/root_direction_cost.h): a prior learned from motions carries how its
 // root moved, leaned and turned in its own frame (motion/root_statistics.h). The up term keeps
 // the world's up axis (world_up; automatic: the cameras' image-up) where the training pelvis
-// saw it; the turn term holds the root's angular velocity near the training motion's (the
-// smoothness term lets a constant spin go free); both Gaussian with the training spread, on
-// by default with one view (several calibrated views fix the orientation themselves). The
+// saw it, Gaussian with the training spread; the turn term holds the root's angular velocity
+// near the training motion's (the smoothness term lets a constant spin go free), under a
+// Cauchy loss (root_turn_cauchy); both on by default with one view (several calibrated views
+// fix the orientation themselves). The
 // opt-in velocity term keeps the root's recent displacement along the body's forward direction
 // (a walk or a run), under a Cauchy loss of scale root_velocity_cauchy. All of them only turn
 // the body, never move the root, so that one camera's blindness to a lean towards it or a turn
@@ -195,8 +196,14 @@ struct TrackerOptions {
   double root_velocity_weight = 0.0;
   double root_up_weight = -1.0;
   /// Weight of the turn term (track/root_direction_cost.h make_root_turn_cost): the root's
-  /// angular velocity against the training motion's, Gaussian. Same automatic rule as up.
+  /// angular velocity against the training motion's, under a Cauchy loss of scale
+  /// root_turn_cauchy (whitened units). Same automatic rule as up.
   double root_turn_weight = -1.0;
+  /// 1: quadratic within one training standard deviation, logarithmic beyond, so that a turn the
+  /// training motion never made (or the correction of a wrong initial facing) stays possible.
+  /// Gaussian, a balance prior (0.6 degrees per frame) held four real phone views in their
+  /// initial facing and two of them failed (reprojection 90 px).
+  double root_turn_cauchy = 1.0;
   double root_turn_min_sd = 0.01;       ///< rad per model frame: floor of its standard deviations
   /// root_turn_weight with -1 resolved for `views` views.
   double root_turn_weight_for(size_t views) const { return root_turn_weight >= 0 ? root_turn_weight : (views >= 2 ? 0.0 : 1.0); }
