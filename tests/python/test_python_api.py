@@ -226,6 +226,22 @@ def test_solver_schedule_options_reach_the_tracker(learned, cmu07):
     assert fast.report["iterations_per_frame"] < thesis.report["iterations_per_frame"], (fast.report, thesis.report)
 
 
+def test_root_terms_reach_the_tracker(learned, cmu07):
+    """A prior learned in Python carries the root statistics (velocity, up, turn); with one view
+    the up and turn terms are on by default, the velocity term off, and each option turns its
+    term on or off (the report says which ran)."""
+    prior = learned[0]
+    for key in ("root_velocity", "root_up", "root_turn"):
+        assert key in prior.extra, sorted(prior.extra)
+    obs = pt.synth(pt.load_motion(str(cmu07 / "07_11.amc") + HELD_OUT_RANGE), **SYNTH)
+    default = pt.track(prior, obs, estimate_proportions=False)
+    assert default.report["root_up_term"] and default.report["root_turn_term"], default.report
+    assert not default.report["root_velocity_term"], default.report
+    switched = pt.track(prior, obs, estimate_proportions=False, root_up_weight=0, root_turn_weight=0, root_velocity_weight=1)
+    assert not switched.report["root_up_term"] and not switched.report["root_turn_term"], switched.report
+    assert switched.report["root_velocity_term"], "07's walks have a direction of travel"
+
+
 def test_refine_focal_reaches_the_tracker(learned, cmu07):
     """refine_focal=True runs the focal batch (three passes) and reports each view's focal scale;
     the default does not."""
