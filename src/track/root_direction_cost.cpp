@@ -84,17 +84,23 @@ struct RootTurnFunctor {
 
 }  // namespace
 
-ceres::CostFunction* make_root_turn_cost(const RootFrameStatistics& stats, double min_sd, const Eigen::Matrix3d* Q_prev,
-                                         const Eigen::Matrix3d* Q_t, double unit, double weight) {
+RootTurnModel RootTurnModel::from(const RootFrameStatistics& stats, double min_sd) {
   if (!(min_sd > 0) || !std::isfinite(min_sd)) throw InvalidArgument("root-turn term: the floor of its standard deviations must be positive");
+  const Eigen::LLT<Eigen::Matrix3d> llt(stats.covariance + min_sd * min_sd * Eigen::Matrix3d::Identity());
+  if (llt.info() != Eigen::Success || !stats.mean.allFinite()) throw InvalidArgument("root-turn term: the covariance is not positive");
+  RootTurnModel m;
+  m.mean = stats.mean;
+  m.inv_L = Eigen::Matrix3d(llt.matrixL()).inverse();
+  return m;
+}
+
+ceres::CostFunction* make_root_turn_cost(const RootTurnModel& model, const Eigen::Matrix3d* Q_prev, const Eigen::Matrix3d* Q_t,
+                                         double unit, double weight) {
   if (!Q_prev || !Q_t) throw InvalidArgument("root-turn term: no reference rotation");
   if (!(unit > 0) || !std::isfinite(unit)) throw InvalidArgument("root-turn term: the unit must be positive");
   if (!(weight >= 0) || !std::isfinite(weight)) throw InvalidArgument("root-turn term: weight must be >= 0");
-  const Eigen::LLT<Eigen::Matrix3d> llt(stats.covariance + min_sd * min_sd * Eigen::Matrix3d::Identity());
-  if (llt.info() != Eigen::Success || !stats.mean.allFinite()) throw InvalidArgument("root-turn term: the covariance is not positive");
-  const Eigen::Matrix3d L = llt.matrixL();
   return new ceres::AutoDiffCostFunction<RootTurnFunctor, 3, 3, 3>(
-      new RootTurnFunctor{stats.mean, std::sqrt(weight) * L.inverse(), Q_prev, Q_t, 1.0 / unit});
+      new RootTurnFunctor{model.mean, std::sqrt(weight) * model.inv_L, Q_prev, Q_t, 1.0 / unit});
 }
 
 ceres::CostFunction* make_root_direction_cost(const RootDirectionModel& model, const Eigen::Matrix3d* Q_t,

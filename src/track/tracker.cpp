@@ -3,7 +3,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -37,6 +36,23 @@
 #include "priortrack/track/noise_estimate.h"
 
 namespace priortrack {
+
+namespace {
+
+/// Which root terms (track/root_direction_cost.h) a run of `prior` on `views` views has: the
+/// engine builds exactly these, and the report says so.
+struct RootTerms {
+  bool velocity = false, up = false, turn = false;
+};
+RootTerms root_terms(const TrackingPrior& prior, const TrackerOptions& o, size_t views) {
+  RootTerms t;
+  t.velocity = o.root_velocity_weight > 0 && prior.root_velocity && prior.root_velocity->directed();
+  t.up = o.root_up_weight_for(views) > 0 && prior.root_up && prior.root_up->directed();
+  t.turn = o.root_turn_weight_for(views) > 0 && prior.root_turn.has_value();
+  return t;
+}
+
+}  // namespace
 
 bool TrackerOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
@@ -143,17 +159,13 @@ class Engine {
     step_ = opt_.frame_step > 0 ? opt_.frame_step
                                 : (prior_.fps > 0 ? std::max(1, static_cast<int>(std::lround(obs_.fps / prior_.fps))) : 1);
     for (int f = 0; f < obs_.num_frames(); f += step_) tracked_.push_back(f);
-    if (opt_.root_velocity_weight > 0 && prior_.root_velocity && prior_.root_velocity->directed()) {
-      root_velocity_ = costs::RootDirectionModel::from(*prior_.root_velocity, opt_.root_velocity_min_sd);
-      model_frames_per_step_ = prior_.fps > 0 && obs_.fps > 0 ? step_ * prior_.fps / obs_.fps : 1.0;
-    }
-    if (opt_.root_turn_weight_for(views_.size()) > 0 && prior_.root_turn) {
-      root_turn_ = prior_.root_turn;
-      model_frames_per_step_ = prior_.fps > 0 && obs_.fps > 0 ? step_ * prior_.fps / obs_.fps : 1.0;
-    }
-    if (opt_.root_up_weight_for(views_.size()) > 0 && prior_.root_up && prior_.root_up->directed()) {
+    model_frames_per_step_ = prior_.fps > 0 && obs_.fps > 0 ? step_ * prior_.fps / obs_.fps : 1.0;
+    const RootTerms terms = root_terms(prior_, opt_, views_.size());
+    if (terms.velocity) root_velocity_ = costs::RootDirectionModel::from(*prior_.root_velocity, opt_.root_velocity_min_sd);
+    if (terms.turn) root_turn_ = costs::RootTurnModel::from(*prior_.root_turn, opt_.root_turn_min_sd);
+    if (terms.up) {
       root_up_ = costs::RootDirectionModel::from(*prior_.root_up, opt_.root_up_min_sd);
-      world_up_ = opt_.world_up.norm() > 0 ? Eigen::Vector3d(opt_.world_up.normalized()) : detail::cameras_up(views_);
+      world_up_ = detail::world_up(opt_.world_up, views_);
     }
     if (opt_.pool_observations && step_ > 1) pool_observations();
     vars_.resize(tracked_.size());
@@ -505,6 +517,16 @@ class Engine {
     }
     // The correspondences into frame s (frame s - 1 is final now: it is fixed in this window).
     if (!flow_.empty() && s >= 1) match_flow(s);
+    // The velocity term's displacement: the final history's, frames s - 1 - k .. s - 1 (k <= 4),
+    // the same for every frame of the window.
+    std::optional<Eigen::Vector3d> history_displacement;
+    if (root_velocity_ && s >= 2) {
+      const int k = std::min(s - 1, kRootVelocityHistory);
+      const FrameVars& last = vars_[static_cast<size_t>(s - 1)];
+      const FrameVars& early = vars_[static_cast<size_t>(s - 1 - k)];
+      const Eigen::Vector3d d = (Eigen::Vector3d(last.z[0], last.z[1], last.z[2]) - Eigen::Vector3d(early.z[0], early.z[1], early.z[2])) / k;
+      if (d.allFinite()) history_displacement = d;
+    }
     for (int j = s; j < end; ++j) {
       FrameVars& v = vars_[static_cast<size_t>(j)];
       const FrameObservations& fo = obs_of(j);
@@ -580,24 +602,16 @@ class Engine {
               loss, v.z, v.phi, v.y, joint));
         }
       }
-      if (root_velocity_ && s >= 2) {
-        // The displacement of the final history: frames s - 1 - k .. s - 1 (k <= 4).
-        const int k = std::min(s - 1, kRootVelocityHistory);
-        const FrameVars& last = vars_[static_cast<size_t>(s - 1)];
-        const FrameVars& early = vars_[static_cast<size_t>(s - 1 - k)];
-        const Eigen::Vector3d displacement = (Eigen::Vector3d(last.z[0], last.z[1], last.z[2]) -
-                                              Eigen::Vector3d(early.z[0], early.z[1], early.z[2])) / k;
-        if (displacement.allFinite())
-          w.problem.AddResidualBlock(costs::make_root_direction_cost(*root_velocity_, &v.Q, displacement, model_frames_per_step_,
-                                                                     opt_.root_velocity_weight),
-                                     new ceres::CauchyLoss(opt_.root_velocity_cauchy), v.phi);
-      }
+      if (history_displacement)
+        w.problem.AddResidualBlock(costs::make_root_direction_cost(*root_velocity_, &v.Q, *history_displacement,
+                                                                   model_frames_per_step_, opt_.root_velocity_weight),
+                                   new ceres::CauchyLoss(opt_.root_velocity_cauchy), v.phi);
       if (root_up_)  // Gaussian: a lean far outside the training spread must cost more, not less (see tracker.h)
         w.problem.AddResidualBlock(costs::make_root_direction_cost(*root_up_, &v.Q, world_up_, 1.0, opt_.root_up_weight_for(views_.size())),
                                    nullptr, v.phi);
       if (root_turn_ && j >= 1) {
         FrameVars& b = vars_[static_cast<size_t>(j - 1)];
-        w.problem.AddResidualBlock(costs::make_root_turn_cost(*root_turn_, opt_.root_turn_min_sd, &b.Q, &v.Q, model_frames_per_step_,
+        w.problem.AddResidualBlock(costs::make_root_turn_cost(*root_turn_, &b.Q, &v.Q, model_frames_per_step_,
                                                               opt_.root_turn_weight_for(views_.size())),
                                    new ceres::CauchyLoss(opt_.root_turn_cauchy), b.phi, v.phi);
       }
@@ -972,7 +986,7 @@ class Engine {
   std::vector<double> sigma_view_;  ///< px, per view: opt_.sigma_e_of_view
   std::optional<costs::RootDirectionModel> root_velocity_;  ///< the root-velocity term, when on
   std::optional<costs::RootDirectionModel> root_up_;        ///< the root-up term, when on
-  std::optional<RootFrameStatistics> root_turn_;            ///< the turn term's statistics, when on
+  std::optional<costs::RootTurnModel> root_turn_;           ///< the turn term, when on
   Eigen::Vector3d world_up_ = Eigen::Vector3d::UnitY();      ///< its world up axis
   double model_frames_per_step_ = 1.0;  ///< the prior's frames per tracked step
   static constexpr int kRootVelocityHistory = 4;  ///< final frames whose mean displacement the term uses
@@ -1216,9 +1230,10 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["calibration_seconds"] = r.calibration_seconds;
   j["style_offset_norm"] = r.style_offset.size() ? r.style_offset.norm() : 0.0;
   j["robust_prior_scale"] = options.robust_prior_scale_for(prior.dynamics.has_value());
-  j["root_velocity_term"] = options.root_velocity_weight > 0 && prior.root_velocity && prior.root_velocity->directed();
-  j["root_turn_term"] = options.root_turn_weight_for(static_cast<size_t>(std::max(1, r.views))) > 0 && prior.root_turn.has_value();
-  j["root_up_term"] = options.root_up_weight_for(static_cast<size_t>(std::max(1, r.views))) > 0 && prior.root_up && prior.root_up->directed();
+  const RootTerms terms = root_terms(prior, options, static_cast<size_t>(std::max(1, r.views)));
+  j["root_velocity_term"] = terms.velocity;
+  j["root_up_term"] = terms.up;
+  j["root_turn_term"] = terms.turn;
   j["focal_refined"] = !r.focal_scale.empty();
   j["focal_scale_per_view"] = r.focal_scale;
   {

@@ -170,15 +170,15 @@ class Initialiser {
       return poses.row(c).transpose();
     };
     // Stage 1: full facing search on a dozen candidates. Up: the cameras' mean -y axis.
-    const Eigen::Vector3d world_up = opt_.world_up.norm() > 0 ? Eigen::Vector3d(opt_.world_up.normalized()) : cameras_up(views_);
+    const Eigen::Vector3d up = world_up(opt_.world_up, views_);
     GlobalFit best;
     int best_c = candidates.front();
     const int stride = std::max(1, static_cast<int>(candidates.size()) / 12);
     for (size_t ci = 0; ci < candidates.size(); ci += static_cast<size_t>(stride)) {
       const Eigen::VectorXd pb = block_of(candidates[ci]);
-      const Eigen::Matrix3d align = Eigen::Quaterniond::FromTwoVectors(body_up(pb), world_up).toRotationMatrix();
+      const Eigen::Matrix3d align = Eigen::Quaterniond::FromTwoVectors(body_up(pb), up).toRotationMatrix();
       for (int k = 0; k < 8; ++k) {
-        const Eigen::Matrix3d Q = Eigen::AngleAxisd(k * M_PI / 4, world_up).toRotationMatrix() * align;
+        const Eigen::Matrix3d Q = Eigen::AngleAxisd(k * M_PI / 4, up).toRotationMatrix() * align;
         GlobalFit g = start_for_rotation(pb, f0, Q);
         fit_global(pb, f0, &g, 25);
         if (g.cost < best.cost) {

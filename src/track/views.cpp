@@ -32,4 +32,8 @@ Eigen::Vector3d cameras_up(std::span<const ObservationSequence> views) {
   return views.empty() ? Eigen::Vector3d::UnitY() : Eigen::Vector3d(-views.front().camera.camera_R_world.row(1).transpose());
 }
 
+Eigen::Vector3d world_up(const Eigen::Vector3d& given, std::span<const ObservationSequence> views) {
+  return given.norm() > 0 ? Eigen::Vector3d(given.normalized()) : cameras_up(views);
+}
+
 }  // namespace priortrack::detail

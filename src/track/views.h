@@ -16,5 +16,7 @@ void validate_views(std::span<const ObservationSequence> views, const std::strin
 /// The world's up axis as the cameras see it: the mean of their image-up (-y) axes, unit
 /// (level cameras: exact; a camera pitched by a few degrees tilts it by a fraction of that).
 Eigen::Vector3d cameras_up(std::span<const ObservationSequence> views);
+/// `given` normalised when it is not zero (TrackerOptions::world_up), else cameras_up(views).
+Eigen::Vector3d world_up(const Eigen::Vector3d& given, std::span<const ObservationSequence> views);
 
 }  // namespace priortrack::detail

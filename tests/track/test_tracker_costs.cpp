@@ -219,10 +219,11 @@ TEST(TrackerCosts, RootVelocity) {
   turn.mean = Eigen::Vector3d(0, 0.02, 0);
   turn.covariance = 1e-4 * Eigen::Matrix3d::Identity();
   turn.samples = 30;
+  const costs::RootTurnModel turn_model = costs::RootTurnModel::from(turn, 1e-6);
   const Eigen::Matrix3d Qp = so3_exp(random_vector(3, rng, 1));
   const Eigen::Matrix3d Qt = Qp * so3_exp(Eigen::Vector3d(0, 0.04, 0));  // 0.04 rad over 2 model frames
   auto turn_residual = [&](const Eigen::Matrix3d& Qnow) {
-    std::unique_ptr<ceres::CostFunction> c(costs::make_root_turn_cost(turn, 1e-6, &Qp, &Qnow, 2.0, 4.0));
+    std::unique_ptr<ceres::CostFunction> c(costs::make_root_turn_cost(turn_model, &Qp, &Qnow, 2.0, 4.0));
     const double* p[] = {zero.data(), zero.data()};
     Eigen::Vector3d r;
     EXPECT_TRUE(c->Evaluate(p, r.data(), nullptr));
@@ -231,10 +232,11 @@ TEST(TrackerCosts, RootVelocity) {
   EXPECT_LT(turn_residual(Qt).norm(), 1e-6) << "turning at the training rate";
   EXPECT_NEAR(turn_residual(Eigen::Matrix3d(Qp * so3_exp(Eigen::Vector3d(0, 0.08, 0)))).norm(), 4.0, 1e-3) << "twice the rate";
   {
-    std::unique_ptr<ceres::CostFunction> c(costs::make_root_turn_cost(turn, 1e-6, &Qp, &Qt, 2.0, 4.0));
+    std::unique_ptr<ceres::CostFunction> c(costs::make_root_turn_cost(turn_model, &Qp, &Qt, 2.0, 4.0));
     EXPECT_COST_JACOBIANS(*c, {random_vector(3, rng, 0.2), random_vector(3, rng, 0.2)}, 1e-6) << "root turn";
   }
-  EXPECT_THROW(costs::make_root_turn_cost(turn, 0.0, &Qp, &Qt, 1.0, 1.0), InvalidArgument) << "zero floor";
+  EXPECT_THROW(costs::RootTurnModel::from(turn, 0.0), InvalidArgument) << "zero floor";
+  EXPECT_THROW(costs::make_root_turn_cost(turn_model, &Qp, &Qt, 0.0, 1.0), InvalidArgument) << "zero unit";
   RootFrameStatistics still = stats;
   still.mean.setZero();
   EXPECT_THROW(costs::RootDirectionModel::from(still, 1.0), InvalidArgument) << "no direction of travel";

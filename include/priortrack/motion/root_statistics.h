@@ -1,4 +1,4 @@
-// priortrack/motion/root_statistics.h — how a motion's root moves and leans, in its own frame.
+// priortrack/motion/root_statistics.h — how a motion's root moves, leans and turns, in its own frame.
 //
 // Three vectors per frame t of a motion, all expressed in the root's own frame (R_t =
 // world_R_root and p_t = world position of the root joint, from the skeleton's forward
@@ -9,10 +9,11 @@
 // Their mean and covariance over a training set are statistics a learned prior carries: for a
 // walk, u points forward in the body with a small spread (people face where they walk) and g
 // stays within a few degrees of the pelvis's own vertical (people walk upright); for a punch
-// or a dance in place u is near zero. The velocity statistics are invariant to the world frame
-// (a rotation of the world rotates R_t and p_t alike); the up statistics need the tracking
-// world's up axis. The tracker's root-direction terms (track/root_direction_cost.h) use them to
-// couple the global orientation with the global motion and with gravity (thesis ch. 8.2).
+// or a dance in place u is near zero; a straight walk barely turns (w near zero). The velocity
+// and turn statistics are invariant to the world frame (a rotation of the world rotates R_t and
+// p_t alike); the up statistics need the tracking world's up axis. The tracker's root terms
+// (track/root_direction_cost.h) use them to couple the global orientation with the global
+// motion, with gravity and with its own rate of turn (thesis ch. 8.2).
 #pragma once
 
 #include <Eigen/Core>
@@ -43,17 +44,17 @@ std::optional<RootFrameStatistics> root_velocity_statistics(const std::vector<Mo
 /// zero). Empty with fewer than 2 frames. Throws InvalidArgument on non-finite DOFs or up = 0.
 std::optional<RootFrameStatistics> root_up_statistics(const std::vector<Motion>& motions, const Eigen::Vector3d& up);
 
-/// {"mean": [3], "covariance": [[3], [3], [3]], "samples": n} (model files' "extra").
-std::string root_statistics_json(const RootFrameStatistics& stats);
 /// The turn statistics of consecutive frames (rad per frame). Empty with fewer than 2 pairs.
 /// Throws InvalidArgument on non-finite DOFs.
 std::optional<RootFrameStatistics> root_turn_statistics(const std::vector<Motion>& motions);
 
+/// {"mean": [3], "covariance": [[3], [3], [3]], "samples": n} (model files' "extra").
+std::string root_statistics_json(const RootFrameStatistics& stats);
 /// The model-file members of a training set: ("root_velocity", json), ("root_up", json) and
 /// ("root_turn", json), each when its statistics exist (`up`: the motions' world up axis).
 std::vector<std::pair<std::string, std::string>> root_statistics_members(const std::vector<Motion>& motions,
                                                                          const Eigen::Vector3d& up);
-/// The member `key` ("root_velocity", "root_up"; root_statistics_json) of a model file's
+/// The member `key` ("root_velocity", "root_up", "root_turn"; root_statistics_json) of a model file's
 /// "extra" object; nullopt when absent (files learned before it, or without root translation).
 /// Throws ParseError naming `source` on a malformed or non-finite object.
 std::optional<RootFrameStatistics> parse_root_statistics(const std::string& extra_json, const std::string& key,

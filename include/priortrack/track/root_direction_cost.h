@@ -57,14 +57,22 @@ struct RootDirectionModel {
 ceres::CostFunction* make_root_direction_cost(const RootDirectionModel& model, const Eigen::Matrix3d* Q_t,
                                               const Eigen::Vector3d& v, double unit, double weight);
 
+/// The whitening of the turn statistics, computed once per run: Sigma + s0^2 I = L L^T.
+struct RootTurnModel {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();       ///< rad per model frame, root frame
+  Eigen::Matrix3d inv_L = Eigen::Matrix3d::Identity();  ///< L^-1
+  /// Throws InvalidArgument for s0 <= 0 or statistics whose covariance is not positive.
+  static RootTurnModel from(const RootFrameStatistics& stats, double min_sd);
+};
+
 /// The turn term of frames (t - 1, t) on blocks [phi_{t-1}, phi_t] (3 each), 3 residuals:
-///   r = sqrt(weight) L^-1 (log(o_{t-1}^T o_t) / n - mean),  Sigma + s0^2 I = L L^T
-/// with the turn statistics (rad per model frame, in the root's frame) and n model frames per
-/// tracked step. A constant angular velocity costs nothing in the orientation's smoothness
-/// term; this one holds the rate itself near the training motion's (a straight walk barely
-/// turns; the tracker puts it under a Cauchy loss, track/tracker.h). `Q_prev`, `Q_t` are read at every evaluation and must outlive the cost. Throws
-/// InvalidArgument for s0 <= 0, n <= 0 or a covariance that is not positive.
-ceres::CostFunction* make_root_turn_cost(const RootFrameStatistics& stats, double min_sd, const Eigen::Matrix3d* Q_prev,
-                                         const Eigen::Matrix3d* Q_t, double unit, double weight);
+///   r = sqrt(weight) L^-1 (log(o_{t-1}^T o_t) / n - mean)
+/// with n model frames per tracked step. A constant angular velocity costs nothing in the
+/// orientation's smoothness term; this one holds the rate itself near the training motion's
+/// (a straight walk barely turns; the tracker puts it under a Cauchy loss, track/tracker.h).
+/// `Q_prev`, `Q_t` are read at every evaluation and must outlive the cost. Throws
+/// InvalidArgument for n <= 0 or a negative weight.
+ceres::CostFunction* make_root_turn_cost(const RootTurnModel& model, const Eigen::Matrix3d* Q_prev, const Eigen::Matrix3d* Q_t,
+                                         double unit, double weight);
 
 }  // namespace priortrack::costs

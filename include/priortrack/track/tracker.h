@@ -206,9 +206,11 @@ struct TrackerOptions {
   double root_turn_cauchy = 1.0;
   double root_turn_min_sd = 0.01;       ///< rad per model frame: floor of its standard deviations
   /// root_turn_weight with -1 resolved for `views` views.
-  double root_turn_weight_for(size_t views) const { return root_turn_weight >= 0 ? root_turn_weight : (views >= 2 ? 0.0 : 1.0); }
+  double root_turn_weight_for(size_t views) const { return single_view_default(root_turn_weight, views); }
   /// root_up_weight with -1 resolved for `views` views.
-  double root_up_weight_for(size_t views) const { return root_up_weight >= 0 ? root_up_weight : (views >= 2 ? 0.0 : 1.0); }
+  double root_up_weight_for(size_t views) const { return single_view_default(root_up_weight, views); }
+  /// `weight`, or for -1: 1 with one view, 0 with several.
+  static double single_view_default(double weight, size_t views) { return weight >= 0 ? weight : (views >= 2 ? 0.0 : 1.0); }
   double root_velocity_cauchy = 3.0;    ///< the velocity term's Cauchy scale (whitened units)
   double root_velocity_min_sd = 2.0;    ///< mm per model frame: floor of the velocity's standard deviations
   double root_up_min_sd = 0.03;         ///< floor of the up vector's standard deviations (about 1.7 degrees)
