@@ -6,7 +6,10 @@
 //   Writes a 3D viewer page beside the BVH (RESULT.view.html) unless told otherwise.
 #include <cmath>
 #include <iomanip>
+#include <initializer_list>
 #include <sstream>
+#include <string>
+#include <tuple>
 
 #include "cli_common.h"
 #include "cue_options.h"
@@ -320,18 +323,19 @@ void add_track(CLI::App& app) {
                   "GP priors: each joint's pose-prior residuals under a Cauchy loss of this scale (whitened units; "
                   "0: the thesis's Gaussian prior; default: 3 for GPDM / B-GPDM priors, 0 for SGPLVM)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--root-velocity-weight", o->root_velocity,
-                  "priors learned from a walk or a run: weight of the term that keeps the root moving along the body's "
-                  "forward direction, as in the training motion (default 0: off; 1: the training spread)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--root-up-weight", o->root_up,
-                  "priors learned from motions: weight of the term that keeps the body as upright as the training "
-                  "pelvis (default: 1 with one view, 0 with several; 0: off)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--root-turn-weight", o->root_turn,
-                  "priors learned from motions: weight of the term that holds the root's angular velocity near the "
-                  "training motion's (default: 1 with one view, 0 with several; 0: off)")
-      ->check(CLI::NonNegativeNumber);
+  // The root terms' weights (track/root_direction_cost.h), each >= 0.
+  const std::string views_default = "(default: 1 with one view, 0 with several; 0: off)";
+  for (const auto& [name, weight, help] : std::initializer_list<std::tuple<const char*, double*, std::string>>{
+           {"--root-velocity-weight", &o->root_velocity,
+            "priors learned from a walk or a run: weight of the term that keeps the root moving along the body's "
+            "forward direction, as in the training motion (default 0: off; 1: the training spread)"},
+           {"--root-up-weight", &o->root_up,
+            "priors learned from motions: weight of the term that keeps the body as upright as the training pelvis " +
+                views_default},
+           {"--root-turn-weight", &o->root_turn,
+            "priors learned from motions: weight of the term that holds the root's angular velocity near the training "
+            "motion's " + views_default}})
+    sub->add_option(name, *weight, help)->check(CLI::NonNegativeNumber);
   sub->add_option("--world-up", o->world_up,
                   "X,Y,Z: the world's up direction, for the upright term and the initial facing search (default: the "
                   "cameras' image-up axis, exact for level cameras)");

@@ -9,40 +9,17 @@
 #include "priortrack/core/error.h"
 #include "priortrack/motion/concatenate.h"
 #include "priortrack/motion/parameterization.h"
+#include "motion_test_data.h"
 
 namespace priortrack {
 namespace {
 
 Motion walker(int frames, double heading, Eigen::Vector3d start, unsigned seed) {
-  Motion m;
-  m.source = "walker" + std::to_string(seed);
-  m.frame_time = 1.0 / 60;
-  Joint root;
-  root.name = "hips";
-  root.channels = {Channel::Xposition, Channel::Yposition, Channel::Zposition, Channel::Zrotation, Channel::Yrotation,
-                   Channel::Xrotation};
-  m.skeleton.add_joint(root);
-  Joint leg;
-  leg.name = "leg";
-  leg.parent = 0;
-  leg.offset = Eigen::Vector3d(100, -450, 0);
-  leg.channels = {Channel::Xrotation};
-  m.skeleton.add_joint(leg);
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> n(0.0, 0.05);
-  m.frames = FrameMatrix::Zero(frames, m.skeleton.num_dofs());
-  for (int f = 0; f < frames; ++f) {
-    // Walk along the heading, with a little roll and the leg swinging.
-    const Eigen::Vector3d p = start + 20.0 * f * Eigen::Vector3d(std::sin(heading), 0, std::cos(heading));
-    m.frames(f, 0) = p.x();
-    m.frames(f, 1) = 900 + 10 * std::sin(0.3 * f);
-    m.frames(f, 2) = p.z();
-    m.frames(f, 3) = n(rng);            // Z roll
-    m.frames(f, 4) = heading + n(rng);  // Y heading
-    m.frames(f, 5) = n(rng);            // X
-    m.frames(f, 6) = 0.5 * std::sin(0.2 * f);
-  }
-  return m;
+  testing::WalkerOptions o;
+  o.heading = heading;
+  o.start = start;
+  o.seed = seed;
+  return testing::walker_motion(frames, o);
 }
 
 Eigen::Matrix3d root_rotation(const Motion& m, int f) {

@@ -8,39 +8,21 @@
 
 #include "priortrack/core/error.h"
 #include "priortrack/motion/root_statistics.h"
+#include "motion_test_data.h"
 
 namespace priortrack {
 namespace {
 
-// A 2-joint body walking `speed` mm per frame along its heading (Y rotation), with a small
-// random wobble of its orientation.
+// The shared walker at `speed` mm per frame along `heading`, without vertical bob and with an
+// orientation wobble of 0.02 rad.
 Motion walker(int frames, double heading, double speed, unsigned seed) {
-  Motion m;
-  m.source = "walker" + std::to_string(seed);
-  m.frame_time = 1.0 / 30;
-  Joint root;
-  root.name = "hips";
-  root.channels = {Channel::Xposition, Channel::Yposition, Channel::Zposition, Channel::Zrotation, Channel::Yrotation,
-                   Channel::Xrotation};
-  m.skeleton.add_joint(root);
-  Joint leg;
-  leg.name = "leg";
-  leg.parent = 0;
-  leg.offset = Eigen::Vector3d(100, -450, 0);
-  leg.channels = {Channel::Xrotation};
-  m.skeleton.add_joint(leg);
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> n(0.0, 0.02);
-  m.frames = FrameMatrix::Zero(frames, m.skeleton.num_dofs());
-  for (int f = 0; f < frames; ++f) {
-    m.frames(f, 0) = speed * f * std::sin(heading);
-    m.frames(f, 1) = 900;
-    m.frames(f, 2) = speed * f * std::cos(heading);
-    m.frames(f, 3) = n(rng);
-    m.frames(f, 4) = heading + n(rng);
-    m.frames(f, 5) = n(rng);
-  }
-  return m;
+  testing::WalkerOptions o;
+  o.heading = heading;
+  o.speed = speed;
+  o.wobble = 0.02;
+  o.bob = 0.0;
+  o.seed = seed;
+  return testing::walker_motion(frames, o);
 }
 
 TEST(RootVelocity, AWalkMovesForwardInItsOwnFrameWhicheverWayItFaces) {
