@@ -35,6 +35,12 @@ void track_pca_motion(const TrackArgs& a, const ImageCues& cues) {
   o.stereo_weight = a.weights.stereo_weight;
   o.stereo_points = a.weights.stereo_points;
   o.stereo_sharpness = a.weights.stereo_sharpness;
+  // One view: the automatic weights (-1) are the GP tracker's single-view default.
+  o.root_up_weight = TrackerOptions::single_view_default(a.root_up, 1);
+  o.root_turn_weight = TrackerOptions::single_view_default(a.root_turn, 1);
+  if (!a.world_up.empty()) o.world_up = cli::parse_xyz(a.world_up, "--world-up", "(the world's up direction)");
+  if (a.root_velocity > 0)
+    throw InvalidArgument("track: the pca-motion tracker has the up and turn root terms, not --root-velocity-weight");
   if (a.phase_init != "linear") o.phase.method = pca::PhaseInitMethod::KeyPostures;
   if (a.phase_init == "silhouettes") o.phase.leg_spread = silhouette_leg_widths(cues.silhouettes.front());
   const pca::PcaTrackResult r = pca::track_pca(model, obs, cues.stereo, o, [](int t, int n, const pca::PcaFrameReport& f) {

@@ -45,10 +45,6 @@ struct TrackCliOptions {
   double dynamics_lambda = 0.5;
   double dynamics_step_ratio = TrackerOptions{}.dynamics_step_ratio;
   double robust_prior = TrackerOptions{}.robust_prior_scale;
-  double root_velocity = TrackerOptions{}.root_velocity_weight;
-  double root_up = TrackerOptions{}.root_up_weight;
-  double root_turn = TrackerOptions{}.root_turn_weight;
-  std::string world_up;
   double proportion_sigma_scale = TrackerOptions{}.proportion_sigma_scale;
   double proportion_sigma_segment = TrackerOptions{}.proportion_sigma_segment;
   int proportion_frames = TrackerOptions{}.proportion_frames;
@@ -164,10 +160,10 @@ void run_track(TrackCliOptions& o) {
   t.dynamics_lambda = o.dynamics_lambda;
   t.dynamics_step_ratio = o.dynamics_step_ratio;
   t.robust_prior_scale = o.robust_prior;
-  t.root_velocity_weight = o.root_velocity;
-  t.root_up_weight = o.root_up;
-  t.root_turn_weight = o.root_turn;
-  if (!o.world_up.empty()) t.world_up = cli::parse_xyz(o.world_up, "--world-up", "(the world's up direction)");
+  t.root_velocity_weight = a.root_velocity;
+  t.root_up_weight = a.root_up;
+  t.root_turn_weight = a.root_turn;
+  if (!a.world_up.empty()) t.world_up = cli::parse_xyz(a.world_up, "--world-up", "(the world's up direction)");
   t.proportion_sigma_scale = o.proportion_sigma_scale;
   t.proportion_sigma_segment = o.proportion_sigma_segment;
   t.proportion_frames = o.proportion_frames;
@@ -326,17 +322,17 @@ void add_track(CLI::App& app) {
   // The root terms' weights (track/root_direction_cost.h), each >= 0.
   const std::string views_default = "(default: 1 with one view, 0 with several; 0: off)";
   for (const auto& [name, weight, help] : std::initializer_list<std::tuple<const char*, double*, std::string>>{
-           {"--root-velocity-weight", &o->root_velocity,
+           {"--root-velocity-weight", &a.root_velocity,
             "priors learned from a walk or a run: weight of the term that keeps the root moving along the body's "
             "forward direction, as in the training motion (default 0: off; 1: the training spread)"},
-           {"--root-up-weight", &o->root_up,
+           {"--root-up-weight", &a.root_up,
             "priors learned from motions: weight of the term that keeps the body as upright as the training pelvis " +
                 views_default},
-           {"--root-turn-weight", &o->root_turn,
+           {"--root-turn-weight", &a.root_turn,
             "priors learned from motions: weight of the term that holds the root's angular velocity near the training "
             "motion's " + views_default}})
     sub->add_option(name, *weight, help)->check(CLI::NonNegativeNumber);
-  sub->add_option("--world-up", o->world_up,
+  sub->add_option("--world-up", a.world_up,
                   "X,Y,Z: the world's up direction, for the upright term and the initial facing search (default: the "
                   "cameras' image-up axis, exact for level cameras)");
   sub->add_option("--dynamics-step-ratio", o->dynamics_step_ratio,

@@ -74,6 +74,13 @@ struct TrackArgs {
   /// The image terms' weights (--silhouette-weight ... --stereo-points); the PCA tracker uses the
   /// stereo ones.
   CueWeightOptions weights;
+  /// The root terms' weights (--root-velocity-weight, --root-up-weight, --root-turn-weight; -1:
+  /// automatic) and --world-up X,Y,Z (empty: the cameras' image-up). The PCA tracker has up
+  /// and turn.
+  double root_velocity = TrackerOptions{}.root_velocity_weight;
+  double root_up = TrackerOptions{}.root_up_weight;
+  double root_turn = TrackerOptions{}.root_turn_weight;
+  std::string world_up;
 };
 
 /// Writes the viewer page of a tracking run (track/viewer.h) where `args` says, unless

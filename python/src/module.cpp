@@ -567,13 +567,16 @@ pca::PcaTrackerOptions pca_tracker_options(const py::kwargs& kw) {
     else if (key == "stereo_points") o.stereo_points = v.cast<int>();
     else if (key == "stereo_sharpness") o.stereo_sharpness = v.cast<double>();
     else if (key == "stereo_gate_mm") o.stereo_gate_mm = v.cast<double>();
+    // One view: the GP tracker's automatic weight (-1) is 1.
+    else if (key == "root_up_weight") o.root_up_weight = TrackerOptions::single_view_default(v.cast<double>(), 1);
+    else if (key == "root_turn_weight") o.root_turn_weight = TrackerOptions::single_view_default(v.cast<double>(), 1);
     else if (key == "initial_motion") {
       if (!v.is_none()) o.initial_motion = v.cast<Motion>();
     } else
       throw py::type_error("track: unknown option '" + key +
                            "' for a pca-motion prior (PcaTrackerOptions fields: sigma_e, window, mode, robust, "
                            "robust_scale_px, sigma_z, sigma_o, max_iterations, initial_motion, stereo_weight, stereo_sigma, "
-                           "stereo_points, stereo_gate_mm, stereo_sharpness)");
+                           "stereo_points, stereo_gate_mm, stereo_sharpness, root_up_weight, root_turn_weight)");
   }
   std::string error;
   if (!o.IsValid(&error)) throw InvalidArgument("track: " + error);

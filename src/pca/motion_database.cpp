@@ -3,12 +3,14 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
 #include "priortrack/motion/parameterization.h"
 #include "priortrack/motion/resample.h"
+#include "priortrack/motion/root_statistics.h"
 
 namespace priortrack::pca {
 
@@ -232,6 +234,20 @@ MotionDatabase build_motion_database(const std::vector<MotionSource>& sources, c
   for (int n = 0; n < m; ++n) db.root.rotation.row(n).normalize();
   db.root.start_height /= count;
   if (n_down > 0 && n_up > 0) db.legs_together_phases = {sum_down / n_down, sum_up / n_up};
+  // The root statistics of the sources that gave segments, at one frame rate.
+  std::vector<Motion> rate_motions;
+  std::vector<char> used(sources.size(), 0);
+  for (const Piece& p : pieces) used[static_cast<size_t>(p.source)] = 1;
+  for (size_t i = 0; i < sources.size(); ++i) {
+    if (!used[i]) continue;
+    const Motion& motion = sources[i].motion;
+    if (rate_motions.empty()) db.root_statistics_frame_time = motion.frame_time;
+    if (std::abs(motion.frame_time - db.root_statistics_frame_time) <= 0.01 * db.root_statistics_frame_time)
+      rate_motions.push_back(motion);
+  }
+  nlohmann::json members = nlohmann::json::object();
+  for (const auto& [key, text] : root_statistics_members(rate_motions, db.up)) members[key] = nlohmann::json::parse(text);
+  db.root_statistics = members.dump();  // the canonical form (sorted keys), as the model file gives it back
   return db;
 }
 

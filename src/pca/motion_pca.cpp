@@ -11,6 +11,7 @@
 #include "priortrack/core/error.h"
 #include "priortrack/gp/model_file.h"
 #include "priortrack/io/skeleton_json.h"
+#include "priortrack/motion/root_statistics.h"
 
 namespace priortrack::pca {
 
@@ -78,6 +79,8 @@ MotionPca MotionPca::learn(const MotionDatabase& db, const MotionPcaOptions& opt
   p.root = db.root;
   p.up = db.up;
   p.legs_together_phases = db.legs_together_phases;
+  p.root_statistics = db.root_statistics;
+  p.root_statistics_frame_time = db.root_statistics_frame_time;
   // Frame time of the training data: the key-frame spacing is in source frames.
   double ft = 0;
   int count = 0;
@@ -309,6 +312,8 @@ std::vector<std::uint8_t> encode_motion_pca_payload(const MotionPca& model) {
   j["up"] = {p.up.x(), p.up.y(), p.up.z()};
   j["legs_together_phases"] = p.legs_together_phases;
   j["frame_time"] = p.frame_time;
+  j["root_statistics"] = json::parse(p.root_statistics);
+  j["root_statistics_frame_time"] = p.root_statistics_frame_time;
   return json::to_cbor(j);
 }
 
@@ -377,6 +382,14 @@ MotionPca decode_motion_pca(const std::vector<std::uint8_t>& payload, const std:
   p.up = Eigen::Vector3d(up[0], up[1], up[2]);
   p.legs_together_phases = r.numbers("legs_together_phases");
   p.frame_time = r.number("frame_time");
+  // Optional (files learned before the root terms have neither).
+  if (j.contains("root_statistics")) {
+    if (!j["root_statistics"].is_object()) r.fail("root_statistics", "an object", j["root_statistics"].type_name());
+    p.root_statistics = j["root_statistics"].dump();
+    p.root_statistics_frame_time = r.number("root_statistics_frame_time");
+    if (!(p.root_statistics_frame_time > 0)) r.fail("root_statistics_frame_time", "> 0", std::to_string(p.root_statistics_frame_time));
+    for (const char* key : {"root_velocity", "root_up", "root_turn"}) parse_root_statistics(p.root_statistics, key, source);
+  }
   try {
     return MotionPca(std::move(layout), std::move(p));
   } catch (const InvalidArgument& e) {

@@ -17,6 +17,8 @@
 #include "priortrack/core/error.h"
 #include "priortrack/core/statistics.h"
 #include "priortrack/track/noise_estimate.h"
+#include "priortrack/track/root_direction_cost.h"
+#include "track/views.h"
 #include "priortrack/track/body_model.h"
 #include "priortrack/track/orientation_smoothness_cost.h"
 #include "priortrack/track/second_difference_cost.h"
@@ -93,6 +95,39 @@ class Session {
       std::vector<int> frames(static_cast<size_t>(obs.num_frames()));
       for (int t = 0; t < obs.num_frames(); ++t) frames[static_cast<size_t>(t)] = t;
       stereo_order_ = priortrack::costs::shuffled_stereo_points(stereo, frames, o.stereo_seed);
+    }
+    // The root terms, from the training root's statistics (per frame of their own rate).
+    const std::string source = "the pca-motion model's root statistics";
+    const double stats_dt = model.root_statistics_frame_time();
+    if (stats_dt > 0) {
+      model_frames_per_frame_ = obs.fps > 0 ? 1.0 / (obs.fps * stats_dt) : 1.0;
+      if (o.root_up_weight > 0) {
+        const auto up = parse_root_statistics(model.root_statistics(), "root_up", source);
+        if (up && up->directed()) {
+          root_up_ = priortrack::costs::RootDirectionModel::from(*up, o.root_up_min_sd);
+          world_up_ = priortrack::detail::world_up(o.world_up, std::span<const ObservationSequence>(&obs, 1));
+        }
+      }
+      if (o.root_turn_weight > 0)
+        if (const auto turn = parse_root_statistics(model.root_statistics(), "root_turn", source))
+          root_turn_ = priortrack::costs::RootTurnModel::from(*turn, o.root_turn_min_sd);
+    }
+  }
+
+  bool root_up_term() const { return root_up_.has_value(); }
+  bool root_turn_term() const { return root_turn_.has_value(); }
+
+  /// The root terms of frame j: up on phi_j, turn on (phi_{j-1}, phi_j) for j >= 1.
+  void add_root_terms(ceres::Problem* problem, int j) {
+    FrameVars& v = vars(j);
+    if (root_up_)
+      problem->AddResidualBlock(priortrack::costs::make_root_direction_cost(*root_up_, &v.Q, world_up_, 1.0, o_.root_up_weight),
+                                nullptr, v.phi);
+    if (root_turn_ && j >= 1) {
+      FrameVars& b = vars(j - 1);
+      problem->AddResidualBlock(
+          priortrack::costs::make_root_turn_cost(*root_turn_, &b.Q, &v.Q, model_frames_per_frame_, o_.root_turn_weight),
+          new ceres::CauchyLoss(o_.root_turn_cauchy), b.phi, v.phi);
     }
   }
 
@@ -224,6 +259,10 @@ class Session {
   BodyVolume volume_;
   std::vector<int> volume_joints_;
   std::vector<std::vector<Eigen::Vector3d>> stereo_order_;  ///< per frame (empty: no stereo term)
+  std::optional<priortrack::costs::RootDirectionModel> root_up_;  ///< the up term, when on
+  std::optional<priortrack::costs::RootTurnModel> root_turn_;     ///< the turn term, when on
+  Eigen::Vector3d world_up_ = Eigen::Vector3d::UnitY();
+  double model_frames_per_frame_ = 1.0;  ///< the statistics' frames per observation frame
 };
 
 ceres::Solver::Options solver_options(int max_iterations, bool sparse) {
@@ -405,6 +444,11 @@ bool PcaTrackerOptions::IsValid(std::string* error) const {
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (!(robust_scale_px >= 0)) return fail("robust_scale_px must be >= 0 (0 = 3 sigma_e)");
   if (yaw_candidates < 1) return fail("yaw_candidates must be >= 1");
+  if (!(root_up_weight >= 0) || !(root_turn_weight >= 0) || !std::isfinite(root_up_weight) || !std::isfinite(root_turn_weight))
+    return fail("root_up_weight and root_turn_weight must be >= 0 (0: off)");
+  if (!(root_turn_cauchy > 0) || !(root_up_min_sd > 0) || !(root_turn_min_sd > 0))
+    return fail("root_turn_cauchy, root_up_min_sd and root_turn_min_sd must be positive");
+  if (!world_up.allFinite()) return fail("world_up must be finite (zero: the camera's image-up)");
   if (!(stereo_weight >= 0) || !std::isfinite(stereo_weight) || !(stereo_sigma > 0) || stereo_points < 0 ||
       !(stereo_gate_mm > 0) || !(stereo_sharpness >= 0))
     return fail("stereo_weight and stereo_sharpness must be >= 0, stereo_sigma and stereo_gate_mm > 0, stereo_points >= 0");
@@ -524,6 +568,7 @@ PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence&
     report.observed = static_cast<int>(session.frame(t).joints.size());
     if (terms > 0) {
       for (int j = std::max(t, 2); j < end; ++j) session.add_smoothness(&problem, j);
+      for (int j = t; j < end; ++j) session.add_root_terms(&problem, j);
       for (int j = std::max(t, 1); j < end; ++j)
         session.add_phase_rate(&problem, j, result.initial_phase[static_cast<size_t>(j)] - result.initial_phase[static_cast<size_t>(j - 1)]);
       for (int j = std::max(0, t - 2); j < t; ++j) {
@@ -561,6 +606,8 @@ PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence&
   result.phase.resize(static_cast<size_t>(T));
   for (int t = 0; t < T; ++t) result.phase[static_cast<size_t>(t)] = session.vars(t).mu;
   result.motion = session.motion(result.coefficients);
+  result.root_up_term = session.root_up_term();
+  result.root_turn_term = session.root_turn_term();
   result.seconds = since(t0);
   return result;
 }
@@ -647,6 +694,8 @@ std::string pca_track_report_json(const PcaTrackResult& r, const PcaTrackerOptio
   j["iterations_per_frame"] = r.mean_iterations();
   j["cost_per_frame"] = r.mean_cost();
   j["failed_frames"] = r.failed_frames;
+  j["root_up_term"] = r.root_up_term;
+  j["root_turn_term"] = r.root_turn_term;
   nlohmann::json it = nlohmann::json::array(), cost = nlohmann::json::array(), sec = nlohmann::json::array(),
                  re = nlohmann::json::array(), coeff = nlohmann::json::array();
   for (const auto& f : r.frames) {

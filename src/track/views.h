@@ -1,5 +1,6 @@
 // src/track/views.h — the checks every multi-view entry point of the track area makes
-// (track(prior, views, ...), triangulate()). Private to src/track.
+// (track(prior, views, ...), triangulate()), and the world's up axis that the root terms use (the
+// PCA tracker's too). Private to the library (src/track, src/pca).
 #pragma once
 
 #include <span>

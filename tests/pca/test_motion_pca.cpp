@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "pca_test_data.h"
 #include "priortrack/core/error.h"
 #include "priortrack/core/atomic_file.h"
 #include "priortrack/gp/model_file.h"
+#include "priortrack/io/skeleton_json.h"
+#include "priortrack/motion/root_statistics.h"
 #include "priortrack/pca/motion_pca.h"
 #include "priortrack/pca/synthesis.h"
 
@@ -160,6 +163,44 @@ TEST(MotionPca, ModelFileRoundTripsExactly) {
   m.pose_at(0.3, m.training_coefficients().row(0).transpose(), &a);
   back.pose_at(0.3, m.training_coefficients().row(0).transpose(), &b);
   EXPECT_EQ(a, b);
+}
+
+TEST(MotionPca, RootStatisticsTravelWithTheModel) {
+  const Fixture& f = fixture_model();
+  const MotionPca& m = f.model;
+  // Learned with the training motions (synthetic walks: they move forward and stand upright).
+  const auto up = parse_root_statistics(m.root_statistics(), "root_up", "model");
+  const auto turn = parse_root_statistics(m.root_statistics(), "root_turn", "model");
+  ASSERT_TRUE(up && turn) << m.root_statistics();
+  EXPECT_TRUE(up->directed());
+  EXPECT_GT(up->samples, 10);
+  EXPECT_EQ(m.root_statistics(), f.db.root_statistics);
+  EXPECT_EQ(m.root_statistics_frame_time(), synthetic_sources().front().motion.frame_time);
+  // Round trip through the file.
+  const auto dir = temp_dir("pca_model_root");
+  write_motion_pca(dir / "walk.model", m);
+  const MotionPca back = read_motion_pca(dir / "walk.model");
+  EXPECT_EQ(back.root_statistics(), m.root_statistics());
+  EXPECT_EQ(back.root_statistics_frame_time(), m.root_statistics_frame_time());
+  // A file learned before the statistics existed reads with none (the root terms stay off).
+  nlohmann::json j = nlohmann::json::from_cbor(encode_motion_pca_payload(m));
+  j.erase("root_statistics");
+  j.erase("root_statistics_frame_time");
+  const std::vector<std::uint8_t> old = nlohmann::json::to_cbor(j);
+  const MotionPca before = decode_motion_pca(old, m.layout().to_json_string(), skeleton_to_json(m.skeleton()), "old.model");
+  EXPECT_EQ(before.root_statistics(), "{}");
+  EXPECT_EQ(before.root_statistics_frame_time(), 0.0);
+  // Malformed statistics name the file.
+  for (const char* bad : {R"("walk")", R"({"root_up": {"mean": [0, 1]}})"}) {
+    nlohmann::json k = nlohmann::json::from_cbor(encode_motion_pca_payload(m));
+    k["root_statistics"] = nlohmann::json::parse(bad);
+    try {
+      decode_motion_pca(nlohmann::json::to_cbor(k), m.layout().to_json_string(), skeleton_to_json(m.skeleton()), "bad.model");
+      FAIL() << "expected ParseError for root_statistics " << bad;
+    } catch (const ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.model"), std::string::npos) << bad << ": " << e.what();
+    }
+  }
 }
 
 TEST(MotionPca, CorruptOrForeignModelFilesAreRejected) {

@@ -18,6 +18,7 @@
 #include "priortrack/track/silhouettes.h"
 #include "priortrack/track/synth.h"
 #include "priortrack/body/volume.h"
+#include "priortrack/motion/root_statistics.h"
 
 namespace priortrack::pca {
 namespace {
@@ -240,6 +241,54 @@ TEST(PcaTracker, WindowFiveAndRobustLossAndMissingJoints) {
   EXPECT_TRUE(r.motion.frames.allFinite());
   const Evaluation e = evaluate_motion(s.truth, r.motion);
   EXPECT_LT(e.mpjpe_mm, 15.0) << "thesis9 joints, window 5, Huber";
+}
+
+TEST(PcaTracker, RootTermsComeWithTheModelAndHoldItsLean) {
+  // As the GP tracker's (tests/track/test_tracker_run.cpp UprightTermHoldsTheLeanThePriorLearned):
+  // one side view, thesis9, 3 px noise, so a lean of the body towards the camera barely changes
+  // the image. A model whose up statistics say the pelvis leans 20 degrees about its forward
+  // (+Z) axis pulls the track that way; a model without statistics (files learned before)
+  // runs no root term.
+  const MotionPca& model = synthetic_model();
+  const Scene s = scene(3.0, "thesis9");
+  const auto learned = parse_root_statistics(model.root_statistics(), "root_up", "model");
+  ASSERT_TRUE(learned && learned->directed()) << model.root_statistics();
+  auto with_statistics = [&](const std::string& json) {
+    MotionPca::Parts p = model.parts();
+    p.root_statistics = json;
+    return model_on_skeleton(MotionPca(model.layout(), p), s.truth.skeleton);
+  };
+  nlohmann::json lean = nlohmann::json::parse(model.root_statistics());
+  const Eigen::Vector3d leaning = Eigen::AngleAxisd(20.0 * kPi / 180.0, Eigen::Vector3d::UnitZ()) * learned->mean;
+  lean["root_up"]["mean"] = {leaning.x(), leaning.y(), leaning.z()};
+  auto mean_up = [&](const Motion& m) {
+    const auto g = root_up_statistics({m}, model.up());
+    return Eigen::Vector3d(g ? g->mean.normalized() : Eigen::Vector3d::Zero());
+  };
+  auto angle_deg = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / kPi;
+  };
+  PcaTrackerOptions o;
+  o.sigma_e = 3.0;
+  const PcaTrackResult with = track_pca(with_statistics(lean.dump()), s.obs, o);
+  const PcaTrackResult without = track_pca(with_statistics("{}"), s.obs, o);
+  PcaTrackerOptions off = o;
+  off.root_up_weight = off.root_turn_weight = 0;
+  const PcaTrackResult switched_off = track_pca(with_statistics(lean.dump()), s.obs, off);
+  ASSERT_TRUE(with.motion.frames.allFinite() && without.motion.frames.allFinite());
+  EXPECT_TRUE(with.root_up_term && with.root_turn_term);
+  EXPECT_FALSE(without.root_up_term || without.root_turn_term) << "a model without statistics";
+  EXPECT_FALSE(switched_off.root_up_term || switched_off.root_turn_term) << "weights 0";
+  EXPECT_EQ(switched_off.motion.frames, without.motion.frames) << "weights 0 must be the model without statistics";
+  const double off_with = angle_deg(mean_up(with.motion), leaning), off_without = angle_deg(mean_up(without.motion), leaning);
+  // Hand-measured: 19.7 degrees from the lean without the term, 5.2 with it.
+  EXPECT_LT(off_with, off_without - 5.0) << "with the term " << off_with << " deg from the model's lean, without " << off_without;
+  const nlohmann::json j = nlohmann::json::parse(pca_track_report_json(with, o));
+  EXPECT_EQ(j["root_up_term"], true);
+  EXPECT_EQ(j["root_turn_term"], true);
+  PcaTrackerOptions bad = o;
+  bad.root_up_weight = -1;
+  EXPECT_THROW(track_pca(model, s.obs, bad), InvalidArgument);
 }
 
 TEST(PcaTracker, KeyPosturePhaseInitialisation) {

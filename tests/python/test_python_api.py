@@ -192,6 +192,10 @@ def test_pca_motion_learn_and_track_give_the_cli_numbers(cmu07, run_cli, tmp_pat
     res = pt.track(prior, obs, sigma_e=SIGMA_E)
     assert res.motion.frames == obs.frames and res.latent.shape == (obs.frames, prior.latent_dim)
     assert "sigma_e" in res.report
+    # The model carries the training root's statistics: the up and turn terms run by default.
+    assert res.report["root_up_term"] and res.report["root_turn_term"], res.report
+    off = pt.track(prior, obs, sigma_e=SIGMA_E, root_up_weight=0, root_turn_weight=0)
+    assert not off.report["root_up_term"] and not off.report["root_turn_term"], off.report
     ours = pt.evaluate(truth, res.motion)
     print(f"pca-motion: CLI {cli_eval['mpjpe_mm']:.3f} mm, Python {ours['mpjpe_mm']:.3f} mm")
     assert abs(ours["mpjpe_mm"] - cli_eval["mpjpe_mm"]) <= 0.1, (ours["mpjpe_mm"], cli_eval["mpjpe_mm"])

@@ -112,6 +112,12 @@ struct MotionDatabase {
   /// Cyclic: the phases at which the legs pass each other (signed ankle separation crosses
   /// zero; thesis 4.3.4.1 uses 0.25 and 0.75), averaged over the segments; empty if unknown.
   std::vector<double> legs_together_phases;
+  /// The root statistics of the training motions (motion/root_statistics.h), as a JSON object
+  /// with the members "root_velocity", "root_up", "root_turn" where they exist ("{}": none), per
+  /// frame of root_statistics_frame_time s: the sources that gave segments at the first such
+  /// source's frame rate (rates within 1%; sources at other rates do not enter).
+  std::string root_statistics = "{}";
+  double root_statistics_frame_time = 0;
 
   int num_vectors() const noexcept { return static_cast<int>(vectors.rows()); }
   int samples() const noexcept { return options.samples; }

@@ -85,6 +85,10 @@ class MotionPca {
   const std::vector<MotionVectorInfo>& training_info() const noexcept { return p_.info; }
   const RootTrajectory& root_trajectory() const noexcept { return p_.root; }
   const Eigen::Vector3d& up() const noexcept { return p_.up; }
+  /// The training root's statistics (a JSON object, parse_root_statistics of
+  /// motion/root_statistics.h) per frame of root_statistics_frame_time() s ("{}", 0: none).
+  const std::string& root_statistics() const noexcept { return p_.root_statistics; }
+  double root_statistics_frame_time() const noexcept { return p_.root_statistics_frame_time; }
   const std::vector<double>& legs_together_phases() const noexcept { return p_.legs_together_phases; }
   /// Source frame time of the training data (s) and mean segment duration (s).
   double frame_time() const noexcept { return p_.frame_time; }
@@ -130,6 +134,9 @@ class MotionPca {
     Eigen::Vector3d up = Eigen::Vector3d::UnitY();
     std::vector<double> legs_together_phases;
     double frame_time = 1.0 / 120.0;
+    /// MotionDatabase::root_statistics and its frame time ("{}" and 0 in files learned before).
+    std::string root_statistics = "{}";
+    double root_statistics_frame_time = 0;
   };
   /// Checks every size against the layout; throws InvalidArgument naming the part.
   MotionPca(PoseLayout layout, Parts parts);

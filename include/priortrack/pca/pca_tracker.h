@@ -93,6 +93,18 @@ struct PcaTrackerOptions {
   std::optional<Eigen::VectorXd> initial_coefficients;  ///< default 0: the mean motion
   bool fix_coefficients = false;               ///< x held at its initial value (ch. 4.4.3 step 1)
   int yaw_candidates = 8;
+  // The root terms (track/root_direction_cost.h), from the training root's statistics in the
+  // model file (MotionPca::root_statistics; files learned before have none and the terms stay
+  // off): up keeps the world's up axis where the training pelvis saw it (Gaussian), turn holds
+  // the root's rate of turn near the training motion's (Cauchy of scale root_turn_cauchy), as
+  // for the GP tracker with one view (TrackerOptions says why). 0 switches a term off.
+  double root_up_weight = 1.0;
+  double root_turn_weight = 1.0;
+  double root_turn_cauchy = TrackerOptions{}.root_turn_cauchy;
+  double root_up_min_sd = TrackerOptions{}.root_up_min_sd;
+  double root_turn_min_sd = TrackerOptions{}.root_turn_min_sd;
+  /// The world's up axis for the up term; zero (default): the camera's image-up axis.
+  Eigen::Vector3d world_up = Eigen::Vector3d::Zero();
   // The stereo term (only when clouds are given; as TrackerOptions's, track/tracker.h).
   double stereo_weight = 100.0;
   double stereo_sigma = 0.5;
@@ -125,6 +137,8 @@ struct PcaTrackResult {
   double init_seconds = 0;
   int failed_frames = 0;
   double sigma_e = 0;                  ///< px, used (the estimate when automatic)
+  bool root_up_term = false;           ///< the up term ran (weight > 0 and the model has the statistics)
+  bool root_turn_term = false;         ///< the turn term ran
 
   double fps() const { return seconds > 0 ? frames.size() / seconds : 0.0; }
   double mean_iterations() const;
