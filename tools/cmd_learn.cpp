@@ -352,7 +352,7 @@ void run_learn(LearnArgs a) {
     extra["source_fps"] = t.source_fps;
     extra["up"] = {up.x(), up.y(), up.z()};
     extra["root_velocity_mm_per_frame"] = {velocity.x(), velocity.y(), velocity.z()};
-    for (const auto& [key, text] : root_statistics_members(t.motions(), up)) extra[key] = nlohmann::json::parse(text);
+    for (const auto& [key, text] : root_statistics_members(motions, up, poses)) extra[key] = nlohmann::json::parse(text);
     extra["transferred_files"] = t.transferred_files;
     data["source"] = "motion";
     data["full_entries"] = layout.full_size();

@@ -163,6 +163,7 @@ void run_track(TrackCliOptions& o) {
   t.root_velocity_weight = a.root_velocity;
   t.root_up_weight = a.root_up;
   t.root_turn_weight = a.root_turn;
+  t.root_up_given_pose = !a.root_up_one_mean;
   if (!a.world_up.empty()) t.world_up = cli::parse_xyz(a.world_up, "--world-up", "(the world's up direction)");
   t.proportion_sigma_scale = o.proportion_sigma_scale;
   t.proportion_sigma_segment = o.proportion_sigma_segment;
@@ -332,6 +333,9 @@ void add_track(CLI::App& app) {
             "priors learned from motions: weight of the term that holds the root's angular velocity near the training "
             "motion's " + views_default}})
     sub->add_option(name, *weight, help)->check(CLI::NonNegativeNumber);
+  sub->add_flag("--root-up-one-mean", a.root_up_one_mean,
+                "the upright term with the training pelvis's one mean lean (default: the lean the training poses predict "
+                "for each frame's pose, when the model has that regression)");
   sub->add_option("--world-up", a.world_up,
                   "X,Y,Z: the world's up direction, for the upright term and the initial facing search (default: the "
                   "cameras' image-up axis, exact for level cameras)");

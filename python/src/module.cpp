@@ -430,7 +430,7 @@ Prior learn_prior(const std::vector<Motion>& motions, const std::vector<std::str
   extra["source_fps"] = t.source_fps;
   extra["up"] = {up.x(), up.y(), up.z()};
   extra["root_velocity_mm_per_frame"] = {velocity.x(), velocity.y(), velocity.z()};
-  for (const auto& [key, text] : root_statistics_members(t.motions(), up)) extra[key] = nlohmann::json::parse(text);
+  for (const auto& [key, text] : root_statistics_members(t.motions(), up, training.poses)) extra[key] = nlohmann::json::parse(text);
   extra["transferred_files"] = t.transferred_files;
   extra["model"] = a.model;
   extra["latent_dim"] = a.latent_dim;
@@ -500,6 +500,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     else if (key == "robust_prior_scale") t.robust_prior_scale = v.cast<double>();
     else if (key == "root_velocity_weight") t.root_velocity_weight = v.cast<double>();
     else if (key == "root_up_weight") t.root_up_weight = v.cast<double>();
+    else if (key == "root_up_given_pose") t.root_up_given_pose = v.cast<bool>();
     else if (key == "root_turn_weight") t.root_turn_weight = v.cast<double>();
     else if (key == "focal_sigma_log") t.focal_sigma_log = v.cast<double>();
     else if (key == "proportion_sigma_scale") t.proportion_sigma_scale = v.cast<double>();
@@ -537,7 +538,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
                            "' (TrackerOptions fields: sigma_e, sigma_e_per_view, window, mode, robust, robust_scale_px, dynamics_lambda, "
                            "dynamics_step_ratio, sigma_z, sigma_o, sigma_y, alternations, pose_pieces, max_solver_iterations, "
                            "function_tolerance, joint_limits, frame_step, init_candidates, initial_motion, "
-                           "estimate_proportions, estimate_style, refine_focal, focal_sigma_log, robust_prior_scale, root_velocity_weight, root_up_weight, root_turn_weight, proportion_sigma_scale, proportion_sigma_segment, "
+                           "estimate_proportions, estimate_style, refine_focal, focal_sigma_log, robust_prior_scale, root_velocity_weight, root_up_weight, root_up_given_pose, root_turn_weight, proportion_sigma_scale, proportion_sigma_segment, "
                            "proportion_frames, keypoint_offsets, keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm, "
                            "silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma, stereo_points, "
                            "stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px, flow_levels, "
@@ -570,13 +571,14 @@ pca::PcaTrackerOptions pca_tracker_options(const py::kwargs& kw) {
     // One view: the GP tracker's automatic weight (-1) is 1.
     else if (key == "root_up_weight") o.root_up_weight = TrackerOptions::single_view_default(v.cast<double>(), 1);
     else if (key == "root_turn_weight") o.root_turn_weight = TrackerOptions::single_view_default(v.cast<double>(), 1);
+    else if (key == "root_up_given_pose") o.root_up_given_pose = v.cast<bool>();
     else if (key == "initial_motion") {
       if (!v.is_none()) o.initial_motion = v.cast<Motion>();
     } else
       throw py::type_error("track: unknown option '" + key +
                            "' for a pca-motion prior (PcaTrackerOptions fields: sigma_e, window, mode, robust, "
                            "robust_scale_px, sigma_z, sigma_o, max_iterations, initial_motion, stereo_weight, stereo_sigma, "
-                           "stereo_points, stereo_gate_mm, stereo_sharpness, root_up_weight, root_turn_weight)");
+                           "stereo_points, stereo_gate_mm, stereo_sharpness, root_up_weight, root_up_given_pose, root_turn_weight)");
   }
   std::string error;
   if (!o.IsValid(&error)) throw InvalidArgument("track: " + error);

@@ -137,9 +137,9 @@ def main():
         rows[key] = (label, e, en, rep, rep_n, thesis, prior_label, bkey)
     # PCA motion model (the CLI's defaults) from the 07 walks + the other subject's.
     pca = R.learn("walk07_35_pca", "pca-motion", train07 + [other])
-    obs, truth = R.synth(H, held)
-    out_p, rep_p = R.track(f"{H}_pca", pca, obs)
-    e_pca = R.evaluate(truth, out_p, obs)
+    obs_pca, truth_pca = R.synth(H, held)
+    out_p, rep_p = R.track(f"{H}_pca", pca, obs_pca)
+    e_pca = R.evaluate(truth_pca, out_p, obs_pca)
 
     md += ["## The issue's table with the defaults", "",
            "| case | prior | before (defaults) | **now (defaults)** | now, world frame | sigma_e chosen (px) | body scale | `none`, same defaults | prior vs none | thesis |",
@@ -195,7 +195,7 @@ def main():
     if not args.quick:
         ablations(R, md, rows, cases, (H, O))
         global_motion(R, md, walk07, held)
-        root_terms(R, md, rows, cases)
+        root_terms(R, md, rows, cases, (H, pca, obs_pca, truth_pca, e_pca))
         stretch(R, md, rows, cases, (H, O), first_cycle, IC)
         multi_model(R, md, bvh, IC)
 
@@ -289,9 +289,10 @@ def stretch(R, md, rows, cases, walks, first_cycle, IC):
            "priortrack's pose vector is every non-constant joint angle, 56 entries for the CMU walk).", ""]
 
 
-def root_terms(R, md, rows, cases):
+def root_terms(R, md, rows, cases, pca_case):
     """The root terms (track/root_direction_cost.h): how the root moved, leaned and turned in the
-    training motions, learned with the prior. The default has up and turn (one view), not velocity."""
+    training motions, learned with the prior. The default has up and turn (one view), not velocity.
+    `pca_case`: (name, model, obs, truth, evaluation with the defaults) of the PCA motion model's row."""
     off = ["--root-up-weight", 0, "--root-turn-weight", 0]
     variants = [("no root terms", off), ("up", ["--root-turn-weight", 0]), ("turn", ["--root-up-weight", 0]),
                 ("up + turn (default)", None), ("up + turn + velocity", ["--root-velocity-weight", 1]),
@@ -326,6 +327,17 @@ def root_terms(R, md, rows, cases):
             cells.append(f"{e['mpjpe_mm']:.1f} ({e['world_mpjpe_mm']:.0f})")
         md.append(f"| {label} | " + " | ".join(cells) + " |")
     md.append("| **mean / worst** | " + " | ".join(f"**{sum(t) / len(t):.1f} / {max(t):.1f}**" for t in totals) + " |")
+    name, model, obs, truth, e_default = pca_case
+    variants_pca = [("no root terms", off), ("up", ["--root-turn-weight", 0]), ("turn", ["--root-up-weight", 0])]
+    cells = []
+    for i, (tag, extra) in enumerate(variants_pca):
+        out, _ = R.track(f"{name}_pca_root_{i}", model, obs, extra)
+        e = R.evaluate(truth, out, obs)
+        cells.append(f"{tag} {e['mpjpe_mm']:.1f} ({e['world_mpjpe_mm']:.0f})")
+    md += ["", "The PCA motion model stores the same statistics of its training motions (the sources that gave its "
+           "cycles, in the model file), and its tracker has the up and turn terms with the same defaults (one view; "
+           "no velocity term). Held-out " + name + ", the PCA row of the issue's table: "
+           + ", ".join(cells) + f", up + turn (the default) {e_default['mpjpe_mm']:.1f} ({e_default['world_mpjpe_mm']:.0f}) mm."]
     md += ["", "The velocity term is not a default: alone it moved the errors both ways, and by amounts that changed with "
            "small perturbations of the setting (its weight, its loss): these monocular tracks are near bifurcations "
            "(which leg is in front, which way the body faces), and a term that changes an early frame can send a walk "

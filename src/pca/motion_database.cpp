@@ -235,18 +235,30 @@ MotionDatabase build_motion_database(const std::vector<MotionSource>& sources, c
   db.root.start_height /= count;
   if (n_down > 0 && n_up > 0) db.legs_together_phases = {sum_down / n_down, sum_up / n_up};
   // The root statistics of the sources that gave segments, at one frame rate.
+  // With every frame's pose in the layout: the up vector given the pose.
   std::vector<Motion> rate_motions;
+  std::vector<Eigen::MatrixXd> rate_poses;
+  Eigen::Index rate_frames = 0;
   std::vector<char> used(sources.size(), 0);
   for (const Piece& p : pieces) used[static_cast<size_t>(p.source)] = 1;
   for (size_t i = 0; i < sources.size(); ++i) {
     if (!used[i]) continue;
     const Motion& motion = sources[i].motion;
     if (rate_motions.empty()) db.root_statistics_frame_time = motion.frame_time;
-    if (std::abs(motion.frame_time - db.root_statistics_frame_time) <= 0.01 * db.root_statistics_frame_time)
+    if (std::abs(motion.frame_time - db.root_statistics_frame_time) <= 0.01 * db.root_statistics_frame_time) {
       rate_motions.push_back(motion);
+      rate_poses.push_back(layout.reduce_rows(layout_for_skeleton(layout, motion.skeleton).encode_full(motion)));
+      rate_frames += rate_poses.back().rows();
+    }
+  }
+  Eigen::MatrixXd poses(rate_frames, d);
+  Eigen::Index at = 0;
+  for (const Eigen::MatrixXd& p : rate_poses) {
+    poses.middleRows(at, p.rows()) = p;
+    at += p.rows();
   }
   nlohmann::json members = nlohmann::json::object();
-  for (const auto& [key, text] : root_statistics_members(rate_motions, db.up)) members[key] = nlohmann::json::parse(text);
+  for (const auto& [key, text] : root_statistics_members(rate_motions, db.up, poses)) members[key] = nlohmann::json::parse(text);
   db.root_statistics = members.dump();  // the canonical form (sorted keys), as the model file gives it back
   return db;
 }

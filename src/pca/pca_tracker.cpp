@@ -108,6 +108,8 @@ class Session {
           world_up_ = priortrack::detail::world_up(o.world_up, std::span<const ObservationSequence>(&obs, 1));
         }
       }
+      if (root_up_ && o.root_up_given_pose)
+        root_up_given_pose_ = parse_root_up_given_pose(model.root_statistics(), model.layout().size(), source);
       if (o.root_turn_weight > 0)
         if (const auto turn = parse_root_statistics(model.root_statistics(), "root_turn", source))
           root_turn_ = priortrack::costs::RootTurnModel::from(*turn, o.root_turn_min_sd);
@@ -117,12 +119,22 @@ class Session {
   bool root_up_term() const { return root_up_.has_value(); }
   bool root_turn_term() const { return root_turn_.has_value(); }
 
-  /// The root terms of frame j: up on phi_j, turn on (phi_{j-1}, phi_j) for j >= 1.
-  void add_root_terms(ceres::Problem* problem, int j) {
+  /// The root terms of frame j: up on phi_j (its mean from the pose psi(mu_j; x) at the window's
+  /// start when the model has the regression, as the GP tracker's), turn on (phi_{j-1}, phi_j)
+  /// for j >= 1.
+  void add_root_terms(ceres::Problem* problem, int j, const Eigen::VectorXd& x) {
     FrameVars& v = vars(j);
-    if (root_up_)
-      problem->AddResidualBlock(priortrack::costs::make_root_direction_cost(*root_up_, &v.Q, world_up_, 1.0, o_.root_up_weight),
-                                nullptr, v.phi);
+    if (root_up_) {
+      priortrack::costs::RootDirectionModel up = *root_up_;
+      if (root_up_given_pose_) {
+        Eigen::VectorXd pose;
+        model_.pose_at(v.mu, x, &pose);
+        const RootFrameStatistics at = root_up_given_pose_->at(pose);
+        if (pose.allFinite() && at.directed()) up = priortrack::costs::RootDirectionModel::from(at, o_.root_up_min_sd);
+      }
+      problem->AddResidualBlock(priortrack::costs::make_root_direction_cost(up, &v.Q, world_up_, 1.0, o_.root_up_weight), nullptr,
+                                v.phi);
+    }
     if (root_turn_ && j >= 1) {
       FrameVars& b = vars(j - 1);
       problem->AddResidualBlock(
@@ -261,6 +273,7 @@ class Session {
   std::vector<std::vector<Eigen::Vector3d>> stereo_order_;  ///< per frame (empty: no stereo term)
   std::optional<priortrack::costs::RootDirectionModel> root_up_;  ///< the up term, when on
   std::optional<priortrack::costs::RootTurnModel> root_turn_;     ///< the turn term, when on
+  std::optional<RootUpGivenPose> root_up_given_pose_;             ///< the up term's pose regression, when on
   Eigen::Vector3d world_up_ = Eigen::Vector3d::UnitY();
   double model_frames_per_frame_ = 1.0;  ///< the statistics' frames per observation frame
 };
@@ -568,7 +581,7 @@ PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence&
     report.observed = static_cast<int>(session.frame(t).joints.size());
     if (terms > 0) {
       for (int j = std::max(t, 2); j < end; ++j) session.add_smoothness(&problem, j);
-      for (int j = t; j < end; ++j) session.add_root_terms(&problem, j);
+      for (int j = t; j < end; ++j) session.add_root_terms(&problem, j, x);
       for (int j = std::max(t, 1); j < end; ++j)
         session.add_phase_rate(&problem, j, result.initial_phase[static_cast<size_t>(j)] - result.initial_phase[static_cast<size_t>(j - 1)]);
       for (int j = std::max(0, t - 2); j < t; ++j) {

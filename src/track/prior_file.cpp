@@ -18,6 +18,7 @@ TrackingPrior base_prior(const ModelContext& context, const std::string& type) {
   p.root_velocity = parse_root_statistics(context.extra_json, "root_velocity", "the model's extra");
   p.root_up = parse_root_statistics(context.extra_json, "root_up", "the model's extra");
   p.root_turn = parse_root_statistics(context.extra_json, "root_turn", "the model's extra");
+  p.root_up_given_pose = parse_root_up_given_pose(context.extra_json, p.layout->size(), "the model's extra");
   return p;
 }
 }  // namespace

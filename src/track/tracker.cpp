@@ -607,7 +607,8 @@ class Engine {
                                                                    model_frames_per_step_, opt_.root_velocity_weight),
                                    new ceres::CauchyLoss(opt_.root_velocity_cauchy), v.phi);
       if (root_up_)  // Gaussian: a lean far outside the training spread must cost more, not less (see tracker.h)
-        w.problem.AddResidualBlock(costs::make_root_direction_cost(*root_up_, &v.Q, world_up_, 1.0, opt_.root_up_weight_for(views_.size())),
+        w.problem.AddResidualBlock(costs::make_root_direction_cost(root_up_model(v), &v.Q, world_up_, 1.0,
+                                                                   opt_.root_up_weight_for(views_.size())),
                                    nullptr, v.phi);
       if (root_turn_ && j >= 1) {
         FrameVars& b = vars_[static_cast<size_t>(j - 1)];
@@ -967,6 +968,18 @@ class Engine {
     for (const PixelSamples& p : samples_[static_cast<size_t>(s)])
       if (!p.fg.empty()) return true;
     return false;
+  }
+
+  /// The up term's statistics for frame v: given its current pose estimate (the window's
+  /// starting point: the pose is not a variable of this term) when the prior has the pose
+  /// regression and the option is on, else the one training mean.
+  costs::RootDirectionModel root_up_model(const FrameVars& v) const {
+    if (!opt_.root_up_given_pose || !prior_.root_up_given_pose || v.y.size() != prior_.root_up_given_pose->pose_mean.size() ||
+        !v.y.allFinite())
+      return *root_up_;
+    const RootFrameStatistics at = prior_.root_up_given_pose->at(v.y);
+    if (!at.directed()) return *root_up_;
+    return costs::RootDirectionModel::from(at, opt_.root_up_min_sd);
   }
 
   const TrackingPrior& prior_;

@@ -104,6 +104,10 @@ TEST(GpCli, LearnReportAndModelContext) {
   ASSERT_TRUE(turn) << "the model's extra lacks root_turn: " << c.extra_json;
   EXPECT_EQ(turn->samples, expected_rows - 1);
   EXPECT_LT(turn->mean.norm(), 0.1) << "a straight walk barely turns (rad per model frame)";
+  const auto sway = parse_root_up_given_pose(c.extra_json, c.layout->size(), w.model.string());
+  ASSERT_TRUE(sway) << "the model's extra lacks root_up_given_pose";
+  EXPECT_EQ(sway->samples, expected_rows);
+  EXPECT_LT(sway->residual_covariance.trace(), up->covariance.trace()) << "the pose explains part of the pelvis's sway";
 }
 
 TEST(GpCli, PlotSampleEvalRoundTrip) {

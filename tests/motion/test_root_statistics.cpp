@@ -6,6 +6,9 @@
 #include <cmath>
 #include <random>
 
+#include <nlohmann/json.hpp>
+
+#include "priortrack/body/kinematics.h"
 #include "priortrack/core/error.h"
 #include "priortrack/motion/root_statistics.h"
 #include "motion_test_data.h"
@@ -113,6 +116,95 @@ TEST(RootVelocity, JsonRoundTripsAndMalformedFormsNameTheSource) {
     } catch (const ParseError& e) {
       EXPECT_NE(std::string(e.what()).find("broken.model"), std::string::npos) << e.what();
     }
+  }
+}
+
+TEST(RootUpGivenPose, ThePelvisSwayThePoseExplainsIsPredicted) {
+  // The walker's pelvis rolls with its leg (roll = 0.15 x the leg angle) and pitches with noise
+  // the pose does not carry: the regression on the pose predicts the roll, so its residual
+  // spread is a small part of the up vector's whole spread, and the one mean does not move.
+  testing::WalkerOptions o;
+  o.wobble = 0.0;
+  o.bob = 0.0;
+  Motion m = testing::walker_motion(240, o);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  Eigen::MatrixXd poses(m.num_frames(), 2);
+  for (int f = 0; f < m.num_frames(); ++f) {
+    m.frames(f, 3) = 0.15 * m.frames(f, 6);  // Z roll
+    m.frames(f, 5) = noise(rng);             // X pitch: not in the pose
+    poses(f, 0) = m.frames(f, 6);            // the leg angle
+    poses(f, 1) = std::cos(0.05 * f);        // a pose entry unrelated to the sway
+  }
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  const auto model = root_up_given_pose({m}, poses, up);
+  const auto one = root_up_statistics({m}, up);
+  ASSERT_TRUE(model && one);
+  EXPECT_EQ(model->samples, m.num_frames());
+  EXPECT_EQ(model->components, 2) << "at most the pose size";
+  EXPECT_LT(model->residual_covariance.trace(), 0.05 * one->covariance.trace())
+      << "residual " << model->residual_covariance.trace() << " of " << one->covariance.trace();
+  EXPECT_LT((model->mean - one->mean).norm(), 1e-12) << "at the mean pose: the one mean";
+  // Frame by frame the predicted up is the frame's own within the unexplained pitch noise.
+  Kinematics kin(m.skeleton);
+  std::vector<Eigen::Isometry3d> frames;
+  double worst = 0;
+  for (int f = 0; f < m.num_frames(); ++f) {
+    kin.forward(m.frames.row(f).transpose(), &frames);
+    const Eigen::Vector3d g = frames[0].linear().transpose() * up;
+    worst = std::max(worst, (model->at(poses.row(f).transpose()).mean - g).norm());
+  }
+  EXPECT_LT(worst, 0.02) << "the worst frame's predicted up vector";
+  EXPECT_THROW(model->at(Eigen::VectorXd::Zero(3)), InvalidArgument) << "a pose of another size";
+  // Rows that are not the motions' frames, or too few of them, give nothing.
+  EXPECT_FALSE(root_up_given_pose({m}, poses.topRows(100), up));
+  EXPECT_FALSE(root_up_given_pose({testing::walker_motion(4, o)}, poses.topRows(4), up));
+  // The members of a training set: the pose regression joins the one-mean statistics.
+  bool found = false;
+  for (const auto& [key, text] : root_statistics_members({m}, up, poses)) found = found || key == "root_up_given_pose";
+  EXPECT_TRUE(found);
+}
+
+TEST(RootUpGivenPose, JsonRoundTripsAndMalformedFormsNameTheSource) {
+  const Motion m = walker(60, 0.3, 20.0, 4);
+  Eigen::MatrixXd poses(m.num_frames(), 3);
+  for (int f = 0; f < m.num_frames(); ++f) poses.row(f) << m.frames(f, 6), m.frames(f, 3), std::sin(0.1 * f);
+  const auto model = root_up_given_pose({m}, poses, Eigen::Vector3d::UnitY());
+  ASSERT_TRUE(model);
+  const std::string extra = std::string("{\"root_up_given_pose\": ") + root_up_given_pose_json(*model) + "}";
+  const auto back = parse_root_up_given_pose(extra, 3, "walk.model");
+  ASSERT_TRUE(back);
+  EXPECT_LT((back->gain - model->gain).norm(), 1e-12);
+  EXPECT_LT((back->pose_mean - model->pose_mean).norm(), 1e-12);
+  EXPECT_LT((back->residual_covariance - model->residual_covariance).norm(), 1e-12);
+  EXPECT_EQ(back->components, model->components);
+  EXPECT_FALSE(parse_root_up_given_pose("{\"root_up\": 1}", 3, "old.model")) << "files learned before the regression";
+  nlohmann::json j = nlohmann::json::parse(extra);
+  std::vector<std::pair<std::string, nlohmann::json>> bad;
+  for (const char* member : {"pose_mean", "gain", "mean", "residual_covariance", "samples", "components"}) {
+    nlohmann::json k = j;
+    k["root_up_given_pose"].erase(member);
+    bad.emplace_back(std::string("without ") + member, k);
+  }
+  nlohmann::json k = j;
+  k["root_up_given_pose"]["gain"][1][2] = "x";
+  bad.emplace_back("a string in the gain", k);
+  k = j;
+  k["root_up_given_pose"]["samples"] = 1;
+  bad.emplace_back("one sample", k);
+  for (const auto& [what, json] : bad) {
+    try {
+      parse_root_up_given_pose(json.dump(), 3, "broken.model");
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find("broken.model"), std::string::npos) << what << ": " << e.what();
+    }
+  }
+  try {
+    parse_root_up_given_pose(extra, 5, "other.model");
+    ADD_FAILURE() << "accepted a regression on 3 pose entries for a 5-entry layout";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("other.model"), std::string::npos) << e.what();
   }
 }
 

@@ -175,6 +175,9 @@ TEST(MotionPca, RootStatisticsTravelWithTheModel) {
   EXPECT_TRUE(up->directed());
   EXPECT_GT(up->samples, 10);
   EXPECT_EQ(m.root_statistics(), f.db.root_statistics);
+  const auto sway = parse_root_up_given_pose(m.root_statistics(), m.layout().size(), "model");
+  ASSERT_TRUE(sway) << "the up vector given the pose (in the model's layout)";
+  EXPECT_LT(sway->residual_covariance.trace(), up->covariance.trace());
   EXPECT_EQ(m.root_statistics_frame_time(), synthetic_sources().front().motion.frame_time);
   // Round trip through the file.
   const auto dir = temp_dir("pca_model_root");

@@ -261,6 +261,8 @@ TEST(PcaTracker, RootTermsComeWithTheModelAndHoldItsLean) {
   nlohmann::json lean = nlohmann::json::parse(model.root_statistics());
   const Eigen::Vector3d leaning = Eigen::AngleAxisd(20.0 * kPi / 180.0, Eigen::Vector3d::UnitZ()) * learned->mean;
   lean["root_up"]["mean"] = {leaning.x(), leaning.y(), leaning.z()};
+  ASSERT_TRUE(lean.contains("root_up_given_pose")) << "the model predicts the up vector from the pose";
+  lean.erase("root_up_given_pose");  // its mean, not the one mean, would set the lean
   auto mean_up = [&](const Motion& m) {
     const auto g = root_up_statistics({m}, model.up());
     return Eigen::Vector3d(g ? g->mean.normalized() : Eigen::Vector3d::Zero());

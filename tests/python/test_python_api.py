@@ -235,7 +235,7 @@ def test_root_terms_reach_the_tracker(learned, cmu07):
     the up and turn terms are on by default, the velocity term off, and each option turns its
     term on or off (the report says which ran)."""
     prior = learned[0]
-    for key in ("root_velocity", "root_up", "root_turn"):
+    for key in ("root_velocity", "root_up", "root_turn", "root_up_given_pose"):
         assert key in prior.extra, sorted(prior.extra)
     obs = pt.synth(pt.load_motion(str(cmu07 / "07_11.amc") + HELD_OUT_RANGE), **SYNTH)
     default = pt.track(prior, obs, estimate_proportions=False)
@@ -244,6 +244,9 @@ def test_root_terms_reach_the_tracker(learned, cmu07):
     switched = pt.track(prior, obs, estimate_proportions=False, root_up_weight=0, root_turn_weight=0, root_velocity_weight=1)
     assert not switched.report["root_up_term"] and not switched.report["root_turn_term"], switched.report
     assert switched.report["root_velocity_term"], "07's walks have a direction of travel"
+    one_mean = pt.track(prior, obs, estimate_proportions=False, root_up_given_pose=False)
+    assert not np.array_equal(one_mean.motion.dofs, default.motion.dofs), \
+        "the up term's mean from the pose regression changes the track"
 
 
 def test_refine_focal_reaches_the_tracker(learned, cmu07):

@@ -386,6 +386,45 @@ TEST(TrackerDefaults, UprightTermHoldsTheLeanThePriorLearned) {
   EXPECT_DOUBLE_EQ(automatic.root_turn_weight_for(3), 0.0);
 }
 
+TEST(TrackerDefaults, UprightTermTakesItsMeanFromThePoseRegression) {
+  SHARED_OR_SKIP();
+  // The up term's mean comes from the prior's pose regression when it has one: a regression
+  // that predicts the 20-degree lean of the test above for every pose gives the track of that
+  // lean as the one mean, to the bit; with root_up_given_pose off the regression is ignored.
+  const ObservationSequence obs = make_obs(S.truth_source, "thesis9", 3.0, nullptr);
+  const auto learned = root_up_statistics({S.truth_source}, Eigen::Vector3d::UnitY());
+  ASSERT_TRUE(learned);
+  RootFrameStatistics lean = *learned;
+  lean.mean = Eigen::AngleAxisd(20.0 * testing::kPi / 180.0, Eigen::Vector3d::UnitZ()) * learned->mean;
+  RootUpGivenPose regression;
+  regression.pose_mean = Eigen::VectorXd::Zero(S.bgpdm.pose_dim());
+  regression.gain = Eigen::MatrixXd::Zero(3, S.bgpdm.pose_dim());
+  regression.mean = lean.mean;
+  regression.residual_covariance = lean.covariance;
+  regression.samples = lean.samples;
+  regression.components = 1;
+  TrackerOptions o;
+  o.sigma_e = 3.0;
+  o.estimate_proportions = false;
+  o.estimate_style = false;
+  o.root_up_weight = 1.0;
+  TrackingPrior one_mean = S.bgpdm, given_pose = S.bgpdm, plain = S.bgpdm;
+  one_mean.root_up = lean;
+  one_mean.root_up_given_pose.reset();
+  given_pose.root_up = learned;
+  given_pose.root_up_given_pose = regression;
+  plain.root_up = learned;
+  plain.root_up_given_pose.reset();
+  const TrackResult a = track(one_mean, obs, o), b = track(given_pose, obs, o);
+  ASSERT_TRUE(finite(a) && finite(b));
+  EXPECT_EQ(a.motion.frames, b.motion.frames) << "the regression's mean must replace the one mean";
+  TrackerOptions off = o;
+  off.root_up_given_pose = false;
+  const TrackResult c = track(given_pose, obs, off), d = track(plain, obs, o);
+  EXPECT_EQ(c.motion.frames, d.motion.frames) << "root_up_given_pose off: the one training mean";
+  EXPECT_NE(b.motion.frames, d.motion.frames) << "the regression's lean must change the track";
+}
+
 TEST(TrackerDefaults, RefinedFocalLengthMovesTowardTheTrueCamera) {
   SHARED_OR_SKIP();
   // The walk seen by the synthetic camera, tracked with a camera whose focal length is 25% too

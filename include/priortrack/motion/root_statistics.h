@@ -50,10 +50,40 @@ std::optional<RootFrameStatistics> root_turn_statistics(const std::vector<Motion
 
 /// {"mean": [3], "covariance": [[3], [3], [3]], "samples": n} (model files' "extra").
 std::string root_statistics_json(const RootFrameStatistics& stats);
+/// The up vector given the pose: a training pelvis sways within each cycle (a walk rolls and
+/// pitches it with the legs), so its lean is better predicted from the pose than by one mean.
+/// g_t ~ N(mean + gain (y_t - pose_mean), residual_covariance), y_t the pose vector of frame t
+/// (the prior's layout); gain from a principal-component regression on the first few principal
+/// components of the training poses (noise in the other directions does not enter).
+struct RootUpGivenPose {
+  Eigen::VectorXd pose_mean;                                     ///< D
+  Eigen::MatrixXd gain = Eigen::MatrixXd::Zero(3, 0);            ///< 3 x D
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();                ///< at the mean pose
+  Eigen::Matrix3d residual_covariance = Eigen::Matrix3d::Zero();
+  int samples = 0;
+  int components = 0;  ///< principal components regressed on
+  /// The statistics of g at pose y (size D; InvalidArgument otherwise).
+  RootFrameStatistics at(const Eigen::VectorXd& y) const;
+};
+/// From the motions and their poses (row t of `poses`: frame t of the motions in order, in the
+/// prior's layout), `components` (>= 1) principal components at most. Empty when the
+/// rows do not match the frames, with fewer than components + 3 frames, or constant poses.
+std::optional<RootUpGivenPose> root_up_given_pose(const std::vector<Motion>& motions, const Eigen::MatrixXd& poses,
+                                                  const Eigen::Vector3d& up, int components = 6);
+/// {"pose_mean": [D], "gain": [[D] x 3], "mean": [3], "residual_covariance": [[3] x 3], "samples": n, "components": k}.
+std::string root_up_given_pose_json(const RootUpGivenPose& model);
+/// The member "root_up_given_pose" of a model file's "extra"; nullopt when absent. Throws
+/// ParseError naming `source` when malformed, non-finite, or of another pose size than `pose_dim`.
+std::optional<RootUpGivenPose> parse_root_up_given_pose(const std::string& extra_json, int pose_dim, const std::string& source);
+
 /// The model-file members of a training set: ("root_velocity", json), ("root_up", json) and
 /// ("root_turn", json), each when its statistics exist (`up`: the motions' world up axis).
 std::vector<std::pair<std::string, std::string>> root_statistics_members(const std::vector<Motion>& motions,
                                                                          const Eigen::Vector3d& up);
+/// The same and, with the motions' poses in the prior's layout (see root_up_given_pose),
+/// ("root_up_given_pose", json).
+std::vector<std::pair<std::string, std::string>> root_statistics_members(const std::vector<Motion>& motions,
+                                                                         const Eigen::Vector3d& up, const Eigen::MatrixXd& poses);
 /// The member `key` ("root_velocity", "root_up", "root_turn"; root_statistics_json) of a model file's
 /// "extra" object; nullopt when absent (files learned before it, or without root translation).
 /// Throws ParseError naming `source` on a malformed or non-finite object.

@@ -103,6 +103,8 @@ struct PcaTrackerOptions {
   double root_turn_cauchy = TrackerOptions{}.root_turn_cauchy;
   double root_up_min_sd = TrackerOptions{}.root_up_min_sd;
   double root_turn_min_sd = TrackerOptions{}.root_turn_min_sd;
+  /// The up term's mean from each frame's pose (TrackerOptions::root_up_given_pose).
+  bool root_up_given_pose = TrackerOptions{}.root_up_given_pose;
   /// The world's up axis for the up term; zero (default): the camera's image-up axis.
   Eigen::Vector3d world_up = Eigen::Vector3d::Zero();
   // The stereo term (only when clouds are given; as TrackerOptions's, track/tracker.h).

@@ -21,7 +21,10 @@
 // The root terms (track/root_direction_cost.h): a prior learned from motions carries how its
 // root moved, leaned and turned in its own frame (motion/root_statistics.h). The up term keeps
 // the world's up axis (world_up; automatic: the cameras' image-up) where the training pelvis
-// saw it, Gaussian with the training spread; the turn term holds the root's angular velocity
+// saw it, Gaussian with the training spread, its mean predicted from each frame's pose by the
+// prior's regression (root_up_given_pose: a training pelvis rolls and pitches with the legs,
+// and one mean pulled that sway flat: held-out thesis9 walk 20.4 mm without the term, 21.2 with
+// one mean, 19.8 with the regression); the turn term holds the root's angular velocity
 // near the training motion's (the smoothness term lets a constant spin go free), under a
 // Cauchy loss (root_turn_cauchy); both on by default with one view (several calibrated views
 // fix the orientation themselves). The
@@ -214,6 +217,11 @@ struct TrackerOptions {
   double root_velocity_cauchy = 3.0;    ///< the velocity term's Cauchy scale (whitened units)
   double root_velocity_min_sd = 2.0;    ///< mm per model frame: floor of the velocity's standard deviations
   double root_up_min_sd = 0.03;         ///< floor of the up vector's standard deviations (about 1.7 degrees)
+  /// The up term's mean follows the pose (TrackingPrior::root_up_given_pose, when the model has
+  /// it): a training pelvis rolls and pitches with the legs within each cycle, and one mean
+  /// pulls the sway flat where the image says little. The pose is each frame's estimate when
+  /// its window starts. False: the one training mean (root_up).
+  bool root_up_given_pose = true;
   /// The tracking world's up axis for the up term and the initial facing search; zero
   /// (default): the cameras' mean image-up axis (level cameras).
   Eigen::Vector3d world_up = Eigen::Vector3d::Zero();

@@ -40,6 +40,10 @@ struct TrackingPrior {
   std::optional<RootFrameStatistics> root_velocity;
   std::optional<RootFrameStatistics> root_up;
   std::optional<RootFrameStatistics> root_turn;
+  /// The up vector given the pose (the pelvis's sway within a cycle; model files learned from
+  /// motions since the up term has it): the up term's mean follows the tracked pose. Empty: the
+  /// term uses root_up's one mean.
+  std::optional<RootUpGivenPose> root_up_given_pose;
 
   const Skeleton& skeleton() const { return layout->skeleton(); }
   int pose_dim() const { return layout->size(); }
