@@ -199,21 +199,29 @@ def main():
     for j, e in base["per_joint"].items():
         md.append(f"| {j} | {e:.0f} | {sil_default['per_joint'].get(j, float('nan')):.0f} | "
                   f"{flow_default['per_joint'].get(j, float('nan')):.0f} | {all_default['per_joint'].get(j, float('nan')):.0f} |")
+    strong = row('bgpdm', 'joints + silhouette, weight 1000, 600 samples')
+    flow_sign = "lowers" if flow_default["mpjpe"] < base["mpjpe"] else "raises"
     md += ["", "Reading: the 2D joints are fitted to about their noise in every run (reprojection column), so what "
            "remains is depth: which leg is in front, how far the unobserved arm swings towards the camera. A side "
            "view's silhouette of a walk is nearly the same for those alternatives, so the silhouette term adds little "
-           "there; it does pin the width of the limbs' outlines and the unobserved hips, shoulders, elbows and right "
-           "wrist. The flow term sees the texture move inside the body: about 30 points per frame on the legs, torso and "
-           "head carry frame t's pose into t+1, and the 3D error of the legs, head and left arm drops most (per-joint "
-           "table). The flow is a 2D cue in one view too, and it is attached to frame t's estimate, so an error made "
-           "in frame t is carried on; the far (right) arm, unobserved, often hidden behind the body and a few pixels "
-           "wide, gets few points and gets worse with flow alone (right elbow and wrist); the silhouette then pulls "
-           "it back, which is why the two terms together do better than either. A strong flow weight (300) "
+           "there; it does pin the width of the limbs' outlines and the unobserved shoulders, elbows and right wrist "
+           "(per-joint table). The flow term sees the texture move inside the body: about "
+           f"{flow_default['flow_points']:.0f} points per frame on the legs, torso and head carry frame t's pose into "
+           "t+1, where the near-side joints (left knee, head, left arm) gain. The flow is a 2D cue in one view too, and "
+           "it is attached to frame t's estimate, so an error made in frame t is carried on; the far (right) arm, "
+           "unobserved, often hidden behind the body and a few pixels wide, gets few points and gets worse with flow "
+           f"alone (right elbow and wrist), so that flow alone {flow_sign} the mean; the silhouette pulls the far arm "
+           "back. A strong flow weight (300) "
            f"overrides the joints (reprojection {row('bgpdm', 'joints + flow, weight 300')['reproj']:.2f} px) and the "
            "error grows. Without a motion prior (`none`) six points leave the pose free and the tracker drifts "
            "whatever the cue. The automatic camera frames the whole walk, so the body is small in the image (see the "
            "overlays: limbs a few pixels wide), which limits what a mask or a texture can tell. A strong silhouette "
-           "weight (1000) overrides the joints and drifts.",
+           f"weight (1000, 600 samples) gives {strong['mpjpe']:.1f} mm with the joints reprojected to "
+           f"{strong['reproj']:.2f} px: the masks are exact here, so a heavy weight costs nothing; with the masks of "
+           "real video it would override the joints. Why the cut shrank: the up term's mean now follows the pose "
+           "(the prior's regression of the pelvis's lean on the pose, track/tracker.h), and that lowered the "
+           "joints-only error more than the cued ones (the page as generated at commit c5aa391: joints only 40.3 mm, "
+           "+ silhouette + flow 32.6 mm, 19.1%).",
            "", "Overlays (six frames: observations, truth green, result red):", "",
            "* joints only: ![joints only](../images/cues_joints.png)",
            "* joints + silhouette: ![joints + silhouette](../images/cues_silhouette.png)",

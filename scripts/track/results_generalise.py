@@ -295,6 +295,7 @@ def root_terms(R, md, rows, cases, pca_case):
     `pca_case`: (name, model, obs, truth, evaluation with the defaults) of the PCA motion model's row."""
     off = ["--root-up-weight", 0, "--root-turn-weight", 0]
     variants = [("no root terms", off), ("up", ["--root-turn-weight", 0]), ("turn", ["--root-up-weight", 0]),
+                ("up (one mean) + turn", ["--root-up-one-mean"]),
                 ("up + turn (default)", None), ("up + turn + velocity", ["--root-velocity-weight", 1]),
                 ("velocity only", off + ["--root-velocity-weight", 1])]
     md += ["## Global motion: the root's lean and turn, learned with the prior", "",
@@ -302,7 +303,9 @@ def root_terms(R, md, rows, cases, pca_case):
            "(motion/root_statistics.h): the root's displacement per frame (a walk: forward, with a small spread), the "
            "world's up axis seen from the pelvis (people walk upright) and the root's angular velocity (a straight walk "
            "barely turns). The tracker turns them into terms on the global orientation (track/root_direction_cost.h): "
-           "**up** keeps the world's up axis (the cameras' image-up) where the training pelvis saw it (`--root-up-weight`); "
+           "**up** keeps the world's up axis (the cameras' image-up) where the training pelvis saw it (`--root-up-weight`), "
+           "its mean predicted from each frame's pose by a regression learned with the prior (a pelvis rolls and pitches "
+           "with the legs within each cycle; `--root-up-one-mean`: the training's one mean instead); "
            "**turn** holds the rate of turn near the training motion's, which the orientation's smoothness term (constant "
            "angular velocity) leaves free (`--root-turn-weight`), under a Cauchy loss of scale 1 (a turn the training motion "
            "never made, or the correction of a wrong initial facing, stays possible); both whitened by the training spread, "
@@ -328,7 +331,8 @@ def root_terms(R, md, rows, cases, pca_case):
         md.append(f"| {label} | " + " | ".join(cells) + " |")
     md.append("| **mean / worst** | " + " | ".join(f"**{sum(t) / len(t):.1f} / {max(t):.1f}**" for t in totals) + " |")
     name, model, obs, truth, e_default = pca_case
-    variants_pca = [("no root terms", off), ("up", ["--root-turn-weight", 0]), ("turn", ["--root-up-weight", 0])]
+    variants_pca = [("no root terms", off), ("up", ["--root-turn-weight", 0]), ("turn", ["--root-up-weight", 0]),
+                    ("up (one mean) + turn", ["--root-up-one-mean"])]
     cells = []
     for i, (tag, extra) in enumerate(variants_pca):
         out, _ = R.track(f"{name}_pca_root_{i}", model, obs, extra)

@@ -107,12 +107,15 @@ std::vector<std::pair<std::string, std::string>> root_statistics_members(const s
   return out;
 }
 
-RootFrameStatistics RootUpGivenPose::at(const Eigen::VectorXd& y) const {
+RootFrameStatistics RootUpGivenPose::at(const Eigen::VectorXd& y, double max_sd) const {
   if (y.size() != pose_mean.size())
     throw InvalidArgument("RootUpGivenPose: a pose of " + std::to_string(y.size()) + " entries, expected " +
                           std::to_string(pose_mean.size()));
+  Eigen::Vector3d shift = gain * (y - pose_mean);
+  const double sd2 = shift.dot((covariance + 1e-4 * Eigen::Matrix3d::Identity()).ldlt().solve(shift));
+  if (max_sd > 0 && sd2 > max_sd * max_sd) shift *= max_sd / std::sqrt(sd2);
   RootFrameStatistics s;
-  s.mean = mean + gain * (y - pose_mean);
+  s.mean = mean + shift;
   s.covariance = residual_covariance;
   s.samples = samples;
   return s;
@@ -146,6 +149,7 @@ std::optional<RootUpGivenPose> root_up_given_pose(const std::vector<Motion>& mot
   const Eigen::MatrixXd B = (S.transpose() * S).ldlt().solve(S.transpose() * G);  // k x 3
   m.gain = (V * B).transpose();
   m.mean = gbar.transpose();
+  m.covariance = G.transpose() * G / static_cast<double>(N - 1);
   const Eigen::MatrixXd R = G - S * B;
   m.residual_covariance = R.transpose() * R / static_cast<double>(N - used - 1);
   m.samples = static_cast<int>(N);
@@ -166,6 +170,9 @@ std::string root_up_given_pose_json(const RootUpGivenPose& m) {
   j["gain"] = gain;
   j["mean"] = {m.mean.x(), m.mean.y(), m.mean.z()};
   j["residual_covariance"] = cov;
+  nlohmann::json total = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) total.push_back({m.covariance(r, 0), m.covariance(r, 1), m.covariance(r, 2)});
+  j["covariance"] = total;
   j["samples"] = m.samples;
   j["components"] = m.components;
   return j.dump();
@@ -177,7 +184,7 @@ std::optional<RootUpGivenPose> parse_root_up_given_pose(const std::string& extra
   if (extra.is_discarded() || !extra.is_object() || !extra.contains(key)) return std::nullopt;
   const nlohmann::json& j = extra[key];
   const std::string expected = "extra." + key + " {\"pose_mean\": [" + std::to_string(pose_dim) + " numbers], \"gain\": [3 rows of " +
-                               std::to_string(pose_dim) + "], \"mean\": [3], \"residual_covariance\": [3 x 3], \"samples\": n >= 2, \"components\": k >= 1}";
+                               std::to_string(pose_dim) + "], \"mean\": [3], \"residual_covariance\": [3 x 3], \"covariance\": [3 x 3], \"samples\": n >= 2, \"components\": k >= 1}";
   auto fail = [&]() -> void { throw ParseError(source, 0, expected, j.dump().substr(0, 200)); };
   auto numbers = [&](const nlohmann::json& v, size_t count) {
     if (!v.is_array() || v.size() != count) fail();
@@ -189,9 +196,10 @@ std::optional<RootUpGivenPose> parse_root_up_given_pose(const std::string& extra
     return out;
   };
   if (!j.is_object()) fail();
-  for (const char* member : {"pose_mean", "gain", "mean", "residual_covariance", "samples", "components"})
+  for (const char* member : {"pose_mean", "gain", "mean", "residual_covariance", "covariance", "samples", "components"})
     if (!j.contains(member)) fail();
   if (!j["gain"].is_array() || j["gain"].size() != 3 || !j["residual_covariance"].is_array() || j["residual_covariance"].size() != 3 ||
+      !j["covariance"].is_array() || j["covariance"].size() != 3 ||
       !j["samples"].is_number_integer() || !j["components"].is_number_integer())
     fail();
   RootUpGivenPose m;
@@ -201,6 +209,7 @@ std::optional<RootUpGivenPose> parse_root_up_given_pose(const std::string& extra
   for (int r = 0; r < 3; ++r) {
     m.gain.row(r) = numbers(j["gain"][static_cast<size_t>(r)], D).transpose();
     m.residual_covariance.row(r) = numbers(j["residual_covariance"][static_cast<size_t>(r)], 3).transpose();
+    m.covariance.row(r) = numbers(j["covariance"][static_cast<size_t>(r)], 3).transpose();
   }
   m.mean = numbers(j["mean"], 3);
   m.samples = j["samples"].get<int>();

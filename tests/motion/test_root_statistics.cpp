@@ -3,6 +3,7 @@
 // standing still is not; the JSON form round-trips and malformed forms name the file.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <random>
 
@@ -156,6 +157,16 @@ TEST(RootUpGivenPose, ThePelvisSwayThePoseExplainsIsPredicted) {
   }
   EXPECT_LT(worst, 0.02) << "the worst frame's predicted up vector";
   EXPECT_THROW(model->at(Eigen::VectorXd::Zero(3)), InvalidArgument) << "a pose of another size";
+  // A pose far outside the training set shifts the mean by at most max_sd training sds.
+  EXPECT_LT((model->covariance - one->covariance).norm(), 1e-12);
+  const Eigen::VectorXd far = model->pose_mean + Eigen::Vector2d(40.0, 0.0);
+  const Eigen::Matrix3d floored = model->covariance + 1e-4 * Eigen::Matrix3d::Identity();
+  for (const double max_sd : {1.0, 2.0}) {
+    const Eigen::Vector3d shift = model->at(far, max_sd).mean - model->mean;
+    EXPECT_NEAR(std::sqrt(shift.dot(floored.ldlt().solve(shift))), max_sd, 1e-9) << "max_sd " << max_sd;
+  }
+  const Eigen::Vector3d unbounded = model->at(far, 0.0).mean - model->mean;
+  EXPECT_GT(std::sqrt(unbounded.dot(floored.ldlt().solve(unbounded))), 10.0) << "max_sd 0: the regression as it is";
   // Rows that are not the motions' frames, or too few of them, give nothing.
   EXPECT_FALSE(root_up_given_pose({m}, poses.topRows(100), up));
   EXPECT_FALSE(root_up_given_pose({testing::walker_motion(4, o)}, poses.topRows(4), up));
@@ -181,7 +192,7 @@ TEST(RootUpGivenPose, JsonRoundTripsAndMalformedFormsNameTheSource) {
   EXPECT_FALSE(parse_root_up_given_pose("{\"root_up\": 1}", 3, "old.model")) << "files learned before the regression";
   nlohmann::json j = nlohmann::json::parse(extra);
   std::vector<std::pair<std::string, nlohmann::json>> bad;
-  for (const char* member : {"pose_mean", "gain", "mean", "residual_covariance", "samples", "components"}) {
+  for (const char* member : {"pose_mean", "gain", "mean", "residual_covariance", "covariance", "samples", "components"}) {
     nlohmann::json k = j;
     k["root_up_given_pose"].erase(member);
     bad.emplace_back(std::string("without ") + member, k);

@@ -60,17 +60,25 @@ struct RootUpGivenPose {
   Eigen::MatrixXd gain = Eigen::MatrixXd::Zero(3, 0);            ///< 3 x D
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();                ///< at the mean pose
   Eigen::Matrix3d residual_covariance = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< of g over the training frames (the one-mean spread)
   int samples = 0;
   int components = 0;  ///< principal components regressed on
-  /// The statistics of g at pose y (size D; InvalidArgument otherwise).
-  RootFrameStatistics at(const Eigen::VectorXd& y) const;
+  /// The statistics of g at pose y (size D; InvalidArgument otherwise). The pose's shift of the
+  /// mean, gain (y - pose_mean), is shortened to at most `max_sd` training standard deviations
+  /// (Mahalanobis in `covariance`, floored at 0.01; max_sd <= 0: not at all): a pose outside the
+  /// training set, or a poor estimate of it, must not predict a lean the training pelvis never
+  /// had. Measured (docs/results/generalise.md, video.md): 2 changes the synthetic walks by at
+  /// most 0.6 mm and keeps real monocular phone views (pitched cameras, poorly seen poses) from
+  /// the leans an unbounded shift predicted.
+  RootFrameStatistics at(const Eigen::VectorXd& y, double max_sd = 2.0) const;
 };
 /// From the motions and their poses (row t of `poses`: frame t of the motions in order, in the
 /// prior's layout), `components` (>= 1) principal components at most. Empty when the
 /// rows do not match the frames, with fewer than components + 3 frames, or constant poses.
 std::optional<RootUpGivenPose> root_up_given_pose(const std::vector<Motion>& motions, const Eigen::MatrixXd& poses,
                                                   const Eigen::Vector3d& up, int components = 6);
-/// {"pose_mean": [D], "gain": [[D] x 3], "mean": [3], "residual_covariance": [[3] x 3], "samples": n, "components": k}.
+/// {"pose_mean": [D], "gain": [[D] x 3], "mean": [3], "residual_covariance": [[3] x 3],
+///  "covariance": [[3] x 3], "samples": n, "components": k}.
 std::string root_up_given_pose_json(const RootUpGivenPose& model);
 /// The member "root_up_given_pose" of a model file's "extra"; nullopt when absent. Throws
 /// ParseError naming `source` when malformed, non-finite, or of another pose size than `pose_dim`.
