@@ -501,6 +501,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     else if (key == "root_velocity_weight") t.root_velocity_weight = v.cast<double>();
     else if (key == "root_up_weight") t.root_up_weight = v.cast<double>();
     else if (key == "root_up_given_pose") t.root_up_given_pose = v.cast<bool>();
+    else if (key == "root_up_retry_ratio") t.root_up_retry_ratio = v.cast<double>();
     else if (key == "root_turn_weight") t.root_turn_weight = v.cast<double>();
     else if (key == "focal_sigma_log") t.focal_sigma_log = v.cast<double>();
     else if (key == "proportion_sigma_scale") t.proportion_sigma_scale = v.cast<double>();
@@ -538,7 +539,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
                            "' (TrackerOptions fields: sigma_e, sigma_e_per_view, window, mode, robust, robust_scale_px, dynamics_lambda, "
                            "dynamics_step_ratio, sigma_z, sigma_o, sigma_y, alternations, pose_pieces, max_solver_iterations, "
                            "function_tolerance, joint_limits, frame_step, init_candidates, initial_motion, "
-                           "estimate_proportions, estimate_style, refine_focal, focal_sigma_log, robust_prior_scale, root_velocity_weight, root_up_weight, root_up_given_pose, root_turn_weight, proportion_sigma_scale, proportion_sigma_segment, "
+                           "estimate_proportions, estimate_style, refine_focal, focal_sigma_log, robust_prior_scale, root_velocity_weight, root_up_weight, root_up_given_pose, root_up_retry_ratio, root_turn_weight, proportion_sigma_scale, proportion_sigma_segment, "
                            "proportion_frames, keypoint_offsets, keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm, "
                            "silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma, stereo_points, "
                            "stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px, flow_levels, "

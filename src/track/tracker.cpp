@@ -77,6 +77,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(root_velocity_cauchy > 0) || !std::isfinite(root_velocity_cauchy)) return fail("root_velocity_cauchy must be positive");
   if (!(root_velocity_min_sd > 0) || !std::isfinite(root_velocity_min_sd)) return fail("root_velocity_min_sd must be positive (mm per frame)");
   if (!(root_up_min_sd > 0) || !std::isfinite(root_up_min_sd)) return fail("root_up_min_sd must be positive");
+  if (!(root_up_retry_ratio >= 0) || !std::isfinite(root_up_retry_ratio)) return fail("root_up_retry_ratio must be >= 0 (0: never)");
   if (!(root_turn_weight >= 0 || root_turn_weight == -1.0) || !std::isfinite(root_turn_weight))
     return fail("root_turn_weight must be >= 0 (0: off) or -1 (automatic)");
   if (!(root_turn_min_sd > 0) || !std::isfinite(root_turn_min_sd)) return fail("root_turn_min_sd must be positive");
@@ -1039,8 +1040,47 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   return track(prior, views, cues, options, progress);
 }
 
+namespace {
+TrackResult track_single_run(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
+                             const TrackerOptions& options, const TrackProgress& progress);
+
+/// Mean reprojection (px) over the tracked frames with observations that did not fail; infinity
+/// when there is none.
+double mean_track_reprojection(const TrackResult& r) {
+  double sum = 0;
+  int n = 0;
+  for (const FrameReport& f : r.frames)
+    if (f.observed > 0 && !f.failed && std::isfinite(f.reprojection_px)) sum += f.reprojection_px, ++n;
+  return n ? sum / n : std::numeric_limits<double>::infinity();
+}
+}  // namespace
+
 TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
                   const TrackerOptions& options, const TrackProgress& progress) {
+  TrackResult r = track_single_run(prior, views, cues, options, progress);
+  // A track whose images are not explained (mean reprojection above root_up_retry_ratio sigma_e)
+  // with the up term's pose-predicted mean gets a second run with the one training mean; the
+  // better-explaining one is kept (TrackResult::root_up_retried).
+  if (!root_terms(prior, options, views.size()).up || !options.root_up_given_pose || !prior.root_up_given_pose ||
+      !(options.root_up_retry_ratio > 0))
+    return r;
+  const double first = mean_track_reprojection(r);
+  if (!(first > options.root_up_retry_ratio * r.sigma_e)) return r;
+  TrackerOptions one_mean = options;
+  one_mean.root_up_given_pose = false;
+  TrackResult second = track_single_run(prior, views, cues, one_mean, progress);
+  const double seconds = r.seconds + second.seconds;
+  const bool keep_second = mean_track_reprojection(second) < first;
+  TrackResult out = keep_second ? std::move(second) : std::move(r);
+  out.root_up_retried = true;
+  out.root_up_one_mean = keep_second;
+  out.seconds = seconds;
+  return out;
+}
+
+namespace {
+TrackResult track_single_run(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
+                             const TrackerOptions& options, const TrackProgress& progress) {
   const std::span<const SilhouetteSequence> silhouettes = cues.silhouettes;
   std::string why;
   if (!options.IsValid(&why)) throw InvalidArgument("track: " + why);
@@ -1213,6 +1253,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   r.seconds += calibration_seconds;
   return r;
 }
+}  // namespace
 
 std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, const TrackerOptions& options) {
   nlohmann::json j;
@@ -1246,6 +1287,8 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   const RootTerms terms = root_terms(prior, options, static_cast<size_t>(std::max(1, r.views)));
   j["root_velocity_term"] = terms.velocity;
   j["root_up_term"] = terms.up;
+  j["root_up_given_pose"] = terms.up && options.root_up_given_pose && prior.root_up_given_pose.has_value() && !r.root_up_one_mean;
+  j["root_up_retried"] = r.root_up_retried;
   j["root_turn_term"] = terms.turn;
   j["focal_refined"] = !r.focal_scale.empty();
   j["focal_scale_per_view"] = r.focal_scale;

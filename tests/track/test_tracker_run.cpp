@@ -423,6 +423,32 @@ TEST(TrackerDefaults, UprightTermTakesItsMeanFromThePoseRegression) {
   const TrackResult c = track(given_pose, obs, off), d = track(plain, obs, o);
   EXPECT_EQ(c.motion.frames, d.motion.frames) << "root_up_given_pose off: the one training mean";
   EXPECT_NE(b.motion.frames, d.motion.frames) << "the regression's lean must change the track";
+  // A track that explains its images is not rerun; one that does not (here: any, with a ratio
+  // of 1e-6 sigma_e) is tracked again with the one mean, and the lower mean reprojection wins.
+  EXPECT_FALSE(b.root_up_retried) << "3 px noise, fitted: no retry at the default ratio";
+  auto mean_reprojection = [](const TrackResult& r) {
+    double sum = 0;
+    int n = 0;
+    for (const FrameReport& f : r.frames)
+      if (f.observed > 0 && !f.failed) sum += f.reprojection_px, ++n;
+    return sum / n;
+  };
+  TrackerOptions eager = o;
+  eager.root_up_retry_ratio = 1e-6;
+  const TrackResult retried = track(given_pose, obs, eager);
+  const TrackResult with_one_mean = track(given_pose, obs, off);
+  EXPECT_TRUE(retried.root_up_retried);
+  const bool one_mean_better = mean_reprojection(with_one_mean) < mean_reprojection(b);
+  EXPECT_EQ(retried.root_up_one_mean, one_mean_better);
+  EXPECT_EQ(retried.motion.frames, one_mean_better ? with_one_mean.motion.frames : b.motion.frames)
+      << "the kept run is the one with the lower mean reprojection";
+  EXPECT_NE(track_report_json(retried, given_pose, eager).find("\"root_up_retried\": true"), std::string::npos);
+  TrackerOptions never = eager;
+  never.root_up_retry_ratio = 0;
+  EXPECT_FALSE(track(given_pose, obs, never).root_up_retried) << "ratio 0: never";
+  TrackerOptions bad = o;
+  bad.root_up_retry_ratio = -1;
+  EXPECT_THROW(track(given_pose, obs, bad), InvalidArgument);
 }
 
 TEST(TrackerDefaults, RefinedFocalLengthMovesTowardTheTrueCamera) {

@@ -24,7 +24,9 @@
 // saw it, Gaussian with the training spread, its mean predicted from each frame's pose by the
 // prior's regression (root_up_given_pose: a training pelvis rolls and pitches with the legs,
 // and one mean pulled that sway flat: held-out thesis9 walk 20.4 mm without the term, 21.2 with
-// one mean, 19.8 with the regression); the turn term holds the root's angular velocity
+// one mean, 19.8 with the regression; a track whose mean reprojection exceeds
+// root_up_retry_ratio sigma_e is run again with the one mean, and the better-explaining run is
+// kept: real single phone views lost the person more often with the predicted lean); the turn term holds the root's angular velocity
 // near the training motion's (the smoothness term lets a constant spin go free), under a
 // Cauchy loss (root_turn_cauchy); both on by default with one view (several calibrated views
 // fix the orientation themselves). The
@@ -222,6 +224,12 @@ struct TrackerOptions {
   /// pulls the sway flat where the image says little. The pose is each frame's estimate when
   /// its window starts. False: the one training mean (root_up).
   bool root_up_given_pose = true;
+  /// With root_up_given_pose: a track whose mean reprojection exceeds this many sigma_e (it
+  /// does not explain its images: a lost person, a flipped facing) is tracked again with the
+  /// one training mean, and the run with the lower mean reprojection is kept. Real single phone
+  /// views (docs/results/video.md) lost the person more often with the pose-predicted lean; a
+  /// track that fits its images is never rerun. 0: never.
+  double root_up_retry_ratio = 3.0;
   /// The tracking world's up axis for the up term and the initial facing search; zero
   /// (default): the cameras' mean image-up axis (level cameras).
   Eigen::Vector3d world_up = Eigen::Vector3d::Zero();
@@ -340,6 +348,10 @@ struct TrackResult {
   /// refine_focal: each view's focal scale a_v (view order; pass 2 tracked with fx a_v, fy a_v).
   /// Empty when not refined.
   std::vector<double> focal_scale;
+  /// The up term's retry (TrackerOptions::root_up_retry_ratio) ran; root_up_one_mean: its run
+  /// with the one training mean explained the images better and is this result.
+  bool root_up_retried = false;
+  bool root_up_one_mean = false;
   double fps() const { return seconds > 0 ? frames.size() / seconds : 0.0; }
   double mean_iterations() const;
 };
