@@ -129,8 +129,7 @@ class Session {
       if (root_up_given_pose_) {
         Eigen::VectorXd pose;
         model_.pose_at(v.mu, x, &pose);
-        const RootFrameStatistics at = root_up_given_pose_->at(pose);
-        if (pose.allFinite() && at.directed()) up = priortrack::costs::RootDirectionModel::from(at, o_.root_up_min_sd);
+        up = priortrack::costs::RootDirectionModel::at_pose(*root_up_, *root_up_given_pose_, pose, o_.root_up_min_sd);
       }
       problem->AddResidualBlock(priortrack::costs::make_root_direction_cost(up, &v.Q, world_up_, 1.0, o_.root_up_weight), nullptr,
                                 v.phi);

@@ -31,6 +31,13 @@ RootDirectionModel RootDirectionModel::from(const RootFrameStatistics& stats, do
   return m;
 }
 
+RootDirectionModel RootDirectionModel::at_pose(const RootDirectionModel& one_mean, const RootUpGivenPose& regression,
+                                               const Eigen::VectorXd& pose, double min_sd) {
+  if (pose.size() != regression.pose_mean.size() || !pose.allFinite()) return one_mean;
+  const RootFrameStatistics at = regression.at(pose);
+  return at.directed() ? from(at, min_sd) : one_mean;
+}
+
 namespace {
 
 struct RootDirectionFunctor {

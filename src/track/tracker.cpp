@@ -975,12 +975,8 @@ class Engine {
   /// starting point: the pose is not a variable of this term) when the prior has the pose
   /// regression and the option is on, else the one training mean.
   costs::RootDirectionModel root_up_model(const FrameVars& v) const {
-    if (!opt_.root_up_given_pose || !prior_.root_up_given_pose || v.y.size() != prior_.root_up_given_pose->pose_mean.size() ||
-        !v.y.allFinite())
-      return *root_up_;
-    const RootFrameStatistics at = prior_.root_up_given_pose->at(v.y);
-    if (!at.directed()) return *root_up_;
-    return costs::RootDirectionModel::from(at, opt_.root_up_min_sd);
+    if (!opt_.root_up_given_pose || !prior_.root_up_given_pose) return *root_up_;
+    return costs::RootDirectionModel::at_pose(*root_up_, *prior_.root_up_given_pose, v.y, opt_.root_up_min_sd);
   }
 
   const TrackingPrior& prior_;

@@ -338,6 +338,24 @@ TEST(TrackerDefaults, ProportionsOfARescaledBodyAreRecovered) {
   EXPECT_TRUE(rf.proportions.is_identity());
 }
 
+// The upright-term tests: one side view at 3 px, proportions and style held, the up term on.
+TrackerOptions lean_test_options() {
+  TrackerOptions o;
+  o.sigma_e = 3.0;
+  o.estimate_proportions = false;
+  o.estimate_style = false;
+  o.root_up_weight = 1.0;
+  return o;
+}
+
+// The learned up statistics with the mean turned by 20 degrees about the root's forward (+Z)
+// axis: a lean towards the side camera.
+RootFrameStatistics leaning_by_20_degrees(const RootFrameStatistics& learned) {
+  RootFrameStatistics lean = learned;
+  lean.mean = Eigen::AngleAxisd(20.0 * testing::kPi / 180.0, Eigen::Vector3d::UnitZ()) * learned.mean;
+  return lean;
+}
+
 TEST(TrackerDefaults, UprightTermHoldsTheLeanThePriorLearned) {
   SHARED_OR_SKIP();
   // One side view, thesis9, 3 px noise: a lean of the body towards or away from the camera
@@ -355,14 +373,8 @@ TEST(TrackerDefaults, UprightTermHoldsTheLeanThePriorLearned) {
   auto angle_deg = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / testing::kPi;
   };
-  // The lean: the learned mean turned by 20 degrees about the root's forward (+Z) axis.
-  RootFrameStatistics lean = *learned;
-  lean.mean = Eigen::AngleAxisd(20.0 * testing::kPi / 180.0, Eigen::Vector3d::UnitZ()) * learned->mean;
-  TrackerOptions o;
-  o.sigma_e = 3.0;
-  o.estimate_proportions = false;
-  o.estimate_style = false;
-  o.root_up_weight = 1.0;
+  const RootFrameStatistics lean = leaning_by_20_degrees(*learned);
+  const TrackerOptions o = lean_test_options();
   TrackingPrior leaning = S.bgpdm, plain = S.bgpdm, own = S.bgpdm;
   leaning.root_up = lean;
   own.root_up = learned;
@@ -394,8 +406,7 @@ TEST(TrackerDefaults, UprightTermTakesItsMeanFromThePoseRegression) {
   const ObservationSequence obs = make_obs(S.truth_source, "thesis9", 3.0, nullptr);
   const auto learned = root_up_statistics({S.truth_source}, Eigen::Vector3d::UnitY());
   ASSERT_TRUE(learned);
-  RootFrameStatistics lean = *learned;
-  lean.mean = Eigen::AngleAxisd(20.0 * testing::kPi / 180.0, Eigen::Vector3d::UnitZ()) * learned->mean;
+  const RootFrameStatistics lean = leaning_by_20_degrees(*learned);
   RootUpGivenPose regression;
   regression.pose_mean = Eigen::VectorXd::Zero(S.bgpdm.pose_dim());
   regression.gain = Eigen::MatrixXd::Zero(3, S.bgpdm.pose_dim());
@@ -403,11 +414,7 @@ TEST(TrackerDefaults, UprightTermTakesItsMeanFromThePoseRegression) {
   regression.residual_covariance = lean.covariance;
   regression.samples = lean.samples;
   regression.components = 1;
-  TrackerOptions o;
-  o.sigma_e = 3.0;
-  o.estimate_proportions = false;
-  o.estimate_style = false;
-  o.root_up_weight = 1.0;
+  const TrackerOptions o = lean_test_options();
   TrackingPrior one_mean = S.bgpdm, given_pose = S.bgpdm, plain = S.bgpdm;
   one_mean.root_up = lean;
   one_mean.root_up_given_pose.reset();

@@ -49,6 +49,12 @@ struct RootDirectionModel {
   /// From the statistics, with s0 (units of the vector) a floor on every standard deviation.
   /// Throws InvalidArgument for statistics that are not directed() or s0 <= 0.
   static RootDirectionModel from(const RootFrameStatistics& stats, double min_sd);
+  /// The up term's model at `pose` (the prior's pose regression, motion/root_statistics.h):
+  /// from(regression.at(pose)) when the pose is finite, of the regression's size, and the
+  /// prediction is directed(); else `one_mean` (the training's one-mean model). Both trackers
+  /// use it, once per frame and window.
+  static RootDirectionModel at_pose(const RootDirectionModel& one_mean, const RootUpGivenPose& regression,
+                                    const Eigen::VectorXd& pose, double min_sd);
 };
 
 /// The cost of frame t on block [phi_t] (3), 3 residuals, for the world vector `v` (a
