@@ -143,7 +143,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCH
 endif()
 
 # (track links OpenCV's video module for the Lucas-Kanade correspondences of the flow term,
-# src/track/flow_matching.h; render videoio for the mp4 writer; video decoding (videoio), the
+# track/flow_matching.h; render videoio for the mp4 writer; video decoding (videoio), the
 # point tracker (video: Lucas-Kanade; tracking, of opencv-contrib: CSRT) and stereo matching (calib3d).)
 if(TARGET priortrack_video)
   target_compile_definitions(priortrack_video PRIVATE PRIORTRACK_DETECTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}/detector")

@@ -4,7 +4,8 @@
 // the style at the mean motion (the first step of ch. 4.4.3). --skeleton: the observed body's
 // own bone lengths (a skeleton with the model's joint and DOF names). --phase-init key-postures
 // or silhouettes (--silhouettes: the masks' leg width, thesis 4.3.4.1, fig. 4.14) starts the
-// phases from the legs-together frames; --cues joints,stereo --stereo CLOUDS adds the stereo term.
+// phases from the legs-together frames; --cues joints,silhouette / flow / stereo add the image terms
+// (the GP tracker's, through psi(mu; x)).
 #include <iostream>
 
 #include "model_commands.h"
@@ -17,10 +18,7 @@
 
 namespace priortrack::cli {
 
-void track_pca_motion(const TrackArgs& a, const ImageCues& cues) {
-  if (!cues.silhouettes.empty() && a.phase_init != "silhouettes")
-    throw InvalidArgument("track: the pca-motion tracker takes the joints and stereo cues; the silhouette term needs a GP "
-                          "prior or 'none' (silhouettes serve a pca-motion prior with --phase-init silhouettes)");
+void track_pca_motion(const TrackArgs& a, const ImageCues& cues, const SilhouetteSequence* phase_masks) {
   pca::MotionPca model = pca::read_motion_pca(a.prior);
   if (!a.skeleton.empty()) {
     const Motion body = canonicalize_root(a.input.load(a.skeleton));
@@ -35,6 +33,11 @@ void track_pca_motion(const TrackArgs& a, const ImageCues& cues) {
   o.stereo_weight = a.weights.stereo_weight;
   o.stereo_points = a.weights.stereo_points;
   o.stereo_sharpness = a.weights.stereo_sharpness;
+  o.silhouette_weight = a.weights.silhouette_weight;
+  o.silhouette_samples = a.weights.silhouette_samples;
+  o.silhouette_sampling = a.weights.sampling();
+  o.flow_weight = a.weights.flow_weight;
+  o.flow_points = a.weights.flow_points;
   // One view: the automatic weights (-1) are the GP tracker's single-view default.
   o.root_up_weight = TrackerOptions::single_view_default(a.root_up, 1);
   o.root_turn_weight = TrackerOptions::single_view_default(a.root_turn, 1);
@@ -43,8 +46,11 @@ void track_pca_motion(const TrackArgs& a, const ImageCues& cues) {
   if (a.root_velocity > 0)
     throw InvalidArgument("track: the pca-motion tracker has the up and turn root terms, not --root-velocity-weight");
   if (a.phase_init != "linear") o.phase.method = pca::PhaseInitMethod::KeyPostures;
-  if (a.phase_init == "silhouettes") o.phase.leg_spread = silhouette_leg_widths(cues.silhouettes.front());
-  const pca::PcaTrackResult r = pca::track_pca(model, obs, cues.stereo, o, [](int t, int n, const pca::PcaFrameReport& f) {
+  if (a.phase_init == "silhouettes") {
+    if (!phase_masks) throw InvalidArgument("track: --phase-init silhouettes needs --silhouettes DIR|VIDEO (the view's masks)");
+    o.phase.leg_spread = silhouette_leg_widths(*phase_masks);
+  }
+  const pca::PcaTrackResult r = pca::track_pca(model, obs, cues, o, [](int t, int n, const pca::PcaFrameReport& f) {
     if ((t + 1) % 50 == 0 || t + 1 == n)
       std::cerr << "frame " << t + 1 << "/" << n << ": " << f.iterations << " iterations, cost " << f.cost << ", "
                 << f.reprojection_px << " px\n";

@@ -135,7 +135,6 @@ void run_track(TrackCliOptions& o) {
     if (o.videos.size() != o.obs.size())
       throw InvalidArgument("track: --cues flow needs one --video V.mp4 per --obs (" + std::to_string(o.obs.size()) +
                             " --obs, " + std::to_string(o.videos.size()) + " --video)");
-    if (pca_motion) throw InvalidArgument("track: the flow cue is not implemented for pca-motion priors (GP priors and none only)");
     for (size_t i = 0; i < o.videos.size(); ++i) {
       frames.push_back(video::read_grey_frames(o.videos[i], views[i].num_frames(), views[i].fps));
       check_grey_frames(frames.back(), views[i]);
@@ -148,7 +147,8 @@ void run_track(TrackCliOptions& o) {
   cues.stereo = stereo;
   cues.frames = frames;
   if (pca_motion) {
-    track_pca_motion(a, cues);
+    if (!use_silhouettes) cues.silhouettes = {};  // masks for the phase initialisation only
+    track_pca_motion(a, cues, phase_masks ? &silhouettes.front() : nullptr);
     return;
   }
   TrackerOptions t;

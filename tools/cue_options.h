@@ -50,6 +50,8 @@ inline video::BackgroundSubtractionOptions background_options(const std::string&
 struct CueWeightOptions {
   double silhouette_weight = TrackerOptions{}.silhouette_weight;
   int silhouette_samples = TrackerOptions{}.silhouette_samples;
+  std::string silhouette_sampling =
+      TrackerOptions{}.silhouette_sampling == SilhouetteSampling::Thickness ? "thickness" : "uniform";
   double flow_weight = TrackerOptions{}.flow_weight;
   int flow_points = TrackerOptions{}.flow_points;
   double stereo_weight = TrackerOptions{}.stereo_weight;
@@ -68,6 +70,11 @@ struct CueWeightOptions {
     sub->add_option("--silhouette-samples", silhouette_samples,
                     "foreground pixels sampled per frame and view (default " + std::to_string(silhouette_samples) + ")")
         ->check(CLI::Range(1, 100000));
+    sub->add_option("--silhouette-sampling", silhouette_sampling,
+                    std::string("how the silhouette term picks its pixels: thickness (1 / distance to the outline) or uniform "
+                                "(the thesis) (default ") +
+                        silhouette_sampling + ")")
+        ->check(CLI::IsMember({"thickness", "uniform"}));
     sub->add_option("--flow-weight", flow_weight,
                     "weight of the flow (correspondence) term per frame and view (default " + num(flow_weight) + ")")
         ->check(CLI::NonNegativeNumber);
@@ -83,9 +90,14 @@ struct CueWeightOptions {
         ->check(CLI::Range(1, 100000));
   }
 
+  SilhouetteSampling sampling() const {
+    return silhouette_sampling == "uniform" ? SilhouetteSampling::Uniform : SilhouetteSampling::Thickness;
+  }
+
   void apply(TrackerOptions* t) const {
     t->silhouette_weight = silhouette_weight;
     t->silhouette_samples = silhouette_samples;
+    t->silhouette_sampling = sampling();
     t->flow_weight = flow_weight;
     t->flow_points = flow_points;
     t->stereo_weight = stereo_weight;

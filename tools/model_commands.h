@@ -93,8 +93,8 @@ std::string write_track_view(const TrackArgs& args, const ViewerInput& input);
 void learn_pca_motion(const LearnArgs& args);
 void sample_pca_motion(const SampleArgs& args);
 void eval_prior_pca_motion(const EvalPriorArgs& args);
-/// `cues`: the stereo clouds join the joints; silhouettes (one view) serve the phase initialisation
-/// with --phase-init silhouettes (they are not a term of the PCA tracker).
-void track_pca_motion(const TrackArgs& args, const ImageCues& cues = {});
+/// `cues`: the image terms of the one view (silhouette, flow, stereo) that join the joints;
+/// `phase_masks`: the view's masks for --phase-init silhouettes (nullptr: not given).
+void track_pca_motion(const TrackArgs& args, const ImageCues& cues = {}, const SilhouetteSequence* phase_masks = nullptr);
 
 }  // namespace priortrack::cli

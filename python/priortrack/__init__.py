@@ -113,7 +113,8 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     path) per view, frame f = observation frame f, of the camera's size.
     options: TrackerOptions fields (track/tracker.h; for pca-motion the PcaTrackerOptions fields
     sigma_e, window, mode, robust, robust_scale_px, sigma_z, sigma_o, max_iterations,
-    initial_motion, stereo_*): sigma_e (px, default automatic; with several views estimated
+    initial_motion, root_up_weight, root_up_given_pose, root_turn_weight, stereo_*, silhouette_*,
+    flow_*; one view): sigma_e (px, default automatic; with several views estimated
     per view, report["sigma_e_per_view"]), sigma_e_per_view (px, a list: one fixed noise per
     view, replacing sigma_e), window (tau + 1,
     default 3), mode ("full" / "mean-pose"), robust ("none" / "huber" / "cauchy"),
@@ -129,7 +130,8 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     upright term of priors learned from motions; default -1: 1 with one view, 0 with several),
     root_turn_weight (their angular-velocity term; the same default), proportion_sigma_scale, proportion_sigma_segment, proportion_frames, keypoint_offsets
     ("auto" / "on" / "off"), keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm,
-    silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma,
+    silhouette_samples, silhouette_background_samples, silhouette_sampling ("thickness" / "uniform"),
+    stereo_weight, stereo_sigma,
     stereo_points, stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px,
     flow_levels, flow_max_forward_backward_px. progress(frame, frames) is called after every
     tracked frame. Returns a TrackResult: .motion (Motion), .latent (ndarray frames x d) and

@@ -471,6 +471,14 @@ RobustLoss parse_robust(const py::handle& v) {
   return r == "huber" ? RobustLoss::Huber : r == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
 }
 
+/// The silhouette term's sampling from its Python name.
+SilhouetteSampling parse_sampling(const py::handle& v) {
+  const std::string k = v.cast<std::string>();
+  if (k == "thickness") return SilhouetteSampling::Thickness;
+  if (k == "uniform") return SilhouetteSampling::Uniform;
+  throw InvalidArgument("track: silhouette_sampling must be 'thickness' or 'uniform', found '" + k + "'");
+}
+
 TrackerOptions tracker_options(const py::kwargs& kw) {
   TrackerOptions t;
   for (const auto& item : kw) {
@@ -521,6 +529,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     else if (key == "silhouette_sigma_mm") t.silhouette_sigma_mm = v.cast<double>();
     else if (key == "silhouette_samples") t.silhouette_samples = v.cast<int>();
     else if (key == "silhouette_background_samples") t.silhouette_background_samples = v.cast<int>();
+    else if (key == "silhouette_sampling") t.silhouette_sampling = parse_sampling(v);
     else if (key == "stereo_weight") t.stereo_weight = v.cast<double>();
     else if (key == "stereo_sigma") t.stereo_sigma = v.cast<double>();
     else if (key == "stereo_points") t.stereo_points = v.cast<int>();
@@ -541,7 +550,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
                            "function_tolerance, joint_limits, frame_step, init_candidates, initial_motion, "
                            "estimate_proportions, estimate_style, refine_focal, focal_sigma_log, robust_prior_scale, root_velocity_weight, root_up_weight, root_up_given_pose, root_up_retry_ratio, root_turn_weight, proportion_sigma_scale, proportion_sigma_segment, "
                            "proportion_frames, keypoint_offsets, keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm, "
-                           "silhouette_samples, silhouette_background_samples, stereo_weight, stereo_sigma, stereo_points, "
+                           "silhouette_samples, silhouette_background_samples, silhouette_sampling, stereo_weight, stereo_sigma, stereo_points, "
                            "stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px, flow_levels, "
                            "flow_max_forward_backward_px)");
   }
@@ -573,13 +582,27 @@ pca::PcaTrackerOptions pca_tracker_options(const py::kwargs& kw) {
     else if (key == "root_up_weight") o.root_up_weight = TrackerOptions::single_view_default(v.cast<double>(), 1);
     else if (key == "root_turn_weight") o.root_turn_weight = TrackerOptions::single_view_default(v.cast<double>(), 1);
     else if (key == "root_up_given_pose") o.root_up_given_pose = v.cast<bool>();
+    else if (key == "silhouette_weight") o.silhouette_weight = v.cast<double>();
+    else if (key == "silhouette_sigma_mm") o.silhouette_sigma_mm = v.cast<double>();
+    else if (key == "silhouette_samples") o.silhouette_samples = v.cast<int>();
+    else if (key == "silhouette_background_samples") o.silhouette_background_samples = v.cast<int>();
+    else if (key == "silhouette_sampling") o.silhouette_sampling = parse_sampling(v);
+    else if (key == "flow_weight") o.flow_weight = v.cast<double>();
+    else if (key == "flow_sigma_px") o.flow_sigma_px = v.cast<double>();
+    else if (key == "flow_points") o.flow_points = v.cast<int>();
+    else if (key == "flow_window_px") o.flow_window_px = v.cast<int>();
+    else if (key == "flow_levels") o.flow_levels = v.cast<int>();
+    else if (key == "flow_max_forward_backward_px") o.flow_max_forward_backward_px = v.cast<double>();
     else if (key == "initial_motion") {
       if (!v.is_none()) o.initial_motion = v.cast<Motion>();
     } else
       throw py::type_error("track: unknown option '" + key +
                            "' for a pca-motion prior (PcaTrackerOptions fields: sigma_e, window, mode, robust, "
                            "robust_scale_px, sigma_z, sigma_o, max_iterations, initial_motion, stereo_weight, stereo_sigma, "
-                           "stereo_points, stereo_gate_mm, stereo_sharpness, root_up_weight, root_up_given_pose, root_turn_weight)");
+                           "stereo_points, stereo_gate_mm, stereo_sharpness, root_up_weight, root_up_given_pose, root_turn_weight, "
+                           "silhouette_weight, silhouette_sigma_mm, silhouette_samples, silhouette_background_samples, "
+                           "silhouette_sampling, flow_weight, flow_sigma_px, flow_points, flow_window_px, flow_levels, "
+                           "flow_max_forward_backward_px)");
   }
   std::string error;
   if (!o.IsValid(&error)) throw InvalidArgument("track: " + error);
@@ -588,12 +611,17 @@ pca::PcaTrackerOptions pca_tracker_options(const py::kwargs& kw) {
 
 /// As `priortrack track` with a pca-motion model: the latent path is the per-frame coefficients.
 TrackOutput run_track_pca(const pca::MotionPca& model, const ObservationSequence& obs, const pca::PcaTrackerOptions& options,
-                          const std::vector<StereoSequence>& stereo, const std::function<void(int, int)>& progress) {
+                          const std::vector<SilhouetteSequence>& silhouettes, const std::vector<StereoSequence>& stereo,
+                          const std::vector<GreyFrames>& frames, const std::function<void(int, int)>& progress) {
   TrackOutput out;
   pca::PcaTrackResult r;
   {
     py::gil_scoped_release release;
-    r = pca::track_pca(model, obs, stereo, options, [&](int f, int n, const pca::PcaFrameReport&) {
+    ImageCues cues;
+    cues.silhouettes = silhouettes;
+    cues.stereo = stereo;
+    cues.frames = frames;
+    r = pca::track_pca(model, obs, cues, options, [&](int f, int n, const pca::PcaFrameReport&) {
       poll_python(progress ? std::function<void()>([&] { progress(f, n); }) : std::function<void()>());
     });
   }
@@ -834,10 +862,7 @@ PYBIND11_MODULE(_priortrack, mod) {
         if (views.empty()) throw InvalidArgument("track: no observations given");
         if (prior.pca) {
           if (views.size() > 1) throw InvalidArgument("track: a pca-motion prior tracks one view; give one Observations");
-          if (!silhouettes.empty())
-            throw InvalidArgument("track: the pca-motion tracker takes the joints and stereo cues, not silhouettes");
-          if (!frames.empty()) throw InvalidArgument("track: the pca-motion tracker takes the joints and stereo cues, not flow");
-          return run_track_pca(*prior.pca, views.front(), pca_tracker_options(kw), stereo, progress);
+          return run_track_pca(*prior.pca, views.front(), pca_tracker_options(kw), silhouettes, stereo, frames, progress);
         }
         return run_track(prior.tracking_prior(), views, tracker_options(kw), silhouettes, stereo, frames, progress);
       },

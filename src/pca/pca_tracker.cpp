@@ -22,6 +22,9 @@
 #include "priortrack/track/body_model.h"
 #include "priortrack/track/orientation_smoothness_cost.h"
 #include "priortrack/track/second_difference_cost.h"
+#include "priortrack/track/flow_cost.h"
+#include "priortrack/track/flow_matching.h"
+#include "priortrack/track/silhouette_cost.h"
 #include "priortrack/track/stereo_cost.h"
 
 namespace priortrack::pca {
@@ -61,8 +64,7 @@ struct FrameObservations {
 // Everything a tracking run shares: model, body, observations, per-frame variables.
 class Session {
  public:
-  Session(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o,
-          std::span<const StereoSequence> stereo = {})
+  Session(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o, const ImageCues& cues = {})
       : model_(model),
         obs_(obs),
         o_(o),
@@ -88,13 +90,34 @@ class Session {
       robust_scale_ = a;
     }
     std::size_t points = 0;
-    for (const StereoSequence& c : stereo) points += c.num_points();
+    for (const StereoSequence& c : cues.stereo) points += c.num_points();
     if (points > 0 && o.stereo_weight > 0 && o.stereo_points > 0) {
       volume_ = priortrack::costs::stereo_volume(default_body_volume(model.skeleton()), o.stereo_sharpness);
       volume_joints_ = priortrack::costs::volume_joints(volume_);
       std::vector<int> frames(static_cast<size_t>(obs.num_frames()));
       for (int t = 0; t < obs.num_frames(); ++t) frames[static_cast<size_t>(t)] = t;
-      stereo_order_ = priortrack::costs::shuffled_stereo_points(stereo, frames, o.stereo_seed);
+      stereo_order_ = priortrack::costs::shuffled_stereo_points(cues.stereo, frames, o.stereo_seed);
+    }
+    // The image terms of the one view: the body volume of the model's skeleton, the pixel
+    // samples of each mask (fixed seed per frame, as the GP tracker's) and the grey frames.
+    const bool masks = !cues.silhouettes.empty() && cues.silhouettes.front().num_frames() > 0 && o.silhouette_weight > 0;
+    const bool flow = !cues.frames.empty() && cues.frames.front().num_frames() > 0 && o.flow_weight > 0 && o.flow_points > 0;
+    if (masks || flow) {
+      image_volume_ = default_body_volume(model.skeleton());
+      image_joints_ = priortrack::costs::volume_joints(image_volume_);
+    }
+    if (masks) {
+      samples_.resize(static_cast<size_t>(obs.num_frames()));
+      for (int t = 0; t < obs.num_frames(); ++t) {
+        const unsigned seed = o.silhouette_seed * 7919u + static_cast<unsigned>(t) * 31u;
+        samples_[static_cast<size_t>(t)] = sample_silhouette(cues.silhouettes.front().frames[static_cast<size_t>(t)],
+                                                             o.silhouette_samples, o.silhouette_background_samples, seed,
+                                                             o.silhouette_sampling);
+      }
+    }
+    if (flow) {
+      grey_ = &cues.frames.front();
+      flow_.resize(static_cast<size_t>(obs.num_frames()));
     }
     // The root terms, from the training root's statistics (per frame of their own rate).
     const std::string source = "the pca-motion model's root statistics";
@@ -172,6 +195,62 @@ class Session {
     return n;
   }
 
+  /// The silhouette term of frame t (its pixel samples). Returns the block (nullptr: none).
+  ceres::ResidualBlockId add_silhouette(ceres::Problem* problem, ProblemParts* parts, int t, double* x, double* mu, double* z,
+                                        double* phi, const Eigen::Matrix3d* Q) {
+    if (samples_.empty() || samples_[static_cast<size_t>(t)].foreground.empty()) return nullptr;
+    const SilhouetteSamples& ps = samples_[static_cast<size_t>(t)];
+    parts->kinematics.push_back(std::make_unique<priortrack::costs::FrameKinematics>(body_, image_joints_, Q));
+    parts->poses.push_back(std::make_unique<detail::FramePose>(model_));
+    priortrack::costs::SilhouetteCostOptions so;
+    so.weight = o_.silhouette_weight;
+    so.sigma_mm = o_.silhouette_sigma_mm;
+    auto inner = std::make_unique<priortrack::costs::SilhouetteCost>(parts->kinematics.back().get(), &image_volume_, &obs_.camera,
+                                                                      ps.foreground, ps.background, so);
+    return problem->AddResidualBlock(new detail::PcaChainCost(parts->poses.back().get(), std::move(inner)), nullptr, x, mu, z, phi);
+  }
+
+  /// The correspondences of frame t (t >= 1): the body of frame t - 1 at its current (final)
+  /// estimate with coefficients x, its textured pixels followed into frame t. Made once per frame.
+  void match_flow(int t, const Eigen::VectorXd& x) {
+    if (flow_.empty() || t < 1 || flow_[static_cast<size_t>(t)]) return;
+    const FrameVars& prev = vars(t - 1);
+    priortrack::costs::FrameKinematics kin(body_, image_joints_, &prev.Q);
+    Eigen::VectorXd pose;
+    model_.pose_at(prev.mu, x, &pose);
+    flow_[static_cast<size_t>(t)].emplace();
+    if (!kin.update(prev.z, prev.phi, pose.data(), false)) return;
+    std::vector<Eigen::Isometry3d> frames;
+    kin.world_frames(&frames);
+    priortrack::detail::FlowMatchOptions mo;
+    mo.max_points = o_.flow_points;
+    mo.lk_window_px = o_.flow_window_px;
+    mo.lk_levels = o_.flow_levels;
+    mo.max_forward_backward_px = o_.flow_max_forward_backward_px;
+    *flow_[static_cast<size_t>(t)] =
+        priortrack::detail::match_flow_points(pose_volume(image_volume_, frames), obs_.camera,
+                                              grey_->frames[static_cast<size_t>(t - 1)], grey_->frames[static_cast<size_t>(t)], mo)
+            .points;
+  }
+
+  /// The correspondence term of frame t (after match_flow). Returns the block (nullptr: none).
+  ceres::ResidualBlockId add_flow(ceres::Problem* problem, ProblemParts* parts, int t, double* x, double* mu, double* z,
+                                  double* phi, const Eigen::Matrix3d* Q, int* points) {
+    *points = 0;
+    if (flow_.empty() || !flow_[static_cast<size_t>(t)] || flow_[static_cast<size_t>(t)]->empty()) return nullptr;
+    const std::vector<priortrack::costs::FlowPoint>& pts = *flow_[static_cast<size_t>(t)];
+    *points = static_cast<int>(pts.size());
+    parts->kinematics.push_back(std::make_unique<priortrack::costs::FrameKinematics>(body_, image_joints_, Q));
+    parts->poses.push_back(std::make_unique<detail::FramePose>(model_));
+    priortrack::costs::FlowCostOptions fo;
+    fo.weight = o_.flow_weight;
+    fo.sigma_px = o_.flow_sigma_px;
+    auto inner = std::make_unique<priortrack::costs::FlowCost>(parts->kinematics.back().get(), &obs_.camera, pts, fo);
+    return problem->AddResidualBlock(new detail::PcaChainCost(parts->poses.back().get(), std::move(inner)), nullptr, x, mu, z, phi);
+  }
+
+  bool has_silhouette(int t) const { return !samples_.empty() && !samples_[static_cast<size_t>(t)].foreground.empty(); }
+
   ceres::LossFunction* loss() const {
     if (o_.robust == RobustLoss::Huber) return new ceres::HuberLoss(robust_scale_);
     if (o_.robust == RobustLoss::Cauchy) return new ceres::CauchyLoss(robust_scale_);
@@ -180,15 +259,18 @@ class Session {
 
   /// Observation terms of frame t with the given parameter blocks. Returns the number added.
   int add_observations(ceres::Problem* problem, ProblemParts* parts, int t, double* x, double* mu, double* z, double* phi,
-                       const Eigen::Matrix3d* Q) {
+                       const Eigen::Matrix3d* Q, std::vector<ceres::ResidualBlockId>* ids = nullptr) {
     const FrameObservations& f = frame(t);
     if (f.joints.empty()) return 0;
     parts->kinematics.push_back(std::make_unique<priortrack::costs::FrameKinematics>(body_, f.joints, Q));
     parts->poses.push_back(std::make_unique<detail::FramePose>(model_));
-    for (size_t k = 0; k < f.joints.size(); ++k)
-      problem->AddResidualBlock(new detail::PcaJointObservationCost(parts->poses.back().get(), parts->kinematics.back().get(),
-                                                                    static_cast<int>(k), f.pixels[k], f.weights[k]),
-                                loss(), x, mu, z, phi);
+    for (size_t k = 0; k < f.joints.size(); ++k) {
+      const ceres::ResidualBlockId id = problem->AddResidualBlock(
+          new detail::PcaJointObservationCost(parts->poses.back().get(), parts->kinematics.back().get(), static_cast<int>(k),
+                                              f.pixels[k], f.weights[k]),
+          loss(), x, mu, z, phi);
+      if (ids) ids->push_back(id);
+    }
     return static_cast<int>(f.joints.size());
   }
 
@@ -270,6 +352,11 @@ class Session {
   BodyVolume volume_;
   std::vector<int> volume_joints_;
   std::vector<std::vector<Eigen::Vector3d>> stereo_order_;  ///< per frame (empty: no stereo term)
+  BodyVolume image_volume_;                 ///< the silhouette and flow terms' body
+  std::vector<int> image_joints_;
+  std::vector<SilhouetteSamples> samples_;  ///< per frame (empty: no silhouette term)
+  const GreyFrames* grey_ = nullptr;        ///< the view's frames (flow term)
+  std::vector<std::optional<std::vector<priortrack::costs::FlowPoint>>> flow_;  ///< per frame, once matched (empty: no flow term)
   std::optional<priortrack::costs::RootDirectionModel> root_up_;  ///< the up term, when on
   std::optional<priortrack::costs::RootTurnModel> root_turn_;     ///< the turn term, when on
   std::optional<RootUpGivenPose> root_up_given_pose_;             ///< the up term's pose regression, when on
@@ -466,6 +553,18 @@ bool PcaTrackerOptions::IsValid(std::string* error) const {
     return fail("stereo_weight and stereo_sharpness must be >= 0, stereo_sigma and stereo_gate_mm > 0, stereo_points >= 0");
   std::string why;
   if (!phase.IsValid(&why)) return fail("phase: " + why);
+  TrackerOptions cues;  // the image terms' settings, checked as the GP tracker's
+  cues.silhouette_weight = silhouette_weight;
+  cues.silhouette_sigma_mm = silhouette_sigma_mm;
+  cues.silhouette_samples = silhouette_samples;
+  cues.silhouette_background_samples = silhouette_background_samples;
+  cues.flow_weight = flow_weight;
+  cues.flow_sigma_px = flow_sigma_px;
+  cues.flow_points = flow_points;
+  cues.flow_window_px = flow_window_px;
+  cues.flow_levels = flow_levels;
+  cues.flow_max_forward_backward_px = flow_max_forward_backward_px;
+  if (!cues.IsValid(&why)) return fail(why);
   return true;
 }
 
@@ -498,20 +597,32 @@ MotionPca model_on_skeleton(const MotionPca& model, const Skeleton& skeleton) {
 }
 
 namespace {
-PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, std::span<const StereoSequence> stereo,
+PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,
                               const PcaTrackerOptions& o, const PcaTrackProgress& progress);
 }  // namespace
 
 PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs, const PcaTrackerOptions& o,
                          const PcaTrackProgress& progress) {
-  return track_pca(model, obs, std::span<const StereoSequence>(), o, progress);
+  return track_pca(model, obs, ImageCues{}, o, progress);
 }
 
 PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs, std::span<const StereoSequence> stereo,
                          const PcaTrackerOptions& o, const PcaTrackProgress& progress) {
-  for (const StereoSequence& c : stereo) check_stereo_clouds(c, obs);
+  ImageCues cues;
+  cues.stereo = stereo;
+  return track_pca(model, obs, cues, o, progress);
+}
+
+PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,
+                         const PcaTrackerOptions& o, const PcaTrackProgress& progress) {
+  for (const StereoSequence& c : cues.stereo) check_stereo_clouds(c, obs);
+  if (cues.silhouettes.size() > 1 || cues.frames.size() > 1)
+    throw InvalidArgument("PCA tracking: one view is tracked; found " + std::to_string(cues.silhouettes.size()) +
+                          " silhouette and " + std::to_string(cues.frames.size()) + " video sequences for " + obs.source);
+  if (!cues.silhouettes.empty() && cues.silhouettes.front().num_frames() > 0) check_silhouettes(cues.silhouettes.front(), obs);
+  if (!cues.frames.empty() && cues.frames.front().num_frames() > 0) check_grey_frames(cues.frames.front(), obs);
   if (o.sigma_e != 0.0) {
-    PcaTrackResult r = track_pca_pass(model, obs, stereo, o, progress);
+    PcaTrackResult r = track_pca_pass(model, obs, cues, o, progress);
     r.sigma_e = o.sigma_e;
     return r;
   }
@@ -520,21 +631,21 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs,
   PcaTrackerOptions first = o;
   first.sigma_e = std::clamp(track_noise_px(obs), o.sigma_e_min, o.sigma_e_max);
   if (!(first.sigma_e > 0)) first.sigma_e = o.sigma_e_max;
-  const PcaTrackResult r1 = track_pca_pass(model, obs, stereo, first, {});
+  const PcaTrackResult r1 = track_pca_pass(model, obs, cues, first, {});
   std::vector<double> per_frame;
   for (const PcaFrameReport& f : r1.frames)
     if (f.observed > 0 && !f.failed && std::isfinite(f.reprojection_px)) per_frame.push_back(f.reprojection_px);
   PcaTrackerOptions second = o;
   second.sigma_e = per_frame.empty() ? first.sigma_e
                                      : std::clamp(percentile(per_frame, 0.5) / std::sqrt(M_PI / 2.0), o.sigma_e_min, o.sigma_e_max);
-  PcaTrackResult r = track_pca_pass(model, obs, stereo, second, progress);
+  PcaTrackResult r = track_pca_pass(model, obs, cues, second, progress);
   r.sigma_e = second.sigma_e;
   r.seconds += r1.seconds;
   return r;
 }
 
 namespace {
-PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, std::span<const StereoSequence> stereo,
+PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,
                               const PcaTrackerOptions& o, const PcaTrackProgress& progress) {
   std::string why;
   if (!o.IsValid(&why)) throw InvalidArgument("PCA tracking: " + why);
@@ -548,7 +659,7 @@ PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence&
     throw InvalidArgument("PCA tracking: initial coefficients have " + std::to_string(x.size()) + " entries, expected " +
                           std::to_string(d));
   const auto t0 = Clock::now();
-  Session session(model, obs, o, stereo);
+  Session session(model, obs, o, cues);
   const int T = session.num_frames();
   PcaTrackResult result;
   result.initial_phase = initialise(session, x).phase;
@@ -569,12 +680,24 @@ PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence&
     ceres::Problem problem;
     Session::ProblemParts parts;
     int terms = 0;
+    session.match_flow(t, x);  // frame t - 1 is final
+    std::vector<ceres::ResidualBlockId> joint_blocks;
+    ceres::ResidualBlockId silhouette_block = nullptr, flow_block = nullptr;
     for (int j = t; j < end; ++j) {
       FrameVars& v = session.vars(j);
-      terms += session.add_observations(&problem, &parts, j, x.data(), &v.mu, v.z, v.phi, &v.Q);
+      terms += session.add_observations(&problem, &parts, j, x.data(), &v.mu, v.z, v.phi, &v.Q, j == t ? &joint_blocks : nullptr);
       const int points = session.add_stereo(&problem, &parts, j, x.data(), &v.mu, v.z, v.phi, &v.Q);
       if (j == t) result.frames[static_cast<size_t>(t)].stereo_points = points;
       terms += points;
+      const ceres::ResidualBlockId sil = session.add_silhouette(&problem, &parts, j, x.data(), &v.mu, v.z, v.phi, &v.Q);
+      if (sil) ++terms;
+      if (j == t) {
+        silhouette_block = sil;
+        int flow_points = 0;
+        flow_block = session.add_flow(&problem, &parts, j, x.data(), &v.mu, v.z, v.phi, &v.Q, &flow_points);
+        result.frames[static_cast<size_t>(t)].flow_points = flow_points;
+        terms += flow_points;
+      }
     }
     PcaFrameReport& report = result.frames[static_cast<size_t>(t)];
     report.observed = static_cast<int>(session.frame(t).joints.size());
@@ -600,6 +723,13 @@ PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence&
       report.iterations = static_cast<int>(summary.iterations.size()) - 1;
       if (ok) {
         report.cost = summary.final_cost;
+        auto block_cost = [&](ceres::ResidualBlockId id) {
+          double c = 0;
+          return id && problem.EvaluateResidualBlock(id, true, &c, nullptr, nullptr) ? c : 0.0;
+        };
+        for (ceres::ResidualBlockId id : joint_blocks) report.joint_cost += block_cost(id);
+        report.silhouette_cost = block_cost(silhouette_block);
+        report.flow_cost = block_cost(flow_block);
         for (int j = t; j < end; ++j) recentre(session.vars(j));
       } else {
         report.failed = true;
@@ -709,11 +839,20 @@ std::string pca_track_report_json(const PcaTrackResult& r, const PcaTrackerOptio
   j["root_up_term"] = r.root_up_term;
   j["root_turn_term"] = r.root_turn_term;
   nlohmann::json it = nlohmann::json::array(), cost = nlohmann::json::array(), sec = nlohmann::json::array(),
-                 re = nlohmann::json::array(), coeff = nlohmann::json::array();
+                 re = nlohmann::json::array(), coeff = nlohmann::json::array(), joint = nlohmann::json::array(),
+                 sil = nlohmann::json::array(), flow = nlohmann::json::array(), flow_points = nlohmann::json::array(),
+                 stereo_points = nlohmann::json::array();
+  double joint_total = 0, sil_total = 0, flow_total = 0;
   for (const auto& f : r.frames) {
     it.push_back(f.iterations);
     cost.push_back(f.cost);
     sec.push_back(f.seconds);
+    joint.push_back(f.joint_cost);
+    sil.push_back(f.silhouette_cost);
+    flow.push_back(f.flow_cost);
+    flow_points.push_back(f.flow_points);
+    stereo_points.push_back(f.stereo_points);
+    joint_total += f.joint_cost, sil_total += f.silhouette_cost, flow_total += f.flow_cost;
     re.push_back(std::isfinite(f.reprojection_px) ? nlohmann::json(f.reprojection_px) : nlohmann::json(nullptr));
   }
   for (Eigen::Index t = 0; t < r.coefficients.rows(); ++t) {
@@ -726,6 +865,13 @@ std::string pca_track_report_json(const PcaTrackResult& r, const PcaTrackerOptio
   j["frame_seconds"] = sec;
   j["phase"] = r.phase;
   j["reprojection_px"] = re;
+  const double n = r.frames.empty() ? 1.0 : static_cast<double>(r.frames.size());
+  j["cost_terms_per_frame"] = {{"joints", joint_total / n}, {"silhouette", sil_total / n}, {"flow", flow_total / n}};
+  j["joint_cost"] = joint;
+  j["silhouette_cost"] = sil;
+  j["flow_cost"] = flow;
+  j["flow_points"] = flow_points;
+  j["stereo_points"] = stereo_points;
   j["coefficients"] = coeff;
   return j.dump(1);
 }

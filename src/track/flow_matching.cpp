@@ -1,4 +1,4 @@
-#include "flow_matching.h"
+#include "priortrack/track/flow_matching.h"
 
 #include <cmath>
 #include <opencv2/core.hpp>

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <queue>
+#include <random>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -12,6 +14,87 @@ namespace priortrack {
 
 long long SilhouetteMask::area() const {
   return static_cast<long long>(std::count_if(pixels.begin(), pixels.end(), [](std::uint8_t p) { return p != 0; }));
+}
+
+namespace {
+
+/// The k entries of `weights` (> 0) drawn without replacement with probabilities proportional
+/// to their weights: the k largest keys log(u) / w (Efraimidis and Spirakis, 2006).
+std::vector<int> weighted_without_replacement(const std::vector<double>& weights, int k, std::mt19937& rng) {
+  std::vector<int> out;
+  if (k <= 0 || weights.empty()) return out;
+  std::uniform_real_distribution<double> uniform(std::numeric_limits<double>::min(), 1.0);
+  using Key = std::pair<double, int>;
+  std::priority_queue<Key, std::vector<Key>, std::greater<Key>> best;  // the k largest keys, smallest on top
+  for (size_t i = 0; i < weights.size(); ++i) {
+    const double key = std::log(uniform(rng)) / weights[i];
+    if (static_cast<int>(best.size()) < k) {
+      best.emplace(key, static_cast<int>(i));
+    } else if (key > best.top().first) {
+      best.pop();
+      best.emplace(key, static_cast<int>(i));
+    }
+  }
+  while (!best.empty()) out.push_back(best.top().second), best.pop();
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+SilhouetteSamples sample_silhouette(const SilhouetteMask& mask, int foreground, int background, unsigned seed,
+                                    SilhouetteSampling mode) {
+  SilhouetteSamples out;
+  int u0 = mask.width, v0 = mask.height, u1 = -1, v1 = -1;
+  for (int v = 0; v < mask.height; ++v)
+    for (int u = 0; u < mask.width; ++u)
+      if (mask.foreground(u, v)) u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  if (u1 < 0) return out;
+  std::mt19937 rng(seed);
+  const int gu = (u1 - u0 + 1) / 2, gv = (v1 - v0 + 1) / 2;
+  const int bu0 = std::max(0, u0 - gu), bu1 = std::min(mask.width - 1, u1 + gu);
+  const int bv0 = std::max(0, v0 - gv), bv1 = std::min(mask.height - 1, v1 + gv);
+  if (mode == SilhouetteSampling::Uniform) {
+    std::vector<Eigen::Vector2d> fg;
+    for (int v = v0; v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u)
+        if (mask.foreground(u, v)) fg.emplace_back(u + 0.5, v + 0.5);
+    const size_t nf = std::min(fg.size(), static_cast<size_t>(std::max(0, foreground)));
+    for (size_t i = 0; i < nf; ++i) {
+      std::uniform_int_distribution<size_t> pick(i, fg.size() - 1);
+      std::swap(fg[i], fg[pick(rng)]);
+    }
+    out.foreground.assign(fg.begin(), fg.begin() + static_cast<long>(nf));
+    std::uniform_int_distribution<int> du(bu0, bu1), dv(bv0, bv1);
+    for (int tries = 0; tries < 20 * background && static_cast<int>(out.background.size()) < background; ++tries) {
+      const int u = du(rng), v = dv(rng);
+      if (!mask.foreground(u, v)) out.background.emplace_back(u + 0.5, v + 0.5);
+    }
+    return out;
+  }
+  // Thickness: distances to the boundary inside the grown box (one pixel of margin so that the
+  // box's edge is not taken for the mask's).
+  const int x0 = std::max(0, bu0 - 1), y0 = std::max(0, bv0 - 1);
+  const int x1 = std::min(mask.width - 1, bu1 + 1), y1 = std::min(mask.height - 1, bv1 + 1);
+  cv::Mat fg(y1 - y0 + 1, x1 - x0 + 1, CV_8U), bg;
+  for (int v = y0; v <= y1; ++v)
+    for (int u = x0; u <= x1; ++u) fg.at<std::uint8_t>(v - y0, u - x0) = mask.foreground(u, v) ? 255 : 0;
+  cv::bitwise_not(fg, bg);
+  cv::Mat dist_in, dist_out;
+  cv::distanceTransform(fg, dist_in, cv::DIST_L2, cv::DIST_MASK_PRECISE);   // foreground: to the background
+  cv::distanceTransform(bg, dist_out, cv::DIST_L2, cv::DIST_MASK_PRECISE);  // background: to the foreground
+  std::vector<Eigen::Vector2d> fpix, bpix;
+  std::vector<double> fw, bw;
+  for (int v = bv0; v <= bv1; ++v)
+    for (int u = bu0; u <= bu1; ++u) {
+      const bool is_fg = mask.foreground(u, v);
+      const double d = (is_fg ? dist_in : dist_out).at<float>(v - y0, u - x0);
+      (is_fg ? fpix : bpix).emplace_back(u + 0.5, v + 0.5);
+      (is_fg ? fw : bw).push_back(1.0 / std::max(1.0, d));
+    }
+  for (int i : weighted_without_replacement(fw, foreground, rng)) out.foreground.push_back(fpix[static_cast<size_t>(i)]);
+  for (int i : weighted_without_replacement(bw, background, rng)) out.background.push_back(bpix[static_cast<size_t>(i)]);
+  return out;
 }
 
 std::vector<double> silhouette_leg_widths(const SilhouetteSequence& silhouettes, double fraction) {

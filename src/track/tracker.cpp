@@ -27,7 +27,7 @@
 #include "priortrack/track/second_difference_cost.h"
 #include "priortrack/track/silhouette_cost.h"
 #include "priortrack/track/stereo_cost.h"
-#include "flow_matching.h"
+#include "priortrack/track/flow_matching.h"
 #include <random>
 #include "tracker_init.h"
 #include "tracker_state.h"
@@ -874,32 +874,11 @@ class Engine {
       for (size_t view = 0; view < silhouettes_.size(); ++view) {
         if (silhouettes_[view].num_frames() == 0) continue;
         const SilhouetteMask& m = silhouettes_[view].frames[static_cast<size_t>(f)];
-        std::mt19937 rng(opt_.silhouette_seed * 7919u + static_cast<unsigned>(f) * 31u + static_cast<unsigned>(view));
-        std::vector<Eigen::Vector2d> fg;
-        int u0 = m.width, v0 = m.height, u1 = -1, v1 = -1;
-        for (int v = 0; v < m.height; ++v)
-          for (int u = 0; u < m.width; ++u)
-            if (m.foreground(u, v)) {
-              fg.emplace_back(u + 0.5, v + 0.5);
-              u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
-            }
-        if (fg.empty()) continue;  // an empty mask: no evidence in this frame
-        PixelSamples& ps = samples_[s][view];
-        const size_t nf = std::min(fg.size(), static_cast<size_t>(opt_.silhouette_samples));
-        for (size_t i = 0; i < nf; ++i) {
-          std::uniform_int_distribution<size_t> pick(i, fg.size() - 1);
-          std::swap(fg[i], fg[pick(rng)]);
-        }
-        ps.fg.assign(fg.begin(), fg.begin() + static_cast<long>(nf));
-        const int gu = (u1 - u0 + 1) / 2, gv = (v1 - v0 + 1) / 2;
-        std::uniform_int_distribution<int> du(std::max(0, u0 - gu), std::min(m.width - 1, u1 + gu));
-        std::uniform_int_distribution<int> dv(std::max(0, v0 - gv), std::min(m.height - 1, v1 + gv));
-        for (int tries = 0; tries < 20 * opt_.silhouette_background_samples &&
-                            static_cast<int>(ps.bg.size()) < opt_.silhouette_background_samples;
-             ++tries) {
-          const int u = du(rng), v = dv(rng);
-          if (!m.foreground(u, v)) ps.bg.emplace_back(u + 0.5, v + 0.5);
-        }
+        const unsigned seed = opt_.silhouette_seed * 7919u + static_cast<unsigned>(f) * 31u + static_cast<unsigned>(view);
+        SilhouetteSamples drawn = sample_silhouette(m, opt_.silhouette_samples, opt_.silhouette_background_samples, seed,
+                                                    opt_.silhouette_sampling);
+        if (drawn.foreground.empty()) continue;  // an empty mask: no evidence in this frame
+        samples_[s][view] = PixelSamples{std::move(drawn.foreground), std::move(drawn.background)};
       }
     }
   }

@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "pca/pca_costs.h"
 #include "pca_test_data.h"
 #include "support/cost_jacobians.h"
+#include "support/volume_images.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
 #include "priortrack/pca/pca_tracker.h"
@@ -54,6 +56,23 @@ Scene scene(double noise, const std::string& joints = "all", unsigned seed = 77)
   s.obs = synthesize_observations(synthetic_walk(w), so, &s.truth);
   s.obs.source = "synthetic subject B";
   return s;
+}
+
+// The true silhouettes and textured grey frames of the scene's truth (the volumetric body of its
+// skeleton through the observations' camera).
+SilhouetteSequence true_masks(const Scene& s) {
+  VolumeKinematics vk(s.truth.skeleton, default_body_volume(s.truth.skeleton));
+  SilhouetteSequence masks;
+  masks.source = "rendered synthetic subject B";
+  for (int f = 0; f < s.truth.num_frames(); ++f) masks.frames.push_back(silhouette_mask(vk.update(s.truth.frame(f)), s.obs.camera));
+  return masks;
+}
+GreyFrames true_frames(const Scene& s) {
+  VolumeKinematics vk(s.truth.skeleton, default_body_volume(s.truth.skeleton));
+  GreyFrames g;
+  g.source = "rendered synthetic subject B";
+  for (int f = 0; f < s.truth.num_frames(); ++f) g.frames.push_back(textured_image(vk.update(s.truth.frame(f)), s.obs.camera));
+  return g;
 }
 
 // ---- residual Jacobians ----------------------------------------------------------------
@@ -162,19 +181,7 @@ TEST(PhaseInit, LegsTogetherFramesFromTheSilhouettesWidth) {
   const Scene s = scene(0.5);
   const MotionPca& model = synthetic_model();
   const double period = synthetic_subjects()[1].period * s.obs.fps;
-  VolumeKinematics vk(s.truth.skeleton, default_body_volume(s.truth.skeleton));
-  SilhouetteSequence masks;
-  masks.source = "rendered synthetic subject B";
-  for (int f = 0; f < s.truth.num_frames(); ++f) {
-    const VolumeImage im = project_volume(vk.update(s.truth.frame(f)), s.obs.camera);
-    SilhouetteMask m;
-    m.width = im.width;
-    m.height = im.height;
-    m.pixels.resize(static_cast<size_t>(im.width) * static_cast<size_t>(im.height));
-    for (int v = 0; v < im.height; ++v)
-      for (int u = 0; u < im.width; ++u) m.pixels[static_cast<size_t>(v * im.width + u)] = im.foreground(u, v) ? 255 : 0;
-    masks.frames.push_back(std::move(m));
-  }
+  SilhouetteSequence masks = true_masks(s);
   const std::vector<double> widths = silhouette_leg_widths(masks);
   ASSERT_EQ(static_cast<int>(widths.size()), s.obs.num_frames());
   const std::vector<double> from_masks = legs_together_frames(widths, period);
@@ -291,6 +298,82 @@ TEST(PcaTracker, RootTermsComeWithTheModelAndHoldItsLean) {
   PcaTrackerOptions bad = o;
   bad.root_up_weight = -1;
   EXPECT_THROW(track_pca(model, s.obs, bad), InvalidArgument);
+}
+
+TEST(PcaTracker, SilhouetteAndFlowTermsJoinTheJoints) {
+  // Fig. 4.19's setting on the synthetic subject (a body of legs, torso and head): five tracked
+  // points (knees, ankles, head) with 2 px noise, the true silhouettes and a textured video of the body. Each image
+  // term enters the energy (its cost and points are reported per frame), changes the track,
+  // and does not make it worse than the joints alone.
+  const MotionPca& model = synthetic_model();
+  const Scene s = scene(2.0, "left_knee,right_knee,left_ankle,right_ankle,head");
+  const SilhouetteSequence masks = true_masks(s);
+  const GreyFrames frames = true_frames(s);
+  const MotionPca body = model_on_skeleton(model, s.truth.skeleton);
+  PcaTrackerOptions o;
+  o.sigma_e = 2.0;
+  auto run = [&](bool with_masks, bool with_frames) {
+    ImageCues cues;
+    if (with_masks) cues.silhouettes = std::span<const SilhouetteSequence>(&masks, 1);
+    if (with_frames) cues.frames = std::span<const GreyFrames>(&frames, 1);
+    return track_pca(body, s.obs, cues, o);
+  };
+  const PcaTrackResult joints = run(false, false), sil = run(true, false), flow = run(false, true), both = run(true, true);
+  const double e_joints = evaluate_motion(s.truth, joints.motion).mpjpe_mm;
+  const double e_sil = evaluate_motion(s.truth, sil.motion).mpjpe_mm;
+  const double e_flow = evaluate_motion(s.truth, flow.motion).mpjpe_mm;
+  const double e_both = evaluate_motion(s.truth, both.motion).mpjpe_mm;
+  std::cout << "pca-motion, 5 points: joints " << e_joints << " mm, + silhouette " << e_sil << ", + flow " << e_flow
+            << ", + both " << e_both << "\n";
+  for (const PcaTrackResult* r : {&joints, &sil, &flow, &both}) {
+    EXPECT_EQ(r->failed_frames, 0);
+    EXPECT_TRUE(r->motion.frames.allFinite());
+  }
+  int sil_frames = 0, flow_frames = 0;
+  for (size_t t = 0; t < both.frames.size(); ++t) {
+    sil_frames += both.frames[t].silhouette_cost > 0;
+    flow_frames += both.frames[t].flow_points > 0;
+    EXPECT_EQ(joints.frames[t].silhouette_cost, 0.0) << "frame " << t << ": no masks, no term";
+    EXPECT_EQ(joints.frames[t].flow_points, 0) << "frame " << t;
+    EXPECT_GT(both.frames[t].joint_cost, 0.0) << "frame " << t;
+  }
+  EXPECT_GE(sil_frames, static_cast<int>(both.frames.size()) / 2) << "frames whose silhouette term costs something";
+  EXPECT_GE(flow_frames, static_cast<int>(both.frames.size()) - 2) << "frames with correspondences (all but the first)";
+  EXPECT_EQ(both.frames.front().flow_points, 0) << "frame 0 has no previous frame";
+  EXPECT_NE(sil.motion.frames, joints.motion.frames) << "the silhouette term changes the track";
+  EXPECT_NE(flow.motion.frames, joints.motion.frames) << "the flow term changes the track";
+  EXPECT_LT(e_sil, 1.05 * e_joints + 1.0) << "mm: + silhouette vs joints only";
+  EXPECT_LT(e_flow, 1.05 * e_joints + 1.0) << "mm: + flow vs joints only";
+  EXPECT_LT(e_both, 1.05 * e_joints + 1.0) << "mm: + both vs joints only";
+  const nlohmann::json j = nlohmann::json::parse(pca_track_report_json(both, o));
+  EXPECT_GT(j["cost_terms_per_frame"]["silhouette"].get<double>(), 0.0);
+  EXPECT_GT(j["cost_terms_per_frame"]["flow"].get<double>(), 0.0);
+  EXPECT_EQ(j["flow_points"].size(), both.frames.size());
+  // Bad input names the source: a second view, masks of another size, too few frames.
+  const SilhouetteSequence two[2] = {masks, masks};
+  ImageCues bad;
+  bad.silhouettes = two;
+  EXPECT_THROW(track_pca(body, s.obs, bad, o), InvalidArgument) << "one view";
+  SilhouetteSequence small = masks;
+  small.frames[0].width = 10;
+  small.frames[0].height = 10;
+  small.frames[0].pixels.assign(100, 255);
+  ImageCues wrong;
+  wrong.silhouettes = std::span<const SilhouetteSequence>(&small, 1);
+  try {
+    track_pca(body, s.obs, wrong, o);
+    ADD_FAILURE() << "a mask of another size than the camera's";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("synthetic subject B"), std::string::npos) << e.what();
+  }
+  GreyFrames short_video = frames;
+  short_video.frames.resize(3);
+  ImageCues few;
+  few.frames = std::span<const GreyFrames>(&short_video, 1);
+  EXPECT_THROW(track_pca(body, s.obs, few, o), InvalidArgument) << "fewer video frames than observation frames";
+  PcaTrackerOptions bad_options = o;
+  bad_options.flow_window_px = 4;
+  EXPECT_THROW(track_pca(body, s.obs, ImageCues{}, bad_options), InvalidArgument) << "an even LK window";
 }
 
 TEST(PcaTracker, KeyPosturePhaseInitialisation) {

@@ -1,4 +1,4 @@
-// The correspondence term (src/track/flow_cost.h, src/track/flow_matching.h): its Jacobian
+// The correspondence term (src/track/flow_cost.h, track/flow_matching.h): its Jacobian
 // through the shared checker (EXPECT_COST_JACOBIANS) in Full and MeanPose mode, the matcher on a
 // textured body moved between two frames (the correspondences it returns are where the surface
 // points really went), and the frames' checks.
@@ -10,48 +10,23 @@
 
 #include "priortrack/track/body_model.h"
 #include "priortrack/track/flow_cost.h"
-#include "../../src/track/flow_matching.h"
+#include "priortrack/track/flow_matching.h"
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
 #include "priortrack/track/frames.h"
 #include "support/cost_jacobians.h"
+#include "support/volume_images.h"
 #include "track_fixture.h"
 
 namespace priortrack {
 namespace {
 
 using testing::random_vector;
+using testing::textured_image;
 
 using testing::make_volume_fixture;
 using testing::VolumeFixture;
 using testing::posed_volume_at;
-
-/// A grey image of the body with a texture fixed on its surface: each pixel's surface point in
-/// its metaball joint's frame gives the grey value (smooth, several scales), over a flat grey
-/// background. What `priortrack render` does, in a few lines.
-GreyImage textured_image(const PosedVolume& posed, const PinholeCamera& cam) {
-  const VolumeImage im = project_volume(posed, cam);
-  GreyImage g;
-  g.width = im.width;
-  g.height = im.height;
-  g.pixels.assign(static_cast<size_t>(g.width) * static_cast<size_t>(g.height), 90);
-  const Eigen::Matrix3d world_R_camera = cam.camera_R_world.transpose();
-  for (int v = 0; v < im.height; ++v)
-    for (int u = 0; u < im.width; ++u) {
-      const int mb = im.metaball(v, u);
-      if (mb < 0) continue;
-      const double depth = im.depth(v, u);
-      const Eigen::Vector3d c((u + 0.5 - cam.cx) / cam.fx * depth, (v + 0.5 - cam.cy) / cam.fy * depth, depth);
-      const Eigen::Vector3d w = world_R_camera * (c - cam.camera_t_world);
-      const int joint = posed.metaballs[static_cast<size_t>(mb)].joint;
-      const Eigen::Vector3d x = posed.world_T_joint[static_cast<size_t>(joint)].inverse() * w;
-      const double t = std::sin(x.x() / 9.0 + 1.3 * joint) * std::cos(x.y() / 7.0) + 0.6 * std::sin(x.z() / 5.0 + x.x() / 13.0) +
-                       0.4 * std::cos((x.y() + x.z()) / 4.0);
-      g.pixels[static_cast<size_t>(v) * static_cast<size_t>(g.width) + static_cast<size_t>(u)] =
-          static_cast<std::uint8_t>(std::clamp(140.0 + 45.0 * t, 0.0, 255.0));
-    }
-  return g;
-}
 
 /// Correspondences from pose a to pose b with measurements placed where the points really go at
 /// pose b (plus `noise` px), as the matcher would report them without error.

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <unistd.h>
 #include <random>
+#include <set>
 
 #include "priortrack/track/body_model.h"
 #include "priortrack/track/silhouette_cost.h"
@@ -188,6 +189,62 @@ TEST(Silhouettes, FolderReaderAndChecks) {
     EXPECT_NE(std::string(e.what()).find("empty"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);
+}
+
+TEST(Silhouettes, SamplingIsReproducibleAndThicknessFavoursThinParts) {
+  // A 40 x 80 px "torso" with a 3 px wide, 60 px long "arm" beside it (5% of the area).
+  SilhouetteMask m;
+  m.width = 200;
+  m.height = 160;
+  m.pixels.assign(static_cast<size_t>(m.width * m.height), 0);
+  auto in_arm = [](double u, double v) { return u >= 100 && u < 103 && v >= 40 && v < 100; };
+  for (int v = 30; v < 110; ++v)
+    for (int u = 50; u < 90; ++u) m.pixels[static_cast<size_t>(v * m.width + u)] = 255;
+  for (int v = 40; v < 100; ++v)
+    for (int u = 100; u < 103; ++u) m.pixels[static_cast<size_t>(v * m.width + u)] = 255;
+  const double arm_area = 3.0 * 60.0 / static_cast<double>(m.area());
+  for (const SilhouetteSampling mode : {SilhouetteSampling::Uniform, SilhouetteSampling::Thickness}) {
+    const std::string name = mode == SilhouetteSampling::Uniform ? "uniform" : "thickness";
+    const SilhouetteSamples a = sample_silhouette(m, 400, 300, 7, mode), b = sample_silhouette(m, 400, 300, 7, mode);
+    const SilhouetteSamples c = sample_silhouette(m, 400, 300, 8, mode);
+    ASSERT_EQ(a.foreground.size(), 400u) << name;
+    ASSERT_EQ(a.background.size(), 300u) << name;
+    EXPECT_EQ(a.foreground, b.foreground) << name << ": same seed, same samples";
+    EXPECT_EQ(a.background, b.background) << name;
+    EXPECT_NE(a.foreground, c.foreground) << name << ": another seed";
+    std::set<std::pair<double, double>> seen;
+    int arm = 0;
+    for (const Eigen::Vector2d& p : a.foreground) {
+      EXPECT_TRUE(m.foreground(static_cast<int>(p.x()), static_cast<int>(p.y()))) << name << " at " << p.transpose();
+      EXPECT_TRUE(seen.insert({p.x(), p.y()}).second) << name << ": " << p.transpose() << " drawn twice";
+      arm += in_arm(p.x(), p.y());
+    }
+    double mean_gap = 0;
+    for (const Eigen::Vector2d& p : a.background) {
+      EXPECT_FALSE(m.foreground(static_cast<int>(p.x()), static_cast<int>(p.y()))) << name << " at " << p.transpose();
+      // The mask's box (50..102 x 30..109) grown by half its size.
+      EXPECT_TRUE(p.x() >= 24 && p.x() < 130 && p.y() >= 0 && p.y() < 150) << name << " at " << p.transpose();
+      const double du = std::max({50.0 - p.x(), p.x() - 103.0, 0.0}), dv = std::max({30.0 - p.y(), p.y() - 110.0, 0.0});
+      mean_gap += std::hypot(du, dv) / static_cast<double>(a.background.size());
+    }
+    const double share = arm / 400.0;
+    if (mode == SilhouetteSampling::Uniform) {
+      EXPECT_NEAR(share, arm_area, 0.03) << "uniform: the arm's share of the samples is its share of the area";
+      EXPECT_GT(mean_gap, 8.0) << "uniform background samples spread over the grown box";
+    } else {
+      EXPECT_GT(share, 2.0 * arm_area) << "thickness: the thin arm gets more than twice its area's share";
+      EXPECT_LT(mean_gap, 8.0) << "thickness: background samples crowd the outline";
+    }
+  }
+  // Fewer pixels than asked: all of them; an empty mask: none.
+  const SilhouetteSamples all = sample_silhouette(m, 100000, 10, 1, SilhouetteSampling::Thickness);
+  EXPECT_EQ(static_cast<long long>(all.foreground.size()), m.area());
+  SilhouetteMask empty = m;
+  empty.pixels.assign(empty.pixels.size(), 0);
+  for (const SilhouetteSampling mode : {SilhouetteSampling::Uniform, SilhouetteSampling::Thickness}) {
+    const SilhouetteSamples none = sample_silhouette(empty, 10, 10, 1, mode);
+    EXPECT_TRUE(none.foreground.empty() && none.background.empty());
+  }
 }
 
 }  // namespace

@@ -114,6 +114,21 @@ struct PcaTrackerOptions {
   double stereo_gate_mm = 1200.0;
   double stereo_sharpness = 1.0;  ///< a of eq. 4.10 for the term; 0: the volume's own
   unsigned stereo_seed = 1;
+  // The foreground/background term (only when silhouettes are given) and the correspondence
+  // term (only when video frames are given), as TrackerOptions's (track/tracker.h) and with its
+  // defaults, through psi(mu; x) like the joints.
+  double silhouette_weight = TrackerOptions{}.silhouette_weight;
+  double silhouette_sigma_mm = TrackerOptions{}.silhouette_sigma_mm;
+  int silhouette_samples = TrackerOptions{}.silhouette_samples;
+  int silhouette_background_samples = TrackerOptions{}.silhouette_background_samples;
+  unsigned silhouette_seed = TrackerOptions{}.silhouette_seed;
+  SilhouetteSampling silhouette_sampling = TrackerOptions{}.silhouette_sampling;
+  double flow_weight = TrackerOptions{}.flow_weight;
+  double flow_sigma_px = TrackerOptions{}.flow_sigma_px;
+  int flow_points = TrackerOptions{}.flow_points;
+  int flow_window_px = TrackerOptions{}.flow_window_px;
+  int flow_levels = TrackerOptions{}.flow_levels;
+  double flow_max_forward_backward_px = TrackerOptions{}.flow_max_forward_backward_px;
 
   bool IsValid(std::string* error) const;
 };
@@ -125,6 +140,10 @@ struct PcaFrameReport {
   double reprojection_px = 0;  ///< mean image distance of the frame's observed joints
   int observed = 0;
   int stereo_points = 0;       ///< cloud points in the term of this frame
+  int flow_points = 0;         ///< correspondences in the term of this frame
+  double joint_cost = 0;       ///< the final solve's joint term of this frame
+  double silhouette_cost = 0;  ///< ... its silhouette term
+  double flow_cost = 0;        ///< ... its correspondence term
   bool failed = false;         ///< the solve failed or went non-finite: the prediction was kept
   std::string message;
 };
@@ -164,6 +183,15 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obse
                          std::span<const StereoSequence> stereo, const PcaTrackerOptions& options,
                          const PcaTrackProgress& progress = {});
 
+/// With image cues (one view): `cues.silhouettes` empty or one sequence (the foreground/background
+/// term O^fg/bg, track/silhouette_cost.h, on each frame's pixel samples), `cues.frames` empty or
+/// one sequence (the correspondence term O^corr, track/flow_cost.h: the body of frame t - 1 at
+/// its final estimate, its textured pixels followed into frame t, track/flow_matching.h),
+/// `cues.stereo` as above. Each is checked against the view (check_silhouettes,
+/// check_grey_frames, check_stereo_clouds; InvalidArgument naming the file otherwise).
+PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& observations, const ImageCues& cues,
+                         const PcaTrackerOptions& options, const PcaTrackProgress& progress = {});
+
 struct SequenceFit {
   Eigen::VectorXd coefficients;   ///< the one x of the whole sequence
   PcaTrackResult track;           ///< motion, phases and global poses of the global fit
@@ -178,8 +206,10 @@ SequenceFit fit_sequence(const MotionPca& model, const ObservationSequence& obse
                          const PcaTrackerOptions& options, int max_iterations = 50);
 
 /// REPORT.json: model_type, window, sigma_e, frames, fps, seconds, init_seconds,
-/// seconds_per_frame, iterations_per_frame, cost_per_frame, failed_frames and per-frame
-/// arrays (iterations, cost, seconds, phase, reprojection_px, coefficients).
+/// seconds_per_frame, iterations_per_frame, cost_per_frame, failed_frames, cost_terms_per_frame
+/// (joints, silhouette, flow: the final solve's terms of each frame, averaged) and per-frame
+/// arrays (iterations, cost, seconds, phase, reprojection_px, joint_cost, silhouette_cost,
+/// flow_cost, flow_points, stereo_points, coefficients).
 std::string pca_track_report_json(const PcaTrackResult& result, const PcaTrackerOptions& options);
 
 /// The initialisation of track_pca(): the chosen initial phase sequence and frame-0 global

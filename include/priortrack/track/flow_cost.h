@@ -5,7 +5,7 @@
 // points to which the model projects and [...] compute displacements of these points from that
 // frame to the next [...]. We back-project p^1_i to the 3-D model surface and reproject it to the
 // second image. We then take O^corr to be the Euclidean distance in the image plane between this
-// reprojected point and p^2_i." Here (src/track/flow_matching.h) the body of frame t, at its
+// reprojected point and p^2_i." Here (track/flow_matching.h) the body of frame t, at its
 // final estimate, is projected (project_volume), textured pixels inside one body part are taken,
 // followed into frame t+1 by pyramidal Lucas-Kanade with a forward-backward check, and
 // back-projected through the depth image to the surface point x_i, expressed in the frame of the

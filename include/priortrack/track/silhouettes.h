@@ -14,6 +14,7 @@
 // per observation frame; errors name the file.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -51,6 +52,31 @@ void write_silhouette_mask(const std::filesystem::path& path, const SilhouetteMa
 /// which the mask width was minimal were taken to be the times at which the legs were
 /// together"). NaN for an empty mask. fraction in (0, 1].
 std::vector<double> silhouette_leg_widths(const SilhouetteSequence& silhouettes, double fraction = 0.3);
+
+/// How the foreground/background term picks its pixels of a mask (track/tracker.h).
+enum class SilhouetteSampling {
+  /// Every foreground pixel equally likely, background pixels uniform in the mask's bounding box
+  /// grown by half its size (the thesis, ch. 4.3.2).
+  Uniform,
+  /// Each pixel weighted by 1 / (its distance to the mask's boundary, px, at least 1):
+  /// foreground pixels by their distance to the background (cv::distanceTransform), so that a
+  /// limb a few pixels wide gets as many samples per unit of length as the torso, instead of
+  /// a share of its area; background pixels (same grown box) by their distance to the
+  /// foreground, so that the band around the outline, where a misplaced limb shows, is sampled
+  /// densely while far pixels still catch a gross misplacement.
+  Thickness,
+};
+
+/// Pixel samples of one mask: pixel centres (u + 0.5, v + 0.5).
+struct SilhouetteSamples {
+  std::vector<Eigen::Vector2d> foreground, background;
+};
+
+/// Draws up to `foreground` distinct foreground pixels and up to `background` distinct
+/// background pixels of `mask` (fewer where the mask has fewer), reproducibly from `seed`
+/// (weighted sampling without replacement, Efraimidis-Spirakis keys). An empty mask gives none.
+SilhouetteSamples sample_silhouette(const SilhouetteMask& mask, int foreground, int background, unsigned seed,
+                                    SilhouetteSampling mode);
 
 /// Checks `silhouettes` against the view it belongs to: one mask per observation frame, the
 /// camera's image size, and foreground in at least one mask (an empty mask is a frame without

@@ -65,7 +65,7 @@
 // and frame j pays the distance (px) between their reprojection and where LK found them, rho_C
 // in units of sigma_c. The matches are made once per frame pair and enter frame j's last solve
 // (the window starting at j), so the term never pulls on frame j-1, which is fixed.
-// track/flow_cost.h and src/track/flow_matching.h have the details.
+// track/flow_cost.h and track/flow_matching.h have the details.
 //
 // with c_jk the observation confidence, rho a robust loss (identity by default), lambda = 0.5
 // (ch. 6.2). Least squares (Ceres Levenberg–Marquardt, analytic Jacobians): the non-square
@@ -273,6 +273,9 @@ struct TrackerOptions {
   int silhouette_samples = 150;               ///< foreground pixels per frame and view
   int silhouette_background_samples = 100;    ///< background pixels per frame and view
   unsigned silhouette_seed = 1;               ///< of the pixel samples
+  /// How the pixels are picked (track/silhouettes.h): Thickness (default) weights each pixel by
+  /// 1 / its distance to the outline, Uniform is the thesis's.
+  SilhouetteSampling silhouette_sampling = SilhouetteSampling::Thickness;
   // ---- the stereo term (only when stereo clouds are given) ----
   /// w_3: weight of the term per frame (all rigs together; a frame whose every point is one
   /// sigma_3 off costs about 0.35 w_3). Default measured in docs/results/stereo.md.

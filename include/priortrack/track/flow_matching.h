@@ -1,4 +1,4 @@
-// src/track/flow_matching.h — the correspondences of the flow term (thesis ch. 4.3.3; the cost is
+// priortrack/track/flow_matching.h — the correspondences of the flow term (thesis ch. 4.3.3; the cost is
 // track/flow_cost.h): model points of frame t matched into frame t+1.
 //
 //   1. project the body as posed in frame t (project_volume: per pixel the nearest metaball and
@@ -17,7 +17,7 @@
 // (u + 0.5, v + 0.5) (body/camera.h, VolumeImage), which is how the measurements are returned.
 //
 // Why LK in the track area (src/track links OpenCV's video module) rather than a matcher callback
-// from the video area: the tracker, the benchmarks and the tests all need the same matcher, and
+// from the video area: both trackers (GP and PCA motion), the benchmarks and the tests need the same matcher, and
 // it works on GreyImage values (track/frames.h), not on a video; the video area only decodes.
 #pragma once
 
