@@ -1,6 +1,6 @@
 // priortrack track-video --video V.mp4|FRAMES/ [--frames S:E] [--person X,Y | --person-box X,Y,W,H]
 //   [--camera CAM.json|CALIB.toml|CALIB.yml [--camera-name NAME]] [--refine-focal] [--detector movenet|points --points CLICKS.json [--point-tracker lk|csrt]]
-//   --prior MODEL|none [--skeleton SKEL] --out OUT.bvh [--report REPORT.json] [--keypoints-out OBS.json]
+//   --prior MODEL|none [--skeleton SKEL] (GP priors, or a pca-motion model for one video) --out OUT.bvh [--report REPORT.json] [--keypoints-out OBS.json]
 //   [--projections-out PROJ.json] [--overlay-out OVERLAY.mp4] [--view VIEW.html | --no-view]
 //   [--cues joints,silhouette,flow,stereo [--background median|mog2|knn|IMAGE] [weights]] — a video
 //   in, a 3D motion out (video/track_video.h), and a 3D viewer page beside it (OUT.view.html).
@@ -17,6 +17,8 @@
 #include "priortrack/core/error.h"
 #include "priortrack/gp/model_file.h"
 #include "priortrack/io/convert.h"
+#include "priortrack/io/motion_file.h"
+#include "priortrack/pca/pca_tracker.h"
 #include "priortrack/track/prior_file.h"
 #include "priortrack/video/track_video.h"
 #include "model_commands.h"
@@ -90,6 +92,59 @@ void run_several_videos(const TrackVideoCli& c, const video::VideoTrackOptions& 
   if (!c.quiet) progress(sum.str());
 }
 
+/// One video tracked with a pca-motion model (thesis ch. 4): detection, then the PCA tracker with
+/// the image cues asked for; the same outputs as a GP prior's.
+void run_pca_video(const TrackVideoCli& c, const video::VideoTrackOptions& o, const video::VideoProgress& report_progress) {
+  if (c.videos.size() > 1) throw InvalidArgument("'" + c.prior + "': a pca-motion prior tracks one video; give one --video");
+  if (c.refine_focal) throw InvalidArgument("'" + c.prior + "': --refine-focal is for the GP priors and none, not pca-motion");
+  pca::MotionPca model = pca::read_motion_pca(c.prior);
+  if (!c.skeleton.empty())
+    model = pca::model_on_skeleton(
+        model, canonicalize_root(load_motion(c.skeleton, c.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(c.asf)))
+                   .skeleton);
+  pca::PcaTrackerOptions t;
+  if (c.sigma_e > 0) t.sigma_e = c.sigma_e;
+  if (c.window > 0) t.window = c.window;
+  t.silhouette_weight = c.weights.silhouette_weight;
+  t.silhouette_samples = c.weights.silhouette_samples;
+  t.silhouette_sampling = c.weights.sampling();
+  t.flow_weight = c.weights.flow_weight;
+  t.flow_points = c.weights.flow_points;
+  pca::PcaTrackResult pr;
+  const video::VideoTrackResult r = video::track_video_with(
+      o,
+      [&](const ObservationSequence& keypoints, const ImageCues& cues, const video::VideoProgress& report) {
+        pr = pca::track_pca(model, keypoints, cues, t, [&](int f, int n, const pca::PcaFrameReport&) {
+          if (report) report("track", f + 1, n);
+        });
+        TrackResult out;
+        out.motion = pr.motion;
+        out.failed_frames = pr.failed_frames;
+        out.sigma_e = pr.sigma_e;
+        out.seconds = pr.seconds;
+        return out;
+      },
+      report_progress);
+  video::write_overlay_video(c.overlay_out, r, o, c.overlay_png);
+  if (!c.keypoints_out.empty()) write_observations(c.keypoints_out, r.keypoints);
+  if (!c.projections_out.empty()) write_observations(c.projections_out, r.projections);
+  if (!c.report.empty()) write_file_atomic(c.report, video::video_report_json(r, pca::pca_track_report_json(pr, t), o));
+  save_motion(c.out, r.track.motion);
+  TrackArgs view_args = c.view;
+  view_args.out = c.out;
+  ViewerInput view;
+  view.motions.push_back({std::filesystem::path(c.out).filename().string(), r.track.motion, ""});
+  view.observations = r.keypoints;
+  view.title = "priortrack: " + view.motions.front().label + " (pca-motion prior)";
+  const std::string page = write_track_view(view_args, view);
+  std::ostringstream sum;
+  sum << std::setprecision(3) << "tracked " << r.frames << " frames of " << c.videos.front() << " with pca-motion at " << r.fps
+      << " frames/s end to end (detector " << r.detector_fps << " frames/s), person missing in " << r.person_missing_frames
+      << " frames, " << r.track.failed_frames << " failed, reprojection " << r.mean_reprojection_px << " px; wrote " << c.out
+      << (page.empty() ? "" : " and " + page);
+  if (!c.quiet) progress(sum.str());
+}
+
 void run_track_video(const TrackVideoCli& c) {
   // A crashed detector process must surface as an error, not kill us by SIGPIPE.
   std::signal(SIGPIPE, SIG_IGN);
@@ -139,22 +194,6 @@ void run_track_video(const TrackVideoCli& c) {
     if (!std::filesystem::is_directory(dir)) throw IoError("'" + path + "': folder '" + dir.string() + "' does not exist");
   }
 
-  TrackingPrior prior;
-  if (c.prior == "none") {
-    if (c.skeleton.empty()) throw InvalidArgument("--prior none needs --skeleton SKEL (.asf, .bvh or a motion file)");
-    Motion m = canonicalize_root(load_motion(c.skeleton, c.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(c.asf)));
-    prior = make_none_prior(m.skeleton, m.frame(0));
-  } else {
-    if (gp::model_file_type(c.prior) == "pca-motion")
-      throw InvalidArgument("'" + c.prior + "': track-video takes GP priors (sgplvm, gpdm, bgpdm) or none, not pca-motion");
-    prior = load_tracking_prior(c.prior);
-  }
-  TrackerOptions t;
-  if (c.sigma_e > 0) t.sigma_e = c.sigma_e;
-  if (c.window > 0) t.window = c.window;
-  t.refine_focal = c.refine_focal;
-  c.weights.apply(&t);
-
   int last_percent = -1;
   const video::VideoProgress report_progress = [&](const std::string& stage, int done, int total) {
     if (c.quiet) return;
@@ -167,6 +206,24 @@ void run_track_video(const TrackVideoCli& c) {
     if (stage == "track" && total > 0 && (done == total || done % std::max(1, total / 5) == 0))
       progress("  track: frame " + std::to_string(done) + "/" + std::to_string(total));
   };
+  if (c.prior != "none" && gp::model_file_type(c.prior) == "pca-motion") {
+    run_pca_video(c, o, report_progress);
+    return;
+  }
+  TrackingPrior prior;
+  if (c.prior == "none") {
+    if (c.skeleton.empty()) throw InvalidArgument("--prior none needs --skeleton SKEL (.asf, .bvh or a motion file)");
+    Motion m = canonicalize_root(load_motion(c.skeleton, c.asf.empty() ? std::nullopt : std::optional<std::filesystem::path>(c.asf)));
+    prior = make_none_prior(m.skeleton, m.frame(0));
+  } else {
+    prior = load_tracking_prior(c.prior);
+  }
+  TrackerOptions t;
+  if (c.sigma_e > 0) t.sigma_e = c.sigma_e;
+  if (c.window > 0) t.window = c.window;
+  t.refine_focal = c.refine_focal;
+  c.weights.apply(&t);
+
   if (several) {
     run_several_videos(c, o, prior, t, report_progress);
     return;
@@ -224,7 +281,7 @@ void add_track_video(CLI::App& app) {
   sub->add_option("--min-confidence", c->min_confidence, "detected points below are missing")->check(CLI::Range(0.0, 1.0));
   sub->add_option("--resize", c->resize, "WIDTHxHEIGHT: process the frames at this size (centred crop to its aspect ratio, camera follows)");
   sub->add_option("--fps", c->folder_fps, "frame rate of an image folder")->check(CLI::PositiveNumber);
-  sub->add_option("--prior", c->prior, "model file (sgplvm, gpdm, bgpdm) or 'none'")->required();
+  sub->add_option("--prior", c->prior, "model file (sgplvm, gpdm, bgpdm, pca-motion: one video) or 'none'")->required();
   sub->add_option("--skeleton", c->skeleton, "body for --prior none (.asf, .bvh, or a motion whose first frame starts it)");
   sub->add_option("--asf", c->asf, "ASF for an AMC --skeleton");
   sub->add_option("--sigma-e", c->sigma_e, "image noise, px (default: the tracker's)")->check(CLI::NonNegativeNumber);

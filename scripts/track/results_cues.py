@@ -37,6 +37,7 @@ from experiments import experiment  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(HERE))
 DATA = os.environ.get("PRIORTRACK_DATA", os.path.join(ROOT, "..", "shared", "data"))
 E = experiment("walk07", DATA)
+E_PCA = experiment("walk07_pca", DATA)
 JOINTS = "left_knee,right_knee,left_ankle,right_ankle,head,left_wrist"
 
 
@@ -81,6 +82,14 @@ def main():
          "--noise-px", 1, "--seed", 1, "--out", walk], log)
     model = os.path.join(work, "walk.model")
     run([exe, "learn", *E.learn_args(with_iters=False), "--out", model] + E.train, log)
+    pca_model = os.path.join(work, "walk_pca.model")
+    run([exe, "learn", *E_PCA.learn_args(with_iters=False), "--out", pca_model] + E_PCA.train, log)
+    # The same walk at twice the resolution (1280 x 960, the same automatic camera framing).
+    walk_hd = os.path.join(work, "walk11_hd")
+    if os.path.exists(walk_hd):
+        shutil.rmtree(walk_hd)
+    run([exe, "render", "--mocap", E.held_out[0], *E.rate_args(), "--auto-camera", "--joints", JOINTS,
+         "--noise-px", 1, "--seed", 1, "--width", 1280, "--height", 960, "--out", walk_hd], log)
     obs = os.path.join(walk, "cam.obs.json")
     truth = os.path.join(walk, "truth.bvh")
     sil = ["--cues", "joints,silhouette", "--silhouettes", os.path.join(walk, "cam_silhouette")]
@@ -88,7 +97,11 @@ def main():
     flow = ["--cues", "joints,flow", "--video", video]
     sil_flow = ["--cues", "joints,silhouette,flow", "--silhouettes", os.path.join(walk, "cam_silhouette"), "--video", video]
     bg = ["--prior", model]
+    pca = ["--prior", pca_model]
     none = ["--prior", "none", "--skeleton", E.skeleton, "--init-motion", truth]
+    hd = dict(obs=os.path.join(walk_hd, "cam.obs.json"), truth=os.path.join(walk_hd, "truth.bvh"))
+    hd_all = ["--cues", "joints,silhouette,flow", "--silhouettes", os.path.join(walk_hd, "cam_silhouette"), "--video",
+              os.path.join(walk_hd, "cam.mp4")]
     runs = [
         ("bgpdm", "joints", bg, []),
         ("bgpdm", "joints + silhouette (default weight 100)", bg, sil),
@@ -101,6 +114,16 @@ def main():
         ("bgpdm", "joints + flow, weight 30", bg, flow + ["--flow-weight", 30]),
         ("bgpdm", "joints + flow, weight 300", bg, flow + ["--flow-weight", 300]),
         ("bgpdm", "joints + silhouette + flow (default weights)", bg, sil_flow),
+        ("bgpdm", "joints + silhouette, uniform pixel samples (the thesis)", bg, sil + ["--silhouette-sampling", "uniform"]),
+        ("bgpdm", "joints + silhouette + flow, uniform pixel samples", bg, sil_flow + ["--silhouette-sampling", "uniform"]),
+        ("pca-motion", "joints", pca, []),
+        ("pca-motion", "joints + silhouette (default weight 100)", pca, sil),
+        ("pca-motion", "joints + flow (default weight)", pca, flow),
+        ("pca-motion", "joints + silhouette + flow (default weights)", pca, sil_flow),
+        ("bgpdm", "1280 x 960: joints", bg, [], hd),
+        ("bgpdm", "1280 x 960: joints + silhouette + flow (default weights)", bg, hd_all, hd),
+        ("pca-motion", "1280 x 960: joints", pca, [], hd),
+        ("pca-motion", "1280 x 960: joints + silhouette + flow (default weights)", pca, hd_all, hd),
         ("none", "joints", none, []),
         ("none", "joints + silhouette (default weight 100)", none, sil),
         ("none", "joints + silhouette, weight 20", none, sil + ["--silhouette-weight", 20]),
@@ -108,19 +131,21 @@ def main():
         ("none", "joints + silhouette + flow (default weights)", none, sil_flow),
     ]
     rows = []
-    for i, (prior, cues, p_args, c_args) in enumerate(runs):
+    for i, (prior, cues, p_args, c_args, *view) in enumerate(runs):
         out = os.path.join(work, f"run{i}.bvh")
         report = os.path.join(work, f"run{i}.json")
-        _, secs = run([exe, "track", "--obs", obs, "--out", out, "--report", report, "--no-view"] + p_args + c_args, log)
-        r, _ = run([exe, "eval", "--truth", truth, "--result", out, "--obs", obs, "--json"], log)
+        v_obs, v_truth = (view[0]["obs"], view[0]["truth"]) if view else (obs, truth)
+        _, secs = run([exe, "track", "--obs", v_obs, "--out", out, "--report", report, "--no-view"] + p_args + c_args, log)
+        r, _ = run([exe, "eval", "--truth", v_truth, "--result", out, "--obs", v_obs, "--json"], log)
         ev = json.loads(r.stdout)
         rep = json.load(open(report))
         terms = rep.get("cost_terms_per_frame", {})
+        per_frame = rep.get("per_frame", rep)  # the pca-motion report has its per-frame arrays at the top
         rows.append(dict(prior=prior, cues=cues, out=out, mpjpe=ev["mpjpe_mm"], world=ev["world_mpjpe_mm"],
                          reproj=ev.get("reproj_px", float("nan")), fps=rep["fps"], seconds=secs,
                          joint_cost=terms.get("joints", 0.0), sil_cost=terms.get("silhouette", 0.0),
                          flow_cost=terms.get("flow", 0.0),
-                         flow_points=sum(rep["per_frame"].get("flow_points", [0])) / max(1, len(rep["per_frame"].get("flow_points", [0]))),
+                         flow_points=sum(per_frame.get("flow_points", [0])) / max(1, len(per_frame.get("flow_points", [0]))),
                          per_joint=dict(zip(ev["joints"], ev["per_joint_mm"]))))
     images = os.path.join(ROOT, "docs", "images")
     os.makedirs(images, exist_ok=True)
@@ -134,6 +159,14 @@ def main():
     all_default = row("bgpdm", "joints + silhouette + flow (default weights)")
     video_masks = row("bgpdm", "joints + silhouette from the video (median background subtraction, noisy masks)")
     none_base = row("none", "joints")
+    uniform_sil = row("bgpdm", "joints + silhouette, uniform pixel samples (the thesis)")
+    uniform_all = row("bgpdm", "joints + silhouette + flow, uniform pixel samples")
+    pca_base = row("pca-motion", "joints")
+    pca_all = row("pca-motion", "joints + silhouette + flow (default weights)")
+    hd_base = row("bgpdm", "1280 x 960: joints")
+    hd_cued = row("bgpdm", "1280 x 960: joints + silhouette + flow (default weights)")
+    hd_pca_base = row("pca-motion", "1280 x 960: joints")
+    hd_pca_cued = row("pca-motion", "1280 x 960: joints + silhouette + flow (default weights)")
     overlays = [("cues_joints.png", base), ("cues_silhouette.png", sil_default), ("cues_flow.png", flow_default),
                 ("cues_silhouette_flow.png", all_default)]
     for name, r in overlays:
@@ -151,12 +184,17 @@ def main():
           "points** (knees, ankles, head, left wrist; 1 px noise), as for the golf swing of ch. 4.3.4.2, plus the true "
           "silhouettes (`cam_silhouette/`). Tracked with the 2D joints only; with joints + the foreground/background term "
           "O^fg/bg (ch. 4.3.2, `--cues joints,silhouette`: 150 foreground and 100 nearby background pixels per frame, "
-          "line-of-sight distance to the body / depth into it, Cauchy loss, sigma 20 mm); with joints + the "
+          "each pixel drawn with weight 1 / its distance to the mask's outline so that thin limbs get samples in "
+          "proportion to their length, not their area (`--silhouette-sampling thickness`, the default; `uniform` is the "
+          "thesis's), line-of-sight distance to the body / depth into it, Cauchy loss, sigma 20 mm); with joints + the "
           "correspondence term O^corr (ch. 4.3.3, `--cues joints,flow --video cam.mp4`: the body of frame t at its final "
           "estimate is projected, up to 100 textured pixels inside one body part are followed into frame t+1 by pyramidal "
           "Lucas-Kanade with a forward-backward check (1 px), back-projected to the body surface and reprojected with "
           f"frame t+1's pose; Cauchy loss, sigma 2 px); and with all three. B-GPDM: learned from {E.names()} "
-          f"(d = {E.latent_dim}, {E.param_label}), automatic initialisation, the user's defaults. `none`: skeleton of "
+          f"(d = {E.latent_dim}, {E.param_label}), automatic initialisation, the user's defaults. pca-motion: the "
+          "thesis's own model for this experiment (ch. 4), learned from the same walks (Euler angles, 33 poses per "
+          "cycle), the same image terms through psi(mu; x). The `1280 x 960` rows render the same walk and camera "
+          "framing at twice the resolution (the body about 190 px tall instead of 95). `none`: skeleton of "
           f"{E.stem(E.skeleton)}, started "
           "from the truth's first frames (`--init-motion`, the thesis initialises by hand).",
           "", "| prior | cues | 3D error, root-aligned (mm) | world 3D error (mm) | reprojection (px) | "
@@ -168,7 +206,8 @@ def main():
         flow_share = r["flow_cost"] / data if data > 0 else 0.0
         md.append(f"| {r['prior']} | {r['cues']} | {r['mpjpe']:.1f} | {r['world']:.1f} | {r['reproj']:.2f} | "
                   f"{100 * sil_share:.0f}% / {100 * flow_share:.0f}% | {r['flow_points']:.0f} | {r['fps']:.1f} |")
-    best = min((r for r in rows if r["prior"] == "bgpdm" and r is not base), key=lambda r: r["mpjpe"])
+    best = min((r for r in rows if r["prior"] == "bgpdm" and r is not base and not r["cues"].startswith("1280")),
+               key=lambda r: r["mpjpe"])
     met = reduction(base["mpjpe"], all_default["mpjpe"]) >= 25
     md += ["", "## Against the target",
            "", f"Target: the image cues cut the 3D error by at least 25%. Measured with the B-GPDM at the default "
@@ -194,6 +233,26 @@ def main():
            "solve (DENSE_SCHUR); giving Ceres the remaining blocks in frame order (one group each) did not remove "
            "it, and its source is still to be found (the background-subtraction row, without flow, varies "
            "between runs too).",
+           "", "### By model, sampling and resolution", "",
+           "| model | image | joints only (mm) | + silhouette + flow (mm) | cut |", "|---|---|---|---|---|",
+           f"| B-GPDM | 640 x 480 | {base['mpjpe']:.1f} | {all_default['mpjpe']:.1f} | "
+           f"{reduction(base['mpjpe'], all_default['mpjpe']):.1f}% |",
+           f"| B-GPDM, uniform pixel samples | 640 x 480 | {base['mpjpe']:.1f} | {uniform_all['mpjpe']:.1f} | "
+           f"{reduction(base['mpjpe'], uniform_all['mpjpe']):.1f}% |",
+           f"| pca-motion | 640 x 480 | {pca_base['mpjpe']:.1f} | {pca_all['mpjpe']:.1f} | "
+           f"{reduction(pca_base['mpjpe'], pca_all['mpjpe']):.1f}% |",
+           f"| B-GPDM | 1280 x 960 | {hd_base['mpjpe']:.1f} | {hd_cued['mpjpe']:.1f} | "
+           f"{reduction(hd_base['mpjpe'], hd_cued['mpjpe']):.1f}% |",
+           f"| pca-motion | 1280 x 960 | {hd_pca_base['mpjpe']:.1f} | {hd_pca_cued['mpjpe']:.1f} | "
+           f"{reduction(hd_pca_base['mpjpe'], hd_pca_cued['mpjpe']):.1f}% |",
+           "", "Thickness-weighted pixel samples against uniform ones (the thesis's), silhouette alone: "
+           f"{sil_default['mpjpe']:.1f} against {uniform_sil['mpjpe']:.1f} mm. The PCA motion model (pca-motion) "
+           "holds the whole body to a few coefficients and one phase per frame, so six points already fix most of "
+           f"its pose ({pca_base['mpjpe']:.1f} mm) and the image terms move it little: + silhouette "
+           f"{row('pca-motion', 'joints + silhouette (default weight 100)')['mpjpe']:.1f}, + flow "
+           f"{row('pca-motion', 'joints + flow (default weight)')['mpjpe']:.1f} mm. With twice the pixels the cues carry "
+           "more (limbs twice as wide in the masks, four times the texture) and the cut grows; the joints-only error "
+           "falls a little too, as the same 1 px noise is half the angle.",
            "", "Per joint (mm, B-GPDM at the default weights):", "",
            "| joint | joints only | + silhouette | + flow | + silhouette + flow |", "|---|---|---|---|---|"]
     for j, e in base["per_joint"].items():
@@ -218,10 +277,10 @@ def main():
            "overlays: limbs a few pixels wide), which limits what a mask or a texture can tell. A strong silhouette "
            f"weight (1000, 600 samples) gives {strong['mpjpe']:.1f} mm with the joints reprojected to "
            f"{strong['reproj']:.2f} px: the masks are exact here, so a heavy weight costs nothing; with the masks of "
-           "real video it would override the joints. Why the cut shrank: the up term's mean now follows the pose "
-           "(the prior's regression of the pelvis's lean on the pose, track/tracker.h), and that lowered the "
-           "joints-only error more than the cued ones (the page as generated at commit c5aa391: joints only 40.3 mm, "
-           "+ silhouette + flow 32.6 mm, 19.1%).",
+           "real video it would override the joints (`video_cues.md`: on the real phone views the cues at the default "
+           "weights already raise the error). The cut at the default weights has moved with the joints-only baseline: "
+           "when the up term's mean began to follow the pose, the joints-only error fell more than the cued ones (the "
+           "page as generated at commit c5aa391: joints only 40.3 mm, + silhouette + flow 32.6 mm, 19.1%).",
            "", "Overlays (six frames: observations, truth green, result red):", "",
            "* joints only: ![joints only](../images/cues_joints.png)",
            "* joints + silhouette: ![joints + silhouette](../images/cues_silhouette.png)",

@@ -66,6 +66,12 @@ def detections_vs_truth(det_path, obs_path):
     return float(np.median(errs)) if errs else float("nan"), float(np.mean(errs)) if errs else float("nan"), seen / max(total, 1)
 
 
+def input_label(cued):
+    """The 2D-input column of a track-video row."""
+    return ("pixels (MoveNet Thunder) + silhouette + flow from the video (`--cues joints,silhouette,flow`: median "
+            "background subtraction, Lucas-Kanade)") if cued else "pixels (MoveNet Thunder)"
+
+
 def person_box(obs_path, margin=0.35):
     j = json.load(open(obs_path))
     pts = [p for p in j["clean"][0] if p is not None]
@@ -87,6 +93,9 @@ def main():
     train = E.train
     prior = os.path.join(out, "walk07.model")
     run([cli, "learn", *E.learn_args(), "--quiet", "--out", prior] + train, log)
+    E_PCA = experiment("walk07_pca", DATA)
+    pca_prior = os.path.join(out, "walk07_pca.model")
+    run([cli, "learn", *E_PCA.learn_args(), "--out", pca_prior] + E_PCA.train, log)
     walk = E.held_out[0]
     real_bg = os.path.join(DATA, "real", "pose2sim-balance", "videos", "cam02.mp4")
     plain_bg = os.path.join(out, "plain.png")
@@ -108,14 +117,18 @@ def main():
         json.dump(json.load(open(obs))["camera"], open(cam, "w"))
         truth = os.path.join(d, "truth.bvh")
         box = person_box(obs)
-        for prior_label, prior_args in [("B-GPDM, 07's other walks", ["--prior", prior]),
-                                        ("none", ["--prior", "none", "--skeleton", E.skeleton])]:
-            ptag = "b07" if prior_args[1] == prior else "none"
+        for prior_label, prior_args, ptag in [("B-GPDM, 07's other walks", ["--prior", prior], "b07"),
+                                              ("none", ["--prior", "none", "--skeleton", E.skeleton], "none"),
+                                              ("PCA motion model (pca-motion), 07's other walks", ["--prior", pca_prior], "pca"),
+                                              ("B-GPDM, 07's other walks", ["--prior", prior], "b07_cues"),
+                                              ("PCA motion model (pca-motion), 07's other walks", ["--prior", pca_prior], "pca_cues")]:
+            cued = ptag.endswith("_cues")
+            cue_args = ["--cues", "joints,silhouette,flow"] if cued else []
             bvh = os.path.join(d, f"video_{ptag}.bvh")
             det = os.path.join(d, f"video_{ptag}.det.json")
             report = os.path.join(d, f"video_{ptag}.report.json")
-            png = os.path.join(ROOT, "docs", "images", f"rendered_{tag}_{ptag}.png")
-            if tag == "plain":  # the same walk and camera for both backgrounds: the baseline once
+            png = None if cued else os.path.join(ROOT, "docs", "images", f"rendered_{tag}_{ptag}.png")
+            if tag == "plain" and not cued:  # the same walk and camera for both backgrounds: the baseline once
                 for joints in ("all", "thesis9"):
                     sobs = os.path.join(d, f"synth_{joints}.json")
                     run([cli, "synth", "--mocap", walk, *E.rate_args(), "--camera", cam, "--joints", joints, "--noise-px", "0",
@@ -126,14 +139,15 @@ def main():
                     rows.append(("(same walk and camera)", prior_label, f"noise-free synthetic 2D, {joints}", r2, w2, "", None))
             try:
                 run([cli, "track-video", "--video", os.path.join(d, "cam.mp4"), "--camera", cam, "--person-box", box] + prior_args +
-                    ["--out", bvh, "--keypoints-out", det, "--report", report, "--overlay-png", png, "--no-view", "--quiet"], log)
+                    cue_args + ["--out", bvh, "--keypoints-out", det, "--report", report] +
+                    (["--overlay-png", png] if png else []) + ["--no-view", "--quiet"], log)
             except RuntimeError as e:
-                rows.append((bg_label, prior_label, "pixels (MoveNet Thunder)", None, None, str(e).splitlines()[-1], None))
+                rows.append((bg_label, prior_label, input_label(cued), None, None, str(e).splitlines()[-1], None))
                 continue
             med, mean, rate = detections_vs_truth(det, obs)
             rep = json.load(open(report))
             r, wd = evaluate(cli, truth, bvh, log)
-            rows.append((bg_label, prior_label, "pixels (MoveNet Thunder)", r, wd,
+            rows.append((bg_label, prior_label, input_label(cued), r, wd,
                          f"detector vs true 2D: median {med:.1f} px, mean {mean:.1f} px, {100 * rate:.0f} % of the limb points found; "
                          f"{rep['detector_fps']:.1f} detector frames/s", png))
     crowd = crowd_and_focal(cli, out, walk, prior, plain_bg, w, h, E, log)
@@ -260,6 +274,16 @@ def write_md(rows, log, args, E, crowd):
           "does not undo that in depth. On the real lab frame MoveNet does not find the small rendered walker beside the real "
           "person standing there; the person follower then refuses the real person that only reaches into the given box "
           "(it used to take any overlap), so the run stops with a clear error instead of tracking the wrong person.", ""]
+    def plain(prior_start, cued):
+        return next((r for bg, pr, inp, r, _, _, _ in rows
+                     if bg.startswith("plain") and pr.startswith(prior_start) and inp == input_label(cued) and r is not None), None)
+    b, bc, pc, pcc = plain("B-GPDM", False), plain("B-GPDM", True), plain("PCA", False), plain("PCA", True)
+    if None not in (b, bc, pc, pcc):
+        L += [f"From the pixels of the plain-background walk, the PCA motion model of the same four walks gives {pc:.1f} mm "
+              f"against the B-GPDM's {b:.1f} mm: it holds the whole cycle to a few coefficients and a phase, so the "
+              "detector's misplaced or swapped limbs in a frame move it less. The silhouette and flow cues, taken from the same "
+              f"video, cut the PCA track to {pcc:.1f} mm ({100 * (pc - pcc) / pc:.0f}%) and the B-GPDM's to {bc:.1f} mm "
+              f"({100 * (b - bc) / b:.0f}%).", ""]
     a, c = crowd["alone"], crowd["crowd"]
     off = (c["per_frame"] > 30).sum()
     worst = np.nanmax(c["per_frame"])

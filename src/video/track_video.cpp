@@ -313,21 +313,30 @@ std::string normalised_name(const std::string& s) {
 
 }  // namespace
 
-VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions& o, const TrackerOptions& tracker_options,
-                             const VideoProgress& progress) {
+VideoTrackResult track_video_with(const VideoTrackOptions& o, const VideoTracker& tracker, const VideoProgress& progress) {
   VideoTrackResult r = detect_video(o, progress);
   const auto t2 = Clock::now();
   ImageCues cues;
   if (o.silhouette_cue) cues.silhouettes = std::span<const SilhouetteSequence>(&r.silhouettes, 1);
   if (o.flow_cue) cues.frames = std::span<const GreyFrames>(&r.grey, 1);
-  r.track = track(prior, std::span<const ObservationSequence>(&r.keypoints, 1), cues, tracker_options,
-                  [&](int f, int n, const FrameReport&) {
-                    if (progress) progress("track", f + 1, n);
-                  });
+  r.track = tracker(r.keypoints, cues, progress);
   r.track_seconds = seconds_since(t2);
   r.total_seconds += r.track_seconds;
   finish_view(r, o, 0);
   return r;
+}
+
+VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions& o, const TrackerOptions& tracker_options,
+                             const VideoProgress& progress) {
+  return track_video_with(
+      o,
+      [&](const ObservationSequence& keypoints, const ImageCues& cues, const VideoProgress& report) {
+        return track(prior, std::span<const ObservationSequence>(&keypoints, 1), cues, tracker_options,
+                     [&](int f, int n, const FrameReport&) {
+                       if (report) report("track", f + 1, n);
+                     });
+      },
+      progress);
 }
 
 std::vector<VideoTrackResult> track_videos(const TrackingPrior& prior, const std::vector<VideoTrackOptions>& views,
@@ -432,6 +441,10 @@ CalibratedCamera camera_for_video(const std::vector<CalibratedCamera>& cameras, 
 }
 
 std::string video_report_json(const VideoTrackResult& r, const TrackingPrior& prior, const TrackerOptions& t, const VideoTrackOptions& o) {
+  return video_report_json(r, track_report_json(r.track, prior, t), o);
+}
+
+std::string video_report_json(const VideoTrackResult& r, const std::string& tracker_report, const VideoTrackOptions& o) {
   nlohmann::json j;
   j["video"] = o.video.string();
   j["first_frame"] = o.first_frame;
@@ -447,7 +460,7 @@ std::string video_report_json(const VideoTrackResult& r, const TrackingPrior& pr
   j["mean_reprojection_px"] = r.mean_reprojection_px;
   j["camera"] = r.camera.name;
   j["focal_px"] = {r.camera.camera.fx, r.camera.camera.fy};
-  j["tracker"] = nlohmann::json::parse(track_report_json(r.track, prior, t));
+  j["tracker"] = nlohmann::json::parse(tracker_report);
   return j.dump(2) + "\n";
 }
 

@@ -2,6 +2,8 @@
 // a few frames of a real video to BVH with every output, the report's contract keys, and bad
 // input that names the file and writes nothing.
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include <Eigen/Geometry>
@@ -173,6 +175,42 @@ TEST(VideoCli, TrackVideoWithSilhouetteAndFlowCues) {
   e = with({"--cues", "joints,stereo", "--out", bad});
   EXPECT_NE(e.exit_code, 0);
   EXPECT_NE(e.err.find("two or more --video"), std::string::npos) << e.err;
+  EXPECT_FALSE(fs::exists(bad));
+}
+
+TEST(VideoCli, TrackVideoWithAPcaMotionModel) {
+  // A pca-motion model (thesis ch. 4) through the whole pipeline, image cues included; one video only.
+  PRIORTRACK_DATA_OR_SKIP(clip, "real/pose2sim-balance/videos/cam01.mp4");
+  PRIORTRACK_DATA_OR_SKIP(calib, "real/pose2sim-balance/calibration/Calib_qualisys.toml");
+  PRIORTRACK_DATA_OR_SKIP(walk1, "cmu/07/07_01.amc");
+  PRIORTRACK_DATA_OR_SKIP(walk2, "cmu/07/07_02.amc");
+  PRIORTRACK_SKIP_UNLESS(detector_installed()) << "MoveNet packages not installed: bash scripts/setup.sh";
+  const fs::path dir = testing::temp_dir("video_cli_pca");
+  const std::string model = (dir / "walk.pca").string();
+  auto r = run_cli({"learn", "--model", "pca-motion", "--out", model, walk1.string(), walk2.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> base{"track-video", "--video", clip.string(), "--frames", "10:16", "--camera", calib.string(),
+                                      "--camera-name", "cam_01", "--prior", model, "--no-view"};
+  auto with = [&](const std::vector<std::string>& extra) { return run_cli_with(base, extra); };
+  r = with({"--cues", "joints,silhouette,flow", "--out", (dir / "pca.bvh").string(), "--report", (dir / "pca.json").string(),
+            "--projections-out", (dir / "proj.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto report = read_json(dir / "pca.json");
+  EXPECT_EQ(report.at("frames").get<int>(), 6);
+  EXPECT_EQ(report.at("tracker").at("model_type"), "pca-motion");
+  const auto terms = report.at("tracker").at("cost_terms_per_frame");
+  EXPECT_GT(terms.at("silhouette").get<double>(), 0.0) << terms;
+  EXPECT_GT(terms.at("flow").get<double>(), 0.0) << terms;
+  EXPECT_TRUE(std::isfinite(report.at("mean_reprojection_px").get<double>()));
+  EXPECT_TRUE(fs::exists(dir / "pca.bvh") && fs::exists(dir / "proj.json"));
+  const std::string bad = (dir / "bad.bvh").string();
+  auto e = run_cli({"track-video", "--video", clip.string(), "--video", clip.string(), "--camera", calib.string(), "--prior",
+                    model, "--out", bad});
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.err.find("tracks one video"), std::string::npos) << e.err;
+  e = with({"--refine-focal", "--out", bad});
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.err.find("--refine-focal"), std::string::npos) << e.err;
   EXPECT_FALSE(fs::exists(bad));
 }
 

@@ -175,14 +175,20 @@ TEST(PcaCli, GenerateAtAnotherSpeedWarnsWhenExtrapolating) {
   EXPECT_NE(far.err.find("extrapolating"), std::string::npos) << far.err;
 }
 
+// A fresh folder holding truth.bvh: subject B at 1100 mm/s for `periods` gait periods.
+std::filesystem::path truth_walk(const std::string& name, unsigned seed, double periods) {
+  const auto dir = temp_dir(name);
+  SyntheticSubject b = synthetic_subjects()[1];
+  WalkSpec w = synthetic_spec(b, 1100, seed);
+  w.duration_s = periods * b.period;
+  save_motion(dir / "truth.bvh", synthetic_walk(w));
+  return dir;
+}
+
 TEST(PcaCli, TrackWithAPcaMotionModel) {
   PCA_CLI_OR_SKIP();
   const SyntheticFiles& f = synthetic_files();
-  const auto dir = temp_dir("pca_cli_track");
-  SyntheticSubject b = synthetic_subjects()[1];
-  WalkSpec w = synthetic_spec(b, 1100, 701);
-  w.duration_s = 1.2 * b.period;
-  save_motion(dir / "truth.bvh", synthetic_walk(w));
+  const auto dir = truth_walk("pca_cli_track", 701, 1.2);
   ASSERT_EQ(run_cli({"synth", "--mocap", (dir / "truth.bvh").string(), "--noise-px", "1", "--no-global-motion", "--out",
                      (dir / "obs.json").string()}).exit_code, 0);
   const CliResult r = run_cli({"track", "--prior", f.model.string(), "--obs", (dir / "obs.json").string(), "--skeleton",
@@ -200,6 +206,39 @@ TEST(PcaCli, TrackWithAPcaMotionModel) {
                                (dir / "result.bvh").string(), "--json"});
   ASSERT_EQ(e.exit_code, 0) << e.err;
   EXPECT_LT(json::parse(e.out)["mpjpe_mm"].get<double>(), 15.0);
+}
+
+TEST(PcaCli, TrackWithImageCues) {
+  // `track --prior MODEL.pca --cues joints,silhouette,flow`: a rendered synthetic walk (its true
+  // masks and video), both image terms in the report; a bad sampling name is refused.
+  PCA_CLI_OR_SKIP();
+  const SyntheticFiles& f = synthetic_files();
+  const auto dir = truth_walk("pca_cli_cues", 702, 0.6);
+  const CliResult rendered =
+      run_cli({"render", "--mocap", (dir / "truth.bvh").string(), "--auto-camera", "--no-global-motion", "--width", "320",
+               "--height", "240", "--joints", "left_knee,right_knee,left_ankle,right_ankle,head", "--noise-px", "1", "--seed",
+               "3", "--out", (dir / "walk").string()});
+  ASSERT_EQ(rendered.exit_code, 0) << rendered.err;
+  const std::vector<std::string> base = {"track", "--prior", f.model.string(), "--obs", (dir / "walk" / "cam.obs.json").string(),
+                                         "--skeleton", (dir / "truth.bvh").string(), "--sigma-e", "1", "--no-view",
+                                         "--out", (dir / "result.bvh").string(), "--report", (dir / "report.json").string(),
+                                         "--cues", "joints,silhouette,flow", "--silhouettes",
+                                         (dir / "walk" / "cam_silhouette").string(), "--video",
+                                         (dir / "walk" / "cam.mp4").string()};
+  const CliResult r = run_cli(base);
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const json report = json::parse(priortrack::read_file(dir / "report.json"));
+  EXPECT_EQ(report["model_type"], "pca-motion");
+  EXPECT_GT(report["cost_terms_per_frame"]["silhouette"].get<double>(), 0.0) << report["cost_terms_per_frame"];
+  EXPECT_GT(report["cost_terms_per_frame"]["flow"].get<double>(), 0.0) << report["cost_terms_per_frame"];
+  int with_points = 0;
+  for (const auto& n : report["flow_points"]) with_points += n.get<int>() > 0;
+  EXPECT_GE(with_points, report["frames"].get<int>() / 2) << "frames with correspondences";
+  std::vector<std::string> bad = base;
+  bad.insert(bad.end(), {"--silhouette-sampling", "gaussian"});
+  const CliResult e = run_cli(bad);
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.err.find("--silhouette-sampling"), std::string::npos) << e.err;
 }
 
 // ---- label / parameter files -------------------------------------------------------------

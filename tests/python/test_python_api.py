@@ -204,6 +204,25 @@ def test_pca_motion_learn_and_track_give_the_cli_numbers(cmu07, run_cli, tmp_pat
     with pytest.raises(ValueError, match="samples"):
         pt.learn("pca-motion", files, samples=1)
 
+    # The image cues reach the pca-motion tracker: `track --cues joints,silhouette,flow` of a
+    # rendered walk gives the CLI's numbers.
+    walk = tmp_path / "walk"
+    run_cli("render", "--mocap", str(cmu07 / "07_11.amc") + ":0:60", "--subsample", 4, "--auto-camera",
+            "--joints", "thesis9", "--noise-px", 1, "--seed", 1, "--out", walk)
+    cues_bvh, cues_report = tmp_path / "cues.bvh", tmp_path / "cues.json"
+    run_cli("track", "--prior", cli_model, "--obs", walk / "cam.obs.json", "--cues", "joints,silhouette,flow",
+            "--silhouettes", walk / "cam_silhouette", "--video", walk / "cam.mp4", "--sigma-e", SIGMA_E,
+            "--silhouette-sampling", "uniform", "--out", cues_bvh, "--report", cues_report, "--no-view")
+    cli_terms = json.loads(cues_report.read_text())["cost_terms_per_frame"]
+    assert cli_terms["silhouette"] > 0 and cli_terms["flow"] > 0, cli_terms
+    cued = pt.track(cli_prior, str(walk / "cam.obs.json"), silhouettes=str(walk / "cam_silhouette"),
+                    video=str(walk / "cam.mp4"), sigma_e=SIGMA_E, silhouette_sampling="uniform")
+    assert cued.report["cost_terms_per_frame"]["silhouette"] > 0 and max(cued.report["flow_points"]) > 0
+    diff = np.nanmax(np.abs(cued.motion.joint_positions() - pt.load_motion(str(cues_bvh)).joint_positions()))
+    assert diff < 0.5, f"the CLI's motion to its text precision, {diff} mm"
+    with pytest.raises(ValueError, match="silhouette_sampling"):
+        pt.track(cli_prior, obs, silhouette_sampling="gaussian")
+
 
 def test_pose_pieces_option_reaches_the_tracker(learned, cmu07):
     """pose_pieces=False solves with the pose as one block: the same problem on the Gaussian pose

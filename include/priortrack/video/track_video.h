@@ -86,6 +86,17 @@ struct VideoTrackResult {
 VideoTrackResult track_video(const TrackingPrior& prior, const VideoTrackOptions& options,
                              const TrackerOptions& tracker_options, const VideoProgress& progress = {});
 
+/// A tracker for track_video_with: the view's detections (the pinhole camera of the video) and
+/// its image cues (the masks and grey frames the options ask for) in, a TrackResult out (at
+/// least its motion; track_video's is track/tracker.h's whole result).
+using VideoTracker =
+    std::function<TrackResult(const ObservationSequence& keypoints, const ImageCues& cues, const VideoProgress& progress)>;
+
+/// track_video with another tracker (e.g. the PCA motion model's, pca/pca_tracker.h): decoding
+/// and detection, then `tracker`, then the projections of its motion and their reprojection error.
+VideoTrackResult track_video_with(const VideoTrackOptions& options, const VideoTracker& tracker,
+                                  const VideoProgress& progress = {});
+
 /// The first stage alone: decoding and 2D keypoints, undistorted into the pinhole camera
 /// (`keypoints`, `camera`, frames, timings; no `track` nor `projections`).
 VideoTrackResult detect_video(const VideoTrackOptions& options, const VideoProgress& progress = {});
@@ -116,6 +127,9 @@ CalibratedCamera camera_for_video(const std::vector<CalibratedCamera>& cameras, 
 /// REPORT.json of a run: frames, fps, detector_fps, detector_share, failed_frames,
 /// mean_reprojection_px, person_missing_frames, the camera, and the tracker's own report.
 std::string video_report_json(const VideoTrackResult& result, const TrackingPrior& prior, const TrackerOptions& tracker_options,
+                              const VideoTrackOptions& options);
+/// The same with the tracker's own report (a JSON object, e.g. pca/pca_tracker.h's) as "tracker".
+std::string video_report_json(const VideoTrackResult& result, const std::string& tracker_report_json,
                               const VideoTrackOptions& options);
 
 /// Writes the overlay video (detections yellow, tracked skeleton red) to `path` atomically,
