@@ -16,6 +16,7 @@
 #include "priortrack/gp/model_file.h"
 #include "priortrack/gp/sgplvm.h"
 #include "priortrack/io/model_context.h"
+#include "priortrack/pca/motion_pca.h"
 
 namespace priortrack::cli {
 namespace {
@@ -64,7 +65,7 @@ void model_info(const InfoOptions& o) {
   j["file_bytes"] = std::filesystem::file_size(o.file);
   j["payload_bytes"] = env.payload.size();
   // The training context is present for models learned from motions (not from a plain matrix).
-  if (!env.metadata.layout.empty() || !env.metadata.skeleton.empty()) {
+  if (env.model_type != pca::kPcaModelType && (!env.metadata.layout.empty() || !env.metadata.skeleton.empty())) {
     try {
       const ModelContext c = decode_model_context(env.metadata.layout, env.metadata.skeleton, o.file);
       j["training_files"] = c.training_files;
@@ -82,8 +83,26 @@ void model_info(const InfoOptions& o) {
         j["learning"] = options;
       }
     } catch (const Error& e) {
-      j["context_error"] = e.what();  // e.g. a PCA motion model's own metadata
+      j["context_error"] = e.what();
     }
+  }
+  if (env.model_type == pca::kPcaModelType) {
+    // The PCA motion model carries its own metadata: its cycles, layout and skeleton.
+    const pca::MotionPca m = pca::read_motion_pca(o.file);
+    std::vector<std::string> sources;
+    for (const pca::MotionVectorInfo& v : m.training_info())
+      if (std::find(sources.begin(), sources.end(), v.source) == sources.end()) sources.push_back(v.source);
+    j["training_files"] = sources;
+    j["N"] = m.training_info().size();
+    j["D"] = m.pose_size();
+    j["latent_dim"] = m.dims();
+    j["samples"] = m.samples();
+    j["kind"] = m.kind() == pca::MotionKind::Cyclic ? "cyclic" : "acyclic";
+    j["variance_retained"] = m.q_of_d(m.dims());
+    j["fps"] = m.frame_time() > 0 ? 1.0 / m.frame_time() : 0.0;
+    j["skeleton"] = {{"name", m.skeleton().name}, {"joints", m.skeleton().num_joints()}, {"dofs", m.skeleton().num_dofs()}};
+    j["pose_layout"] = {{"entries", m.layout().size()}, {"full_entries", m.layout().full_size()}};
+    j["root_statistics"] = m.root_statistics() != "{}" && !m.root_statistics().empty();
   }
   if (env.model_type == "gpdm" || env.model_type == "bgpdm") {
     const gp::Gpdm m = gp::Gpdm::load(o.file);
@@ -112,7 +131,11 @@ void model_info(const InfoOptions& o) {
   std::cout << "file:         " << o.file << " (" << j["file_bytes"].get<std::uintmax_t>() << " bytes, format version "
             << env.format_version << ")\n"
             << "model type:   " << env.model_type << "\n";
-  if (j.contains("N"))
+  if (j.contains("samples"))
+    std::cout << "sizes:        N = " << j["N"] << " training motions (" << j["kind"].get<std::string>() << ", M = " << j["samples"]
+              << " poses each), D = " << j["D"] << " pose entries, d = " << j["latent_dim"] << " eigen-motions ("
+              << 100 * j["variance_retained"].get<double>() << "% of the variance)\n";
+  else if (j.contains("N"))
     std::cout << "sizes:        N = " << j["N"] << " training poses, D = " << j["D"] << " pose entries, latent dimension d = "
               << j["latent_dim"] << "\n";
   if (j.contains("sequence_lengths")) std::cout << "sequences:    " << j["sequence_lengths"].dump() << "\n";

@@ -27,6 +27,7 @@ bool MotionPcaOptions::IsValid(std::string* error) const {
     return false;
   };
   if (dims < 0) return fail("dims must be >= 0 (0 = from the variance target), found " + std::to_string(dims));
+  if (min_dims < 0) return fail("min_dims must be >= 0 (0 = the variance target alone), found " + std::to_string(min_dims));
   if (dims == 0 && !(variance > 0.0 && variance <= 1.0))
     return fail("variance (Q(d) target) must be in (0, 1], found " + number_text(variance));
   return true;
@@ -67,6 +68,7 @@ MotionPca MotionPca::learn(const MotionDatabase& db, const MotionPcaOptions& opt
         break;
       }
     }
+    d = std::max(d, std::min(options.min_dims, rank));
   }
   p.basis = svd.V.leftCols(d);
   for (int i = 0; i < d; ++i) {

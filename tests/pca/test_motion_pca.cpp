@@ -42,8 +42,19 @@ TEST(MotionPca, VarianceCurveAndChosenDimension) {
   for (Eigen::Index i = 1; i < q.size(); ++i) EXPECT_GE(q[i], q[i - 1]);
   EXPECT_NEAR(q[q.size() - 1], 1.0, 1e-12);
   EXPECT_GE(m.q_of_d(m.dims()), 0.9);
-  EXPECT_LT(m.q_of_d(m.dims() - 1), 0.9) << "d is the smallest with Q(d) >= 0.9";
   EXPECT_EQ(m.q_of_d(0), 0.0);
+  // The variance target alone: d is the smallest with Q(d) >= 0.9; the default keeps at least
+  // min_dims (5) eigen-motions, or every one there is.
+  MotionPcaOptions variance_only;
+  variance_only.min_dims = 0;
+  const MotionPca v = MotionPca::learn(fixture_model().db, variance_only);
+  EXPECT_GE(v.q_of_d(v.dims()), 0.9);
+  EXPECT_LT(v.q_of_d(v.dims() - 1), 0.9) << "d is the smallest with Q(d) >= 0.9";
+  const int rank = static_cast<int>(m.eigenvalues().size());
+  EXPECT_EQ(m.dims(), std::max(v.dims(), std::min(5, rank))) << "rank " << rank << ", variance alone " << v.dims();
+  MotionPcaOptions bad;
+  bad.min_dims = -1;
+  EXPECT_FALSE(bad.IsValid(nullptr));
   for (Eigen::Index i = 1; i < m.eigenvalues().size(); ++i) EXPECT_GE(m.eigenvalues()[i - 1], m.eigenvalues()[i]);
   // Eigenvalues are the sample covariance's: their sum is the total variance of the vectors.
   const Eigen::MatrixXd c = fixture_model().db.vectors.rowwise() - m.mean().transpose();

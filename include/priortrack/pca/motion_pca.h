@@ -49,7 +49,14 @@ inline constexpr const char* kPcaModelType = "pca-motion";
 
 struct MotionPcaOptions {
   double variance = 0.9;  ///< Q(d) target (thesis: 0.9 for walking, 0.95 for running)
-  int dims = 0;           ///< d; 0 = the smallest d with Q(d) >= variance
+  int dims = 0;           ///< d; 0 = the smallest d with Q(d) >= variance, and at least min_dims
+  /// With dims = 0: at least this many eigen-motions (fewer when the vectors give fewer
+  /// non-zero eigenvalues). The thesis's walking, running and multi-activity models have d = 5
+  /// (Fig. 4.3(d), 144 motion vectors of many subjects and speeds); from a few subjects' cycles
+  /// the first components are the differences between the subjects, so that 90% of the variance
+  /// can leave two components, too few for the style of one of them (docs/results/generalise.md:
+  /// 07 + 35_01 gives d = 2 at 90%). 0: the variance target alone.
+  int min_dims = 5;
 
   bool IsValid(std::string* error) const;
 };
