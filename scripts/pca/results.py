@@ -73,7 +73,8 @@ def main():
               f"(`nproc`), {cpu_model()}; single-threaded solvers. Data: the bundled CMU files (mocap.cs.cmu.edu). "
               f"Motion vectors hold {'Euler joint angles' if P.param == 'euler' else P.param_label} (`--param {P.param}`, the "
               f"thesis's choice), M = {P.samples} poses per cycle for tracking and recognition, M = 100 for generation; d is the "
-              "smallest with Q(d) >= 0.9.\n")
+              "smallest with Q(d) >= 0.9 and at least 5 (`--min-dims`, the thesis's walking models had d = 5), or every "
+              "eigen-motion the cycles give when they give fewer.\n")
 
     # ---- Q(d) -------------------------------------------------------------------------------
     md.append("### Variance captured, Q(d) (eq. 4.5, fig. 4.3d)\n")
