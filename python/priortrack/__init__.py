@@ -69,13 +69,14 @@ def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param:
           active_set: int = 0, replicate_first: bool = False, cycles_only: bool = False,
           names: Optional[Sequence[str]] = None,
           progress: Optional[Callable[[int, float, float], None]] = None,
-          samples: int = 33, variance: float = 0.9, dims: int = 0) -> Prior:
+          samples: int = 33, variance: float = 0.9, dims: int = 0, min_dims: int = 5) -> Prior:
     """Learns a prior as ``priortrack learn`` does from motion files.
 
     model: "sgplvm" (ch. 5.1), "gpdm" or "bgpdm" (Balanced GPDM, eq. 6.13), or "pca-motion"
     (the PCA motion model of ch. 4.1: every gait cycle, or each whole motion when none has a
     cycle, resampled to ``samples`` poses; ``dims`` eigen-motions, 0 = the fewest that keep
-    ``variance`` of the database, eq. 4.5; param defaults to "euler", the thesis's joint
+    ``variance`` of the database, eq. 4.5, and at least ``min_dims`` (5, the thesis's walking
+    models; 0: the variance alone) when the cycles give that many; param defaults to "euler", the thesis's joint
     angles, and latent_dim, subsample, iters, init, optimizer, active_set, replicate_first,
     cycles_only do not apply). For the GP models param defaults to "expmap".
     motions: Motion objects (or paths, loaded with load_motion), one training sequence each
@@ -95,7 +96,8 @@ def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param:
     if param is None:
         param = "euler" if model == "pca-motion" else "expmap"
     return _priortrack._learn(model, ms, given, latent_dim, param, subsample, iters, init, optimizer,
-                              active_set, replicate_first, cycles_only, samples, variance, dims, progress)
+                              active_set, replicate_first, cycles_only, samples, variance, dims, min_dims,
+                              progress)
 
 
 def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str]"],

@@ -312,6 +312,7 @@ struct LearnArguments {
   int samples = 33;
   double variance = 0.9;
   int dims = 0;
+  int min_dims = pca::MotionPcaOptions{}.min_dims;
   int latent_dim = 3;
   std::string param = "expmap";
   int subsample = 1;
@@ -332,12 +333,14 @@ Prior learn_pca_prior(const std::vector<Motion>& motions, const std::vector<std:
   if (a.samples < 2) throw InvalidArgument("learn: samples must be >= 2, found " + std::to_string(a.samples));
   if (!(a.variance > 0 && a.variance <= 1)) throw InvalidArgument("learn: variance must be in (0, 1], found " + std::to_string(a.variance));
   if (a.dims < 0) throw InvalidArgument("learn: dims must be >= 0 (0: from the variance), found " + std::to_string(a.dims));
+  if (a.min_dims < 0) throw InvalidArgument("learn: min_dims must be >= 0 (0: the variance alone), found " + std::to_string(a.min_dims));
   pca::MotionDatabaseOptions dbo;
   dbo.samples = a.samples;
   dbo.parameterization = parse_parameterization(a.param);
   pca::MotionPcaOptions po;
   po.variance = a.variance;
   po.dims = a.dims;
+  po.min_dims = a.min_dims;
   Prior p;
   p.type = pca::kPcaModelType;
   {
@@ -825,12 +828,13 @@ PYBIND11_MODULE(_priortrack, mod) {
       "_learn",
       [](const std::string& model, const std::vector<Motion>& motions, const std::vector<std::string>& names, int latent_dim,
          const std::string& param, int subsample, int iters, const std::string& init, const std::string& optimizer,
-         int active_set, bool replicate_first, bool cycles_only, int samples, double variance, int dims,
+         int active_set, bool replicate_first, bool cycles_only, int samples, double variance, int dims, int min_dims,
          const std::function<void(int, double, double)>& progress) {
         LearnArguments a;
         a.samples = samples;
         a.variance = variance;
         a.dims = dims;
+        a.min_dims = min_dims;
         a.model = model;
         a.latent_dim = latent_dim;
         a.param = param;
@@ -845,7 +849,7 @@ PYBIND11_MODULE(_priortrack, mod) {
       },
       py::arg("model"), py::arg("motions"), py::arg("names"), py::arg("latent_dim"), py::arg("param"), py::arg("subsample"),
       py::arg("iters"), py::arg("init"), py::arg("optimizer"), py::arg("active_set"), py::arg("replicate_first"),
-      py::arg("cycles_only"), py::arg("samples"), py::arg("variance"), py::arg("dims"), py::arg("progress"));
+      py::arg("cycles_only"), py::arg("samples"), py::arg("variance"), py::arg("dims"), py::arg("min_dims"), py::arg("progress"));
 
   // ---- tracking
   py::class_<TrackOutput>(mod, "TrackResult", "What track() returns: the tracked motion, its latent path and the report.")

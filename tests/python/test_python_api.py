@@ -203,6 +203,11 @@ def test_pca_motion_learn_and_track_give_the_cli_numbers(cmu07, run_cli, tmp_pat
         pt.track(prior, obs, alternations=2)
     with pytest.raises(ValueError, match="samples"):
         pt.learn("pca-motion", files, samples=1)
+    # At least min_dims eigen-motions (5) by default; min_dims=0 is the variance target alone.
+    lean = pt.learn("pca-motion", files, min_dims=0)
+    assert lean.latent_dim <= prior.latent_dim, (lean.latent_dim, prior.latent_dim)
+    with pytest.raises(ValueError, match="min_dims"):
+        pt.learn("pca-motion", files, min_dims=-1)
 
     # The image cues reach the pca-motion tracker: `track --cues joints,silhouette,flow` of a
     # rendered walk gives the CLI's numbers.
