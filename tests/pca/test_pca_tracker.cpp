@@ -59,21 +59,17 @@ Scene scene(double noise, const std::string& joints = "all", unsigned seed = 77)
 }
 
 // The true silhouettes and textured grey frames of the scene's truth (the volumetric body of its
-// skeleton through the observations' camera).
-SilhouetteSequence true_masks(const Scene& s) {
+// skeleton through the observations' camera, drawn by `draw` per frame).
+template <class Sequence, class Draw>
+Sequence rendered_truth(const Scene& s, Draw draw) {
   VolumeKinematics vk(s.truth.skeleton, default_body_volume(s.truth.skeleton));
-  SilhouetteSequence masks;
-  masks.source = "rendered synthetic subject B";
-  for (int f = 0; f < s.truth.num_frames(); ++f) masks.frames.push_back(silhouette_mask(vk.update(s.truth.frame(f)), s.obs.camera));
-  return masks;
+  Sequence out;
+  out.source = "rendered synthetic subject B";
+  for (int f = 0; f < s.truth.num_frames(); ++f) out.frames.push_back(draw(vk.update(s.truth.frame(f)), s.obs.camera));
+  return out;
 }
-GreyFrames true_frames(const Scene& s) {
-  VolumeKinematics vk(s.truth.skeleton, default_body_volume(s.truth.skeleton));
-  GreyFrames g;
-  g.source = "rendered synthetic subject B";
-  for (int f = 0; f < s.truth.num_frames(); ++f) g.frames.push_back(textured_image(vk.update(s.truth.frame(f)), s.obs.camera));
-  return g;
-}
+SilhouetteSequence true_masks(const Scene& s) { return rendered_truth<SilhouetteSequence>(s, silhouette_mask); }
+GreyFrames true_frames(const Scene& s) { return rendered_truth<GreyFrames>(s, textured_image); }
 
 // ---- residual Jacobians ----------------------------------------------------------------
 
