@@ -30,14 +30,7 @@ void track_pca_motion(const TrackArgs& a, const ImageCues& cues, const Silhouett
   o.window = a.window;
   o.fix_coefficients = a.mode == "mean-pose";
   o.robust = a.robust == "huber" ? RobustLoss::Huber : a.robust == "cauchy" ? RobustLoss::Cauchy : RobustLoss::None;
-  o.stereo_weight = a.weights.stereo_weight;
-  o.stereo_points = a.weights.stereo_points;
-  o.stereo_sharpness = a.weights.stereo_sharpness;
-  o.silhouette_weight = a.weights.silhouette_weight;
-  o.silhouette_samples = a.weights.silhouette_samples;
-  o.silhouette_sampling = a.weights.sampling();
-  o.flow_weight = a.weights.flow_weight;
-  o.flow_points = a.weights.flow_points;
+  a.weights.apply(&o);
   // One view: the automatic weights (-1) are the GP tracker's single-view default.
   o.root_up_weight = TrackerOptions::single_view_default(a.root_up, 1);
   o.root_turn_weight = TrackerOptions::single_view_default(a.root_turn, 1);

@@ -105,11 +105,7 @@ void run_pca_video(const TrackVideoCli& c, const video::VideoTrackOptions& o, co
   pca::PcaTrackerOptions t;
   if (c.sigma_e > 0) t.sigma_e = c.sigma_e;
   if (c.window > 0) t.window = c.window;
-  t.silhouette_weight = c.weights.silhouette_weight;
-  t.silhouette_samples = c.weights.silhouette_samples;
-  t.silhouette_sampling = c.weights.sampling();
-  t.flow_weight = c.weights.flow_weight;
-  t.flow_points = c.weights.flow_points;
+  c.weights.apply(&t);
   pca::PcaTrackResult pr;
   const video::VideoTrackResult r = video::track_video_with(
       o,

@@ -94,7 +94,8 @@ struct CueWeightOptions {
     return silhouette_sampling == "uniform" ? SilhouetteSampling::Uniform : SilhouetteSampling::Thickness;
   }
 
-  void apply(TrackerOptions* t) const {
+  /// Sets these fields of either tracker's options (the GP tracker's or the PCA motion tracker's).
+  void apply(ImageTermOptions* t) const {
     t->silhouette_weight = silhouette_weight;
     t->silhouette_samples = silhouette_samples;
     t->silhouette_sampling = sampling();

@@ -482,6 +482,29 @@ SilhouetteSampling parse_sampling(const py::handle& v) {
   throw InvalidArgument("track: silhouette_sampling must be 'thickness' or 'uniform', found '" + k + "'");
 }
 
+/// Sets the image-term field `key` (track/image_term_options.h) of either tracker's options;
+/// false when `key` is not one.
+bool image_term_option(const std::string& key, const py::handle& v, ImageTermOptions* o) {
+  if (key == "silhouette_weight") o->silhouette_weight = v.cast<double>();
+  else if (key == "silhouette_sigma_mm") o->silhouette_sigma_mm = v.cast<double>();
+  else if (key == "silhouette_samples") o->silhouette_samples = v.cast<int>();
+  else if (key == "silhouette_background_samples") o->silhouette_background_samples = v.cast<int>();
+  else if (key == "silhouette_sampling") o->silhouette_sampling = parse_sampling(v);
+  else if (key == "stereo_weight") o->stereo_weight = v.cast<double>();
+  else if (key == "stereo_sigma") o->stereo_sigma = v.cast<double>();
+  else if (key == "stereo_points") o->stereo_points = v.cast<int>();
+  else if (key == "stereo_sharpness") o->stereo_sharpness = v.cast<double>();
+  else if (key == "stereo_gate_mm") o->stereo_gate_mm = v.cast<double>();
+  else if (key == "flow_weight") o->flow_weight = v.cast<double>();
+  else if (key == "flow_sigma_px") o->flow_sigma_px = v.cast<double>();
+  else if (key == "flow_points") o->flow_points = v.cast<int>();
+  else if (key == "flow_window_px") o->flow_window_px = v.cast<int>();
+  else if (key == "flow_levels") o->flow_levels = v.cast<int>();
+  else if (key == "flow_max_forward_backward_px") o->flow_max_forward_backward_px = v.cast<double>();
+  else return false;
+  return true;
+}
+
 TrackerOptions tracker_options(const py::kwargs& kw) {
   TrackerOptions t;
   for (const auto& item : kw) {
@@ -528,22 +551,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
         t.keypoint_offsets = v.cast<bool>() ? 1 : 0;
       }
     } else if (key == "keypoint_offset_sigma_mm") t.keypoint_offset_sigma_mm = v.cast<double>();
-    else if (key == "silhouette_weight") t.silhouette_weight = v.cast<double>();
-    else if (key == "silhouette_sigma_mm") t.silhouette_sigma_mm = v.cast<double>();
-    else if (key == "silhouette_samples") t.silhouette_samples = v.cast<int>();
-    else if (key == "silhouette_background_samples") t.silhouette_background_samples = v.cast<int>();
-    else if (key == "silhouette_sampling") t.silhouette_sampling = parse_sampling(v);
-    else if (key == "stereo_weight") t.stereo_weight = v.cast<double>();
-    else if (key == "stereo_sigma") t.stereo_sigma = v.cast<double>();
-    else if (key == "stereo_points") t.stereo_points = v.cast<int>();
-    else if (key == "stereo_sharpness") t.stereo_sharpness = v.cast<double>();
-    else if (key == "stereo_gate_mm") t.stereo_gate_mm = v.cast<double>();
-    else if (key == "flow_weight") t.flow_weight = v.cast<double>();
-    else if (key == "flow_sigma_px") t.flow_sigma_px = v.cast<double>();
-    else if (key == "flow_points") t.flow_points = v.cast<int>();
-    else if (key == "flow_window_px") t.flow_window_px = v.cast<int>();
-    else if (key == "flow_levels") t.flow_levels = v.cast<int>();
-    else if (key == "flow_max_forward_backward_px") t.flow_max_forward_backward_px = v.cast<double>();
+    else if (image_term_option(key, v, &t)) continue;
     else if (key == "initial_motion") {
       if (!v.is_none()) t.initial_motion = v.cast<Motion>();
     } else
@@ -576,26 +584,11 @@ pca::PcaTrackerOptions pca_tracker_options(const py::kwargs& kw) {
     else if (key == "sigma_z") o.sigma_z = v.cast<double>();
     else if (key == "sigma_o") o.sigma_o = v.cast<double>();
     else if (key == "max_iterations" || key == "max_solver_iterations") o.max_iterations = v.cast<int>();
-    else if (key == "stereo_weight") o.stereo_weight = v.cast<double>();
-    else if (key == "stereo_sigma") o.stereo_sigma = v.cast<double>();
-    else if (key == "stereo_points") o.stereo_points = v.cast<int>();
-    else if (key == "stereo_sharpness") o.stereo_sharpness = v.cast<double>();
-    else if (key == "stereo_gate_mm") o.stereo_gate_mm = v.cast<double>();
+    else if (image_term_option(key, v, &o)) continue;
     // One view: the GP tracker's automatic weight (-1) is 1.
     else if (key == "root_up_weight") o.root_up_weight = TrackerOptions::single_view_default(v.cast<double>(), 1);
     else if (key == "root_turn_weight") o.root_turn_weight = TrackerOptions::single_view_default(v.cast<double>(), 1);
     else if (key == "root_up_given_pose") o.root_up_given_pose = v.cast<bool>();
-    else if (key == "silhouette_weight") o.silhouette_weight = v.cast<double>();
-    else if (key == "silhouette_sigma_mm") o.silhouette_sigma_mm = v.cast<double>();
-    else if (key == "silhouette_samples") o.silhouette_samples = v.cast<int>();
-    else if (key == "silhouette_background_samples") o.silhouette_background_samples = v.cast<int>();
-    else if (key == "silhouette_sampling") o.silhouette_sampling = parse_sampling(v);
-    else if (key == "flow_weight") o.flow_weight = v.cast<double>();
-    else if (key == "flow_sigma_px") o.flow_sigma_px = v.cast<double>();
-    else if (key == "flow_points") o.flow_points = v.cast<int>();
-    else if (key == "flow_window_px") o.flow_window_px = v.cast<int>();
-    else if (key == "flow_levels") o.flow_levels = v.cast<int>();
-    else if (key == "flow_max_forward_backward_px") o.flow_max_forward_backward_px = v.cast<double>();
     else if (key == "initial_motion") {
       if (!v.is_none()) o.initial_motion = v.cast<Motion>();
     } else

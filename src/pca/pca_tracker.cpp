@@ -22,10 +22,8 @@
 #include "priortrack/track/body_model.h"
 #include "priortrack/track/orientation_smoothness_cost.h"
 #include "priortrack/track/second_difference_cost.h"
-#include "priortrack/track/flow_cost.h"
-#include "priortrack/track/flow_matching.h"
-#include "priortrack/track/silhouette_cost.h"
 #include "priortrack/track/stereo_cost.h"
+#include "track/image_terms.h"
 
 namespace priortrack::pca {
 
@@ -108,12 +106,9 @@ class Session {
     }
     if (masks) {
       samples_.resize(static_cast<size_t>(obs.num_frames()));
-      for (int t = 0; t < obs.num_frames(); ++t) {
-        const unsigned seed = o.silhouette_seed * 7919u + static_cast<unsigned>(t) * 31u;
-        samples_[static_cast<size_t>(t)] = sample_silhouette(cues.silhouettes.front().frames[static_cast<size_t>(t)],
-                                                             o.silhouette_samples, o.silhouette_background_samples, seed,
-                                                             o.silhouette_sampling);
-      }
+      for (int t = 0; t < obs.num_frames(); ++t)
+        samples_[static_cast<size_t>(t)] =
+            priortrack::detail::silhouette_samples_of(cues.silhouettes.front().frames[static_cast<size_t>(t)], o, t, 0);
     }
     if (flow) {
       grey_ = &cues.frames.front();
@@ -187,10 +182,8 @@ class Session {
     const int n = static_cast<int>(pts.size());
     parts->kinematics.push_back(std::make_unique<priortrack::costs::FrameKinematics>(body_, volume_joints_, Q));
     parts->poses.push_back(std::make_unique<detail::FramePose>(model_));
-    priortrack::costs::StereoCostOptions so;
-    so.weight = o_.stereo_weight;
-    so.sigma = o_.stereo_sigma;
-    auto inner = std::make_unique<priortrack::costs::StereoCost>(parts->kinematics.back().get(), &volume_, std::move(pts), so);
+    auto inner = std::make_unique<priortrack::costs::StereoCost>(parts->kinematics.back().get(), &volume_, std::move(pts),
+                                                                  priortrack::detail::stereo_cost_options(o_));
     problem->AddResidualBlock(new detail::PcaChainCost(parts->poses.back().get(), std::move(inner)), nullptr, x, mu, z, phi);
     return n;
   }
@@ -202,11 +195,9 @@ class Session {
     const SilhouetteSamples& ps = samples_[static_cast<size_t>(t)];
     parts->kinematics.push_back(std::make_unique<priortrack::costs::FrameKinematics>(body_, image_joints_, Q));
     parts->poses.push_back(std::make_unique<detail::FramePose>(model_));
-    priortrack::costs::SilhouetteCostOptions so;
-    so.weight = o_.silhouette_weight;
-    so.sigma_mm = o_.silhouette_sigma_mm;
     auto inner = std::make_unique<priortrack::costs::SilhouetteCost>(parts->kinematics.back().get(), &image_volume_, &obs_.camera,
-                                                                      ps.foreground, ps.background, so);
+                                                                      ps.foreground, ps.background,
+                                                                      priortrack::detail::silhouette_cost_options(o_));
     return problem->AddResidualBlock(new detail::PcaChainCost(parts->poses.back().get(), std::move(inner)), nullptr, x, mu, z, phi);
   }
 
@@ -222,14 +213,10 @@ class Session {
     if (!kin.update(prev.z, prev.phi, pose.data(), false)) return;
     std::vector<Eigen::Isometry3d> frames;
     kin.world_frames(&frames);
-    priortrack::detail::FlowMatchOptions mo;
-    mo.max_points = o_.flow_points;
-    mo.lk_window_px = o_.flow_window_px;
-    mo.lk_levels = o_.flow_levels;
-    mo.max_forward_backward_px = o_.flow_max_forward_backward_px;
     *flow_[static_cast<size_t>(t)] =
         priortrack::detail::match_flow_points(pose_volume(image_volume_, frames), obs_.camera,
-                                              grey_->frames[static_cast<size_t>(t - 1)], grey_->frames[static_cast<size_t>(t)], mo)
+                                              grey_->frames[static_cast<size_t>(t - 1)], grey_->frames[static_cast<size_t>(t)],
+                                              priortrack::detail::flow_match_options(o_))
             .points;
   }
 
@@ -242,14 +229,10 @@ class Session {
     *points = static_cast<int>(pts.size());
     parts->kinematics.push_back(std::make_unique<priortrack::costs::FrameKinematics>(body_, image_joints_, Q));
     parts->poses.push_back(std::make_unique<detail::FramePose>(model_));
-    priortrack::costs::FlowCostOptions fo;
-    fo.weight = o_.flow_weight;
-    fo.sigma_px = o_.flow_sigma_px;
-    auto inner = std::make_unique<priortrack::costs::FlowCost>(parts->kinematics.back().get(), &obs_.camera, pts, fo);
+    auto inner = std::make_unique<priortrack::costs::FlowCost>(parts->kinematics.back().get(), &obs_.camera, pts,
+                                                                priortrack::detail::flow_cost_options(o_));
     return problem->AddResidualBlock(new detail::PcaChainCost(parts->poses.back().get(), std::move(inner)), nullptr, x, mu, z, phi);
   }
-
-  bool has_silhouette(int t) const { return !samples_.empty() && !samples_[static_cast<size_t>(t)].foreground.empty(); }
 
   ceres::LossFunction* loss() const {
     if (o_.robust == RobustLoss::Huber) return new ceres::HuberLoss(robust_scale_);
@@ -548,24 +531,9 @@ bool PcaTrackerOptions::IsValid(std::string* error) const {
   if (!(root_turn_cauchy > 0) || !(root_up_min_sd > 0) || !(root_turn_min_sd > 0))
     return fail("root_turn_cauchy, root_up_min_sd and root_turn_min_sd must be positive");
   if (!world_up.allFinite()) return fail("world_up must be finite (zero: the camera's image-up)");
-  if (!(stereo_weight >= 0) || !std::isfinite(stereo_weight) || !(stereo_sigma > 0) || stereo_points < 0 ||
-      !(stereo_gate_mm > 0) || !(stereo_sharpness >= 0))
-    return fail("stereo_weight and stereo_sharpness must be >= 0, stereo_sigma and stereo_gate_mm > 0, stereo_points >= 0");
   std::string why;
   if (!phase.IsValid(&why)) return fail("phase: " + why);
-  TrackerOptions cues;  // the image terms' settings, checked as the GP tracker's
-  cues.silhouette_weight = silhouette_weight;
-  cues.silhouette_sigma_mm = silhouette_sigma_mm;
-  cues.silhouette_samples = silhouette_samples;
-  cues.silhouette_background_samples = silhouette_background_samples;
-  cues.flow_weight = flow_weight;
-  cues.flow_sigma_px = flow_sigma_px;
-  cues.flow_points = flow_points;
-  cues.flow_window_px = flow_window_px;
-  cues.flow_levels = flow_levels;
-  cues.flow_max_forward_backward_px = flow_max_forward_backward_px;
-  if (!cues.IsValid(&why)) return fail(why);
-  return true;
+  return ImageTermOptions::IsValid(error);
 }
 
 double PcaTrackResult::mean_iterations() const {

@@ -28,6 +28,7 @@
 #include "priortrack/track/silhouette_cost.h"
 #include "priortrack/track/stereo_cost.h"
 #include "priortrack/track/flow_matching.h"
+#include "image_terms.h"
 #include <random>
 #include "tracker_init.h"
 #include "tracker_state.h"
@@ -96,21 +97,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (frame_step < 0) return fail("frame_step must be >= 0 (0: automatic)");
   if (robust_scale_px < 0) return fail("robust_scale_px must be >= 0");
   if (init_candidates < 1) return fail("init_candidates must be >= 1");
-  if (!(silhouette_weight >= 0) || !std::isfinite(silhouette_weight)) return fail("silhouette_weight must be >= 0");
-  if (!(silhouette_sigma_mm > 0) || !std::isfinite(silhouette_sigma_mm)) return fail("silhouette_sigma_mm must be positive");
-  if (silhouette_samples < 0 || silhouette_background_samples < 0) return fail("silhouette sample counts must be >= 0");
-  if (!(stereo_weight >= 0) || !std::isfinite(stereo_weight)) return fail("stereo_weight must be >= 0");
-  if (!(stereo_sigma > 0) || !std::isfinite(stereo_sigma)) return fail("stereo_sigma must be positive");
-  if (stereo_points < 0) return fail("stereo_points must be >= 0");
-  if (!(stereo_gate_mm > 0)) return fail("stereo_gate_mm must be positive");
-  if (!(stereo_sharpness >= 0) || !std::isfinite(stereo_sharpness)) return fail("stereo_sharpness must be >= 0 (0: the volume's)");
-  if (!(flow_weight >= 0) || !std::isfinite(flow_weight)) return fail("flow_weight must be >= 0");
-  if (!(flow_sigma_px > 0) || !std::isfinite(flow_sigma_px)) return fail("flow_sigma_px must be positive");
-  if (flow_points < 0) return fail("flow_points must be >= 0");
-  if (flow_window_px < 3 || flow_window_px % 2 == 0) return fail("flow_window_px must be odd and >= 3");
-  if (flow_levels < 1 || flow_levels > 8) return fail("flow_levels must be 1..8");
-  if (!(flow_max_forward_backward_px > 0)) return fail("flow_max_forward_backward_px must be positive");
-  return true;
+  return ImageTermOptions::IsValid(error);
 }
 
 double TrackResult::mean_iterations() const {
@@ -547,17 +534,12 @@ class Engine {
         if (j == s) w.stereo_points = static_cast<int>(pts.size());
         image_evidence = !pts.empty();
         if (!pts.empty()) {
-          costs::StereoCostOptions so;
-          so.weight = opt_.stereo_weight;
-          so.sigma = opt_.stereo_sigma;
-          auto* cost = new costs::StereoCost(volume_kinematics(), &stereo_volume_, std::move(pts), so);
+          auto* cost = new costs::StereoCost(volume_kinematics(), &stereo_volume_, std::move(pts), detail::stereo_cost_options(opt_));
           w.stereo_blocks.push_back(w.problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
         }
       }
       if (j == s && !flow_.empty()) {
-        costs::FlowCostOptions flo;
-        flo.weight = opt_.flow_weight;
-        flo.sigma_px = opt_.flow_sigma_px;
+        const costs::FlowCostOptions flo = detail::flow_cost_options(opt_);
         for (size_t view = 0; view < flow_[static_cast<size_t>(j)].size(); ++view) {
           std::vector<costs::FlowPoint>& points = flow_[static_cast<size_t>(j)][view];
           if (points.empty()) continue;
@@ -569,9 +551,7 @@ class Engine {
       }
       if (has_silhouettes(j)) {
         image_evidence = true;
-        costs::SilhouetteCostOptions so;
-        so.weight = opt_.silhouette_weight;
-        so.sigma_mm = opt_.silhouette_sigma_mm;
+        const costs::SilhouetteCostOptions so = detail::silhouette_cost_options(opt_);
         for (size_t view = 0; view < samples_[static_cast<size_t>(j)].size(); ++view) {
           const PixelSamples& ps = samples_[static_cast<size_t>(j)][view];
           if (ps.fg.empty()) continue;
@@ -874,9 +854,7 @@ class Engine {
       for (size_t view = 0; view < silhouettes_.size(); ++view) {
         if (silhouettes_[view].num_frames() == 0) continue;
         const SilhouetteMask& m = silhouettes_[view].frames[static_cast<size_t>(f)];
-        const unsigned seed = opt_.silhouette_seed * 7919u + static_cast<unsigned>(f) * 31u + static_cast<unsigned>(view);
-        SilhouetteSamples drawn = sample_silhouette(m, opt_.silhouette_samples, opt_.silhouette_background_samples, seed,
-                                                    opt_.silhouette_sampling);
+        SilhouetteSamples drawn = detail::silhouette_samples_of(m, opt_, f, static_cast<int>(view));
         if (drawn.foreground.empty()) continue;  // an empty mask: no evidence in this frame
         samples_[s][view] = PixelSamples{std::move(drawn.foreground), std::move(drawn.background)};
       }
@@ -928,11 +906,7 @@ class Engine {
     std::vector<Eigen::Isometry3d> frames;
     kin.world_frames(&frames);
     const PosedVolume posed = pose_volume(volume_, frames);
-    detail::FlowMatchOptions mo;
-    mo.max_points = opt_.flow_points;
-    mo.lk_window_px = opt_.flow_window_px;
-    mo.lk_levels = opt_.flow_levels;
-    mo.max_forward_backward_px = opt_.flow_max_forward_backward_px;
+    const detail::FlowMatchOptions mo = detail::flow_match_options(opt_);
     const size_t a = static_cast<size_t>(tracked_[static_cast<size_t>(s - 1)]);
     const size_t b = static_cast<size_t>(tracked_[static_cast<size_t>(s)]);
     for (size_t view = 0; view < frames_.size(); ++view) {

@@ -69,12 +69,16 @@
 #include "priortrack/pca/motion_pca.h"
 #include "priortrack/pca/phase_init.h"
 #include "priortrack/track/observations.h"
+#include "priortrack/track/image_term_options.h"
 #include "priortrack/track/stereo_clouds.h"
 #include "priortrack/track/tracker.h"
 
 namespace priortrack::pca {
 
-struct PcaTrackerOptions {
+/// The image terms (silhouette, stereo, flow: track/image_term_options.h) are the GP tracker's,
+/// with its defaults and checks, through psi(mu; x) like the joints; they run when their
+/// evidence is given (track_pca with ImageCues).
+struct PcaTrackerOptions : ImageTermOptions {
   double sigma_e = 0.0;         ///< px; 0 = automatic (two passes, track/noise_estimate.h); thesis: 10, synthetic 1
   double sigma_e_min = 0.5;     ///< px, bounds of the automatic estimate
   double sigma_e_max = 30.0;
@@ -107,29 +111,6 @@ struct PcaTrackerOptions {
   bool root_up_given_pose = TrackerOptions{}.root_up_given_pose;
   /// The world's up axis for the up term; zero (default): the camera's image-up axis.
   Eigen::Vector3d world_up = Eigen::Vector3d::Zero();
-  // The stereo term (only when clouds are given; as TrackerOptions's, track/tracker.h).
-  double stereo_weight = 100.0;
-  double stereo_sigma = 0.5;
-  int stereo_points = 300;
-  double stereo_gate_mm = 1200.0;
-  double stereo_sharpness = 1.0;  ///< a of eq. 4.10 for the term; 0: the volume's own
-  unsigned stereo_seed = 1;
-  // The foreground/background term (only when silhouettes are given) and the correspondence
-  // term (only when video frames are given), as TrackerOptions's (track/tracker.h) and with its
-  // defaults, through psi(mu; x) like the joints.
-  double silhouette_weight = TrackerOptions{}.silhouette_weight;
-  double silhouette_sigma_mm = TrackerOptions{}.silhouette_sigma_mm;
-  int silhouette_samples = TrackerOptions{}.silhouette_samples;
-  int silhouette_background_samples = TrackerOptions{}.silhouette_background_samples;
-  unsigned silhouette_seed = TrackerOptions{}.silhouette_seed;
-  SilhouetteSampling silhouette_sampling = TrackerOptions{}.silhouette_sampling;
-  double flow_weight = TrackerOptions{}.flow_weight;
-  double flow_sigma_px = TrackerOptions{}.flow_sigma_px;
-  int flow_points = TrackerOptions{}.flow_points;
-  int flow_window_px = TrackerOptions{}.flow_window_px;
-  int flow_levels = TrackerOptions{}.flow_levels;
-  double flow_max_forward_backward_px = TrackerOptions{}.flow_max_forward_backward_px;
-
   bool IsValid(std::string* error) const;
 };
 

@@ -1,0 +1,69 @@
+#include "priortrack/track/image_term_options.h"
+
+#include <cmath>
+
+#include "image_terms.h"
+
+namespace priortrack {
+
+bool ImageTermOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (!(silhouette_weight >= 0) || !std::isfinite(silhouette_weight)) return fail("silhouette_weight must be >= 0");
+  if (!(silhouette_sigma_mm > 0) || !std::isfinite(silhouette_sigma_mm)) return fail("silhouette_sigma_mm must be positive");
+  if (silhouette_samples < 0 || silhouette_background_samples < 0) return fail("silhouette sample counts must be >= 0");
+  if (!(stereo_weight >= 0) || !std::isfinite(stereo_weight)) return fail("stereo_weight must be >= 0");
+  if (!(stereo_sigma > 0) || !std::isfinite(stereo_sigma)) return fail("stereo_sigma must be positive");
+  if (stereo_points < 0) return fail("stereo_points must be >= 0");
+  if (!(stereo_gate_mm > 0)) return fail("stereo_gate_mm must be positive");
+  if (!(stereo_sharpness >= 0) || !std::isfinite(stereo_sharpness)) return fail("stereo_sharpness must be >= 0 (0: the volume's)");
+  if (!(flow_weight >= 0) || !std::isfinite(flow_weight)) return fail("flow_weight must be >= 0");
+  if (!(flow_sigma_px > 0) || !std::isfinite(flow_sigma_px)) return fail("flow_sigma_px must be positive");
+  if (flow_points < 0) return fail("flow_points must be >= 0");
+  if (flow_window_px < 3 || flow_window_px % 2 == 0) return fail("flow_window_px must be odd and >= 3");
+  if (flow_levels < 1 || flow_levels > 8) return fail("flow_levels must be 1..8");
+  if (!(flow_max_forward_backward_px > 0)) return fail("flow_max_forward_backward_px must be positive");
+  return true;
+}
+
+namespace detail {
+
+costs::SilhouetteCostOptions silhouette_cost_options(const ImageTermOptions& o) {
+  costs::SilhouetteCostOptions so;
+  so.weight = o.silhouette_weight;
+  so.sigma_mm = o.silhouette_sigma_mm;
+  return so;
+}
+
+costs::StereoCostOptions stereo_cost_options(const ImageTermOptions& o) {
+  costs::StereoCostOptions so;
+  so.weight = o.stereo_weight;
+  so.sigma = o.stereo_sigma;
+  return so;
+}
+
+costs::FlowCostOptions flow_cost_options(const ImageTermOptions& o) {
+  costs::FlowCostOptions fo;
+  fo.weight = o.flow_weight;
+  fo.sigma_px = o.flow_sigma_px;
+  return fo;
+}
+
+FlowMatchOptions flow_match_options(const ImageTermOptions& o) {
+  FlowMatchOptions mo;
+  mo.max_points = o.flow_points;
+  mo.lk_window_px = o.flow_window_px;
+  mo.lk_levels = o.flow_levels;
+  mo.max_forward_backward_px = o.flow_max_forward_backward_px;
+  return mo;
+}
+
+SilhouetteSamples silhouette_samples_of(const SilhouetteMask& mask, const ImageTermOptions& o, int frame, int view) {
+  const unsigned seed = o.silhouette_seed * 7919u + static_cast<unsigned>(frame) * 31u + static_cast<unsigned>(view);
+  return sample_silhouette(mask, o.silhouette_samples, o.silhouette_background_samples, seed, o.silhouette_sampling);
+}
+
+}  // namespace detail
+}  // namespace priortrack
