@@ -92,6 +92,36 @@ void run_several_videos(const TrackVideoCli& c, const video::VideoTrackOptions& 
   if (!c.quiet) progress(sum.str());
 }
 
+/// The video for the viewer's camera view when its frames are the tracked ones (a file, from
+/// frame 0, not resized); otherwise "" (the page shows the detections alone).
+std::string viewer_video(const TrackVideoCli& c) {
+  const bool matches = std::filesystem::is_regular_file(c.videos.front()) && c.resize.empty() &&
+                       (c.frames.empty() || c.frames.rfind("0:", 0) == 0);
+  return matches ? c.videos.front() : std::string();
+}
+
+/// The outputs of one tracked video: overlay, detections, projections, REPORT.json (the tracker's
+/// own report inside), the BVH, the viewer page (`view`, its video set here) and the summary line.
+void write_single_video(const TrackVideoCli& c, const video::VideoTrackOptions& o, const video::VideoTrackResult& r,
+                        const std::string& tracker_report, ViewerInput view, const std::string& with) {
+  video::write_overlay_video(c.overlay_out, r, o, c.overlay_png);
+  if (!c.keypoints_out.empty()) write_observations(c.keypoints_out, r.keypoints);
+  if (!c.projections_out.empty()) write_observations(c.projections_out, r.projections);
+  if (!c.report.empty()) write_file_atomic(c.report, video::video_report_json(r, tracker_report, o));
+  save_motion(c.out, r.track.motion);
+  TrackArgs view_args = c.view;
+  view_args.out = c.out;
+  view.video = viewer_video(c);
+  const std::string page = write_track_view(view_args, view);
+  std::ostringstream sum;
+  sum << std::setprecision(3) << "tracked " << r.frames << " frames of " << c.videos.front() << with << " at " << r.fps
+      << " frames/s end to end (detector " << r.detector_fps << " frames/s), person missing in " << r.person_missing_frames
+      << " frames, " << r.track.failed_frames << " failed, reprojection " << r.mean_reprojection_px << " px";
+  if (!r.track.focal_scale.empty()) sum << ", focal refined to " << r.camera.camera.fx << " px";
+  sum << "; wrote " << c.out << (page.empty() ? "" : " and " + page);
+  if (!c.quiet) progress(sum.str());
+}
+
 /// One video tracked with a pca-motion model (thesis ch. 4): detection, then the PCA tracker with
 /// the image cues asked for; the same outputs as a GP prior's.
 void run_pca_video(const TrackVideoCli& c, const video::VideoTrackOptions& o, const video::VideoProgress& report_progress) {
@@ -121,24 +151,11 @@ void run_pca_video(const TrackVideoCli& c, const video::VideoTrackOptions& o, co
         return out;
       },
       report_progress);
-  video::write_overlay_video(c.overlay_out, r, o, c.overlay_png);
-  if (!c.keypoints_out.empty()) write_observations(c.keypoints_out, r.keypoints);
-  if (!c.projections_out.empty()) write_observations(c.projections_out, r.projections);
-  if (!c.report.empty()) write_file_atomic(c.report, video::video_report_json(r, pca::pca_track_report_json(pr, t), o));
-  save_motion(c.out, r.track.motion);
-  TrackArgs view_args = c.view;
-  view_args.out = c.out;
   ViewerInput view;
   view.motions.push_back({std::filesystem::path(c.out).filename().string(), r.track.motion, ""});
   view.observations = r.keypoints;
   view.title = "priortrack: " + view.motions.front().label + " (pca-motion prior)";
-  const std::string page = write_track_view(view_args, view);
-  std::ostringstream sum;
-  sum << std::setprecision(3) << "tracked " << r.frames << " frames of " << c.videos.front() << " with pca-motion at " << r.fps
-      << " frames/s end to end (detector " << r.detector_fps << " frames/s), person missing in " << r.person_missing_frames
-      << " frames, " << r.track.failed_frames << " failed, reprojection " << r.mean_reprojection_px << " px; wrote " << c.out
-      << (page.empty() ? "" : " and " + page);
-  if (!c.quiet) progress(sum.str());
+  write_single_video(c, o, r, pca::pca_track_report_json(pr, t), std::move(view), " with pca-motion");
 }
 
 void run_track_video(const TrackVideoCli& c) {
@@ -225,27 +242,8 @@ void run_track_video(const TrackVideoCli& c) {
     return;
   }
   const video::VideoTrackResult r = video::track_video(prior, o, t, report_progress);
-  video::write_overlay_video(c.overlay_out, r, o, c.overlay_png);
-  if (!c.keypoints_out.empty()) write_observations(c.keypoints_out, r.keypoints);
-  if (!c.projections_out.empty()) write_observations(c.projections_out, r.projections);
-  if (!c.report.empty()) write_file_atomic(c.report, video::video_report_json(r, prior, t, o));
-  save_motion(c.out, r.track.motion);
-  TrackArgs view_args = c.view;
-  view_args.out = c.out;
-  // The video is the camera view's background when its frames are the tracked ones (a file, from
-  // frame 0, not resized); otherwise the page shows the detections alone.
-  const bool video_matches = std::filesystem::is_regular_file(c.videos.front()) && c.resize.empty() &&
-                             (c.frames.empty() || c.frames.rfind("0:", 0) == 0);
-  const std::string view = write_track_view(
-      view_args, track_viewer_input(r.track, prior, r.keypoints, std::filesystem::path(c.out).filename().string(),
-                                    video_matches ? c.videos.front() : std::string()));
-  std::ostringstream sum;
-  sum << std::setprecision(3) << "tracked " << r.frames << " frames of " << c.videos.front() << " at " << r.fps << " frames/s end to end (detector "
-      << r.detector_fps << " frames/s), person missing in " << r.person_missing_frames << " frames, " << r.track.failed_frames
-      << " failed, reprojection " << r.mean_reprojection_px << " px";
-  if (!r.track.focal_scale.empty()) sum << ", focal refined to " << r.camera.camera.fx << " px";
-  sum << "; wrote " << c.out << (view.empty() ? "" : " and " + view);
-  if (!c.quiet) progress(sum.str());
+  write_single_video(c, o, r, track_report_json(r.track, prior, t),
+                     track_viewer_input(r.track, prior, r.keypoints, std::filesystem::path(c.out).filename().string()), "");
 }
 
 void add_track_video(CLI::App& app) {

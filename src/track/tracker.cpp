@@ -553,9 +553,9 @@ class Engine {
         image_evidence = true;
         const costs::SilhouetteCostOptions so = detail::silhouette_cost_options(opt_);
         for (size_t view = 0; view < samples_[static_cast<size_t>(j)].size(); ++view) {
-          const PixelSamples& ps = samples_[static_cast<size_t>(j)][view];
-          if (ps.fg.empty()) continue;
-          auto* cost = new costs::SilhouetteCost(volume_kinematics(), &volume_, &views_[view].camera, ps.fg, ps.bg, so);
+          const SilhouetteSamples& ps = samples_[static_cast<size_t>(j)][view];
+          if (ps.foreground.empty()) continue;
+          auto* cost = new costs::SilhouetteCost(volume_kinematics(), &volume_, &views_[view].camera, ps.foreground, ps.background, so);
           w.silhouette_blocks.push_back(w.problem.AddResidualBlock(cost, nullptr, v.z, v.phi, pose_param(v)));
         }
       }
@@ -839,24 +839,20 @@ class Engine {
   }
 
   // ---- the foreground/background term ---------------------------------------------------------
-  struct PixelSamples {
-    std::vector<Eigen::Vector2d> fg, bg;
-  };
   /// Draws the pixel samples of every tracked frame and view (fixed seed) and builds the body volume.
   void prepare_silhouettes() {
     bool any = false;
     for (const SilhouetteSequence& s : silhouettes_) any = any || s.num_frames() > 0;
     if (!any || !(opt_.silhouette_weight > 0)) return;
     prepare_volume();
-    samples_.assign(tracked_.size(), std::vector<PixelSamples>(silhouettes_.size()));
+    samples_.assign(tracked_.size(), std::vector<SilhouetteSamples>(silhouettes_.size()));
     for (size_t s = 0; s < tracked_.size(); ++s) {
       const int f = tracked_[s];
       for (size_t view = 0; view < silhouettes_.size(); ++view) {
         if (silhouettes_[view].num_frames() == 0) continue;
         const SilhouetteMask& m = silhouettes_[view].frames[static_cast<size_t>(f)];
-        SilhouetteSamples drawn = detail::silhouette_samples_of(m, opt_, f, static_cast<int>(view));
-        if (drawn.foreground.empty()) continue;  // an empty mask: no evidence in this frame
-        samples_[s][view] = PixelSamples{std::move(drawn.foreground), std::move(drawn.background)};
+        // An empty mask gives no samples: no evidence in this frame.
+        samples_[s][view] = detail::silhouette_samples_of(m, opt_, f, static_cast<int>(view));
       }
     }
   }
@@ -919,8 +915,8 @@ class Engine {
 
   bool has_silhouettes(int s) const {
     if (samples_.empty()) return false;
-    for (const PixelSamples& p : samples_[static_cast<size_t>(s)])
-      if (!p.fg.empty()) return true;
+    for (const SilhouetteSamples& p : samples_[static_cast<size_t>(s)])
+      if (!p.foreground.empty()) return true;
     return false;
   }
 
@@ -943,7 +939,7 @@ class Engine {
   std::vector<char> flow_matched_;  ///< per tracked frame: its correspondences were made
   BodyVolume volume_;
   std::vector<int> volume_joints_;
-  std::vector<std::vector<PixelSamples>> samples_;  ///< per tracked frame, per view
+  std::vector<std::vector<SilhouetteSamples>> samples_;  ///< per tracked frame, per view
   const ObservationSequence& obs_;  ///< views_.front(): frames and rate of every view
   TrackerOptions opt_;
   std::vector<double> sigma_view_;  ///< px, per view: opt_.sigma_e_of_view
