@@ -49,10 +49,12 @@ inline video::BackgroundSubtractionOptions background_options(const std::string&
 /// The weights of the image terms, TrackerOptions' fields and defaults.
 struct CueWeightOptions {
   double silhouette_weight = TrackerOptions{}.silhouette_weight;
+  double silhouette_sigma_mm = TrackerOptions{}.silhouette_sigma_mm;
   int silhouette_samples = TrackerOptions{}.silhouette_samples;
   std::string silhouette_sampling =
       TrackerOptions{}.silhouette_sampling == SilhouetteSampling::Thickness ? "thickness" : "uniform";
   double flow_weight = TrackerOptions{}.flow_weight;
+  double flow_sigma_px = TrackerOptions{}.flow_sigma_px;
   int flow_points = TrackerOptions{}.flow_points;
   double stereo_weight = TrackerOptions{}.stereo_weight;
   int stereo_points = TrackerOptions{}.stereo_points;
@@ -67,6 +69,10 @@ struct CueWeightOptions {
     sub->add_option("--silhouette-weight", silhouette_weight,
                     "weight of the silhouette term per frame and view (default " + num(silhouette_weight) + ")")
         ->check(CLI::NonNegativeNumber);
+    sub->add_option("--silhouette-sigma", silhouette_sigma_mm,
+                    "sigma_s of the silhouette term, mm: the line-of-sight gap that costs one unit; 0 (default): "
+                    "estimated, the RMS of the first pass's silhouette residuals")
+        ->check(CLI::NonNegativeNumber);
     sub->add_option("--silhouette-samples", silhouette_samples,
                     "foreground pixels sampled per frame and view (default " + std::to_string(silhouette_samples) + ")")
         ->check(CLI::Range(1, 100000));
@@ -78,6 +84,9 @@ struct CueWeightOptions {
     sub->add_option("--flow-weight", flow_weight,
                     "weight of the flow (correspondence) term per frame and view (default " + num(flow_weight) + ")")
         ->check(CLI::NonNegativeNumber);
+    sub->add_option("--flow-sigma", flow_sigma_px,
+                    "sigma_c of the flow term, px (default " + num(flow_sigma_px) + ")")
+        ->check(CLI::PositiveNumber);
     sub->add_option("--flow-points", flow_points,
                     "points followed by Lucas-Kanade per frame and view (default " + std::to_string(flow_points) + ")")
         ->check(CLI::Range(1, 100000));
@@ -97,9 +106,11 @@ struct CueWeightOptions {
   /// Sets these fields of either tracker's options (the GP tracker's or the PCA motion tracker's).
   void apply(ImageTermOptions* t) const {
     t->silhouette_weight = silhouette_weight;
+    t->silhouette_sigma_mm = silhouette_sigma_mm;
     t->silhouette_samples = silhouette_samples;
     t->silhouette_sampling = sampling();
     t->flow_weight = flow_weight;
+    t->flow_sigma_px = flow_sigma_px;
     t->flow_points = flow_points;
     t->stereo_weight = stereo_weight;
     t->stereo_points = stereo_points;

@@ -131,7 +131,8 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     (the root-velocity term of priors learned from a walk or a run; default 0: off), root_up_weight (the
     upright term of priors learned from motions; default -1: 1 with one view, 0 with several),
     root_turn_weight (their angular-velocity term; the same default), proportion_sigma_scale, proportion_sigma_segment, proportion_frames, keypoint_offsets
-    ("auto" / "on" / "off"), keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm,
+    ("auto" / "on" / "off"), keypoint_offset_sigma_mm, silhouette_weight, silhouette_sigma_mm (0, the default:
+    estimated from the first pass, report["silhouette_sigma_mm"]),
     silhouette_samples, silhouette_background_samples, silhouette_sampling ("thickness" / "uniform"),
     stereo_weight, stereo_sigma,
     stereo_points, stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px,

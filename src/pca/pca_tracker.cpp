@@ -201,6 +201,20 @@ class Session {
     return problem->AddResidualBlock(new detail::PcaChainCost(parts->poses.back().get(), std::move(inner)), nullptr, x, mu, z, phi);
   }
 
+  /// The silhouette term's e (mm, track/silhouette_cost.h) of frame t's samples at its current
+  /// estimate with coefficients x; empty without a mask.
+  std::vector<double> silhouette_gaps(int t, const Eigen::VectorXd& x) {
+    if (samples_.empty() || samples_[static_cast<size_t>(t)].foreground.empty()) return {};
+    const SilhouetteSamples& ps = samples_[static_cast<size_t>(t)];
+    FrameVars& v = vars(t);
+    priortrack::costs::FrameKinematics kin(body_, image_joints_, &v.Q);
+    Eigen::VectorXd pose;
+    model_.pose_at(v.mu, x, &pose);
+    const priortrack::costs::SilhouetteCost cost(&kin, &image_volume_, &obs_.camera, ps.foreground, ps.background,
+                                                 priortrack::detail::silhouette_cost_options(o_));
+    return cost.gaps(v.z, v.phi, pose.data());
+  }
+
   /// The correspondences of frame t (t >= 1): the body of frame t - 1 at its current (final)
   /// estimate with coefficients x, its textured pixels followed into frame t. Made once per frame.
   void match_flow(int t, const Eigen::VectorXd& x) {
@@ -589,25 +603,36 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs,
                           " silhouette and " + std::to_string(cues.frames.size()) + " video sequences for " + obs.source);
   if (!cues.silhouettes.empty() && cues.silhouettes.front().num_frames() > 0) check_silhouettes(cues.silhouettes.front(), obs);
   if (!cues.frames.empty() && cues.frames.front().num_frames() > 0) check_grey_frames(cues.frames.front(), obs);
-  if (o.sigma_e != 0.0) {
+  const bool masks = !cues.silhouettes.empty() && cues.silhouettes.front().num_frames() > 0 && o.silhouette_weight > 0;
+  const bool auto_silhouette = masks && o.automatic_silhouette_sigma();
+  if (o.sigma_e != 0.0 && !auto_silhouette) {
     PcaTrackResult r = track_pca_pass(model, obs, cues, o, progress);
     r.sigma_e = o.sigma_e;
+    r.silhouette_sigma_first_mm = r.silhouette_sigma_mm;
     return r;
   }
   // Automatic sigma_e (track/noise_estimate.h): a first pass from the tracks' own noise, then
   // the noise of its residuals (per frame the mean distance, Rayleigh mean sigma sqrt(pi / 2)).
+  // Automatic sigma_s likewise: the first pass at silhouette_sigma_first_mm, then the RMS of its
+  // silhouette residuals (silhouette_noise_mm).
   PcaTrackerOptions first = o;
-  first.sigma_e = std::clamp(track_noise_px(obs), o.sigma_e_min, o.sigma_e_max);
-  if (!(first.sigma_e > 0)) first.sigma_e = o.sigma_e_max;
+  if (o.sigma_e == 0.0) {
+    first.sigma_e = std::clamp(track_noise_px(obs), o.sigma_e_min, o.sigma_e_max);
+    if (!(first.sigma_e > 0)) first.sigma_e = o.sigma_e_max;
+  }
   const PcaTrackResult r1 = track_pca_pass(model, obs, cues, first, {});
   std::vector<double> per_frame;
   for (const PcaFrameReport& f : r1.frames)
     if (f.observed > 0 && !f.failed && std::isfinite(f.reprojection_px)) per_frame.push_back(f.reprojection_px);
   PcaTrackerOptions second = o;
-  second.sigma_e = per_frame.empty() ? first.sigma_e
-                                     : std::clamp(percentile(per_frame, 0.5) / std::sqrt(M_PI / 2.0), o.sigma_e_min, o.sigma_e_max);
+  if (o.sigma_e == 0.0)
+    second.sigma_e = per_frame.empty() ? first.sigma_e
+                                       : std::clamp(percentile(per_frame, 0.5) / std::sqrt(M_PI / 2.0), o.sigma_e_min, o.sigma_e_max);
+  if (auto_silhouette && r1.silhouette_rms_mm > 0)
+    second.silhouette_sigma_mm = std::clamp(r1.silhouette_rms_mm, o.silhouette_sigma_min_mm, o.silhouette_sigma_max_mm);
   PcaTrackResult r = track_pca_pass(model, obs, cues, second, progress);
   r.sigma_e = second.sigma_e;
+  r.silhouette_sigma_first_mm = r1.silhouette_sigma_mm;
   r.seconds += r1.seconds;
   return r;
 }
@@ -718,6 +743,13 @@ PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence&
   result.motion = session.motion(result.coefficients);
   result.root_up_term = session.root_up_term();
   result.root_turn_term = session.root_turn_term();
+  std::vector<double> gaps;
+  for (int t = 0; t < T; ++t) {
+    const std::vector<double> e = session.silhouette_gaps(t, result.coefficients.row(t).transpose());
+    gaps.insert(gaps.end(), e.begin(), e.end());
+  }
+  result.silhouette_rms_mm = silhouette_noise_mm(gaps);
+  result.silhouette_sigma_mm = gaps.empty() ? 0.0 : o.silhouette_sigma_of_pass();
   result.seconds = since(t0);
   return result;
 }
@@ -796,6 +828,12 @@ std::string pca_track_report_json(const PcaTrackResult& r, const PcaTrackerOptio
   j["window"] = o.window;
   j["sigma_e"] = r.sigma_e;
   j["sigma_e_automatic"] = o.sigma_e == 0.0;
+  if (r.silhouette_sigma_mm > 0) {
+    j["silhouette_sigma_mm"] = r.silhouette_sigma_mm;
+    j["silhouette_sigma_first_pass_mm"] = r.silhouette_sigma_first_mm;
+    j["silhouette_sigma_automatic"] = o.automatic_silhouette_sigma();
+    j["silhouette_rms_mm"] = r.silhouette_rms_mm;
+  }
   j["frames"] = r.frames.size();
   j["fps"] = r.fps();
   j["seconds"] = r.seconds;

@@ -12,7 +12,13 @@ bool ImageTermOptions::IsValid(std::string* error) const {
     return false;
   };
   if (!(silhouette_weight >= 0) || !std::isfinite(silhouette_weight)) return fail("silhouette_weight must be >= 0");
-  if (!(silhouette_sigma_mm > 0) || !std::isfinite(silhouette_sigma_mm)) return fail("silhouette_sigma_mm must be positive");
+  if (!(silhouette_sigma_mm >= 0) || !std::isfinite(silhouette_sigma_mm))
+    return fail("silhouette_sigma_mm must be positive (mm), or 0 for automatic");
+  if (!(silhouette_sigma_first_mm > 0) || !std::isfinite(silhouette_sigma_first_mm))
+    return fail("silhouette_sigma_first_mm must be positive");
+  if (!(silhouette_sigma_min_mm > 0) || !(silhouette_sigma_max_mm >= silhouette_sigma_min_mm) ||
+      !std::isfinite(silhouette_sigma_max_mm))
+    return fail("silhouette_sigma_min_mm and silhouette_sigma_max_mm must satisfy 0 < min <= max");
   if (silhouette_samples < 0 || silhouette_background_samples < 0) return fail("silhouette sample counts must be >= 0");
   if (!(stereo_weight >= 0) || !std::isfinite(stereo_weight)) return fail("stereo_weight must be >= 0");
   if (!(stereo_sigma > 0) || !std::isfinite(stereo_sigma)) return fail("stereo_sigma must be positive");
@@ -33,7 +39,7 @@ namespace detail {
 costs::SilhouetteCostOptions silhouette_cost_options(const ImageTermOptions& o) {
   costs::SilhouetteCostOptions so;
   so.weight = o.silhouette_weight;
-  so.sigma_mm = o.silhouette_sigma_mm;
+  so.sigma_mm = o.silhouette_sigma_of_pass();
   return so;
 }
 

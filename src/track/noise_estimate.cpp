@@ -71,4 +71,12 @@ std::vector<double> triangulation_noise_px(std::span<const ObservationSequence> 
   return out;
 }
 
+double silhouette_noise_mm(std::span<const double> gaps) {
+  double sum = 0;
+  size_t n = 0;
+  for (double e : gaps)
+    if (std::isfinite(e)) sum += e * e, ++n;
+  return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
 }  // namespace priortrack

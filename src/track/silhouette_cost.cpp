@@ -48,6 +48,30 @@ SilhouetteCost::SilhouetteCost(FrameKinematics* frame, const BodyVolume* volume,
   mutable_parameter_block_sizes()->push_back(frame->body().pose_block_size());
 }
 
+double SilhouetteCost::gap(const PosedVolume& posed, int k, VolumeGradient* gradient, double* de) const {
+  *de = 0.0;
+  if (k < static_cast<int>(fg_.size())) {
+    *de = 1.0;
+    return posed.line_of_sight_distance(origin_, fg_[static_cast<size_t>(k)], gradient);
+  }
+  const RayApproach a = posed.ray_approach(origin_, bg_[static_cast<size_t>(k) - fg_.size()], gradient);
+  if (a.metaball < 0 || !(a.distance < 1.0)) return 0.0;
+  const double r_eff = posed.metaballs[static_cast<size_t>(a.metaball)].radii.minCoeff();
+  *de = -0.5 * r_eff;
+  return 0.5 * r_eff * (1.0 - a.distance);
+}
+
+std::vector<double> SilhouetteCost::gaps(const double* z, const double* phi, const double* pose) const {
+  if (!frame_->update(z, phi, pose, false)) return {};
+  frame_->world_frames(&frames_);
+  const PosedVolume posed = pose_volume(*volume_, frames_);
+  const int N = static_cast<int>(fg_.size() + bg_.size());
+  std::vector<double> out(static_cast<size_t>(N));
+  double de = 0;
+  for (int k = 0; k < N; ++k) out[static_cast<size_t>(k)] = gap(posed, k, nullptr, &de);
+  return out;
+}
+
 bool SilhouetteCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
   if (!frame_->update(parameters[0], parameters[1], parameters[2], jacobians != nullptr)) return false;
   const int N = static_cast<int>(fg_.size() + bg_.size());
@@ -66,23 +90,9 @@ bool SilhouetteCost::Evaluate(double const* const* parameters, double* residuals
   Eigen::RowVectorXd row(P);
   const double inv_sigma = 1.0 / opt_.sigma_mm;
   for (int k = 0; k < N; ++k) {
-    const bool fg = k < static_cast<int>(fg_.size());
-    const Eigen::Vector3d& u = fg ? fg_[static_cast<size_t>(k)] : bg_[static_cast<size_t>(k - fg_.size())];
     if (jacobians) gradient_.reset(nj);
-    double e = 0, de = 0;  // e and the factor of the volume gradient
-    if (fg) {
-      e = posed.line_of_sight_distance(origin_, u, jacobians ? &gradient_ : nullptr);
-      de = 1.0;
-    } else {
-      const RayApproach a = posed.ray_approach(origin_, u, jacobians ? &gradient_ : nullptr);
-      if (a.metaball >= 0 && a.distance < 1.0) {
-        const double r_eff = posed.metaballs[static_cast<size_t>(a.metaball)].radii.minCoeff();
-        e = 0.5 * r_eff * (1.0 - a.distance);
-        de = -0.5 * r_eff;
-      } else {
-        de = 0.0;
-      }
-    }
+    double de = 0;  // the factor of the volume gradient
+    const double e = gap(posed, k, jacobians ? &gradient_ : nullptr, &de);
     double dpsi = 0;
     const double psi = cauchy_psi(e * inv_sigma, opt_.cauchy_scale, &dpsi);
     residuals[k] = scale_ * psi;

@@ -279,6 +279,25 @@ class Engine {
   }
   const std::vector<double>& lower_bounds() const { return lower_; }
   const std::vector<double>& upper_bounds() const { return upper_; }
+  /// The silhouette term's e (mm, before the loss: track/silhouette_cost.h) of every sample of
+  /// every tracked frame and view at the current estimates; empty without silhouettes.
+  std::vector<double> silhouette_gaps() {
+    std::vector<double> out;
+    if (samples_.empty()) return out;
+    for (size_t s = 0; s < tracked_.size() && s < samples_.size(); ++s) {
+      FrameVars& v = vars_[s];
+      costs::FrameKinematics kin(body_, volume_joints_, &v.Q);
+      for (size_t view = 0; view < samples_[s].size(); ++view) {
+        const SilhouetteSamples& ps = samples_[s][view];
+        if (ps.foreground.empty()) continue;
+        const costs::SilhouetteCost cost(&kin, &volume_, &views_[view].camera, ps.foreground, ps.background,
+                                         detail::silhouette_cost_options(opt_));
+        const std::vector<double> e = cost.gaps(v.z, v.phi, mean_pose_ ? v.x.data() : v.y.data());
+        out.insert(out.end(), e.begin(), e.end());
+      }
+    }
+    return out;
+  }
   /// Per view: the 2D distance of every observed joint of every tracked frame from its
   /// projection, times sqrt(confidence) (the noise model is sigma_v / sqrt(c) per coordinate).
   std::vector<std::vector<double>> normalised_residuals_per_view() {
@@ -1054,16 +1073,24 @@ TrackResult track_single_run(const TrackingPrior& prior, std::span<const Observa
   auto clamp_sigma = [&](double s) { return std::clamp(s, options.sigma_e_min, options.sigma_e_max); };
   std::vector<double> given(views.size());  // the per-view sigmas the options fix (not automatic)
   for (size_t v = 0; v < views.size(); ++v) given[v] = options.sigma_e_of_view(v);
+  // sigma_s of the silhouette term: given, or automatic (first pass at silhouette_sigma_first_mm).
+  bool any_mask = false;
+  for (const SilhouetteSequence& s : silhouettes) any_mask = any_mask || s.num_frames() > 0;
+  const bool auto_silhouette = options.automatic_silhouette_sigma() && any_mask && options.silhouette_weight > 0;
+  double silhouette_sigma = options.silhouette_sigma_of_pass();
   auto with_sigmas = [&](TrackerOptions o, const std::vector<double>& per_view) {
     o.sigma_e = mean_of(per_view);
     o.sigma_e_per_view = per_view;
+    o.silhouette_sigma_mm = silhouette_sigma;
     return o;
   };
-  if (!auto_sigma && !options.estimate_proportions && !options.refine_focal && !style) {
+  if (!auto_sigma && !auto_silhouette && !options.estimate_proportions && !options.refine_focal && !style) {
     Engine engine(prior, views, options, cues);
     TrackResult r = engine.run(progress);
     r.sigma_e_per_view = r.sigma_e_first_per_view = given;
     r.sigma_e = r.sigma_e_first = mean_of(given);
+    r.silhouette_sigma_mm = r.silhouette_sigma_first_mm = any_mask ? silhouette_sigma : 0.0;
+    if (any_mask) r.silhouette_rms_mm = silhouette_noise_mm(engine.silhouette_gaps());
     r.views = static_cast<int>(views.size());
     return r;
   }
@@ -1104,6 +1131,11 @@ TrackResult track_single_run(const TrackingPrior& prior, std::span<const Observa
       sigmas[v] = residuals[v].size() >= kMinResidualsPerView ? clamp_sigma(residual_noise_px(residuals[v])) : pooled;
   }
   const double sigma = mean_of(sigmas);
+  const double silhouette_sigma_first = silhouette_sigma;
+  if (auto_silhouette) {
+    const double e = silhouette_noise_mm(pass1.silhouette_gaps());
+    if (e > 0) silhouette_sigma = std::clamp(e, options.silhouette_sigma_min_mm, options.silhouette_sigma_max_mm);
+  }
   BodyProportions proportions;
   std::array<bool, kNumBodySegments> estimated{};
   std::vector<std::pair<std::string, Eigen::Vector3d>> keypoint_offsets;
@@ -1189,6 +1221,11 @@ TrackResult track_single_run(const TrackingPrior& prior, std::span<const Observa
   r.sigma_e_first = first.sigma_e;
   r.sigma_e_per_view = sigmas;
   r.sigma_e_first_per_view = first_sigmas;
+  if (any_mask) {
+    r.silhouette_sigma_mm = silhouette_sigma;
+    r.silhouette_sigma_first_mm = silhouette_sigma_first;
+    r.silhouette_rms_mm = silhouette_noise_mm(engine.silhouette_gaps());
+  }
   r.passes = options.refine_focal ? 3 : 2;
   r.proportions = proportions;
   r.proportions_estimated = estimated;
@@ -1225,6 +1262,12 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["sigma_e_per_view"] = r.sigma_e_per_view;
   j["sigma_e_first_pass_per_view"] = r.sigma_e_first_per_view;
   j["sigma_e_automatic"] = options.sigma_e == 0.0;
+  if (r.silhouette_sigma_mm > 0) {
+    j["silhouette_sigma_mm"] = r.silhouette_sigma_mm;
+    j["silhouette_sigma_first_pass_mm"] = r.silhouette_sigma_first_mm;
+    j["silhouette_sigma_automatic"] = options.automatic_silhouette_sigma();
+    j["silhouette_rms_mm"] = r.silhouette_rms_mm;
+  }
   j["passes"] = r.passes;
   j["calibration_seconds"] = r.calibration_seconds;
   j["style_offset_norm"] = r.style_offset.size() ? r.style_offset.norm() : 0.0;

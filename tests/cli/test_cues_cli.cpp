@@ -5,8 +5,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
+#include <iostream>
 
+#include "priortrack/track/silhouettes.h"
 #include "support/test_support.h"
 
 namespace priortrack {
@@ -42,6 +46,42 @@ TEST(CuesCli, SilhouetteTermAndItsErrors) {
   for (const auto& c : sc) sum += c.get<double>();
   EXPECT_GT(sum, 0.0) << "the silhouette term reports its share";
   EXPECT_EQ(rep.at("per_frame").at("joint_cost").size(), sc.size());
+  // sigma_s automatic (the default): the first pass at 20 mm, the final pass at the RMS of its
+  // residuals; the true masks of the rendered body are explained to well under 20 mm.
+  EXPECT_TRUE(rep.at("silhouette_sigma_automatic").get<bool>());
+  EXPECT_DOUBLE_EQ(rep.at("silhouette_sigma_first_pass_mm").get<double>(), 20.0);
+  const double clean_sigma = rep.at("silhouette_sigma_mm").get<double>();
+  EXPECT_GT(clean_sigma, 1.0) << "mm, the estimate's lower bound";
+  EXPECT_LT(clean_sigma, 15.0) << "mm: the true masks";
+  EXPECT_GT(rep.at("silhouette_rms_mm").get<double>(), 0.0);
+  // Masks that are each a box around the person (a background subtraction gone wrong): a
+  // larger sigma_s, so a weaker term.
+  const SilhouetteSequence clean = read_silhouette_folder(sil);
+  fs::create_directories(dir / "boxes");
+  for (size_t f = 0; f < clean.frames.size(); ++f) {
+    SilhouetteMask m = clean.frames[f];
+    int u0 = m.width, u1 = -1, v0 = m.height, v1 = -1;
+    for (int v = 0; v < m.height; ++v)
+      for (int u = 0; u < m.width; ++u)
+        if (m.pixels[static_cast<size_t>(v * m.width + u)]) u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    for (int v = std::max(0, v0 - 4); v <= std::min(m.height - 1, v1 + 4); ++v)
+      for (int u = std::max(0, u0 - 6); u <= std::min(m.width - 1, u1 + 6); ++u) m.pixels[static_cast<size_t>(v * m.width + u)] = 255;
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06zu.png", f);
+    write_silhouette_mask(dir / "boxes" / name, m);
+  }
+  r = with({"--cues", "joints,silhouette", "--silhouettes", (dir / "boxes").string()}, dir / "boxes.bvh");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json boxes = nlohmann::json::parse(std::ifstream(dir / "boxes.bvh.json"));
+  std::cout << "sigma_s: true masks " << clean_sigma << " mm, box masks " << boxes.at("silhouette_sigma_mm").get<double>() << " mm\n";
+  EXPECT_GT(boxes.at("silhouette_sigma_mm").get<double>(), 2.0 * clean_sigma) << "mm: box masks against the true ones";
+  // A given sigma_s is used as given (one pass here: sigma_e and the proportions are fixed too).
+  r = with({"--cues", "joints,silhouette", "--silhouettes", sil, "--silhouette-sigma", "15"}, dir / "given.bvh");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json given = nlohmann::json::parse(std::ifstream(dir / "given.bvh.json"));
+  EXPECT_FALSE(given.at("silhouette_sigma_automatic").get<bool>());
+  EXPECT_DOUBLE_EQ(given.at("silhouette_sigma_mm").get<double>(), 15.0);
+  EXPECT_EQ(given.at("passes").get<int>(), 1);
 
   // Errors: no output, the file or folder named.
   fs::create_directories(dir / "empty");

@@ -345,6 +345,22 @@ TEST(PcaTracker, SilhouetteAndFlowTermsJoinTheJoints) {
   EXPECT_GT(j["cost_terms_per_frame"]["silhouette"].get<double>(), 0.0);
   EXPECT_GT(j["cost_terms_per_frame"]["flow"].get<double>(), 0.0);
   EXPECT_EQ(j["flow_points"].size(), both.frames.size());
+  // sigma_s automatic: the first pass at 20 mm, the final one at the RMS of its residuals (the
+  // true masks: under 20 mm); a given sigma_s is kept.
+  EXPECT_DOUBLE_EQ(both.silhouette_sigma_first_mm, 20.0);
+  EXPECT_LT(both.silhouette_sigma_mm, 20.0) << "mm, true masks: explained better than the first guess";
+  EXPECT_GE(both.silhouette_sigma_mm, o.silhouette_sigma_min_mm);
+  EXPECT_TRUE(j["silhouette_sigma_automatic"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["silhouette_sigma_mm"].get<double>(), both.silhouette_sigma_mm);
+  EXPECT_GT(j["silhouette_rms_mm"].get<double>(), 0.0);
+  PcaTrackerOptions fixed = o;
+  fixed.silhouette_sigma_mm = 12.0;
+  ImageCues mask_cues;
+  mask_cues.silhouettes = std::span<const SilhouetteSequence>(&masks, 1);
+  const PcaTrackResult given = track_pca(body, s.obs, mask_cues, fixed);
+  EXPECT_DOUBLE_EQ(given.silhouette_sigma_mm, 12.0);
+  EXPECT_DOUBLE_EQ(given.silhouette_sigma_first_mm, 12.0);
+  EXPECT_EQ(joints.silhouette_sigma_mm, 0.0) << "no masks";
   // Bad input names the source: a second view, masks of another size, too few frames.
   const SilhouetteSequence two[2] = {masks, masks};
   ImageCues bad;

@@ -3,7 +3,9 @@
 // finite differences of the joint frames, the value's meaning, and the mask reader's errors.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <unistd.h>
 #include <random>
 #include <set>
@@ -13,6 +15,7 @@
 #include "priortrack/body/rotation.h"
 #include "priortrack/core/error.h"
 #include "priortrack/io/asf_amc.h"
+#include "priortrack/track/noise_estimate.h"
 #include "priortrack/track/silhouettes.h"
 #include "support/cost_jacobians.h"
 #include "support/test_support.h"
@@ -140,6 +143,45 @@ TEST(SilhouetteCost, ZeroAtTheTruePose) {
   const double* p2[] = {z2.data(), phi.data(), y.data()};
   ASSERT_TRUE(cost.Evaluate(p2, r.data(), nullptr));
   EXPECT_GT(r.squaredNorm(), 1e-3);
+}
+
+TEST(SilhouetteCost, GapsAreTheResidualsBeforeTheLossAndSetSigma) {
+  // gaps(): each sample's e in mm; the residual is sqrt(w / N) psi(e / sigma). At the true pose
+  // every gap is 0; moved sideways, the loss applied to the gaps gives the residuals, and
+  // silhouette_noise_mm() is their RMS (non-finite values left out, 0 when none).
+  VolumeFixture f = make_volume_fixture();
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+  costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
+  const Eigen::VectorXd z = Eigen::Vector3d(0, 0, 0), phi = Eigen::Vector3d::Zero(), y = f.pose->pose_mean();
+  auto fg = silhouette_pixels(kin, f.volume, f.camera, z, phi, y, 7, true);
+  auto bg = silhouette_pixels(kin, f.volume, f.camera, z, phi, y, 301, false);
+  costs::SilhouetteCostOptions so;
+  so.weight = 3.0;
+  so.sigma_mm = 15.0;
+  costs::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, so);
+  const std::vector<double> at_truth = cost.gaps(z.data(), phi.data(), y.data());
+  ASSERT_EQ(at_truth.size(), fg.size() + bg.size());
+  for (double e : at_truth) EXPECT_LT(std::abs(e), 1e-9);
+  EXPECT_LT(silhouette_noise_mm(at_truth), 1e-9);
+  const Eigen::VectorXd z2 = Eigen::Vector3d(60, 0, 0);
+  const std::vector<double> moved = cost.gaps(z2.data(), phi.data(), y.data());
+  Eigen::VectorXd r(cost.num_residuals());
+  const double* p2[] = {z2.data(), phi.data(), y.data()};
+  ASSERT_TRUE(cost.Evaluate(p2, r.data(), nullptr));
+  const double scale = std::sqrt(so.weight / static_cast<double>(moved.size()));
+  double sum = 0;
+  for (size_t k = 0; k < moved.size(); ++k) {
+    EXPECT_GE(moved[k], 0.0) << "sample " << k;
+    const double s = moved[k] / so.sigma_mm;
+    EXPECT_NEAR(r[static_cast<Eigen::Index>(k)], scale * std::sqrt(std::log1p(s * s)), 1e-9) << "sample " << k;
+    sum += moved[k] * moved[k];
+  }
+  EXPECT_GT(sum, 0.0) << "moved 60 mm, some rays miss";
+  EXPECT_NEAR(silhouette_noise_mm(moved), std::sqrt(sum / static_cast<double>(moved.size())), 1e-9);
+  const std::vector<double> with_nan = {3.0, std::nan(""), 4.0, std::numeric_limits<double>::infinity()};
+  EXPECT_NEAR(silhouette_noise_mm(with_nan), std::sqrt(12.5), 1e-12) << "RMS of 3 and 4";
+  EXPECT_EQ(silhouette_noise_mm(std::vector<double>{}), 0.0);
 }
 
 TEST(Silhouettes, FolderReaderAndChecks) {

@@ -139,6 +139,9 @@ struct PcaTrackResult {
   double init_seconds = 0;
   int failed_frames = 0;
   double sigma_e = 0;                  ///< px, used (the estimate when automatic)
+  double silhouette_sigma_mm = 0;      ///< sigma_s used by the final pass, mm (0: no silhouettes)
+  double silhouette_sigma_first_mm = 0;  ///< sigma_s used by the first pass, mm
+  double silhouette_rms_mm = 0;        ///< RMS of the final pass's silhouette residuals e, mm
   bool root_up_term = false;           ///< the up term ran (weight > 0 and the model has the statistics)
   bool root_turn_term = false;         ///< the turn term ran
 

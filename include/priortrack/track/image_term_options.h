@@ -19,7 +19,16 @@ struct ImageTermOptions {
   /// on a rendered walk with 6 points, 20 changed nothing, 100 cut the 3D error most at the same
   /// speed, 1000 overrides the joints and drifts).
   double silhouette_weight = 100.0;
-  double silhouette_sigma_mm = 20.0;          ///< sigma_s, mm
+  /// sigma_s, mm: the line-of-sight gap that costs one unit before the loss. 0 (default):
+  /// automatic, as sigma_e: the first pass uses silhouette_sigma_first_mm, the final pass the
+  /// RMS of the first pass's residuals e (silhouette_noise_mm, track/noise_estimate.h), clamped
+  /// to [silhouette_sigma_min_mm, silhouette_sigma_max_mm]. A clean mask that the body volume
+  /// explains gives a few mm and a strong term; a noisy mask, or a person the ellipsoids fit
+  /// badly, tens of mm and a weak one (docs/results/cues.md, video_cues.md).
+  double silhouette_sigma_mm = 0.0;
+  double silhouette_sigma_first_mm = 20.0;    ///< sigma_s of the first pass when automatic, mm
+  double silhouette_sigma_min_mm = 1.0;       ///< bounds of the automatic estimate, mm
+  double silhouette_sigma_max_mm = 100.0;
   int silhouette_samples = 150;               ///< foreground pixels per frame and view
   int silhouette_background_samples = 100;    ///< background pixels per frame and view
   unsigned silhouette_seed = 1;               ///< of the pixel samples
@@ -56,6 +65,12 @@ struct ImageTermOptions {
   double flow_max_forward_backward_px = 1.0;  ///< a point whose frame t -> t+1 -> t round trip misses by more is dropped
   /// False (and why, in *error) for settings out of range.
   bool IsValid(std::string* error) const;
+  /// Whether sigma_s is estimated (silhouette_sigma_mm == 0).
+  bool automatic_silhouette_sigma() const { return silhouette_sigma_mm == 0.0; }
+  /// The sigma_s a pass uses: silhouette_sigma_mm, or the first pass's when automatic.
+  double silhouette_sigma_of_pass() const {
+    return automatic_silhouette_sigma() ? silhouette_sigma_first_mm : silhouette_sigma_mm;
+  }
 };
 
 }  // namespace priortrack

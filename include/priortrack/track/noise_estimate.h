@@ -20,6 +20,11 @@
 //   degrees of freedom), through residual_noise_px(). Unlike the track noise it also sees what
 //   a detector gets wrong slowly (a keypoint placed consistently off for many frames, a camera's
 //   calibration): at high frame rates such errors hardly move the third differences.
+// * silhouette_noise_mm(): sigma_s of the foreground/background term (track/silhouette_cost.h)
+//   from its residuals e (mm) at a tracking pass: the RMS over every sample, zeros included (a
+//   pixel the body explains is a zero residual; under a good fit most are, so a median says
+//   nothing). Mask errors and a body the ellipsoids fit badly raise it, which weakens the term
+//   where it deserves less trust.
 #pragma once
 
 #include <span>
@@ -34,6 +39,9 @@ double track_noise_px(const ObservationSequence& observations);
 
 /// sigma from residual distances (already multiplied by sqrt(confidence)); 0 when empty.
 double residual_noise_px(std::vector<double> distances);
+
+/// sigma_s (mm) from silhouette residuals e >= 0: sqrt(mean e^2) over the finite ones; 0 when empty.
+double silhouette_noise_mm(std::span<const double> gaps);
 
 /// Per view (px): the noise of its observations against a triangulation of all the views; 0
 /// for a view with fewer than 20 triangulated observations, and for every view when fewer than

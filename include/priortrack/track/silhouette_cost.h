@@ -58,8 +58,13 @@ class SilhouetteCost final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
   /// Residuals 0 .. num_foreground() - 1 are the foreground samples, the rest the background ones.
   int num_foreground() const { return static_cast<int>(fg_.size()); }
+  /// Each sample's e (mm, before the loss and the weight; foreground samples first) at the
+  /// parameters (z, phi, pose); empty when the pose cannot be evaluated.
+  std::vector<double> gaps(const double* z, const double* phi, const double* pose) const;
 
  private:
+  /// Sample k's e at the posed volume and d e / d (the volume's distance) for the gradient.
+  double gap(const PosedVolume& posed, int k, VolumeGradient* gradient, double* de) const;
   FrameKinematics* frame_;
   const BodyVolume* volume_;
   const PinholeCamera* camera_;

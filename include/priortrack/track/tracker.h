@@ -84,8 +84,8 @@
 // When the observations are faster than the prior's training rate, only every k-th frame is
 // tracked (k = round(obs fps / prior fps)) and the frames between are interpolated (slerp).
 //
-// Defaults that fit the data (a new person, unknown noise). With sigma_e = 0 (automatic) or
-// estimate_proportions, tracking takes two passes:
+// Defaults that fit the data (a new person, unknown noise). With sigma_e = 0 (automatic),
+// estimate_proportions or an automatic silhouette sigma_s, tracking takes two passes:
 //   1. a pass with sigma_e_0 = the given sigma_e, or track_noise_px() of the observations
 //      (track/noise_estimate.h; several views: their mean), clamped to [sigma_e_min, sigma_e_max];
 //   2. sigma_e = residual_noise_px() of pass 1's residuals (clamped likewise) when automatic.
@@ -102,6 +102,8 @@
 //      with estimate_style (GP priors, Full mode), the mean of y_t - mu_Y(x_t) over pass 1 shifts
 //      the pose prior's mean for pass 2 (the person's consistent deviation from the training
 //      subjects);
+//      with silhouettes and silhouette_sigma_mm = 0 (automatic, track/image_term_options.h),
+//      sigma_s = silhouette_noise_mm() of pass 1's silhouette residuals (clamped);
 //   3. the final pass on the rescaled skeleton with that sigma_e. The result's motion is on the
 //      rescaled skeleton (its BVH carries the proportions) and TrackResult reports both.
 // The priors stay in joint angles, so they apply to the rescaled skeleton unchanged.
@@ -301,6 +303,9 @@ struct TrackResult {
   double sigma_e_first = 0.0;     ///< px, used by the first pass (two-pass runs; several views: their mean)
   std::vector<double> sigma_e_per_view;        ///< px, per view, used by the final pass
   std::vector<double> sigma_e_first_per_view;  ///< px, per view, used by the first pass
+  double silhouette_sigma_mm = 0.0;        ///< sigma_s used by the final pass, mm (0: no silhouettes)
+  double silhouette_sigma_first_mm = 0.0;  ///< sigma_s used by the first pass, mm
+  double silhouette_rms_mm = 0.0;          ///< RMS of the final pass's silhouette residuals e, mm
   int passes = 1;                 ///< 1, 2 (calibration + final), 3 (refine_focal: pass 1 again on the refined cameras)
   BodyProportions proportions;    ///< estimated (identity when not estimated)
   std::array<bool, kNumBodySegments> proportions_estimated{};  ///< segments the observations delimited
