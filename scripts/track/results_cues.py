@@ -114,12 +114,15 @@ def main():
         ("bgpdm", "joints + flow, weight 30", bg, flow + ["--flow-weight", 30]),
         ("bgpdm", "joints + flow, weight 300", bg, flow + ["--flow-weight", 300]),
         ("bgpdm", "joints + silhouette + flow (default weights)", bg, sil_flow),
+        ("bgpdm", "joints + silhouette, sigma_s fixed at 20 mm (before: no estimate)", bg, sil + ["--silhouette-sigma", 20]),
+        ("bgpdm", "joints + silhouette + flow, sigma_s fixed at 20 mm", bg, sil_flow + ["--silhouette-sigma", 20]),
         ("bgpdm", "joints + silhouette, uniform pixel samples (the thesis)", bg, sil + ["--silhouette-sampling", "uniform"]),
         ("bgpdm", "joints + silhouette + flow, uniform pixel samples", bg, sil_flow + ["--silhouette-sampling", "uniform"]),
         ("pca-motion", "joints", pca, []),
         ("pca-motion", "joints + silhouette (default weight 100)", pca, sil),
         ("pca-motion", "joints + flow (default weight)", pca, flow),
         ("pca-motion", "joints + silhouette + flow (default weights)", pca, sil_flow),
+        ("pca-motion", "joints + silhouette + flow, sigma_s fixed at 20 mm", pca, sil_flow + ["--silhouette-sigma", 20]),
         ("bgpdm", "1280 x 960: joints", bg, [], hd),
         ("bgpdm", "1280 x 960: joints + silhouette + flow (default weights)", bg, hd_all, hd),
         ("pca-motion", "1280 x 960: joints", pca, [], hd),
@@ -144,7 +147,7 @@ def main():
         rows.append(dict(prior=prior, cues=cues, out=out, mpjpe=ev["mpjpe_mm"], world=ev["world_mpjpe_mm"],
                          reproj=ev.get("reproj_px", float("nan")), fps=rep["fps"], seconds=secs,
                          joint_cost=terms.get("joints", 0.0), sil_cost=terms.get("silhouette", 0.0),
-                         flow_cost=terms.get("flow", 0.0),
+                         flow_cost=terms.get("flow", 0.0), sil_sigma=rep.get("silhouette_sigma_mm", 0.0),
                          flow_points=sum(per_frame.get("flow_points", [0])) / max(1, len(per_frame.get("flow_points", [0]))),
                          per_joint=dict(zip(ev["joints"], ev["per_joint_mm"]))))
     images = os.path.join(ROOT, "docs", "images")
@@ -186,7 +189,8 @@ def main():
           "O^fg/bg (ch. 4.3.2, `--cues joints,silhouette`: 150 foreground and 100 nearby background pixels per frame, "
           "each pixel drawn with weight 1 / its distance to the mask's outline so that thin limbs get samples in "
           "proportion to their length, not their area (`--silhouette-sampling thickness`, the default; `uniform` is the "
-          "thesis's), line-of-sight distance to the body / depth into it, Cauchy loss, sigma 20 mm); with joints + the "
+          "thesis's), line-of-sight distance to the body / depth into it, Cauchy loss; sigma_s automatic, the default: the first "
+          "pass at 20 mm, the final pass at the RMS of the first pass's silhouette residuals, the column sigma_s); with joints + the "
           "correspondence term O^corr (ch. 4.3.3, `--cues joints,flow --video cam.mp4`: the body of frame t at its final "
           "estimate is projected, up to 100 textured pixels inside one body part are followed into frame t+1 by pyramidal "
           "Lucas-Kanade with a forward-backward check (1 px), back-projected to the body surface and reprojected with "
@@ -198,14 +202,15 @@ def main():
           f"{E.stem(E.skeleton)}, started "
           "from the truth's first frames (`--init-motion`, the thesis initialises by hand).",
           "", "| prior | cues | 3D error, root-aligned (mm) | world 3D error (mm) | reprojection (px) | "
-          "silhouette / flow share of the data terms | flow points per frame | frames/s |",
-          "|---|---|---|---|---|---|---|---|"]
+          "silhouette / flow share of the data terms | sigma_s (mm) | flow points per frame | frames/s |",
+          "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         data = r["sil_cost"] + r["joint_cost"] + r["flow_cost"]
         sil_share = r["sil_cost"] / data if data > 0 else 0.0
         flow_share = r["flow_cost"] / data if data > 0 else 0.0
         md.append(f"| {r['prior']} | {r['cues']} | {r['mpjpe']:.1f} | {r['world']:.1f} | {r['reproj']:.2f} | "
-                  f"{100 * sil_share:.0f}% / {100 * flow_share:.0f}% | {r['flow_points']:.0f} | {r['fps']:.1f} |")
+                  f"{100 * sil_share:.0f}% / {100 * flow_share:.0f}% | "
+                  f"{(format(r['sil_sigma'], '.1f') if r['sil_sigma'] > 0 else '-')} | {r['flow_points']:.0f} | {r['fps']:.1f} |")
     best = min((r for r in rows if r["prior"] == "bgpdm" and r is not base and not r["cues"].startswith("1280")),
                key=lambda r: r["mpjpe"])
     met = reduction(base["mpjpe"], all_default["mpjpe"]) >= 25
@@ -221,8 +226,20 @@ def main():
            f"({reduction(base['mpjpe'], video_masks['mpjpe']):.0f}%). "
            f"With the `none` prior: joints {none_base['mpjpe']:.1f} mm, + silhouette + flow "
            f"{row('none', 'joints + silhouette + flow (default weights)')['mpjpe']:.1f} mm. "
-           + ("**The target is met**, narrowly and on this one walk: " if met else "**The target is not met**: ")
-           + "the flow weight (100) was chosen on this same walk among 30, 100 and 300 (the data hold no other "
+           + ("**The target is met**, narrowly and on this one walk, at 640 x 480: " if met else
+              f"**At 640 x 480 the target is not met** ({reduction(base['mpjpe'], all_default['mpjpe']):.1f}%); at "
+              f"1280 x 960 the cut is {reduction(hd_base['mpjpe'], hd_cued['mpjpe']):.1f}% "
+              f"({'met' if reduction(hd_base['mpjpe'], hd_cued['mpjpe']) >= 25 else 'not met either'}). ")
+           + "With the estimated sigma_s (a few mm on these true masks) the silhouette weight multiplies a sharper "
+           f"term: weight 300 with 600 samples gives {row('bgpdm', 'joints + silhouette, weight 300, 600 samples')['mpjpe']:.1f} mm, "
+           f"weight 1000 {row('bgpdm', 'joints + silhouette, weight 1000, 600 samples')['mpjpe']:.1f} mm (the masks then "
+           "override the joints); the default weight stays 100, chosen before the estimate existed. "
+           + f"With sigma_s fixed at the first pass's 20 mm (no estimate, as before) joints + silhouette + flow give "
+           f"{row('bgpdm', 'joints + silhouette + flow, sigma_s fixed at 20 mm')['mpjpe']:.1f} mm "
+           f"({reduction(base['mpjpe'], row('bgpdm', 'joints + silhouette + flow, sigma_s fixed at 20 mm')['mpjpe']):.1f}%). "
+           "The estimate has no parameter fitted to this walk (the RMS of the residuals; 20 mm only starts the first "
+           "pass); on real video it comes out at tens of mm (`video_cues.md`), where the masks and the ellipsoids "
+           "disagree. The flow weight (100) was chosen on this same walk among 30, 100 and 300 (the data hold no other "
            "held-out walk of subject 07), as the silhouette weight was, so the figure is a measurement of the "
            "defaults, not a validated margin. Masks from background subtraction were not combined with the flow here. "
            "Runs with the flow term and the B-GPDM (Full mode) are not bit-reproducible: two runs of one command "

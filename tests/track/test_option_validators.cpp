@@ -7,6 +7,7 @@
 #include "priortrack/track/batch.h"
 #include "priortrack/track/evaluation.h"
 #include "priortrack/track/flow_cost.h"
+#include "priortrack/track/image_term_options.h"
 #include "priortrack/track/openpose.h"
 #include "priortrack/track/silhouette_cost.h"
 #include "priortrack/track/stereo_cost.h"
@@ -71,6 +72,21 @@ TEST(OptionValidators, ImageTermOptions) {
   expect_robust_term_checks<costs::StereoCostOptions>("StereoCostOptions", &costs::StereoCostOptions::sigma, "sigma");
   expect_robust_term_checks<costs::SilhouetteCostOptions>("SilhouetteCostOptions", &costs::SilhouetteCostOptions::sigma_mm,
                                                           "sigma_mm");
+  testing::expect_option_checks<ImageTermOptions>("ImageTermOptions", {
+      {"silhouette_sigma_mm", [](auto& o) { o.silhouette_sigma_mm = -1; }},
+      {"silhouette_sigma_mm", [](auto& o) { o.silhouette_sigma_mm = kNaN; }},
+      {"silhouette_sigma_first_mm", [](auto& o) { o.silhouette_sigma_first_mm = 0; }},
+      {"silhouette_sigma_min_mm", [](auto& o) { o.silhouette_sigma_min_mm = 0; }},
+      {"silhouette_sigma_min_mm", [](auto& o) { o.silhouette_sigma_min_mm = 50, o.silhouette_sigma_max_mm = 10; }},
+      {"silhouette_weight", [](auto& o) { o.silhouette_weight = kInf; }},
+      {"flow_window_px", [](auto& o) { o.flow_window_px = 4; }},
+  });
+  ImageTermOptions automatic;  // sigma_s 0: automatic, the first pass at silhouette_sigma_first_mm
+  EXPECT_TRUE(automatic.automatic_silhouette_sigma());
+  EXPECT_EQ(automatic.silhouette_sigma_of_pass(), automatic.silhouette_sigma_first_mm);
+  automatic.silhouette_sigma_mm = 7;
+  EXPECT_FALSE(automatic.automatic_silhouette_sigma());
+  EXPECT_EQ(automatic.silhouette_sigma_of_pass(), 7.0);
 }
 
 }  // namespace
