@@ -125,30 +125,10 @@ TEST(SilhouetteCost, JacobiansMeanPoseMode) {
   EXPECT_COST_JACOBIANS(cost, {z, phi, x}, 1e-5) << "silhouette mean-pose";
 }
 
-TEST(SilhouetteCost, ZeroAtTheTruePose) {
-  VolumeFixture f = make_volume_fixture();
-  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
-  const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
-  costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
-  const Eigen::VectorXd z = Eigen::Vector3d(0, 0, 0), phi = Eigen::Vector3d::Zero(), y = f.pose->pose_mean();
-  auto fg = silhouette_pixels(kin, f.volume, f.camera, z, phi, y, 7, true);
-  auto bg = silhouette_pixels(kin, f.volume, f.camera, z, phi, y, 301, false);
-  costs::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, {});
-  Eigen::VectorXd r(cost.num_residuals());
-  const double* p[] = {z.data(), phi.data(), y.data()};
-  ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
-  EXPECT_LT(r.cwiseAbs().maxCoeff(), 1e-9);
-  // Moved sideways by 100 mm the foreground rays miss and the cost grows.
-  const Eigen::VectorXd z2 = Eigen::Vector3d(100, 0, 0);
-  const double* p2[] = {z2.data(), phi.data(), y.data()};
-  ASSERT_TRUE(cost.Evaluate(p2, r.data(), nullptr));
-  EXPECT_GT(r.squaredNorm(), 1e-3);
-}
-
-TEST(SilhouetteCost, GapsAreTheResidualsBeforeTheLossAndSetSigma) {
-  // gaps(): each sample's e in mm; the residual is sqrt(w / N) psi(e / sigma). At the true pose
-  // every gap is 0; moved sideways, the loss applied to the gaps gives the residuals, and
-  // silhouette_noise_mm() is their RMS (non-finite values left out, 0 when none).
+TEST(SilhouetteCost, ZeroAtTheTruePoseAndGapsBeforeTheLoss) {
+  // At the true pose every residual is 0; moved sideways the foreground rays miss and the cost
+  // grows. gaps() gives each sample's e in mm, of which the residual is sqrt(w / N) psi(e /
+  // sigma); silhouette_noise_mm() is their RMS (non-finite values left out, 0 when none).
   VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
   const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
@@ -160,25 +140,32 @@ TEST(SilhouetteCost, GapsAreTheResidualsBeforeTheLossAndSetSigma) {
   so.weight = 3.0;
   so.sigma_mm = 15.0;
   costs::SilhouetteCost cost(&kin, &f.volume, &f.camera, fg, bg, so);
+  Eigen::VectorXd r(cost.num_residuals());
+  const double* p[] = {z.data(), phi.data(), y.data()};
+  ASSERT_TRUE(cost.Evaluate(p, r.data(), nullptr));
+  EXPECT_LT(r.cwiseAbs().maxCoeff(), 1e-9);
   const std::vector<double> at_truth = cost.gaps(z.data(), phi.data(), y.data());
   ASSERT_EQ(at_truth.size(), fg.size() + bg.size());
   for (double e : at_truth) EXPECT_LT(std::abs(e), 1e-9);
   EXPECT_LT(silhouette_noise_mm(at_truth), 1e-9);
-  const Eigen::VectorXd z2 = Eigen::Vector3d(60, 0, 0);
-  const std::vector<double> moved = cost.gaps(z2.data(), phi.data(), y.data());
-  Eigen::VectorXd r(cost.num_residuals());
-  const double* p2[] = {z2.data(), phi.data(), y.data()};
-  ASSERT_TRUE(cost.Evaluate(p2, r.data(), nullptr));
-  const double scale = std::sqrt(so.weight / static_cast<double>(moved.size()));
-  double sum = 0;
-  for (size_t k = 0; k < moved.size(); ++k) {
-    EXPECT_GE(moved[k], 0.0) << "sample " << k;
-    const double s = moved[k] / so.sigma_mm;
-    EXPECT_NEAR(r[static_cast<Eigen::Index>(k)], scale * std::sqrt(std::log1p(s * s)), 1e-9) << "sample " << k;
-    sum += moved[k] * moved[k];
+  for (const double dx : {60.0, 100.0}) {
+    const Eigen::VectorXd z2 = Eigen::Vector3d(dx, 0, 0);
+    const double* p2[] = {z2.data(), phi.data(), y.data()};
+    ASSERT_TRUE(cost.Evaluate(p2, r.data(), nullptr));
+    EXPECT_GT(r.squaredNorm(), 1e-3) << "moved " << dx << " mm";
+    const std::vector<double> moved = cost.gaps(z2.data(), phi.data(), y.data());
+    ASSERT_EQ(moved.size(), fg.size() + bg.size());
+    const double scale = std::sqrt(so.weight / static_cast<double>(moved.size()));
+    double sum = 0;
+    for (size_t k = 0; k < moved.size(); ++k) {
+      EXPECT_GE(moved[k], 0.0) << "moved " << dx << " mm, sample " << k;
+      const double s = moved[k] / so.sigma_mm;
+      EXPECT_NEAR(r[static_cast<Eigen::Index>(k)], scale * std::sqrt(std::log1p(s * s)), 1e-9)
+          << "moved " << dx << " mm, sample " << k;
+      sum += moved[k] * moved[k];
+    }
+    EXPECT_NEAR(silhouette_noise_mm(moved), std::sqrt(sum / static_cast<double>(moved.size())), 1e-9) << dx;
   }
-  EXPECT_GT(sum, 0.0) << "moved 60 mm, some rays miss";
-  EXPECT_NEAR(silhouette_noise_mm(moved), std::sqrt(sum / static_cast<double>(moved.size())), 1e-9);
   const std::vector<double> with_nan = {3.0, std::nan(""), 4.0, std::numeric_limits<double>::infinity()};
   EXPECT_NEAR(silhouette_noise_mm(with_nan), std::sqrt(12.5), 1e-12) << "RMS of 3 and 4";
   EXPECT_EQ(silhouette_noise_mm(std::vector<double>{}), 0.0);
