@@ -223,10 +223,17 @@ def test_pca_motion_learn_and_track_give_the_cli_numbers(cmu07, run_cli, tmp_pat
     cued = pt.track(cli_prior, str(walk / "cam.obs.json"), silhouettes=str(walk / "cam_silhouette"),
                     video=str(walk / "cam.mp4"), sigma_e=SIGMA_E, silhouette_sampling="uniform")
     assert cued.report["cost_terms_per_frame"]["silhouette"] > 0 and max(cued.report["flow_points"]) > 0
+    # sigma_s estimated by default (the first pass at 20 mm), as the CLI reports it.
+    cli_report = json.loads(cues_report.read_text())
+    assert cued.report["silhouette_sigma_automatic"] and cued.report["silhouette_sigma_first_pass_mm"] == 20.0
+    assert abs(cued.report["silhouette_sigma_mm"] - cli_report["silhouette_sigma_mm"]) < 1e-6, (
+        cued.report["silhouette_sigma_mm"], cli_report["silhouette_sigma_mm"])
     diff = np.nanmax(np.abs(cued.motion.joint_positions() - pt.load_motion(str(cues_bvh)).joint_positions()))
     assert diff < 0.5, f"the CLI's motion to its text precision, {diff} mm"
     with pytest.raises(ValueError, match="silhouette_sampling"):
         pt.track(cli_prior, obs, silhouette_sampling="gaussian")
+    with pytest.raises(ValueError, match="silhouette_sigma_mm"):
+        pt.track(cli_prior, obs, silhouette_sigma_mm=-1.0)
 
 
 def test_pose_pieces_option_reaches_the_tracker(learned, cmu07):
