@@ -56,6 +56,7 @@ struct CueWeightOptions {
   double flow_weight = TrackerOptions{}.flow_weight;
   double flow_sigma_px = TrackerOptions{}.flow_sigma_px;
   int flow_points = TrackerOptions{}.flow_points;
+  int flow_window_px = TrackerOptions{}.flow_window_px;
   double stereo_weight = TrackerOptions{}.stereo_weight;
   int stereo_points = TrackerOptions{}.stereo_points;
   double stereo_sharpness = TrackerOptions{}.stereo_sharpness;
@@ -90,6 +91,18 @@ struct CueWeightOptions {
     sub->add_option("--flow-points", flow_points,
                     "points followed by Lucas-Kanade per frame and view (default " + std::to_string(flow_points) + ")")
         ->check(CLI::Range(1, 100000));
+    sub->add_option("--flow-window", flow_window_px,
+                    "Lucas-Kanade window of the flow term, px (odd); 0 (default): a body part's radius at the body's depth, "
+                    "5 to 21 px")
+        ->check([](const std::string& v) {
+          int w = 0;
+          try {
+            w = std::stoi(v);
+          } catch (...) {
+            return std::string("expected an integer");
+          }
+          return w == 0 || (w >= 3 && w % 2 == 1) ? std::string() : std::string("expected 0 or an odd number >= 3");
+        });
     sub->add_option("--stereo-weight", stereo_weight, "weight of the stereo term per frame (default " + num(stereo_weight) + ")")
         ->check(CLI::NonNegativeNumber);
     sub->add_option("--stereo-sharpness", stereo_sharpness,
@@ -112,6 +125,7 @@ struct CueWeightOptions {
     t->flow_weight = flow_weight;
     t->flow_sigma_px = flow_sigma_px;
     t->flow_points = flow_points;
+    t->flow_window_px = flow_window_px;
     t->stereo_weight = stereo_weight;
     t->stereo_points = stereo_points;
     t->stereo_sharpness = stereo_sharpness;

@@ -135,7 +135,8 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     estimated from the first pass, report["silhouette_sigma_mm"]),
     silhouette_samples, silhouette_background_samples, silhouette_sampling ("thickness" / "uniform"),
     stereo_weight, stereo_sigma,
-    stereo_points, stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px,
+    stereo_points, stereo_gate_mm, stereo_sharpness, flow_weight, flow_sigma_px, flow_points, flow_window_px (0, the
+    default: a body part's radius at the body's depth, 5 to 21 px),
     flow_levels, flow_max_forward_backward_px. progress(frame, frames) is called after every
     tracked frame. Returns a TrackResult: .motion (Motion), .latent (ndarray frames x d) and
     .report (dict, as REPORT.json). The GIL is released; Ctrl-C raises KeyboardInterrupt.

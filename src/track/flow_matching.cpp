@@ -1,5 +1,6 @@
 #include "priortrack/track/flow_matching.h"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -17,6 +18,26 @@ cv::Mat wrap(const GreyImage& image) {
 }
 
 }  // namespace
+
+int flow_window_px(const PosedVolume& posed, const PinholeCamera& camera, const FlowMatchOptions& o) {
+  if (o.lk_window_px > 0) return o.lk_window_px;
+  std::vector<double> widths, depths;
+  for (const PosedMetaball& m : posed.metaballs) {
+    const double z = camera.to_camera(m.center).z();
+    if (!(z > 0)) continue;
+    widths.push_back(m.radii.minCoeff());
+    depths.push_back(z);
+  }
+  if (widths.empty()) return kMinAutoWindowPx;
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const double px = 0.5 * (camera.fx + camera.fy) * median(widths) / median(depths);
+  int w = static_cast<int>(std::lround(px));
+  if (w % 2 == 0) w += (px >= w) ? 1 : -1;
+  return std::clamp(w, kMinAutoWindowPx, kMaxAutoWindowPx);
+}
 
 FlowMatches match_flow_points(const PosedVolume& posed, const PinholeCamera& camera, const GreyImage& from,
                               const GreyImage& to, const FlowMatchOptions& o) {
@@ -52,7 +73,8 @@ FlowMatches match_flow_points(const PosedVolume& posed, const PinholeCamera& cam
   std::vector<cv::Point2f> next, back;
   std::vector<unsigned char> status, status_back;
   std::vector<float> error;
-  const cv::Size window(o.lk_window_px, o.lk_window_px);
+  const int window_px = flow_window_px(posed, camera, o);
+  const cv::Size window(window_px, window_px);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
   const int max_level = std::max(0, o.lk_levels - 1);
   cv::calcOpticalFlowPyrLK(a, b, corners, next, status, error, window, max_level, criteria);

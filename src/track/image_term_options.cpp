@@ -28,7 +28,8 @@ bool ImageTermOptions::IsValid(std::string* error) const {
   if (!(flow_weight >= 0) || !std::isfinite(flow_weight)) return fail("flow_weight must be >= 0");
   if (!(flow_sigma_px > 0) || !std::isfinite(flow_sigma_px)) return fail("flow_sigma_px must be positive");
   if (flow_points < 0) return fail("flow_points must be >= 0");
-  if (flow_window_px < 3 || flow_window_px % 2 == 0) return fail("flow_window_px must be odd and >= 3");
+  if (flow_window_px != 0 && (flow_window_px < 3 || flow_window_px % 2 == 0))
+    return fail("flow_window_px must be odd and >= 3, or 0 for automatic");
   if (flow_levels < 1 || flow_levels > 8) return fail("flow_levels must be 1..8");
   if (!(flow_max_forward_backward_px > 0)) return fail("flow_max_forward_backward_px must be positive");
   return true;

@@ -177,6 +177,46 @@ TEST(FlowMatching, FindsWhereTheSurfacePointsWent) {
   EXPECT_LT(cost_b, 0.2 * r.squaredNorm()) << "the cost at frame t+1's pose against frame t's";
 }
 
+TEST(FlowMatching, AutomaticWindowIsAPartRadiusWhereTheBodyStands) {
+  // lk_window_px = 0: the median smallest metaball radius times f over the median depth of the
+  // metaball centres, odd, in [5, 21]; a given window is used as given.
+  VolumeFixture f = make_volume_fixture();
+  costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);
+  const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();
+  costs::FrameKinematics kin(body, costs::volume_joints(f.volume), &Q);
+  const Eigen::VectorXd z = Eigen::Vector3d(0, 0, 0), phi = Eigen::Vector3d::Zero();
+  const PosedVolume posed = posed_volume_at(kin, f.volume, z, phi, f.pose->pose_mean());
+  std::vector<double> radii, depths;
+  for (const PosedMetaball& m : posed.metaballs) {
+    radii.push_back(m.radii.minCoeff());
+    depths.push_back(f.camera.to_camera(m.center).z());
+  }
+  std::sort(radii.begin(), radii.end());
+  std::sort(depths.begin(), depths.end());
+  detail::FlowMatchOptions automatic;
+  ASSERT_EQ(automatic.lk_window_px, 0) << "automatic by default";
+  for (const double focal : {150.0, 600.0, 1200.0, 2400.0, 20000.0}) {
+    PinholeCamera cam = f.camera;
+    cam.fx = cam.fy = focal;
+    const double px = focal * radii[radii.size() / 2] / depths[depths.size() / 2];
+    const int w = detail::flow_window_px(posed, cam, automatic);
+    EXPECT_EQ(w % 2, 1) << "focal " << focal;
+    EXPECT_GE(w, detail::kMinAutoWindowPx) << "focal " << focal;
+    EXPECT_LE(w, detail::kMaxAutoWindowPx) << "focal " << focal;
+    if (px > detail::kMinAutoWindowPx + 1 && px < detail::kMaxAutoWindowPx - 1)
+      EXPECT_LE(std::abs(w - px), 1.0) << "focal " << focal << ": " << px << " px";
+    if (px < detail::kMinAutoWindowPx) EXPECT_EQ(w, detail::kMinAutoWindowPx) << "focal " << focal;
+    if (px > detail::kMaxAutoWindowPx) EXPECT_EQ(w, detail::kMaxAutoWindowPx) << "focal " << focal;
+  }
+  PinholeCamera near = f.camera, far = f.camera;
+  near.fx = near.fy = far.fx = far.fy = 2400.0;
+  far.camera_t_world.z() += depths[depths.size() / 2];  // twice as far: about half the window
+  EXPECT_LT(detail::flow_window_px(posed, far, automatic), detail::flow_window_px(posed, near, automatic));
+  detail::FlowMatchOptions given;
+  given.lk_window_px = 9;
+  EXPECT_EQ(detail::flow_window_px(posed, f.camera, given), 9);
+}
+
 TEST(FlowMatching, NoBodyInViewNoPoints) {
   VolumeFixture f = make_volume_fixture();
   costs::BodyModel body(*f.layout, f.template_dofs, f.camera, nullptr);

@@ -34,7 +34,7 @@ struct FlowMatchOptions {
   int max_points = 100;                  ///< corners sampled per frame and view
   double min_distance_px = 3.0;          ///< between sampled corners
   double corner_quality = 0.01;          ///< goodFeaturesToTrack quality level (of the best corner)
-  int lk_window_px = 11;                 ///< LK search window (odd)
+  int lk_window_px = 0;                  ///< LK search window (odd); 0: flow_window_px()'s automatic size
   int lk_levels = 3;                     ///< pyramid levels (1 = no pyramid)
   double max_forward_backward_px = 1.0;  ///< round-trip error that drops a point
 };
@@ -44,6 +44,15 @@ struct FlowMatches {
   std::vector<Eigen::Vector2d> from_px;   ///< their pixel centres in frame t (camera coordinates)
   int sampled = 0;                        ///< corners found in frame t before the check
 };
+
+inline constexpr int kMinAutoWindowPx = 5, kMaxAutoWindowPx = 21;
+
+/// The LK window of match_flow_points: options.lk_window_px, or with 0 (automatic) the width of a
+/// typical body part where the body stands: the median over the metaballs of their smallest
+/// diameter, times the focal length over the median depth of their centres, rounded to odd and
+/// clamped to [5, 21] px. LK assumes one motion inside its window, and a window wider than the
+/// limb it sits on mixes in the background's or another part's.
+int flow_window_px(const PosedVolume& posed, const PinholeCamera& camera, const FlowMatchOptions& options);
 
 /// `posed`: the body of frame t (its world_T_joint frames); `from`, `to`: frames t and t+1 of the
 /// view seen by `camera` (their size must be the camera's; InternalError otherwise).
