@@ -231,7 +231,8 @@ def main():
            f"({reduction(base['mpjpe'], video_masks['mpjpe']):.0f}%). "
            f"With the `none` prior: joints {none_base['mpjpe']:.1f} mm, + silhouette + flow "
            f"{row('none', 'joints + silhouette + flow (default weights)')['mpjpe']:.1f} mm. "
-           + ("**The target is met**, narrowly and on this one walk, at 640 x 480: " if met else
+           + (f"**The target is met** at 640 x 480 ({reduction(base['mpjpe'], all_default['mpjpe']):.1f}%), narrowly and "
+              f"on this one walk, and at 1280 x 960 ({reduction(hd_base['mpjpe'], hd_cued['mpjpe']):.1f}%). " if met else
               f"**At 640 x 480 the target is not met** ({reduction(base['mpjpe'], all_default['mpjpe']):.1f}%); at "
               f"1280 x 960 the cut is {reduction(hd_base['mpjpe'], hd_cued['mpjpe']):.1f}% "
               f"({'met' if reduction(hd_base['mpjpe'], hd_cued['mpjpe']) >= 25 else 'not met either'}). ")
@@ -250,7 +251,9 @@ def main():
            f"({reduction(base['mpjpe'], row('bgpdm', 'joints + silhouette + flow, sigma_s fixed at 20 mm')['mpjpe']):.1f}%). "
            "The estimate has no parameter fitted to this walk (the RMS of the residuals; 20 mm only starts the first "
            "pass); on real video it comes out at tens of mm (`video_cues.md`), where the masks and the ellipsoids "
-           "disagree. The flow weight (100) was chosen on this same walk among 30, 100 and 300 (the data hold no other "
+           "disagree. The flow weight (100) was chosen on this same walk among 30, 100 and 300 with the earlier 11 px "
+           f"window (with the automatic window, joints + flow: weight 30 {row('bgpdm', 'joints + flow, weight 30')['mpjpe']:.1f}, "
+           f"100 {flow_default['mpjpe']:.1f}, 300 {row('bgpdm', 'joints + flow, weight 300')['mpjpe']:.1f} mm; not retuned) (the data hold no other "
            "held-out walk of subject 07), as the silhouette weight was, so the figure is a measurement of the "
            "defaults, not a validated margin. Masks from background subtraction were not combined with the flow here. "
            "Runs with the flow term and the B-GPDM (Full mode) are not bit-reproducible: two runs of one command "

@@ -47,11 +47,13 @@ struct FlowMatches {
 
 inline constexpr int kMinAutoWindowPx = 5, kMaxAutoWindowPx = 21;
 
-/// The LK window of match_flow_points: options.lk_window_px, or with 0 (automatic) the width of a
-/// typical body part where the body stands: the median over the metaballs of their smallest
-/// diameter, times the focal length over the median depth of their centres, rounded to odd and
-/// clamped to [5, 21] px. LK assumes one motion inside its window, and a window wider than the
-/// limb it sits on mixes in the background's or another part's.
+/// The LK window of match_flow_points: options.lk_window_px, or with 0 (automatic) the radius of
+/// a typical body part where the body stands: the median over the metaballs of their smallest
+/// radius, times the focal length over the median depth of their centres, rounded to the nearest
+/// odd number and clamped to [5, 21] px (21: OpenCV's default). LK assumes one motion inside its
+/// window; around a corner inside a limb, a window much wider than the limb's radius reaches the
+/// background or another part. (The radius was preferred to the diameter on the rendered walk of
+/// docs/results/cues.md; both are in the note there.)
 int flow_window_px(const PosedVolume& posed, const PinholeCamera& camera, const FlowMatchOptions& options);
 
 /// `posed`: the body of frame t (its world_T_joint frames); `from`, `to`: frames t and t+1 of the

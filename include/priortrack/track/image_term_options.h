@@ -60,8 +60,8 @@ struct ImageTermOptions {
   /// Corners followed per frame and view (>= 0; 0 switches the term off). At most: the corners must
   /// be 3 px apart inside one body part (the rendered walk's small body gives about 30).
   int flow_points = 100;
-  /// Lucas-Kanade window, px (odd, >= 3); 0 (default): automatic, about one body part wide at
-  /// the body's depth (detail::flow_window_px, track/flow_matching.h), 5 to 21 px.
+  /// Lucas-Kanade window, px (odd, >= 3); 0 (default): automatic, a body part's radius at the
+  /// body's depth (detail::flow_window_px, track/flow_matching.h), 5 to 21 px.
   int flow_window_px = 0;
   int flow_levels = 3;              ///< Lucas-Kanade pyramid levels (>= 1)
   double flow_max_forward_backward_px = 1.0;  ///< a point whose frame t -> t+1 -> t round trip misses by more is dropped
