@@ -94,14 +94,15 @@ struct CueWeightOptions {
     sub->add_option("--flow-window", flow_window_px,
                     "Lucas-Kanade window of the flow term, px (odd); 0 (default): a body part's radius at the body's depth, "
                     "5 to 21 px")
-        ->check([](const std::string& v) {
-          int w = 0;
+        ->check([](const std::string& v) {  // the library's own rule (ImageTermOptions::IsValid)
+          ImageTermOptions o;
           try {
-            w = std::stoi(v);
+            o.flow_window_px = std::stoi(v);
           } catch (...) {
             return std::string("expected an integer");
           }
-          return w == 0 || (w >= 3 && w % 2 == 1) ? std::string() : std::string("expected 0 or an odd number >= 3");
+          std::string why;
+          return o.IsValid(&why) ? std::string() : why;
         });
     sub->add_option("--stereo-weight", stereo_weight, "weight of the stereo term per frame (default " + num(stereo_weight) + ")")
         ->check(CLI::NonNegativeNumber);

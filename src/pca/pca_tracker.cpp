@@ -98,7 +98,7 @@ class Session {
     }
     // The image terms of the one view: the body volume of the model's skeleton, the pixel
     // samples of each mask (fixed seed per frame, as the GP tracker's) and the grey frames.
-    const bool masks = !cues.silhouettes.empty() && cues.silhouettes.front().num_frames() > 0 && o.silhouette_weight > 0;
+    const bool masks = priortrack::detail::silhouette_term_runs(cues.silhouettes, o);
     const bool flow = !cues.frames.empty() && cues.frames.front().num_frames() > 0 && o.flow_weight > 0 && o.flow_points > 0;
     if (masks || flow) {
       image_volume_ = default_body_volume(model.skeleton());
@@ -603,8 +603,7 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs,
                           " silhouette and " + std::to_string(cues.frames.size()) + " video sequences for " + obs.source);
   if (!cues.silhouettes.empty() && cues.silhouettes.front().num_frames() > 0) check_silhouettes(cues.silhouettes.front(), obs);
   if (!cues.frames.empty() && cues.frames.front().num_frames() > 0) check_grey_frames(cues.frames.front(), obs);
-  const bool masks = !cues.silhouettes.empty() && cues.silhouettes.front().num_frames() > 0 && o.silhouette_weight > 0;
-  const bool auto_silhouette = masks && o.automatic_silhouette_sigma();
+  const bool auto_silhouette = priortrack::detail::silhouette_term_runs(cues.silhouettes, o) && o.automatic_silhouette_sigma();
   if (o.sigma_e != 0.0 && !auto_silhouette) {
     PcaTrackResult r = track_pca_pass(model, obs, cues, o, progress);
     r.sigma_e = o.sigma_e;
@@ -828,12 +827,8 @@ std::string pca_track_report_json(const PcaTrackResult& r, const PcaTrackerOptio
   j["window"] = o.window;
   j["sigma_e"] = r.sigma_e;
   j["sigma_e_automatic"] = o.sigma_e == 0.0;
-  if (r.silhouette_sigma_mm > 0) {
-    j["silhouette_sigma_mm"] = r.silhouette_sigma_mm;
-    j["silhouette_sigma_first_pass_mm"] = r.silhouette_sigma_first_mm;
-    j["silhouette_sigma_automatic"] = o.automatic_silhouette_sigma();
-    j["silhouette_rms_mm"] = r.silhouette_rms_mm;
-  }
+  priortrack::detail::write_silhouette_sigma(&j, r.silhouette_sigma_mm, r.silhouette_sigma_first_mm, o.automatic_silhouette_sigma(),
+                                             r.silhouette_rms_mm);
   j["frames"] = r.frames.size();
   j["fps"] = r.fps();
   j["seconds"] = r.seconds;

@@ -72,5 +72,20 @@ SilhouetteSamples silhouette_samples_of(const SilhouetteMask& mask, const ImageT
   return sample_silhouette(mask, o.silhouette_samples, o.silhouette_background_samples, seed, o.silhouette_sampling);
 }
 
+bool silhouette_term_runs(std::span<const SilhouetteSequence> silhouettes, const ImageTermOptions& o) {
+  if (!(o.silhouette_weight > 0)) return false;
+  for (const SilhouetteSequence& s : silhouettes)
+    if (s.num_frames() > 0) return true;
+  return false;
+}
+
+void write_silhouette_sigma(nlohmann::json* j, double sigma_mm, double first_pass_mm, bool automatic, double rms_mm) {
+  if (!(sigma_mm > 0)) return;
+  (*j)["silhouette_sigma_mm"] = sigma_mm;
+  (*j)["silhouette_sigma_first_pass_mm"] = first_pass_mm;
+  (*j)["silhouette_sigma_automatic"] = automatic;
+  (*j)["silhouette_rms_mm"] = rms_mm;
+}
+
 }  // namespace detail
 }  // namespace priortrack

@@ -3,6 +3,9 @@
 // by the GP tracker (tracker.cpp) and the PCA motion tracker (src/pca/pca_tracker.cpp).
 #pragma once
 
+#include <nlohmann/json.hpp>
+#include <span>
+
 #include "priortrack/track/flow_cost.h"
 #include "priortrack/track/flow_matching.h"
 #include "priortrack/track/image_term_options.h"
@@ -19,5 +22,10 @@ FlowMatchOptions flow_match_options(const ImageTermOptions& options);
 /// The pixel samples of `mask`, observation frame `frame` of view `view`: sample_silhouette with
 /// the options' counts and sampling and a seed fixed by (silhouette_seed, frame, view).
 SilhouetteSamples silhouette_samples_of(const SilhouetteMask& mask, const ImageTermOptions& options, int frame, int view);
+/// Whether the foreground/background term runs: some view has masks and the weight is positive.
+bool silhouette_term_runs(std::span<const SilhouetteSequence> silhouettes, const ImageTermOptions& options);
+/// REPORT.json's sigma_s keys (both trackers): the final and first passes' sigma_s, whether it
+/// was estimated, and the final pass's RMS residual; nothing when no silhouette term ran (sigma 0).
+void write_silhouette_sigma(nlohmann::json* report, double sigma_mm, double first_pass_mm, bool automatic, double rms_mm);
 
 }  // namespace priortrack::detail

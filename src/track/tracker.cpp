@@ -860,9 +860,7 @@ class Engine {
   // ---- the foreground/background term ---------------------------------------------------------
   /// Draws the pixel samples of every tracked frame and view (fixed seed) and builds the body volume.
   void prepare_silhouettes() {
-    bool any = false;
-    for (const SilhouetteSequence& s : silhouettes_) any = any || s.num_frames() > 0;
-    if (!any || !(opt_.silhouette_weight > 0)) return;
+    if (!detail::silhouette_term_runs(silhouettes_, opt_)) return;
     prepare_volume();
     samples_.assign(tracked_.size(), std::vector<SilhouetteSamples>(silhouettes_.size()));
     for (size_t s = 0; s < tracked_.size(); ++s) {
@@ -1074,9 +1072,8 @@ TrackResult track_single_run(const TrackingPrior& prior, std::span<const Observa
   std::vector<double> given(views.size());  // the per-view sigmas the options fix (not automatic)
   for (size_t v = 0; v < views.size(); ++v) given[v] = options.sigma_e_of_view(v);
   // sigma_s of the silhouette term: given, or automatic (first pass at silhouette_sigma_first_mm).
-  bool any_mask = false;
-  for (const SilhouetteSequence& s : silhouettes) any_mask = any_mask || s.num_frames() > 0;
-  const bool auto_silhouette = options.automatic_silhouette_sigma() && any_mask && options.silhouette_weight > 0;
+  const bool any_mask = detail::silhouette_term_runs(silhouettes, options);
+  const bool auto_silhouette = any_mask && options.automatic_silhouette_sigma();
   double silhouette_sigma = options.silhouette_sigma_of_pass();
   auto with_sigmas = [&](TrackerOptions o, const std::vector<double>& per_view) {
     o.sigma_e = mean_of(per_view);
@@ -1262,12 +1259,8 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["sigma_e_per_view"] = r.sigma_e_per_view;
   j["sigma_e_first_pass_per_view"] = r.sigma_e_first_per_view;
   j["sigma_e_automatic"] = options.sigma_e == 0.0;
-  if (r.silhouette_sigma_mm > 0) {
-    j["silhouette_sigma_mm"] = r.silhouette_sigma_mm;
-    j["silhouette_sigma_first_pass_mm"] = r.silhouette_sigma_first_mm;
-    j["silhouette_sigma_automatic"] = options.automatic_silhouette_sigma();
-    j["silhouette_rms_mm"] = r.silhouette_rms_mm;
-  }
+  detail::write_silhouette_sigma(&j, r.silhouette_sigma_mm, r.silhouette_sigma_first_mm, options.automatic_silhouette_sigma(),
+                                 r.silhouette_rms_mm);
   j["passes"] = r.passes;
   j["calibration_seconds"] = r.calibration_seconds;
   j["style_offset_norm"] = r.style_offset.size() ? r.style_offset.norm() : 0.0;
