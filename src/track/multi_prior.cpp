@@ -89,6 +89,8 @@ MultiPriorResult track_multi(const std::vector<TrackingPrior>& priors, const Obs
   result.sigma_e_per_view = calibration.sigma_e_per_view;
   result.sigma_e_first_per_view = calibration.sigma_e_first_per_view;
   result.proportions = calibration.proportions;
+  result.proportions_estimated = calibration.proportions_estimated;
+  result.proportion_batch = calibration.proportion_batch;
   result.passes = calibration.passes;
   result.frame_step = calibration.frame_step;
   out.model_of_frame.assign(static_cast<size_t>(obs.num_frames()), 0);

@@ -179,6 +179,7 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
   for (double v : calibration) finite = finite && std::isfinite(v);
   for (double v : log_focal) finite = finite && std::isfinite(v);
   result.solved = summary.termination_type != ceres::FAILURE && finite;
+  result.converged = result.solved && summary.termination_type == ceres::CONVERGENCE;
   if (!result.solved) return result;
   if (options.refine_focal)
     for (double lf : log_focal) result.focal_scale.push_back(std::exp(lf));

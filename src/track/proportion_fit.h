@@ -37,10 +37,14 @@ struct ProportionFitOptions {
   double sigma_segment = 0.10;  ///< prior sd of each segment's log factor
   double sigma_offset_mm = 25.0;  ///< prior sd of each offset correction (BodyModel::offset_joints), mm per axis
   int max_frames = 60;
-  int max_iterations = 50;
-  /// Relative cost decrease that ends the batch. On the synthetic walks of docs/results 1e-4
-  /// gives the errors of 1e-6 within 0.1 mm in half the iterations.
-  double function_tolerance = 1e-4;
+  int max_iterations = 200;
+  /// Relative cost decrease that ends the batch. Tight on purpose: with joint limits, a step
+  /// that pushes poses out of their box is projected back and shortened by a line search, so a
+  /// first step can lower the cost by almost nothing, far from the minimum. At 1e-4 that ended
+  /// the batch on the real four-view capture with confidences on a different scale per view
+  /// (cost 3429 -> 3429, the prior's skeleton kept; its minimum is 1034, 66 iterations on;
+  /// tests/data/test_multiview_real_data.cpp).
+  double function_tolerance = 1e-8;
   std::vector<double> lower, upper;  ///< bounds of the pose entries (the `none` prior's joint limits)
   bool pose_pieces = true;  ///< y as one block per joint (track/pose_pieces.h), Full mode
   /// Also a focal-length scale a_v per view (TrackerOptions::refine_focal): the views' cameras
@@ -59,7 +63,8 @@ struct ProportionFitResult {
   int frames = 0;
   int iterations = 0;
   double initial_cost = 0.0, final_cost = 0.0;
-  bool solved = false;
+  bool solved = false;     ///< a finite result (not a solver failure)
+  bool converged = false;  ///< the solver met a tolerance (not its iteration limit)
 };
 
 ProportionFitResult fit_proportions(const costs::BodyModel& body, const TrackingPrior& prior, std::vector<FrameVars> frames,

@@ -1135,6 +1135,7 @@ TrackResult track_single_run(const TrackingPrior& prior, std::span<const Observa
   }
   BodyProportions proportions;
   std::array<bool, kNumBodySegments> estimated{};
+  TrackResult::CalibrationBatch batch;
   std::vector<std::pair<std::string, Eigen::Vector3d>> keypoint_offsets;
   Eigen::VectorXd style_offset;
   TrackingPrior rescaled = prior;
@@ -1185,6 +1186,7 @@ TrackResult track_single_run(const TrackingPrior& prior, std::span<const Observa
     if (offsets) body.offset_joints = calibration.observed_keypoint_joints();
     const detail::ProportionFitResult fit =
         detail::fit_proportions(body, prior, calibration.states(), calibration.tracked_observations(), po);
+    batch = {fit.frames, fit.iterations, fit.initial_cost, fit.final_cost, fit.converged};
     if (fit.solved) {
       proportions = fit.proportions;
       estimated = fit.estimated;
@@ -1226,6 +1228,7 @@ TrackResult track_single_run(const TrackingPrior& prior, std::span<const Observa
   r.passes = options.refine_focal ? 3 : 2;
   r.proportions = proportions;
   r.proportions_estimated = estimated;
+  r.proportion_batch = batch;
   r.keypoint_offsets = keypoint_offsets;
   r.style_offset = style_offset;
   r.calibration_seconds = calibration_seconds;
@@ -1277,6 +1280,9 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
     nlohmann::json p;
     p["estimated"] = options.estimate_proportions;
     p["scale"] = r.proportions.scale;
+    const TrackResult::CalibrationBatch& b = r.proportion_batch;
+    p["batch"] = {{"frames", b.frames}, {"iterations", b.iterations}, {"initial_cost", b.initial_cost},
+                  {"final_cost", b.final_cost}, {"converged", b.converged}};
     const auto before = segment_lengths(prior.skeleton());
     const auto after = segment_lengths(r.motion.skeleton);
     for (int s = 0; s < kNumBodySegments; ++s) {

@@ -308,6 +308,16 @@ struct TrackResult {
   double silhouette_rms_mm = 0.0;          ///< RMS of the final pass's silhouette residuals e, mm
   int passes = 1;                 ///< 1, 2 (calibration + final), 3 (refine_focal: pass 1 again on the refined cameras)
   BodyProportions proportions;    ///< estimated (identity when not estimated)
+  /// The calibration batch that estimated the proportions (and keypoint offsets): frames in it,
+  /// solver iterations, its cost before and after, and whether the solver converged (false: it
+  /// stopped at its iteration limit, or failed and the prior's skeleton was kept). Zero when no
+  /// batch ran.
+  struct CalibrationBatch {
+    int frames = 0;
+    int iterations = 0;
+    double initial_cost = 0.0, final_cost = 0.0;
+    bool converged = false;
+  } proportion_batch;
   std::array<bool, kNumBodySegments> proportions_estimated{};  ///< segments the observations delimited
   /// Keypoint joints whose rest offset was corrected (the joint's name, the change in mm in its
   /// parent's frame; already in `motion`'s skeleton). Empty when not estimated.
