@@ -238,8 +238,12 @@ def main():
               f"({'met' if reduction(hd_base['mpjpe'], hd_cued['mpjpe']) >= 25 else 'not met either'}). ")
            + "With the estimated sigma_s (a few mm on these true masks) the silhouette weight multiplies a sharper "
            f"term: weight 300 with 600 samples gives {row('bgpdm', 'joints + silhouette, weight 300, 600 samples')['mpjpe']:.1f} mm, "
-           f"weight 1000 {row('bgpdm', 'joints + silhouette, weight 1000, 600 samples')['mpjpe']:.1f} mm (the masks then "
-           "override the joints); the default weight stays 100, chosen before the estimate existed. "
+           f"weight 1000 {row('bgpdm', 'joints + silhouette, weight 1000, 600 samples')['mpjpe']:.1f} mm ("
+           + ("the masks then override the joints" if row('bgpdm', 'joints + silhouette, weight 1000, 600 samples')['mpjpe']
+              > row('bgpdm', 'joints + silhouette, weight 300, 600 samples')['mpjpe'] else "these masks are exact")
+           + "); the default weight stays 100, chosen before the estimate existed and not tuned to this walk: on "
+           "the real phone views, whose masks are far from exact, the cues at the default weights barely move the mean error "
+           "(`video_cues.md`). "
            + f"With stop 18's defaults (sigma_s 20 mm, LK window 11 px) joints + silhouette + flow give "
            f"{row('bgpdm', 'joints + silhouette + flow, sigma_s 20 mm and window 11 px (stop 18' + chr(39) + 's defaults)')['mpjpe']:.1f} mm; "
            f"the window alone: joints + flow {row('bgpdm', 'joints + flow, Lucas-Kanade window fixed at 11 px (before: no automatic size)')['mpjpe']:.1f} mm "
