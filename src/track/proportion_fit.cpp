@@ -150,6 +150,12 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
     inv_sigma[static_cast<size_t>(1 + s)] = estimable ? 1.0 / options.sigma_segment : 1e4;
   }
   problem.AddResidualBlock(new ProportionPriorCost(inv_sigma), nullptr, l);
+  // Each segment's factor stays within what people differ by (ProportionFitOptions::max_segment_factor).
+  const double bound = std::log(options.max_segment_factor);
+  for (int s = 0; s < kNumBodySegments; ++s) {
+    problem.SetParameterLowerBound(l, 1 + s, -bound);
+    problem.SetParameterUpperBound(l, 1 + s, bound);
+  }
   if (options.fixed_proportions) {  // the skeleton as given: the calibration block held at zero
     problem.SetParameterBlockConstant(l);
     result.estimated = {};

@@ -338,6 +338,26 @@ TEST(TrackerDefaults, ProportionsOfARescaledBodyAreRecovered) {
   EXPECT_TRUE(rf.proportions.is_identity());
 }
 
+TEST(TrackerDefaults, OneViewHoldsEachSegmentFactorWithinItsBound) {
+  SHARED_OR_SKIP();
+  // Shins at 0.6x, past what people differ by: from one view the batch may not follow them
+  // past 1 / 1.25 (proportion_fit.h max_segment_factor), and it goes as far as that.
+  BodyProportions truth_p;
+  truth_p.factor[static_cast<size_t>(BodySegment::Shin)] = 0.6;
+  Motion other = S.truth_source;
+  other.skeleton = apply_proportions(other.skeleton, truth_p);
+  Motion truth;
+  const ObservationSequence obs = make_obs(other, "all", 0.5, &truth);
+  const TrackResult r = track(S.bgpdm, obs, TrackerOptions{});
+  ASSERT_TRUE(finite(r));
+  for (int s = 0; s < kNumBodySegments; ++s) {
+    const double f = r.proportions.factor[static_cast<size_t>(s)];
+    EXPECT_GE(f, 1 / 1.25 - 1e-9) << segment_name(static_cast<BodySegment>(s));
+    EXPECT_LE(f, 1.25 + 1e-9) << segment_name(static_cast<BodySegment>(s));
+  }
+  EXPECT_LT(r.proportions.factor[static_cast<size_t>(BodySegment::Shin)], 0.82) << "the shin goes to its bound";
+}
+
 // The upright-term tests: one side view at 3 px, proportions and style held, the up term on.
 TrackerOptions lean_test_options() {
   TrackerOptions o;
