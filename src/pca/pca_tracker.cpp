@@ -99,7 +99,7 @@ class Session {
     // The image terms of the one view: the body volume of the model's skeleton, the pixel
     // samples of each mask (fixed seed per frame, as the GP tracker's) and the grey frames.
     const bool masks = priortrack::detail::silhouette_term_runs(cues.silhouettes, o);
-    const bool flow = !cues.frames.empty() && cues.frames.front().num_frames() > 0 && o.flow_weight > 0 && o.flow_points > 0;
+    const bool flow = priortrack::detail::flow_term_runs(cues.frames, o);
     if (masks || flow) {
       image_volume_ = default_body_volume(model.skeleton());
       image_joints_ = priortrack::costs::volume_joints(image_volume_);

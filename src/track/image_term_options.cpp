@@ -79,6 +79,13 @@ bool silhouette_term_runs(std::span<const SilhouetteSequence> silhouettes, const
   return false;
 }
 
+bool flow_term_runs(std::span<const GreyFrames> frames, const ImageTermOptions& o) {
+  if (!(o.flow_weight > 0) || o.flow_points <= 0) return false;
+  for (const GreyFrames& g : frames)
+    if (g.num_frames() > 0) return true;
+  return false;
+}
+
 void write_silhouette_sigma(nlohmann::json* j, double sigma_mm, double first_pass_mm, bool automatic, double rms_mm) {
   if (!(sigma_mm > 0)) return;
   (*j)["silhouette_sigma_mm"] = sigma_mm;

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <set>
 #include <cmath>
 #include <memory>
 
@@ -64,9 +65,13 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
   std::vector<std::unique_ptr<costs::PosePrediction>> predictions;
   // refine_focal: log a_v of each view, and whether a measurement of the view is in the batch.
   int num_views = 1;
+  std::set<int> measured_views;  // the views with a measurement in the batch
   for (int f : chosen)
-    for (int k = 0; k < observations[static_cast<size_t>(f)]->size(); ++k)
-      num_views = std::max(num_views, observations[static_cast<size_t>(f)]->view_of(k) + 1);
+    for (int k = 0; k < observations[static_cast<size_t>(f)]->size(); ++k) {
+      const int view = observations[static_cast<size_t>(f)]->view_of(k);
+      num_views = std::max(num_views, view + 1);
+      measured_views.insert(view);
+    }
   std::vector<double> log_focal(static_cast<size_t>(num_views), 0.0);
   std::vector<bool> focal_used(static_cast<size_t>(num_views), false);
   ceres::Problem problem;  // after what its costs point to, so it is destroyed first
@@ -150,8 +155,8 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
     inv_sigma[static_cast<size_t>(1 + s)] = estimable ? 1.0 / options.sigma_segment : 1e4;
   }
   problem.AddResidualBlock(new ProportionPriorCost(inv_sigma), nullptr, l);
-  // Each segment's factor stays within what people differ by (ProportionFitOptions::max_segment_factor).
-  const double bound = std::log(options.max_segment_factor);
+  // Each segment's factor stays within what people differ by (ProportionFitOptions).
+  const double bound = std::log(measured_views.size() >= 2 ? options.max_segment_factor_views : options.max_segment_factor_one_view);
   for (int s = 0; s < kNumBodySegments; ++s) {
     problem.SetParameterLowerBound(l, 1 + s, -bound);
     problem.SetParameterUpperBound(l, 1 + s, bound);

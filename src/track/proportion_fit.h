@@ -35,14 +35,16 @@ struct ProportionFitOptions {
   std::vector<double> sigma_e_per_view;
   double sigma_scale = 0.03;    ///< prior sd of the global log scale
   double sigma_segment = 0.10;  ///< prior sd of each segment's log factor
-  /// Each segment's factor is held within [1 / max_segment_factor, max_segment_factor] (on top
-  /// of the global scale). One view cannot tell a segment's length from its foreshortening, nor
-  /// a detector's keypoint convention (shoulders and hips that sit elsewhere than a skeleton's
-  /// joints) from the body: the batch then reached shoulders 1.5x and a torso 0.64x the truth's
-  /// on a rendered walk tracked from MoveNet (docs/results/video_rendered.md). The tracker holds
-  /// one view to 1.25 and lets several views, which triangulate the keypoints, reach 1.5 (a CMU
-  /// skeleton's forearm is 1.3x short of an OpenPose elbow-wrist distance on the real capture).
-  double max_segment_factor = 1.5;
+  /// Each segment's factor is held within [1 / m, m] (on top of the global scale), m =
+  /// max_segment_factor_one_view when the batch's measurements come from one view, else
+  /// max_segment_factor_views. One view cannot tell a segment's length from its foreshortening,
+  /// nor a detector's keypoint convention (shoulders and hips that sit elsewhere than a
+  /// skeleton's joints) from the body: the batch then reached shoulders 1.5x and a torso 0.64x
+  /// the truth's on a rendered walk tracked from MoveNet (docs/results/video_rendered.md).
+  /// Several views triangulate the keypoints (a CMU skeleton's forearm is 1.3x short of an
+  /// OpenPose elbow-wrist distance on the real capture).
+  double max_segment_factor_one_view = 1.25;
+  double max_segment_factor_views = 1.5;
   double sigma_offset_mm = 25.0;  ///< prior sd of each offset correction (BodyModel::offset_joints), mm per axis
   int max_frames = 60;
   int max_iterations = 200;

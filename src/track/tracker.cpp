@@ -113,11 +113,6 @@ double TrackResult::mean_iterations() const {
 
 namespace {
 
-// The proportion batch's bound on each segment factor (proportion_fit.h max_segment_factor):
-// one view, several views.
-constexpr double kMaxSegmentFactorOneView = 1.25;
-constexpr double kMaxSegmentFactorViews = 1.5;
-
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 double mean_of(const std::vector<double>& x) {
@@ -907,9 +902,7 @@ class Engine {
   // ---- the correspondence term --------------------------------------------------------------
   /// Sets up the per-frame correspondences when some view has frames and the term is on.
   void prepare_flow() {
-    bool any = false;
-    for (const GreyFrames& g : frames_) any = any || g.num_frames() > 0;
-    if (!any || !(opt_.flow_weight > 0) || opt_.flow_points == 0) return;
+    if (!detail::flow_term_runs(frames_, opt_)) return;
     prepare_volume();
     flow_.assign(tracked_.size(), std::vector<std::vector<costs::FlowPoint>>(frames_.size()));
     flow_matched_.assign(tracked_.size(), 0);
@@ -1155,7 +1148,6 @@ TrackResult track_single_run(const TrackingPrior& prior, std::span<const Observa
     po.upper = pass.upper_bounds();
     po.sigma_offset_mm = options.keypoint_offset_sigma_mm;
     po.pose_pieces = options.pose_pieces;
-    po.max_segment_factor = views.size() >= 2 ? kMaxSegmentFactorViews : kMaxSegmentFactorOneView;
     return po;
   };
   // refine_focal: a batch of the focal scales alone (the proportions held: with both free the

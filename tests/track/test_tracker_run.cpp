@@ -341,7 +341,7 @@ TEST(TrackerDefaults, ProportionsOfARescaledBodyAreRecovered) {
 TEST(TrackerDefaults, OneViewHoldsEachSegmentFactorWithinItsBound) {
   SHARED_OR_SKIP();
   // Shins at 0.6x, past what people differ by: from one view the batch may not follow them
-  // past 1 / 1.25 (proportion_fit.h max_segment_factor), and it goes as far as that.
+  // past 1 / 1.25 (proportion_fit.h max_segment_factor_one_view), and it goes as far as that.
   BodyProportions truth_p;
   truth_p.factor[static_cast<size_t>(BodySegment::Shin)] = 0.6;
   Motion other = S.truth_source;
