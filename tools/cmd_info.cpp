@@ -110,6 +110,7 @@ void model_info(const InfoOptions& o) {
     j["D"] = m.pose_dim();
     j["latent_dim"] = m.latent_dim();
     j["sequence_lengths"] = m.sequence_lengths();
+    j["closed_sequences"] = std::vector<bool>(m.closed_sequences());
     const gp::RbfKernel& b = m.pose_kernel();
     const gp::LinearRbfKernel& k = m.dynamics_kernel();
     j["pose_kernel"] = {{"beta1", b.beta1}, {"beta2", b.beta2}, {"beta3", b.beta3}};
@@ -139,6 +140,11 @@ void model_info(const InfoOptions& o) {
     std::cout << "sizes:        N = " << j["N"] << " training poses, D = " << j["D"] << " pose entries, latent dimension d = "
               << j["latent_dim"] << "\n";
   if (j.contains("sequence_lengths")) std::cout << "sequences:    " << j["sequence_lengths"].dump() << "\n";
+  if (j.contains("closed_sequences")) {
+    int closed = 0;
+    for (const auto& c : j["closed_sequences"]) closed += c.get<bool>() ? 1 : 0;
+    std::cout << "closed:       " << closed << " of " << j["closed_sequences"].size() << " sequences loop back to their start\n";
+  }
   if (j.contains("training_files")) {
     std::cout << "training data:";
     for (const auto& f : j["training_files"]) std::cout << " " << f.get<std::string>();

@@ -29,6 +29,7 @@
 // Progress (iteration, objective, gradient norm, ETA) goes to stderr about 20 times per run when
 // stderr is a terminal or with --progress, never with --quiet; LEARN.json
 // has seconds, iterations, objective, converged and the details listed in write_report().
+#include <algorithm>
 #include <Eigen/Core>
 #include <chrono>
 #include <cmath>
@@ -181,6 +182,7 @@ struct Learned {
   gp::LearnSummary summary;
   double seconds = 0;
   int jumps = 0;
+  int closed = -1;  ///< gpdm / bgpdm: sequences closed into loops (-1: no dynamics)
   int rows = 0, dim = 0;
   std::vector<int> lengths;  ///< as learned (with replicas)
   nlohmann::json details;
@@ -219,6 +221,9 @@ Learned learn_gp(const LearnArgs& a, const Eigen::MatrixXd& poses, const std::ve
   o.init = init;
   o.balanced = a.model == "bgpdm";
   o.data.replicate_first_pose = a.replicate_first;
+  o.data.close_cycles = a.close_cycles == "always" ? gp::CloseCycles::Always
+                        : a.close_cycles == "never" ? gp::CloseCycles::Never
+                                                    : gp::CloseCycles::Automatic;
   o.optimizer = optimizer_options(a);
   o.inducing = a.sparse;
   o.threads = a.threads;
@@ -228,6 +233,14 @@ Learned learn_gp(const LearnArgs& a, const Eigen::MatrixXd& poses, const std::ve
   out.rows = model->size();
   out.dim = model->pose_dim();
   out.lengths = model->sequence_lengths();
+  out.closed = static_cast<int>(std::count(model->closed_sequences().begin(), model->closed_sequences().end(), true));
+  out.details["closed_sequences"] = out.closed;
+  {
+    const gp::TrainingSet set = gp::make_training_set(poses, lengths, o.data);
+    nlohmann::json ratios = nlohmann::json::array();
+    for (double r : set.closure_ratio) ratios.push_back(std::isfinite(r) ? nlohmann::json(r) : nlohmann::json(nullptr));
+    out.details["closure_ratios"] = ratios;  // |last - first| / median step per sequence (training_data.h)
+  }
   const gp::GpdmObjective::Terms terms = model->learning_terms();
   out.details["dynamics_weight"] = model->dynamics_weight();
   out.details["terms"] = {{"reconstruction", terms.reconstruction},
@@ -377,6 +390,7 @@ void run_learn(LearnArgs a) {
   extra["iters"] = a.iters;
   extra["optimizer"] = a.optimizer;
   extra["replicate_first"] = a.replicate_first;
+  extra["close_cycles"] = a.close_cycles;
   extra["cycles_only"] = a.cycles_only;
   extra["active_set"] = a.active_set;
 
@@ -390,6 +404,9 @@ void run_learn(LearnArgs a) {
   const double total = seconds_since(t0);
   std::cout << a.model << " model: N = " << l.rows << " poses, D = " << l.dim << ", d = " << a.latent_dim << "\n  "
             << l.summary.brief() << "\n  jumps: " << l.jumps << " (steps > 5x the median latent step)\n"
+            << (l.closed >= 0 ? "  closed cycles: " + std::to_string(l.closed) + " of " + std::to_string(l.lengths.size()) +
+                                    " sequences (their last pose loops back to their first)\n"
+                              : std::string())
             << "wrote " << a.out << " (learning " << std::fixed << std::setprecision(2) << l.seconds << " s, total " << total
             << " s)\n";
   if (!a.report.empty()) write_report(a, l, data, total);
@@ -412,6 +429,10 @@ void add_learn(CLI::App& app) {
   sub->add_option("--sparse", a->sparse, "gpdm/bgpdm: learn with M inducing points (O(N M^2); the model keeps M points, tracking cost independent of N); 0 = full GP")->check(CLI::NonNegativeNumber);
   sub->add_option("--threads", a->threads, "gpdm/bgpdm: learning threads (results identical for any count)")->check(CLI::PositiveNumber);
   sub->add_flag("--replicate-first", a->replicate_first, "gpdm/bgpdm: append each sequence's first pose (cyclic motions, ch. 6.1.3)");
+  sub->add_option("--close-cycles", a->close_cycles,
+                  "gpdm/bgpdm: loop the dynamics of complete cycles back to their start: auto (default: a sequence whose last pose "
+                  "is within 3 median steps of its first, e.g. a cycle of `priortrack cycles`), always, never")
+      ->check(CLI::IsMember({"auto", "always", "never"}));
   sub->add_flag("--cycles-only", a->cycles_only, "keep only the detected complete gait cycles of each file");
   sub->add_option("--matrix", a->matrix, "learn from a plain numeric matrix (one pose per row) instead of motion files");
   sub->add_option("--sequence-lengths", a->sequence_lengths, "with --matrix: rows per sequence n1,n2,...");

@@ -35,6 +35,7 @@ struct LearnArgs {
   std::string matrix;                ///< plain numeric matrix instead of motion files
   std::string sequence_lengths;      ///< "n1,n2,..." for --matrix
   bool replicate_first = false;      ///< cyclic sequences: first pose appended at the end (ch. 6.1.3)
+  std::string close_cycles = "auto";  ///< gp/training_data.h: auto | always | never
   bool cycles_only = false;          ///< learn from the detected gait cycles only
   std::string optimizer = "scg";     ///< scg (default, as the reference code) | lbfgs
   int sparse = 0;                    ///< gpdm/bgpdm: M inducing points (0 = full GP)

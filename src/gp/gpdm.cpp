@@ -218,8 +218,9 @@ GpdmObjective::Terms GpdmObjective::terms(const Eigen::Ref<const Eigen::VectorXd
 // Model
 
 namespace {
-DynamicsPrior make_dynamics(const Eigen::MatrixXd& X, const std::vector<int>& lengths, const LinearRbfKernel& kernel) {
-  const Transitions t = make_transitions(lengths);
+DynamicsPrior make_dynamics(const Eigen::MatrixXd& X, const std::vector<int>& lengths, const std::vector<bool>& closed,
+                            const LinearRbfKernel& kernel) {
+  const Transitions t = make_transitions(lengths, closed);
   return DynamicsPrior(detail::gather_rows(X, t.in), detail::gather_rows(X, t.out), kernel);
 }
 }  // namespace
@@ -232,9 +233,10 @@ Gpdm::Gpdm(TrainingSet data, Eigen::MatrixXd X, RbfKernel pose_kernel, LinearRbf
                           "), found " + std::to_string(X_.rows()));
   data_.sequence_lengths = resolve_sequence_lengths(data_.sequence_lengths, static_cast<int>(X_.rows()), "GPDM", 2);
   if (data_.replica.size() != static_cast<std::size_t>(X_.rows())) data_.replica.assign(static_cast<std::size_t>(X_.rows()), false);
+  if (data_.closed.size() != data_.sequence_lengths.size()) data_.closed.assign(data_.sequence_lengths.size(), false);
   if (!(lambda_ > 0)) throw InvalidArgument("GPDM: expected a positive dynamics weight, found " + std::to_string(lambda_));
   pose_ = PosePrior(X_, data_.Y, data_.mean, std::move(W), pose_kernel);
-  dynamics_ = make_dynamics(X_, data_.sequence_lengths, dynamics_kernel);
+  dynamics_ = make_dynamics(X_, data_.sequence_lengths, data_.closed, dynamics_kernel);
 }
 
 std::string Gpdm::model_type() const { return lambda_ == 1.0 ? "gpdm" : "bgpdm"; }
@@ -248,6 +250,7 @@ GpdmObjective::Terms Gpdm::learning_terms() const {
     return t;
   }
   GpdmObjective objective(data_.Y, data_.sequence_lengths, latent_dim(), lambda_, w_prior_variance_);
+  objective.close_sequences(data_.closed);
   return objective.terms(objective.pack(X_, pose_kernel(), dynamics_kernel(), scales()));
 }
 
@@ -303,6 +306,7 @@ Gpdm Gpdm::learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vect
   const LinearRbfKernel* fixed_alpha = options.optimize_dynamics_hyperparameters ? nullptr : &options.initial_dynamics_kernel;
   LearnSummary summary;
   if (options.inducing > 0 && options.inducing < data.Y.rows()) {
+    data.closed.assign(data.sequence_lengths.size(), false);  // sparse learning keeps open sequences (sparse_gpdm.h)
     Gpdm model = detail::learn_sparse_gpdm(data, std::move(X), beta, alpha, lambda, options, &summary);
     if (summary_out) *summary_out = summary;
     return model;
@@ -310,6 +314,7 @@ Gpdm Gpdm::learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vect
   if (options.scale_update_interval <= 0) {
     GpdmObjective objective(data.Y, data.sequence_lengths, d, lambda, options.w_prior_variance,
                             options.optimize_latent ? nullptr : &X, fixed_alpha);
+    objective.close_sequences(data.closed);
     objective.set_threads(options.threads);
     Eigen::VectorXd p = objective.pack(X, beta, alpha, w);
     summary = minimize(objective, p, options.optimizer);
@@ -334,6 +339,7 @@ Gpdm Gpdm::learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vect
       }
       GpdmObjective objective(data.Y, data.sequence_lengths, d, lambda, options.w_prior_variance,
                               options.optimize_latent ? nullptr : &X, fixed_alpha, &w);
+      objective.close_sequences(data.closed);
       objective.set_threads(options.threads);
       Eigen::VectorXd p = objective.pack(X, beta, alpha, w);
       const LearnSummary s = minimize(objective, p, block);
@@ -347,6 +353,7 @@ Gpdm Gpdm::learn(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vect
     }
     // Report the objective at the returned parameters, W included.
     GpdmObjective objective(data.Y, data.sequence_lengths, d, lambda, options.w_prior_variance);
+    objective.close_sequences(data.closed);
     summary.final_objective = objective.terms(objective.pack(X, beta, alpha, w)).total;
     summary.message = "W updated in closed form every " + std::to_string(options.scale_update_interval) +
                       " iterations; last block: " + summary.message;
@@ -373,6 +380,10 @@ void Gpdm::save(const std::filesystem::path& path, const ModelMetadata& metadata
   j["source_rows"] = detail::encode_ints(data_.source_rows);
   std::vector<int> replica(data_.replica.begin(), data_.replica.end());
   j["replica"] = detail::encode_ints(replica);
+  if (std::find(data_.closed.begin(), data_.closed.end(), true) != data_.closed.end()) {
+    std::vector<int> closed(data_.closed.begin(), data_.closed.end());
+    j["closed"] = detail::encode_ints(closed);  // absent: every sequence open (models before closed cycles)
+  }
   j["dynamics_weight"] = lambda_;
   j["w_prior_variance"] = w_prior_variance_;
   j["Kinv_Y"] = detail::encode_matrix(pose_.inverse_kernel_matrix());
@@ -414,7 +425,14 @@ Gpdm Gpdm::load(const std::filesystem::path& path, ModelMetadata* metadata) {
   Transitions t;
   try {
     m.data_.sequence_lengths = resolve_sequence_lengths(m.data_.sequence_lengths, static_cast<int>(n), "GPDM model", 2);
-    t = make_transitions(m.data_.sequence_lengths);
+    m.data_.closed.assign(m.data_.sequence_lengths.size(), false);
+    if (r.has("closed")) {
+      const std::vector<int> closed = r.ints("closed");
+      if (closed.size() != m.data_.sequence_lengths.size())
+        r.fail(std::to_string(m.data_.sequence_lengths.size()) + " closed flags", std::to_string(closed.size()));
+      m.data_.closed.assign(closed.begin(), closed.end());
+    }
+    t = make_transitions(m.data_.sequence_lengths, m.data_.closed);
   } catch (const InvalidArgument& e) {
     r.fail("sequence lengths (>= 2 each) summing to the number of training poses", e.what());
   }

@@ -30,14 +30,22 @@ std::vector<int> resolve_sequence_lengths(const std::vector<int>& lengths, int n
   return lengths;
 }
 
-Transitions make_transitions(const std::vector<int>& lengths) {
+Transitions make_transitions(const std::vector<int>& lengths, const std::vector<bool>& closed) {
+  if (!closed.empty() && closed.size() != lengths.size())
+    throw InvalidArgument("make_transitions: expected one closed flag per sequence (" + std::to_string(lengths.size()) +
+                          "), found " + std::to_string(closed.size()));
   Transitions t;
   int row = 0;
-  for (int len : lengths) {
+  for (std::size_t s = 0; s < lengths.size(); ++s) {
+    const int len = lengths[s];
     t.starts.push_back(row);
     for (int i = 0; i + 1 < len; ++i) {
       t.in.push_back(row + i);
       t.out.push_back(row + i + 1);
+    }
+    if (!closed.empty() && closed[s] && len >= 2) {
+      t.in.push_back(row + len - 1);
+      t.out.push_back(row);
     }
     row += len;
   }

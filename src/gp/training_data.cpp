@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "priortrack/core/error.h"
@@ -13,6 +14,23 @@ bool TrainingDataOptions::IsValid(std::string* error) const {
   if (subsample < 1) return invalid_option(error, "subsample must be >= 1, found " + std::to_string(subsample));
   return true;
 }
+
+namespace {
+/// Rows start..start+len-1 go round once: the last returns near the first (relative to how far
+/// the sequence goes from it), and no row of the middle half comes back as close (a sequence
+/// of two cycles passes its start half-way, nearer than its end: closing it would link its end to a start it
+/// already revisits).
+bool one_cycle(const Eigen::MatrixXd& poses, int start, int len) {
+  double farthest = 0, middle_nearest = std::numeric_limits<double>::infinity();
+  for (int i = 1; i < len; ++i) {
+    const double d = (poses.row(start + i) - poses.row(start)).norm();
+    farthest = std::max(farthest, d);
+    if (4 * i >= len && 4 * i <= 3 * len) middle_nearest = std::min(middle_nearest, d);
+  }
+  const double closure = (poses.row(start + len - 1) - poses.row(start)).norm();
+  return closure <= 0.5 * farthest && middle_nearest > closure;
+}
+}  // namespace
 
 TrainingSet make_training_set(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vector<int>& lengths_in,
                               const TrainingDataOptions& options) {
@@ -44,6 +62,23 @@ TrainingSet make_training_set(const Eigen::Ref<const Eigen::MatrixXd>& poses, co
     set.source_rows = kept;
     set.replica.assign(kept.size(), false);
   }
+  set.closed.assign(set.sequence_lengths.size(), false);
+  if (!options.replicate_first_pose && options.close_cycles != CloseCycles::Never) {
+    const Eigen::MatrixXd kept_poses = [&] {
+      Eigen::MatrixXd k(static_cast<Eigen::Index>(kept.size()), poses.cols());
+      for (std::size_t i = 0; i < kept.size(); ++i) k.row(static_cast<Eigen::Index>(i)) = poses.row(kept[i]);
+      return k;
+    }();
+    const std::vector<double> ratio = closure_ratios(kept_poses, set.sequence_lengths);
+    set.closure_ratio = ratio;
+    int start = 0;
+    for (std::size_t s = 0; s < ratio.size(); ++s) {
+      const int len = set.sequence_lengths[s];
+      set.closed[s] = len >= 3 && (options.close_cycles == CloseCycles::Always ||
+                                   (ratio[s] <= TrainingDataOptions::kClosureRatio && one_cycle(kept_poses, start, len)));
+      start += len;
+    }
+  }
   set.mean = Eigen::VectorXd::Zero(poses.cols());
   for (int r : kept) set.mean += poses.row(r).transpose();
   set.mean /= static_cast<double>(kept.size());
@@ -51,6 +86,25 @@ TrainingSet make_training_set(const Eigen::Ref<const Eigen::MatrixXd>& poses, co
   for (std::size_t i = 0; i < set.source_rows.size(); ++i)
     set.Y.row(static_cast<Eigen::Index>(i)) = poses.row(set.source_rows[i]) - set.mean.transpose();
   return set;
+}
+
+std::vector<double> closure_ratios(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vector<int>& lengths_in) {
+  const auto lengths = resolve_sequence_lengths(lengths_in, static_cast<int>(poses.rows()), "closure_ratios");
+  std::vector<double> out;
+  int row = 0;
+  for (int len : lengths) {
+    double ratio = std::numeric_limits<double>::infinity();
+    if (len >= 3) {
+      std::vector<double> steps;
+      for (int i = 0; i + 1 < len; ++i) steps.push_back((poses.row(row + i + 1) - poses.row(row + i)).norm());
+      std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
+      const double median = steps[steps.size() / 2];
+      if (median > 0) ratio = (poses.row(row + len - 1) - poses.row(row)).norm() / median;
+    }
+    out.push_back(ratio);
+    row += len;
+  }
+  return out;
 }
 
 std::vector<int> constant_columns(const Eigen::Ref<const Eigen::MatrixXd>& poses, double relative_tolerance) {

@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <iomanip>
 #include <random>
 
 #include "gp/gp_test_data.h"
 #include "priortrack/core/error.h"
 #include "priortrack/gp/gpdm.h"
+#include "priortrack/gp/training_data.h"
 #include "support/test_support.h"
 
 namespace priortrack::gp {
@@ -69,6 +71,102 @@ TEST(Sequences, TransitionsSkipSequenceBoundaries) {
   EXPECT_THROW(resolve_sequence_lengths({1, 4}, 5, "test", 2), InvalidArgument);
 }
 
+TEST(Sequences, ClosedSequencesLoopBackToTheirStart) {
+  const Transitions t = make_transitions({3, 4}, {false, true});
+  EXPECT_EQ(t.in, (std::vector<int>{0, 1, 3, 4, 5, 6})) << "the closed sequence's last row leads back";
+  EXPECT_EQ(t.out, (std::vector<int>{1, 2, 4, 5, 6, 3})) << "to its own first row, not the other sequence's";
+  EXPECT_EQ(t.starts, (std::vector<int>{0, 3}));
+  EXPECT_EQ(make_transitions({3, 4}, {}).in.size(), 5u) << "no flags: every sequence open";
+  EXPECT_THROW(make_transitions({3, 4}, {true}), InvalidArgument) << "one flag per sequence";
+}
+
+TEST(TrainingData, CompleteCyclesAreClosedAutomatically) {
+  // A full period (it returns to within one step of its start) stacked on half a period (it
+  // ends on the far side of the cycle).
+  Eigen::MatrixXd poses(30, 6);
+  poses.topRows(20) = testdata::periodic_motion(20, 6, 7, 20.0);
+  poses.bottomRows(10) = testdata::periodic_motion(10, 6, 7, 20.0);
+  const std::vector<double> ratio = closure_ratios(poses, {20, 10});
+  ASSERT_EQ(ratio.size(), 2u);
+  EXPECT_LT(ratio[0], 1.5) << "a full cycle ends one step before its start";
+  EXPECT_GT(ratio[1], TrainingDataOptions::kClosureRatio) << "half a cycle ends across the loop";
+  TrainingDataOptions o;
+  EXPECT_EQ(make_training_set(poses, {20, 10}, o).closed, (std::vector<bool>{true, false})) << "automatic";
+  o.subsample = 2;
+  EXPECT_EQ(make_training_set(poses, {20, 10}, o).closed, (std::vector<bool>{true, false})) << "automatic, subsampled";
+  o.subsample = 1;
+  o.close_cycles = CloseCycles::Always;
+  EXPECT_EQ(make_training_set(poses, {20, 10}, o).closed, (std::vector<bool>{true, true})) << "always";
+  o.close_cycles = CloseCycles::Never;
+  EXPECT_EQ(make_training_set(poses, {20, 10}, o).closed, (std::vector<bool>{false, false})) << "never";
+  o.close_cycles = CloseCycles::Always;
+  o.replicate_first_pose = true;
+  EXPECT_EQ(make_training_set(poses, {20, 10}, o).closed, (std::vector<bool>{false, false}))
+      << "replicated first poses link the end already";
+}
+
+TEST(Gpdm, ClosedCycleDynamicsKeepGoingPastTheEnd) {
+  // One gait-like cycle. Open, the end of the training sequence is a dead end of the dynamics:
+  // the mean prediction there has no example of what follows. Closed, the loop transition is
+  // learned and a mean rollout goes round again and again.
+  const Eigen::MatrixXd poses = testdata::periodic_motion(20, 8, 41, 20.0);
+  auto rollout_wraps = [&](CloseCycles close, int* transitions) {
+    GpdmOptions options;
+    options.optimizer.max_iterations = 200;
+    options.data.close_cycles = close;
+    const Gpdm model = Gpdm::learn(poses, {20}, options);
+    *transitions = model.dynamics().size();
+    const Eigen::MatrixXd& X = model.latent_positions();
+    DynamicsPrior::Workspace ws(model.dynamics());
+    Eigen::VectorXd x = X.row(0).transpose(), next(X.cols());
+    int wraps = 0;
+    bool reached_end = false;
+    for (int t = 0; t < 80; ++t) {
+      model.dynamics().mean(x, ws, next);
+      x = next;
+      Eigen::Index nearest = 0;
+      (X.rowwise() - x.transpose()).rowwise().squaredNorm().minCoeff(&nearest);
+      if (nearest >= 15) reached_end = true;
+      if (reached_end && nearest <= 4) {
+        ++wraps;
+        reached_end = false;
+      }
+    }
+    return wraps;
+  };
+  int closed_transitions = 0, open_transitions = 0;
+  const int closed_wraps = rollout_wraps(CloseCycles::Automatic, &closed_transitions);
+  const int open_wraps = rollout_wraps(CloseCycles::Never, &open_transitions);
+  EXPECT_EQ(closed_transitions, 20) << "19 steps and the loop";
+  EXPECT_EQ(open_transitions, 19);
+  EXPECT_GE(closed_wraps, 3) << "80 mean steps of a closed 20-pose cycle go round several times";
+  // Here the open embedding happens to place the end beside the start too (open_wraps > 0);
+  // with several training cycles it often does not (a stalled latent at the end of one of ten
+  // cycles, docs/results/generalise.md).
+  (void)open_wraps;
+}
+
+TEST(Gpdm, ClosedFlagsSurviveTheModelFile) {
+  const Eigen::MatrixXd poses = testdata::periodic_motion(30, 6, 9, 20.0);  // 1.5 cycles
+  Eigen::MatrixXd stacked(50, 6);
+  stacked.topRows(20) = testdata::periodic_motion(20, 6, 9, 20.0);
+  stacked.bottomRows(30) = poses;
+  GpdmOptions options;
+  options.optimizer.max_iterations = 20;
+  const Gpdm model = Gpdm::learn(stacked, {20, 30}, options);
+  ASSERT_EQ(model.closed_sequences(), (std::vector<bool>{true, false}));
+  const auto file = priortrack::testing::temp_dir("gpdm_closed") / "m.model";
+  model.save(file);
+  const Gpdm back = Gpdm::load(file);
+  EXPECT_EQ(back.closed_sequences(), model.closed_sequences());
+  EXPECT_EQ(back.dynamics().size(), 20 + 29);
+  Eigen::VectorXd a(3), b(3);
+  DynamicsPrior::Workspace wa(model.dynamics()), wb(back.dynamics());
+  model.dynamics().mean(model.latent_positions().row(19).transpose(), wa, a);
+  back.dynamics().mean(back.latent_positions().row(19).transpose(), wb, b);
+  EXPECT_LT((a - b).norm(), 1e-9) << "the loaded model predicts the same loop step";
+}
+
 TEST(GpdmObjective, ValueIsEquation612And613) {
   const Problem p = two_sequences();
   for (double lambda : {1.0, 4.0 / 3.0}) {
@@ -97,11 +195,15 @@ TEST(GpdmObjective, GradientMatchesCentralDifferences) {
     std::vector<int> lengths;
     double lambda, kappa2;
     const char* name;
+    std::vector<bool> closed = {};
   };
   for (const Case& c : {Case{{13}, 1.0, 0.0, "one sequence"}, Case{{6, 7}, 1.0, 0.0, "two sequences"},
                         Case{{4, 4, 5}, 4.0 / 3.0, 0.0, "balanced, three sequences"},
-                        Case{{6, 7}, 1.0, 50.0, "W prior"}}) {
+                        Case{{6, 7}, 1.0, 50.0, "W prior"},
+                        Case{{6, 7}, 1.0, 0.0, "one closed sequence", {false, true}},
+                        Case{{13}, 1.0, 0.0, "closed", {true}}}) {
     GpdmObjective f(p.Y, c.lengths, 3, c.lambda, c.kappa2);
+    f.close_sequences(c.closed);
     const Eigen::VectorXd params = f.pack(p.X, p.beta, p.alpha, p.w);
     Eigen::VectorXd g(f.num_parameters());
     double value = 0;
@@ -182,7 +284,7 @@ Gpdm assembled_model(double beta3 = 100.0) {
 TEST(DynamicsPrior, MeanFollowsTrainingTransitionsAndDerivativesMatch) {
   const Gpdm model = assembled_model();
   const DynamicsPrior& dyn = model.dynamics();
-  EXPECT_EQ(dyn.size(), 22);
+  EXPECT_EQ(dyn.size(), 24) << "two complete cycles of 12, each closed into a loop (training_data.h)";
   DynamicsPrior::Workspace ws(dyn);
   Eigen::VectorXd next(2);
   for (int i = 0; i < dyn.size(); ++i) {

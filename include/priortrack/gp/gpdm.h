@@ -150,6 +150,8 @@ class GpdmObjective final : public DifferentiableFunction {
   Terms terms(const Eigen::Ref<const Eigen::VectorXd>& parameters) const;
 
   const Transitions& transitions() const { return transitions_; }
+  /// Adds the loop transition of the sequences flagged closed (one flag per sequence; gp/sequences.h).
+  void close_sequences(const std::vector<bool>& closed) { transitions_ = make_transitions(lengths_, closed); }
   double dynamics_weight() const { return lambda_; }
   /// Threads for evaluate() (>= 1; default 1).
   void set_threads(int threads);
@@ -201,6 +203,8 @@ class Gpdm {
   const std::vector<int>& sequence_lengths() const { return data_.sequence_lengths; }
   /// Rows added by replicate_first_pose (true) among the training rows.
   const std::vector<bool>& replica() const { return data_.replica; }
+  /// Per sequence: closed into a loop (its last pose transitions to its first; training_data.h).
+  const std::vector<bool>& closed_sequences() const { return data_.closed; }
   const Eigen::VectorXd& scales() const { return pose_.scales(); }
   const RbfKernel& pose_kernel() const { return pose_.kernel(); }
   const LinearRbfKernel& dynamics_kernel() const { return dynamics_.kernel(); }

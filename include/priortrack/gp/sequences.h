@@ -9,7 +9,11 @@
 //   X_out = every latent position except the first of each sequence,
 //
 // so that row t of X_out follows row t of X_in in time. An empty lengths vector means one
-// sequence of all N rows.
+// sequence of all N rows. A *closed* sequence (a complete cycle of a periodic motion, e.g. one
+// gait cycle from `priortrack cycles`) has one more transition, from its last row back to its
+// first: the frame after a cycle's last is the next cycle's first, which repeats the first.
+// Without it the end of every training cycle is a dead end of the learned dynamics, whose mean
+// there predicts the end again (a tracker's latent then stalls at that phase).
 //
 // Smoothness of a learned embedding (ch. 5.1.4, fig. 6.2, figs. 7.14-7.15) is summarised by
 // the jumps: consecutive latent steps |x_t+1 - x_t| within a sequence that are longer than
@@ -32,7 +36,9 @@ struct Transitions {
   std::vector<int> out;
   std::vector<int> starts;  ///< first row of each sequence (the x_1 that gets a Gaussian prior)
 };
-Transitions make_transitions(const std::vector<int>& lengths);
+/// `closed` (empty: none) has one flag per sequence; a closed one adds the transition from its
+/// last row to its first.
+Transitions make_transitions(const std::vector<int>& lengths, const std::vector<bool>& closed = {});
 
 /// Median of |x_t+1 - x_t| over consecutive rows within each sequence (0 if there are none).
 double median_step(const Eigen::Ref<const Eigen::MatrixXd>& X, const std::vector<int>& lengths);

@@ -7,6 +7,15 @@
 //   the sequence to encourage cyclical paths in the latent space": each sequence gets one
 //   more row, a copy of its first (kept) pose, with its own latent position that the dynamics
 //   link to the last pose. The mean is computed before replication, from distinct frames.
+// * Closed cycles (close_cycles): a sequence that ends where it began (a complete gait cycle)
+//   gets the transition from its last pose back to its first (gp/sequences.h), so that the
+//   dynamics loop instead of ending. Automatic by default: closed when the distance from the
+//   last kept pose to the first is at most kClosureRatio times the sequence's median step
+//   between kept poses (a cycle cut at its own period returns to within about one step), at
+//   most half the farthest the sequence goes from its first pose, and no pose of its
+//   middle half comes back as close (one cycle, not two); a file cut anywhere else is left
+//   open. Not with replicate_first_pose, which links the end
+//   to a copy of the first pose instead.
 // * Constant columns (ch. 5.1.2): a pose coordinate that never varies has zero data variance,
 //   and the uniform prior on its scale w_j lets w_j grow without bound (the learning
 //   objective has no minimum). Remove such columns first (motion/pose_layout.h does this for
@@ -21,9 +30,13 @@
 
 namespace priortrack::gp {
 
+enum class CloseCycles { Automatic, Always, Never };
+
 struct TrainingDataOptions {
   int subsample = 1;                  ///< keep every subsample-th frame of each sequence (>= 1)
   bool replicate_first_pose = false;  ///< cyclic sequences, ch. 6.1.3
+  CloseCycles close_cycles = CloseCycles::Automatic;  ///< the loop transition of complete cycles (see above)
+  static constexpr double kClosureRatio = 3.0;         ///< automatic: closure distance / median step
   /// False (and why, in *error) for settings out of range.
   bool IsValid(std::string* error = nullptr) const;
 };
@@ -34,7 +47,14 @@ struct TrainingSet {
   std::vector<int> sequence_lengths;  ///< lengths after subsampling and replication
   std::vector<int> source_rows;       ///< for each row of Y, the row of the input it copies
   std::vector<bool> replica;          ///< true for the rows added by replicate_first_pose
+  std::vector<bool> closed;           ///< per sequence: its last pose transitions back to its first
+  std::vector<double> closure_ratio;  ///< per sequence: closure_ratios() of the kept poses (not with replicas)
 };
+
+/// The closure distance of each sequence of `poses` (rows stacked by `lengths`) in units of its
+/// median step between consecutive rows: |y_last - y_first| / median |y_t+1 - y_t| (infinite
+/// for a sequence of fewer than 3 rows or one that never moves).
+std::vector<double> closure_ratios(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vector<int>& lengths);
 
 /// Builds the training set from `poses` (rows = poses, sequences stacked; empty lengths = one
 /// sequence). Throws InvalidArgument for empty or non-finite data, bad lengths or subsample < 1.
