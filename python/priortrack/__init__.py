@@ -69,7 +69,8 @@ def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param:
           active_set: int = 0, replicate_first: bool = False, cycles_only: bool = False,
           names: Optional[Sequence[str]] = None,
           progress: Optional[Callable[[int, float, float], None]] = None,
-          samples: int = 33, variance: float = 0.9, dims: int = 0, min_dims: int = 5) -> Prior:
+          samples: int = 33, variance: float = 0.9, dims: int = 0, min_dims: int = 5,
+          close_cycles: str = "auto") -> Prior:
     """Learns a prior as ``priortrack learn`` does from motion files.
 
     model: "sgplvm" (ch. 5.1), "gpdm" or "bgpdm" (Balanced GPDM, eq. 6.13), or "pca-motion"
@@ -87,7 +88,9 @@ def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param:
     iters: optimiser iterations (optimizer "scg", the default, or "lbfgs"); init: latent
     initialisation (pca, isomap, lle, laplacian, circle); active_set: sgplvm active-set size
     (0 = every pose); replicate_first: gpdm/bgpdm, append each sequence's first pose (cyclic
-    motions, ch. 6.1.3). names: the training file names stored in the model (default: each
+    motions, ch. 6.1.3); close_cycles: gpdm/bgpdm, "auto" (default) loops the dynamics of a
+    sequence that is one complete cycle back to its start, "always" every sequence, "never"
+    none (``priortrack learn --close-cycles``). names: the training file names stored in the model (default: each
     motion's source). progress(iteration, objective, gradient_norm) is called after every
     iteration. The GIL is released; Ctrl-C raises KeyboardInterrupt.
     """
@@ -97,7 +100,7 @@ def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param:
         param = "euler" if model == "pca-motion" else "expmap"
     return _priortrack._learn(model, ms, given, latent_dim, param, subsample, iters, init, optimizer,
                               active_set, replicate_first, cycles_only, samples, variance, dims, min_dims,
-                              progress)
+                              progress, close_cycles)
 
 
 def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str]"],

@@ -321,6 +321,7 @@ struct LearnArguments {
   std::string optimizer = "scg";
   int active_set = 0;
   bool replicate_first = false;
+  std::string close_cycles = "auto";  ///< gp/training_data.h: auto | always | never
   bool cycles_only = false;
 };
 
@@ -417,6 +418,11 @@ Prior learn_prior(const std::vector<Motion>& motions, const std::vector<std::str
       go.init = init;
       go.balanced = a.model == "bgpdm";
       go.data.replicate_first_pose = a.replicate_first;
+      if (a.close_cycles != "auto" && a.close_cycles != "always" && a.close_cycles != "never")
+        throw InvalidArgument("learn: close_cycles must be 'auto', 'always' or 'never', found '" + a.close_cycles + "'");
+      go.data.close_cycles = a.close_cycles == "always"  ? gp::CloseCycles::Always
+                             : a.close_cycles == "never" ? gp::CloseCycles::Never
+                                                         : gp::CloseCycles::Automatic;
       go.optimizer = o;
       p.gpdm = std::make_shared<const gp::Gpdm>(gp::Gpdm::learn(training.poses, lengths, go, &p.summary));
     }
@@ -443,6 +449,7 @@ Prior learn_prior(const std::vector<Motion>& motions, const std::vector<std::str
   extra["iters"] = a.iters;
   extra["optimizer"] = a.optimizer;
   extra["replicate_first"] = a.replicate_first;
+  extra["close_cycles"] = a.close_cycles;
   extra["cycles_only"] = a.cycles_only;
   extra["active_set"] = a.active_set;
   extra["jumps"] = gp::count_jumps(p.latent(), p.sequence_lengths());
@@ -822,7 +829,7 @@ PYBIND11_MODULE(_priortrack, mod) {
       [](const std::string& model, const std::vector<Motion>& motions, const std::vector<std::string>& names, int latent_dim,
          const std::string& param, int subsample, int iters, const std::string& init, const std::string& optimizer,
          int active_set, bool replicate_first, bool cycles_only, int samples, double variance, int dims, int min_dims,
-         const std::function<void(int, double, double)>& progress) {
+         const std::function<void(int, double, double)>& progress, const std::string& close_cycles) {
         LearnArguments a;
         a.samples = samples;
         a.variance = variance;
@@ -838,11 +845,13 @@ PYBIND11_MODULE(_priortrack, mod) {
         a.active_set = active_set;
         a.replicate_first = replicate_first;
         a.cycles_only = cycles_only;
+        a.close_cycles = close_cycles;
         return learn_prior(motions, names, a, progress);
       },
       py::arg("model"), py::arg("motions"), py::arg("names"), py::arg("latent_dim"), py::arg("param"), py::arg("subsample"),
       py::arg("iters"), py::arg("init"), py::arg("optimizer"), py::arg("active_set"), py::arg("replicate_first"),
-      py::arg("cycles_only"), py::arg("samples"), py::arg("variance"), py::arg("dims"), py::arg("min_dims"), py::arg("progress"));
+      py::arg("cycles_only"), py::arg("samples"), py::arg("variance"), py::arg("dims"), py::arg("min_dims"), py::arg("progress"),
+      py::arg("close_cycles") = "auto");
 
   // ---- tracking
   py::class_<TrackOutput>(mod, "TrackResult", "What track() returns: the tracked motion, its latent path and the report.")

@@ -443,3 +443,23 @@ def test_flow_cue_gives_the_cli_numbers(learned, cmu07, run_cli, tmp_path):
             "--width", 80, "--height", 60, "--out", small)
     with pytest.raises(ValueError, match="cam.mp4"):
         pt.track(prior, obs, video=str(small / "cam.mp4"))
+
+
+def test_learn_closes_complete_cycles_like_the_cli(cmu07, run_cli, tmp_path):
+    """close_cycles (``learn --close-cycles``): "auto" loops the dynamics of each complete gait
+    cycle (cycles_only keeps whole cycles) back to its start, "never" leaves them open."""
+    files = [str(cmu07 / f) for f in TRAIN[:2]]
+    kw = dict(latent_dim=3, param="expmap", subsample=8, iters=5, cycles_only=True)
+    closed = {}
+    for mode in ("auto", "never"):
+        prior = pt.learn("bgpdm", files, close_cycles=mode, **kw)
+        assert prior.extra["close_cycles"] == mode
+        path = tmp_path / f"{mode}.model"
+        prior.save(str(path))
+        info = json.loads(run_cli("info", str(path), "--json").stdout)
+        closed[mode] = sum(info["closed_sequences"])
+        assert len(info["closed_sequences"]) == len(prior.sequence_lengths)
+    assert closed["never"] == 0
+    assert closed["auto"] >= 1, f"complete cycles of {files} are closed: {closed}"
+    with pytest.raises(ValueError, match="close_cycles"):
+        pt.learn("bgpdm", files, close_cycles="sometimes", **kw)
