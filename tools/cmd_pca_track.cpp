@@ -34,6 +34,7 @@ void track_pca_motion(const TrackArgs& a, const ImageCues& cues, const Silhouett
   // One view: the automatic weights (-1) are the GP tracker's single-view default.
   o.root_up_weight = TrackerOptions::single_view_default(a.root_up, 1);
   o.root_turn_weight = TrackerOptions::single_view_default(a.root_turn, 1);
+  o.root_turn_cauchy = a.root_turn_cauchy;
   o.root_up_given_pose = !a.root_up_one_mean;
   if (!a.world_up.empty()) o.world_up = cli::parse_xyz(a.world_up, "--world-up", "(the world's up direction)");
   if (a.root_velocity > 0)

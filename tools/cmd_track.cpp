@@ -160,6 +160,7 @@ void run_track(TrackCliOptions& o) {
   t.dynamics_lambda = o.dynamics_lambda;
   t.dynamics_step_ratio = o.dynamics_step_ratio;
   t.robust_prior_scale = o.robust_prior;
+  t.root_turn_cauchy = a.root_turn_cauchy;
   t.root_velocity_weight = a.root_velocity;
   t.root_up_weight = a.root_up;
   t.root_turn_weight = a.root_turn;
@@ -333,6 +334,10 @@ void add_track(CLI::App& app) {
             "priors learned from motions: weight of the term that holds the root's angular velocity near the training "
             "motion's " + views_default}})
     sub->add_option(name, *weight, help)->check(CLI::NonNegativeNumber);
+  sub->add_option("--root-turn-cauchy", a.root_turn_cauchy,
+                  "scale of the turn term's Cauchy loss, whitened units (default 3: quadratic within 3 training "
+                  "standard deviations, logarithmic beyond)")
+      ->check(CLI::PositiveNumber);
   sub->add_flag("--root-up-one-mean", a.root_up_one_mean,
                 "the upright term with the training pelvis's one mean lean (default: the lean the training poses predict "
                 "for each frame's pose, when the model has that regression)");

@@ -81,6 +81,7 @@ struct TrackArgs {
   double root_velocity = TrackerOptions{}.root_velocity_weight;
   double root_up = TrackerOptions{}.root_up_weight;
   double root_turn = TrackerOptions{}.root_turn_weight;
+  double root_turn_cauchy = TrackerOptions{}.root_turn_cauchy;
   std::string world_up;
   bool root_up_one_mean = false;  ///< --root-up-one-mean: the up term without its pose regression
 };

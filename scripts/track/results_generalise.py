@@ -8,7 +8,7 @@ through the `priortrack` command line; the commands are listed at the end of the
 
     python3 scripts/track/results_generalise.py [--build build] [--quick]
 
-The priors' files and options are the experiments `walk07` and `iclone_cycles` of
+The priors' files and options are the experiments `walk07` and `iclone_walks` of
 scripts/experiments.json.
 """
 import argparse
@@ -83,7 +83,7 @@ def main():
     R = Runner(os.path.join(args.build, "priortrack"), args.work)
     t_start = time.time()
     bvh = lambda s, f: os.path.join(data, "cmu-bvh-iclone", s, f)
-    E, IC = experiment("walk07", data), experiment("iclone_cycles", data)
+    E, IC = experiment("walk07", data), experiment("iclone_walks", data)
     train07 = E.train
     held, other = E.held_out[0], E.other_subject[0]
     H, O = E.stem(held), E.stem(other)
@@ -105,15 +105,18 @@ def main():
     B07 = "B-GPDM, 07 walks"
     cases.append((H, f"held-out {H}", walk07, B07, H, held, E.skeleton, "< 1 cm (fig. 7.22)"))
     cases.append((O, f"other subject {O}", walk07, B07, O, other, E.skeleton, "< 1 cm (figs. 7.22, 7.30)"))
-    iclone_walks = {os.path.basename(os.path.dirname(f)): f for f in IC.train}  # subject -> file
-    first_cycle = {}
-    for s, f in iclone_walks.items():
-        c = cycles(R, f)[0]
-        first_cycle[s] = f"{f}:{c['start']}:{c['end']}"
+    walk_files = {}  # subject -> its walks, in the experiment's order (the first is the one tracked)
+    for f in IC.train:
+        walk_files.setdefault(os.path.basename(os.path.dirname(f)), []).append(f)
+    iclone_walks = {s: fs[0] for s, fs in walk_files.items()}  # subject -> the walk tracked
+    all_cycles = {s: [f"{f}:{c['start']}:{c['end']}" for f in fs for c in cycles(R, f)] for s, fs in walk_files.items()}
+    first_cycle = {s: c[0] for s, c in all_cycles.items()}
     for s in iclone_walks:
-        others = [first_cycle[o] for o in iclone_walks if o != s]
+        # Every gait cycle of every walk of the three other subjects (a complete cycle's dynamics
+        # loop back to its start: gp/training_data.h).
+        others = sum((all_cycles[o] for o in iclone_walks if o != s), [])
         model = R.learn(f"iclone_wo{s}_bgpdm", IC.model, others, IC.rate_args() + IC.iters_args(), exp=IC)
-        cases.append((f"iclone_{s}", f"iClone walks, subject {s} left out", model, "B-GPDM, the other iClone subjects",
+        cases.append((f"iclone_{s}", f"iClone walks, subject {s} left out", model, "B-GPDM, every walk cycle of the other iClone subjects",
                       "iclone", iclone_walks[s] + ":1:", others[0], "< 1 cm (fig. 7.30)"))
     stylised = [("iclone_007_12", "brisk walk (iClone BVH release of 07_12)", bvh("07", "007_12.bvh") + ":1:"),
                 ("iclone_007_04", "slow walk (iClone BVH release of 07_04)", bvh("07", "007_04.bvh") + ":1:"),
@@ -196,7 +199,7 @@ def main():
         ablations(R, md, rows, cases, (H, O))
         global_motion(R, md, walk07, held)
         root_terms(R, md, rows, cases, (H, pca, obs_pca, truth_pca, e_pca))
-        stretch(R, md, rows, cases, (H, O), first_cycle, IC)
+        stretch(R, md, rows, cases, (H, O), first_cycle, IC, iclone_walks)
         multi_model(R, md, bvh, IC)
 
     md += ["## Commands", "", f"Total time {time.time() - t_start:.0f} s.", "", "```"] + R.log + ["```", ""]
@@ -226,7 +229,7 @@ def ablations(R, md, rows, cases, walks):
     md.append("")
 
 
-def stretch(R, md, rows, cases, walks, first_cycle, IC):
+def stretch(R, md, rows, cases, walks, first_cycle, IC, iclone_walks):
     """Priors that stretch (issue 9): the dynamics' annealing exponent lambda (thesis eq. 6.26, default
     0.5) and multi-subject against single-subject training, on the same observations."""
     md += ["## Priors that stretch", "",
@@ -269,22 +272,33 @@ def stretch(R, md, rows, cases, walks, first_cycle, IC):
         g, d = R.evaluate(truth, out, obs)["mpjpe_mm"], rows[key][1]["mpjpe_mm"]
         md.append(f"| {label} | {d:.1f} | {g:.1f} | {g / d:.2f} |")
     md.append("")
-    # Multi-subject training: each left-out iClone subject tracked by the prior of the three others
-    # (the table above) and by a prior of one other subject alone (07, or 02 for 07).
-    md += ["", "Multi-subject training: each left-out iClone subject tracked with the B-GPDM of the three other "
-           "subjects (the table above) and with a B-GPDM of one other subject's cycle alone:", "",
-           "| left-out subject | three other subjects | one other subject | that subject |", "|---|---|---|---|"]
-    gains = []
+    # Multi-subject training: each left-out iClone subject tracked by the prior of every walk cycle
+    # of the three others (the table above), by one cycle of each of them, and by one cycle of
+    # one other subject alone (07, or 02 for 07).
+    md += ["", "Multi-subject training: each left-out iClone subject tracked with the B-GPDM of every walk cycle of the "
+           "three other subjects (the table above), with a B-GPDM of one cycle of each of them (the first of its first "
+           "walk), and with a B-GPDM of one other subject's cycle alone:", "",
+           "| left-out subject | three others, every walk cycle | three others, one cycle each | one other subject's cycle | that subject |",
+           "|---|---|---|---|---|"]
+    gains, gains_one = [], []
     for s in sorted(first_cycle):
         single = "07" if s != "07" else "02"
         model = R.learn(f"iclone_only{single}_bgpdm", IC.model, [first_cycle[single]], IC.rate_args() + IC.iters_args(), exp=IC)
+        one_each = R.learn(f"iclone_wo{s}_onecycle_bgpdm", IC.model, [first_cycle[o] for o in iclone_walks if o != s],
+                           IC.rate_args() + IC.iters_args(), exp=IC)
         key = f"iclone_{s}"
         obs, truth = R.path(key + ".obs.json"), R.path(key + ".truth.bvh")
         out, _ = R.track(f"{key}_only{single}", model, obs)
-        e = R.evaluate(truth, out, obs)["mpjpe_mm"]
-        md.append(f"| {s} | {rows[key][1]['mpjpe_mm']:.1f} | {e:.1f} | {single} |")
+        out1, _ = R.track(f"{key}_onecycle", one_each, obs)
+        e, e1 = R.evaluate(truth, out, obs)["mpjpe_mm"], R.evaluate(truth, out1, obs)["mpjpe_mm"]
+        md.append(f"| {s} | {rows[key][1]['mpjpe_mm']:.1f} | {e1:.1f} | {e:.1f} | {single} |")
         gains.append(e / rows[key][1]["mpjpe_mm"])
-    md += ["", f"One subject's cycle alone gives {min(gains):.1f}-{max(gains):.1f}x the error of the three-subject prior.", ""]
+        gains_one.append(e1)
+    mean_all = sum(rows[f"iclone_{s}"][1]["mpjpe_mm"] for s in first_cycle) / len(first_cycle)
+    md += ["", f"One subject's cycle alone gives {min(gains):.1f}-{max(gains):.1f}x the error of the prior of every "
+           f"walk cycle of the three others. One cycle of each of the three: mean {sum(gains_one) / len(gains_one):.1f} mm, "
+           f"worst {max(gains_one):.1f}, against {mean_all:.1f} and "
+           f"{max(rows[f'iclone_{s}'][1]['mpjpe_mm'] for s in first_cycle):.1f} with every walk cycle.", ""]
     md += ["Not measured here: the thesis's lower-dimensional pose vector (its 20-D against 80-D models, sec. 7.2.2; "
            "priortrack's pose vector is every non-constant joint angle, 56 entries for the CMU walk).", ""]
 

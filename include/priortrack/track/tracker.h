@@ -209,11 +209,14 @@ struct TrackerOptions : ImageTermOptions {
   /// angular velocity against the training motion's, under a Cauchy loss of scale
   /// root_turn_cauchy (whitened units). Same automatic rule as up.
   double root_turn_weight = -1.0;
-  /// 1: quadratic within one training standard deviation, logarithmic beyond, so that a turn the
-  /// training motion never made (or the correction of a wrong initial facing) stays possible.
-  /// Gaussian, a balance prior (0.6 degrees per frame) held four real phone views in their
-  /// initial facing and two of them failed (reprojection 90 px).
-  double root_turn_cauchy = 1.0;
+  /// 3: quadratic within three training standard deviations, logarithmic beyond, so that a
+  /// turn the training motion never made (or the correction of a wrong initial facing) stays
+  /// possible. Gaussian, a balance prior (0.6 degrees per frame) held four real phone views in
+  /// their initial facing and two of them failed (reprojection 90 px). At 1 (before), a walk
+  /// seen from the side could turn round in 25 frames to explain legs whose latent phase
+  /// stalled (the left-out iClone subject 07 with every walk cycle of the others in its prior:
+  /// 86.6 mm, 64.6 at 3; docs/results/generalise.md).
+  double root_turn_cauchy = 3.0;
   double root_turn_min_sd = 0.01;       ///< rad per model frame: floor of its standard deviations
   /// root_turn_weight with -1 resolved for `views` views.
   double root_turn_weight_for(size_t views) const { return single_view_default(root_turn_weight, views); }
