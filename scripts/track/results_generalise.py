@@ -244,7 +244,7 @@ def stretch(R, md, rows, cases, walks, first_cycle, IC, iclone_walks):
     settings = [("r0.1", ["--dynamics-step-ratio", 0.1]), ("default", None), ("r0.5", ["--dynamics-step-ratio", 0.5]),
                 ("r1", ["--dynamics-step-ratio", 1]), ("thesis", ["--dynamics-step-ratio", 0]),
                 ("lambda1", ["--dynamics-step-ratio", 0, "--dynamics-lambda", 1])]
-    ratios = []
+    ratios, spreads = [], []
     for key, label, prior, _, _, mocap, skel, thesis in cases:
         if key not in (*walks, "iclone_007_12", "iclone_03"):
             continue
@@ -258,8 +258,10 @@ def stretch(R, md, rows, cases, walks, first_cycle, IC, iclone_walks):
             vals.append(R.evaluate(truth, out, obs)["mpjpe_mm"])
         md.append(f"| {label} | " + " | ".join(f"{v:.1f}" for v in vals) + " |")
         ratios.append(vals[4] / vals[1])
+        spreads.append(max(vals[:4]) / min(vals[:4]))
     md += ["", f"Without the step-ratio bound (the thesis's fixed exponent) the errors are {min(ratios):.1f}-"
-           f"{max(ratios):.1f}x the default's; between r = 0.1 and 1 they change little.", ""]
+           f"{max(ratios):.1f}x the default's; between r = 0.1 and 1 the largest error of a case is "
+           f"{min(spreads):.2f}-{max(spreads):.2f}x its smallest.", ""]
     # Robust prior terms: each joint's pose-prior residuals under a Cauchy loss (the default) against
     # the thesis's Gaussian prior.
     md += ["Robust prior terms: each joint's whitened pose-prior residuals under a Cauchy loss of scale 3 "
@@ -321,8 +323,10 @@ def root_terms(R, md, rows, cases, pca_case):
            "its mean predicted from each frame's pose by a regression learned with the prior (a pelvis rolls and pitches "
            "with the legs within each cycle; `--root-up-one-mean`: the training's one mean instead); "
            "**turn** holds the rate of turn near the training motion's, which the orientation's smoothness term (constant "
-           "angular velocity) leaves free (`--root-turn-weight`), under a Cauchy loss of scale 1 (a turn the training motion "
-           "never made, or the correction of a wrong initial facing, stays possible); both whitened by the training spread, "
+           "angular velocity) leaves free (`--root-turn-weight`), under a Cauchy loss of scale 3 (`--root-turn-cauchy`: "
+           "quadratic within three training standard deviations, so that a turn the training motion never made, or the "
+           "correction of a wrong initial facing, stays possible; at scale 1 a walk seen from the side turned round to "
+           "explain legs whose latent phase had stalled); both whitened by the training spread, "
            "default 1 with one view. **velocity** keeps the root's recent displacement along the body's forward direction, under a Cauchy "
            "loss (`--root-velocity-weight`, default 0). All only turn the body. They answer failures one camera cannot "
            "see: the whole body pitching towards the camera (a 30-degree lean at the start of the left-out subject-07 "

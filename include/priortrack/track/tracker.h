@@ -28,7 +28,7 @@
 // root_up_retry_ratio sigma_e is run again with the one mean, and the better-explaining run is
 // kept: real single phone views lost the person more often with the predicted lean); the turn term holds the root's angular velocity
 // near the training motion's (the smoothness term lets a constant spin go free), under a
-// Cauchy loss (root_turn_cauchy); both on by default with one view (several calibrated views
+// Cauchy loss (root_turn_cauchy, 3); both on by default with one view (several calibrated views
 // fix the orientation themselves). The
 // opt-in velocity term keeps the root's recent displacement along the body's forward direction
 // (a walk or a run), under a Cauchy loss of scale root_velocity_cauchy. All of them only turn
