@@ -221,9 +221,7 @@ Learned learn_gp(const LearnArgs& a, const Eigen::MatrixXd& poses, const std::ve
   o.init = init;
   o.balanced = a.model == "bgpdm";
   o.data.replicate_first_pose = a.replicate_first;
-  o.data.close_cycles = a.close_cycles == "always" ? gp::CloseCycles::Always
-                        : a.close_cycles == "never" ? gp::CloseCycles::Never
-                                                    : gp::CloseCycles::Automatic;
+  o.data.close_cycles = gp::parse_close_cycles(a.close_cycles);
   o.optimizer = optimizer_options(a);
   o.inducing = a.sparse;
   o.threads = a.threads;
@@ -235,12 +233,10 @@ Learned learn_gp(const LearnArgs& a, const Eigen::MatrixXd& poses, const std::ve
   out.lengths = model->sequence_lengths();
   out.closed = static_cast<int>(std::count(model->closed_sequences().begin(), model->closed_sequences().end(), true));
   out.details["closed_sequences"] = out.closed;
-  {
-    const gp::TrainingSet set = gp::make_training_set(poses, lengths, o.data);
-    nlohmann::json ratios = nlohmann::json::array();
-    for (double r : set.closure_ratio) ratios.push_back(std::isfinite(r) ? nlohmann::json(r) : nlohmann::json(nullptr));
-    out.details["closure_ratios"] = ratios;  // |last - first| / median step per sequence (training_data.h)
-  }
+  nlohmann::json ratios = nlohmann::json::array();  // |last - first| / median step per learned sequence (training_data.h)
+  for (double r : gp::closure_ratios(model->training_poses(), model->sequence_lengths()))
+    ratios.push_back(std::isfinite(r) ? nlohmann::json(r) : nlohmann::json(nullptr));
+  out.details["closure_ratios"] = ratios;
   const gp::GpdmObjective::Terms terms = model->learning_terms();
   out.details["dynamics_weight"] = model->dynamics_weight();
   out.details["terms"] = {{"reconstruction", terms.reconstruction},

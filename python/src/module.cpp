@@ -418,11 +418,7 @@ Prior learn_prior(const std::vector<Motion>& motions, const std::vector<std::str
       go.init = init;
       go.balanced = a.model == "bgpdm";
       go.data.replicate_first_pose = a.replicate_first;
-      if (a.close_cycles != "auto" && a.close_cycles != "always" && a.close_cycles != "never")
-        throw InvalidArgument("learn: close_cycles must be 'auto', 'always' or 'never', found '" + a.close_cycles + "'");
-      go.data.close_cycles = a.close_cycles == "always"  ? gp::CloseCycles::Always
-                             : a.close_cycles == "never" ? gp::CloseCycles::Never
-                                                         : gp::CloseCycles::Automatic;
+      go.data.close_cycles = gp::parse_close_cycles(a.close_cycles);
       go.optimizer = o;
       p.gpdm = std::make_shared<const gp::Gpdm>(gp::Gpdm::learn(training.poses, lengths, go, &p.summary));
     }

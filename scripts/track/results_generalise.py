@@ -199,7 +199,7 @@ def main():
         ablations(R, md, rows, cases, (H, O))
         global_motion(R, md, walk07, held)
         root_terms(R, md, rows, cases, (H, pca, obs_pca, truth_pca, e_pca))
-        stretch(R, md, rows, cases, (H, O), first_cycle, IC, iclone_walks)
+        stretch(R, md, rows, cases, (H, O), first_cycle, IC)
         multi_model(R, md, bvh, IC)
 
     md += ["## Commands", "", f"Total time {time.time() - t_start:.0f} s.", "", "```"] + R.log + ["```", ""]
@@ -229,7 +229,7 @@ def ablations(R, md, rows, cases, walks):
     md.append("")
 
 
-def stretch(R, md, rows, cases, walks, first_cycle, IC, iclone_walks):
+def stretch(R, md, rows, cases, walks, first_cycle, IC):
     """Priors that stretch (issue 9): the dynamics' annealing exponent lambda (thesis eq. 6.26, default
     0.5) and multi-subject against single-subject training, on the same observations."""
     md += ["## Priors that stretch", "",
@@ -286,7 +286,7 @@ def stretch(R, md, rows, cases, walks, first_cycle, IC, iclone_walks):
     for s in sorted(first_cycle):
         single = "07" if s != "07" else "02"
         model = R.learn(f"iclone_only{single}_bgpdm", IC.model, [first_cycle[single]], IC.rate_args() + IC.iters_args(), exp=IC)
-        one_each = R.learn(f"iclone_wo{s}_onecycle_bgpdm", IC.model, [first_cycle[o] for o in iclone_walks if o != s],
+        one_each = R.learn(f"iclone_wo{s}_onecycle_bgpdm", IC.model, [first_cycle[o] for o in first_cycle if o != s],
                            IC.rate_args() + IC.iters_args(), exp=IC)
         key = f"iclone_{s}"
         obs, truth = R.path(key + ".obs.json"), R.path(key + ".truth.bvh")

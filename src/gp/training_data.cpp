@@ -62,29 +62,24 @@ TrainingSet make_training_set(const Eigen::Ref<const Eigen::MatrixXd>& poses, co
     set.source_rows = kept;
     set.replica.assign(kept.size(), false);
   }
-  set.closed.assign(set.sequence_lengths.size(), false);
-  if (!options.replicate_first_pose && options.close_cycles != CloseCycles::Never) {
-    const Eigen::MatrixXd kept_poses = [&] {
-      Eigen::MatrixXd k(static_cast<Eigen::Index>(kept.size()), poses.cols());
-      for (std::size_t i = 0; i < kept.size(); ++i) k.row(static_cast<Eigen::Index>(i)) = poses.row(kept[i]);
-      return k;
-    }();
-    const std::vector<double> ratio = closure_ratios(kept_poses, set.sequence_lengths);
-    set.closure_ratio = ratio;
-    int start = 0;
-    for (std::size_t s = 0; s < ratio.size(); ++s) {
-      const int len = set.sequence_lengths[s];
-      set.closed[s] = len >= 3 && (options.close_cycles == CloseCycles::Always ||
-                                   (ratio[s] <= TrainingDataOptions::kClosureRatio && one_cycle(kept_poses, start, len)));
-      start += len;
-    }
-  }
   set.mean = Eigen::VectorXd::Zero(poses.cols());
   for (int r : kept) set.mean += poses.row(r).transpose();
   set.mean /= static_cast<double>(kept.size());
   set.Y.resize(static_cast<Eigen::Index>(set.source_rows.size()), poses.cols());
   for (std::size_t i = 0; i < set.source_rows.size(); ++i)
     set.Y.row(static_cast<Eigen::Index>(i)) = poses.row(set.source_rows[i]) - set.mean.transpose();
+  // Closed cycles, judged on the kept poses (the rows of Y: the mean does not change distances).
+  set.closed.assign(set.sequence_lengths.size(), false);
+  if (!options.replicate_first_pose && options.close_cycles != CloseCycles::Never) {
+    const std::vector<double> ratio = closure_ratios(set.Y, set.sequence_lengths);
+    int start = 0;
+    for (std::size_t s = 0; s < ratio.size(); ++s) {
+      const int len = set.sequence_lengths[s];
+      set.closed[s] = len >= 3 && (options.close_cycles == CloseCycles::Always ||
+                                   (ratio[s] <= TrainingDataOptions::kClosureRatio && one_cycle(set.Y, start, len)));
+      start += len;
+    }
+  }
   return set;
 }
 
@@ -95,16 +90,20 @@ std::vector<double> closure_ratios(const Eigen::Ref<const Eigen::MatrixXd>& pose
   for (int len : lengths) {
     double ratio = std::numeric_limits<double>::infinity();
     if (len >= 3) {
-      std::vector<double> steps;
-      for (int i = 0; i + 1 < len; ++i) steps.push_back((poses.row(row + i + 1) - poses.row(row + i)).norm());
-      std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
-      const double median = steps[steps.size() / 2];
+      const double median = median_step(poses.middleRows(row, len), {});
       if (median > 0) ratio = (poses.row(row + len - 1) - poses.row(row)).norm() / median;
     }
     out.push_back(ratio);
     row += len;
   }
   return out;
+}
+
+CloseCycles parse_close_cycles(const std::string& name) {
+  if (name == "auto") return CloseCycles::Automatic;
+  if (name == "always") return CloseCycles::Always;
+  if (name == "never") return CloseCycles::Never;
+  throw InvalidArgument("close_cycles: expected 'auto', 'always' or 'never', found '" + name + "'");
 }
 
 std::vector<int> constant_columns(const Eigen::Ref<const Eigen::MatrixXd>& poses, double relative_tolerance) {

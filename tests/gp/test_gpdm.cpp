@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-#include <iomanip>
 #include <random>
 
 #include "gp/gp_test_data.h"
@@ -103,6 +102,8 @@ TEST(TrainingData, CompleteCyclesAreClosedAutomatically) {
   o.replicate_first_pose = true;
   EXPECT_EQ(make_training_set(poses, {20, 10}, o).closed, (std::vector<bool>{false, false}))
       << "replicated first poses link the end already";
+  EXPECT_EQ(parse_close_cycles("never"), CloseCycles::Never);
+  EXPECT_THROW(parse_close_cycles("sometimes"), InvalidArgument);
 }
 
 TEST(Gpdm, ClosedCycleDynamicsKeepGoingPastTheEnd) {
@@ -136,14 +137,12 @@ TEST(Gpdm, ClosedCycleDynamicsKeepGoingPastTheEnd) {
   };
   int closed_transitions = 0, open_transitions = 0;
   const int closed_wraps = rollout_wraps(CloseCycles::Automatic, &closed_transitions);
-  const int open_wraps = rollout_wraps(CloseCycles::Never, &open_transitions);
+  // (The open model's rollout is not asserted: on one cycle its embedding happens to place the
+  // end beside the start; with several training cycles it often does not, docs/results/generalise.md.)
+  (void)rollout_wraps(CloseCycles::Never, &open_transitions);
   EXPECT_EQ(closed_transitions, 20) << "19 steps and the loop";
   EXPECT_EQ(open_transitions, 19);
   EXPECT_GE(closed_wraps, 3) << "80 mean steps of a closed 20-pose cycle go round several times";
-  // Here the open embedding happens to place the end beside the start too (open_wraps > 0);
-  // with several training cycles it often does not (a stalled latent at the end of one of ten
-  // cycles, docs/results/generalise.md).
-  (void)open_wraps;
 }
 
 TEST(Gpdm, ClosedFlagsSurviveTheModelFile) {

@@ -48,13 +48,16 @@ struct TrainingSet {
   std::vector<int> source_rows;       ///< for each row of Y, the row of the input it copies
   std::vector<bool> replica;          ///< true for the rows added by replicate_first_pose
   std::vector<bool> closed;           ///< per sequence: its last pose transitions back to its first
-  std::vector<double> closure_ratio;  ///< per sequence: closure_ratios() of the kept poses (not with replicas)
 };
 
 /// The closure distance of each sequence of `poses` (rows stacked by `lengths`) in units of its
 /// median step between consecutive rows: |y_last - y_first| / median |y_t+1 - y_t| (infinite
 /// for a sequence of fewer than 3 rows or one that never moves).
 std::vector<double> closure_ratios(const Eigen::Ref<const Eigen::MatrixXd>& poses, const std::vector<int>& lengths);
+
+/// "auto" | "always" | "never" (the CLI's --close-cycles, Python's close_cycles); throws
+/// InvalidArgument naming what was expected.
+CloseCycles parse_close_cycles(const std::string& name);
 
 /// Builds the training set from `poses` (rows = poses, sequences stacked; empty lengths = one
 /// sequence). Throws InvalidArgument for empty or non-finite data, bad lengths or subsample < 1.
