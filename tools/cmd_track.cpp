@@ -52,6 +52,7 @@ struct TrackCliOptions {
   double keypoint_offset_sigma = TrackerOptions{}.keypoint_offset_sigma_mm;
   std::string init_motion, latent_csv;
   int alternations = 0, max_iterations = 30, frame_step = 0;
+  double joint_limit_sigma = TrackerOptions{}.joint_limit_sigma;
   bool whole_pose_block = false;
   double sigma_z = 20.0, sigma_o = 0.05, sigma_y = 0.2;
   bool quiet = false;
@@ -177,6 +178,7 @@ void run_track(TrackCliOptions& o) {
   t.alternations = o.alternations;
   t.pose_pieces = !o.whole_pose_block;
   t.max_solver_iterations = o.max_iterations;
+  t.joint_limit_sigma = o.joint_limit_sigma;
   t.frame_step = o.frame_step;
   t.sigma_z = o.sigma_z;
   t.sigma_o = o.sigma_o;
@@ -382,6 +384,9 @@ void add_track(CLI::App& app) {
   sub->add_option("--latent-csv", o->latent_csv, "write the tracked latent trajectory");
   sub->add_option("--alternations", o->alternations, "latents-only/full alternations of Algorithm 1 per window (0: one full solve, latents included)");
   sub->add_option("--max-iterations", o->max_iterations, "Levenberg-Marquardt iterations per solve");
+  sub->add_option("--joint-limit-sigma", o->joint_limit_sigma,
+                  "prior none: radians past a joint limit that cost one unit, a soft wall (default 0.02); 0: hard bounds")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--whole-pose-block", o->whole_pose_block,
                 "solve each window with the pose as one parameter block (the earlier, O(D^3) solver; default: one block per joint)");
   sub->add_option("--frame-step", o->frame_step, "track every k-th frame (0: from the frame rates)");

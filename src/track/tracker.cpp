@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -18,6 +19,7 @@
 #include "priortrack/track/body_model.h"
 #include "priortrack/track/dynamics_window_cost.h"
 #include "priortrack/track/flow_cost.h"
+#include "priortrack/track/joint_limit_cost.h"
 #include "priortrack/track/joint_observation_cost.h"
 #include "priortrack/track/latent_term_cost.h"
 #include "priortrack/track/orientation_smoothness_cost.h"
@@ -94,6 +96,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(sigma_z > 0) || !(sigma_o > 0) || !(sigma_y > 0)) return fail("smoothness sigmas must be positive");
   if (alternations < 0 || alternations > 20) return fail("alternations must be 0..20");
   if (max_solver_iterations < 1) return fail("max_solver_iterations must be >= 1");
+  if (!(joint_limit_sigma >= 0) || !std::isfinite(joint_limit_sigma)) return fail("joint_limit_sigma must be >= 0 (0: hard bounds)");
   if (frame_step < 0) return fail("frame_step must be >= 0 (0: automatic)");
   if (robust_scale_px < 0) return fail("robust_scale_px must be >= 0");
   if (init_candidates < 1) return fail("init_candidates must be >= 1");
@@ -195,6 +198,10 @@ class Engine {
       }
     }
   }
+
+  /// The first window's states for run(), instead of the automatic initialisation: another
+  /// pass's over the same frames (latents, poses and global poses kept as they are).
+  void start_from(const std::vector<FrameVars>& states) { start_ = states; }
 
   TrackResult run(const TrackProgress& progress) {
     const auto t0 = Clock::now();
@@ -474,6 +481,14 @@ class Engine {
 
   // ---- initialisation: tracker_init.h ---------------------------------------------------------
   void initialise_first_window(int W) {
+    if (start_.size() >= static_cast<size_t>(W) && start_.size() == vars_.size()) {
+      bool ready = true;
+      for (int s = 0; s < W; ++s) ready = ready && start_[static_cast<size_t>(s)].initialized;
+      if (ready) {
+        std::copy(start_.begin(), start_.begin() + W, vars_.begin());
+        return;
+      }
+    }
     detail::InitProblem problem{&prior_, &body_, views_, &opt_, tracked_observations(), tracked_};
     detail::initialise_first_window(problem, W, &vars_);
   }
@@ -646,12 +661,7 @@ class Engine {
           w.problem.AddResidualBlock(new costs::PosePriorCost(*prior_.pose), nullptr, v.x.data(), v.y.data());
         }
       }
-      if (!mean_pose_)
-        for (int i = 0; i < D_; ++i) {
-          const auto [block, index] = costs::piece_entry(pieces_ ? &*pieces_ : nullptr, v.y.data(), i);
-          if (std::isfinite(lower_[static_cast<size_t>(i)])) w.problem.SetParameterLowerBound(block, index, lower_[static_cast<size_t>(i)]);
-          if (std::isfinite(upper_[static_cast<size_t>(i)])) w.problem.SetParameterUpperBound(block, index, upper_[static_cast<size_t>(i)]);
-        }
+      if (!mean_pose_) add_joint_limits(w, v);
     }
     if (prior_.dynamics) {
       std::vector<double*> blocks;
@@ -769,6 +779,33 @@ class Engine {
     rep->iterations = iterations;
     rep->cost = final_cost;
     return failed;
+  }
+
+  /// The joint limits of frame v's pose entries: a soft wall per pose block
+  /// (costs::JointLimitCost, TrackerOptions::joint_limit_sigma), or with sigma 0 Ceres' bounds.
+  void add_joint_limits(WindowProblem& w, FrameVars& v) {
+    const double sigma = opt_.joint_limit_sigma;
+    std::map<double*, std::pair<std::vector<double>, std::vector<double>>> walls;
+    for (int i = 0; i < D_; ++i) {
+      const double lo = lower_[static_cast<size_t>(i)], hi = upper_[static_cast<size_t>(i)];
+      if (!std::isfinite(lo) && !std::isfinite(hi)) continue;
+      const auto [block, index] = costs::piece_entry(pieces_ ? &*pieces_ : nullptr, v.y.data(), i);
+      if (!(sigma > 0)) {
+        if (std::isfinite(lo)) w.problem.SetParameterLowerBound(block, index, lo);
+        if (std::isfinite(hi)) w.problem.SetParameterUpperBound(block, index, hi);
+        continue;
+      }
+      auto& [l, u] = walls[block];
+      if (l.empty()) {
+        const int n = w.problem.ParameterBlockSize(block);
+        l.assign(static_cast<size_t>(n), -std::numeric_limits<double>::infinity());
+        u.assign(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+      }
+      l[static_cast<size_t>(index)] = lo;
+      u[static_cast<size_t>(index)] = hi;
+    }
+    for (auto& [block, bounds] : walls)
+      w.problem.AddResidualBlock(new costs::JointLimitCost(std::move(bounds.first), std::move(bounds.second), sigma), nullptr, block);
   }
 
   /// The share of each term at the final state (the history frames are fixed, so only this
@@ -970,6 +1007,7 @@ class Engine {
   int step_ = 1;
   std::vector<int> tracked_;
   std::vector<FrameVars> vars_;
+  std::vector<FrameVars> start_;  ///< start_from()
   std::vector<std::vector<int>> column_joint_;  ///< per view, per column: skeleton joint or -1
   std::vector<FrameObservations> all_frame_obs_;
   std::unique_ptr<gp::PosePrior::Workspace> pose_ws_;
@@ -1211,6 +1249,9 @@ TrackResult track_single_run(const TrackingPrior& prior, std::span<const Observa
   // Pass 2: the final track.
   const TrackerOptions second = with_sigmas(options, sigmas);
   Engine engine(rescaled, final_views, second, cues);
+  // The final pass starts where the calibration pass ended (its first window's states, on the
+  // rescaled skeleton) rather than from a second automatic initialisation.
+  if (!options.initial_motion) engine.start_from(calibration.states());
   TrackResult r = engine.run(progress);
   r.focal_scale = focal_scale;
   r.views = static_cast<int>(views.size());

@@ -4,10 +4,12 @@
 // tiny ASF fixture otherwise, with a GP prior learned-shape but random (fixed seed).
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "priortrack/track/body_model.h"
 #include "priortrack/track/dynamics_window_cost.h"
+#include "priortrack/track/joint_limit_cost.h"
 #include "priortrack/track/joint_observation_cost.h"
 #include "priortrack/track/latent_term_cost.h"
 #include "priortrack/track/orientation_smoothness_cost.h"
@@ -152,6 +154,34 @@ TEST(TrackerCosts, Smoothness) {
   double r[3];
   ASSERT_TRUE(zero->Evaluate(p, r, nullptr));
   EXPECT_LT(Eigen::Map<Eigen::Vector3d>(r).norm(), 1e-9);
+}
+
+TEST(TrackerCosts, JointLimitWalls) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  // Four entries: a range, a lower bound only, no bound, an upper bound only.
+  const costs::JointLimitCost wall({-0.5, 0.2, -inf, -inf}, {1.0, inf, inf, 0.3}, 0.02);
+  auto residuals = [&](const Eigen::Vector4d& x) {
+    const double* p[] = {x.data()};
+    Eigen::Vector4d r;
+    EXPECT_TRUE(wall.Evaluate(p, r.data(), nullptr));
+    return r;
+  };
+  // Inside every range: nothing.
+  EXPECT_LT(residuals(Eigen::Vector4d(0.1, 0.5, 40.0, -3.0)).norm(), 1e-15);
+  // Past a limit by d: d / sigma, signed (the one-sided quadratic's residual).
+  const Eigen::Vector4d r = residuals(Eigen::Vector4d(1.1, 0.1, -40.0, 0.34));
+  EXPECT_NEAR(r[0], 0.1 / 0.02, 1e-12) << "above the upper limit";
+  EXPECT_NEAR(r[1], -0.1 / 0.02, 1e-12) << "below the lower limit";
+  EXPECT_EQ(r[2], 0.0) << "an entry without limits";
+  EXPECT_NEAR(r[3], 0.04 / 0.02, 1e-12) << "above an upper-only limit";
+  // Jacobians against central differences, inside and outside (away from the kinks).
+  EXPECT_COST_JACOBIANS(wall, {Eigen::Vector4d(0.1, 0.5, 3.0, -1.0)}, 1e-8) << "inside";
+  EXPECT_COST_JACOBIANS(wall, {Eigen::Vector4d(1.3, -0.2, -3.0, 0.9)}, 1e-8) << "outside";
+  EXPECT_COST_JACOBIANS(wall, {Eigen::Vector4d(-0.9, 0.6, 0.0, 0.5)}, 1e-8) << "below one, above another";
+  // Bad construction.
+  EXPECT_THROW(costs::JointLimitCost({0.0}, {1.0, 2.0}, 0.1), InvalidArgument) << "sizes differ";
+  EXPECT_THROW(costs::JointLimitCost({1.0}, {0.0}, 0.1), InvalidArgument) << "empty range";
+  EXPECT_THROW(costs::JointLimitCost({0.0}, {1.0}, 0.0), InvalidArgument) << "sigma 0";
 }
 
 TEST(TrackerCosts, RootVelocity) {

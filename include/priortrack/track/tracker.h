@@ -104,7 +104,10 @@
 //      subjects);
 //      with silhouettes and silhouette_sigma_mm = 0 (automatic, track/image_term_options.h),
 //      sigma_s = silhouette_noise_mm() of pass 1's silhouette residuals (clamped);
-//   3. the final pass on the rescaled skeleton with that sigma_e. The result's motion is on the
+//   3. the final pass on the rescaled skeleton with that sigma_e, its first window started from
+//      pass 1's states there (not from a second automatic initialisation, whose outcome changed
+//      with the new sigma_e: on the real four-view capture some per-view noise settings started
+//      the final pass 110 px off). The result's motion is on the
 //      rescaled skeleton (its BVH carries the proportions) and TrackResult reports both.
 // The priors stay in joint angles, so they apply to the rescaled skeleton unchanged.
 #pragma once
@@ -262,6 +265,10 @@ struct TrackerOptions : ImageTermOptions {
   /// 1e-4 (within 0.1 mm) in half the iterations.
   double function_tolerance = 1e-2;
   bool joint_limits = true;  ///< `none` prior: bound native angles by the skeleton's limits
+  /// How the limits bind, radians: past a limit by joint_limit_sigma costs one unit, a soft
+  /// wall (track/joint_limit_cost.h) that Levenberg-Marquardt steps see; 0: Ceres' parameter
+  /// bounds (steps projected onto the box).
+  double joint_limit_sigma = 0.02;
   int frame_step = 0;        ///< track every k-th frame; 0 = from the frame rates
   /// With k > 1, each tracked frame uses the observations of the 2k + 1 frames around it (a
   /// local quadratic per joint track, evaluated at the frame) instead of its own only, so no

@@ -1,0 +1,33 @@
+// priortrack/track/joint_limit_cost.h — soft joint limits: a one-sided quadratic penalty on the
+// entries of one parameter block that leave their range [l_i, u_i] (native angles, radians):
+//
+//   r_i = (x_i - u_i) / sigma   if x_i > u_i
+//         (x_i - l_i) / sigma   if x_i < l_i
+//         0                     otherwise
+//
+// One residual per entry of the block; an entry without limits (infinite bounds) keeps r_i = 0.
+// The cost r^2 / 2 is continuously differentiable, so Levenberg-Marquardt sees the limits as a
+// stiff wall instead of a box that projects (and shortens) its steps: with Ceres' parameter
+// bounds, a step that pushed a pose out of the box lowered the cost by so little that the
+// solve stopped on the function tolerance far from the minimum (TrackerOptions::joint_limit_sigma).
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <vector>
+
+namespace priortrack::costs {
+
+class JointLimitCost final : public ceres::CostFunction {
+ public:
+  /// `lower` and `upper` hold the bounds of each entry of the block (the block's size);
+  /// sigma > 0 (radians past the limit that cost one unit).
+  JointLimitCost(std::vector<double> lower, std::vector<double> upper, double sigma);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  std::vector<double> lower_, upper_;
+  double inv_sigma_;
+};
+
+}  // namespace priortrack::costs
