@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
 
 #include "priortrack/core/error.h"
+#include "priortrack/track/pose_pieces.h"
 
 namespace priortrack::costs {
 
@@ -32,6 +35,33 @@ bool JointLimitCost::Evaluate(double const* const* parameters, double* residuals
     if (jacobians && jacobians[0]) jacobians[0][i * n + i] = d;
   }
   return std::all_of(residuals, residuals + n, [](double r) { return std::isfinite(r); });
+}
+
+void add_joint_limits(ceres::Problem* problem, const PosePieces* pieces, double* y, const std::vector<double>& lower,
+                      const std::vector<double>& upper, double sigma) {
+  if (lower.size() != upper.size()) throw InvalidArgument("add_joint_limits: expected as many lower as upper bounds");
+  std::map<double*, std::pair<std::vector<double>, std::vector<double>>> walls;
+  for (size_t i = 0; i < lower.size(); ++i) {
+    const double lo = lower[i], hi = upper[i];
+    if (!std::isfinite(lo) && !std::isfinite(hi)) continue;
+    const auto [block, index] = piece_entry(pieces, y, static_cast<int>(i));
+    if (!problem->HasParameterBlock(block)) continue;
+    if (!(sigma > 0)) {
+      if (std::isfinite(lo)) problem->SetParameterLowerBound(block, index, lo);
+      if (std::isfinite(hi)) problem->SetParameterUpperBound(block, index, hi);
+      continue;
+    }
+    auto& [l, u] = walls[block];
+    if (l.empty()) {
+      const auto n = static_cast<size_t>(problem->ParameterBlockSize(block));
+      l.assign(n, -std::numeric_limits<double>::infinity());
+      u.assign(n, std::numeric_limits<double>::infinity());
+    }
+    l[static_cast<size_t>(index)] = lo;
+    u[static_cast<size_t>(index)] = hi;
+  }
+  for (auto& [block, bounds] : walls)
+    problem->AddResidualBlock(new JointLimitCost(std::move(bounds.first), std::move(bounds.second), sigma), nullptr, block);
 }
 
 }  // namespace priortrack::costs

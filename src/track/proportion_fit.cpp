@@ -10,6 +10,7 @@
 
 #include "priortrack/body/rotation.h"
 #include "priortrack/track/focal_scale_cost.h"
+#include "priortrack/track/joint_limit_cost.h"
 #include "priortrack/track/joint_observation_cost.h"
 #include "priortrack/track/latent_term_cost.h"
 #include "priortrack/track/pose_pieces.h"
@@ -125,13 +126,7 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
       }
     }
     if (!mean_pose && options.lower.size() == static_cast<size_t>(D) && options.upper.size() == static_cast<size_t>(D))
-      for (int i = 0; i < D; ++i) {
-        const auto [block, index] = costs::piece_entry(pieces ? &*pieces : nullptr, v.y.data(), i);
-        // A piece no residual uses is not in the problem (a joint off every chain without prior).
-        if (!problem.HasParameterBlock(block)) continue;
-        if (std::isfinite(options.lower[static_cast<size_t>(i)])) problem.SetParameterLowerBound(block, index, options.lower[static_cast<size_t>(i)]);
-        if (std::isfinite(options.upper[static_cast<size_t>(i)])) problem.SetParameterUpperBound(block, index, options.upper[static_cast<size_t>(i)]);
-      }
+      costs::add_joint_limits(&problem, pieces ? &*pieces : nullptr, v.y.data(), options.lower, options.upper, options.joint_limit_sigma);
   }
   // A segment is estimated only where the observations delimit it (both end keypoints of one
   // side seen) in at least a third of the frames; the others keep the global scale. Otherwise

@@ -48,14 +48,19 @@ struct ProportionFitOptions {
   double sigma_offset_mm = 25.0;  ///< prior sd of each offset correction (BodyModel::offset_joints), mm per axis
   int max_frames = 60;
   int max_iterations = 200;
-  /// Relative cost decrease that ends the batch. Tight on purpose: with joint limits, a step
-  /// that pushes poses out of their box is projected back and shortened by a line search, so a
-  /// first step can lower the cost by almost nothing, far from the minimum. At 1e-4 that ended
-  /// the batch on the real four-view capture with confidences on a different scale per view
-  /// (cost 3429 -> 3429, the prior's skeleton kept; its minimum is 1034, 66 iterations on;
-  /// tests/data/test_multiview_real_data.cpp).
+  /// Relative cost decrease that ends the batch. Tight on purpose: with the joint limits as
+  /// Ceres bounds, a step that pushes poses out of their box is projected back and shortened by
+  /// a line search, so a first step can lower the cost by almost nothing, far from the minimum.
+  /// At 1e-4 that ended the batch on the real four-view capture with confidences on a different
+  /// scale per view (cost 3429 -> 3429, the prior's skeleton kept; its minimum is 1034, 66
+  /// iterations on; tests/data/test_multiview_real_data.cpp).
   double function_tolerance = 1e-8;
   std::vector<double> lower, upper;  ///< bounds of the pose entries (the `none` prior's joint limits)
+  /// How they bind (costs::add_joint_limits): 0, Ceres' bounds. Not the tracker's soft walls:
+  /// with walls of 0.02 rad here, the three-view synthetic walk's hip keypoint offsets came out
+  /// 16-22 mm off instead of within 10 (test_multiview.cpp, KeypointOffsetsOfTheDetectorAreLearned),
+  /// the hip angles trading past their limits against the offsets.
+  double joint_limit_sigma = 0.0;
   bool pose_pieces = true;  ///< y as one block per joint (track/pose_pieces.h), Full mode
   /// Also a focal-length scale a_v per view (TrackerOptions::refine_focal): the views' cameras
   /// with focal a_v f_v (track/focal_scale_cost.h), prior log a_v ~ N(0, focal_sigma_log^2).

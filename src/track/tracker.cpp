@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -661,7 +660,7 @@ class Engine {
           w.problem.AddResidualBlock(new costs::PosePriorCost(*prior_.pose), nullptr, v.x.data(), v.y.data());
         }
       }
-      if (!mean_pose_) add_joint_limits(w, v);
+      if (!mean_pose_) costs::add_joint_limits(&w.problem, pieces_ ? &*pieces_ : nullptr, v.y.data(), lower_, upper_, opt_.joint_limit_sigma);
     }
     if (prior_.dynamics) {
       std::vector<double*> blocks;
@@ -779,33 +778,6 @@ class Engine {
     rep->iterations = iterations;
     rep->cost = final_cost;
     return failed;
-  }
-
-  /// The joint limits of frame v's pose entries: a soft wall per pose block
-  /// (costs::JointLimitCost, TrackerOptions::joint_limit_sigma), or with sigma 0 Ceres' bounds.
-  void add_joint_limits(WindowProblem& w, FrameVars& v) {
-    const double sigma = opt_.joint_limit_sigma;
-    std::map<double*, std::pair<std::vector<double>, std::vector<double>>> walls;
-    for (int i = 0; i < D_; ++i) {
-      const double lo = lower_[static_cast<size_t>(i)], hi = upper_[static_cast<size_t>(i)];
-      if (!std::isfinite(lo) && !std::isfinite(hi)) continue;
-      const auto [block, index] = costs::piece_entry(pieces_ ? &*pieces_ : nullptr, v.y.data(), i);
-      if (!(sigma > 0)) {
-        if (std::isfinite(lo)) w.problem.SetParameterLowerBound(block, index, lo);
-        if (std::isfinite(hi)) w.problem.SetParameterUpperBound(block, index, hi);
-        continue;
-      }
-      auto& [l, u] = walls[block];
-      if (l.empty()) {
-        const int n = w.problem.ParameterBlockSize(block);
-        l.assign(static_cast<size_t>(n), -std::numeric_limits<double>::infinity());
-        u.assign(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
-      }
-      l[static_cast<size_t>(index)] = lo;
-      u[static_cast<size_t>(index)] = hi;
-    }
-    for (auto& [block, bounds] : walls)
-      w.problem.AddResidualBlock(new costs::JointLimitCost(std::move(bounds.first), std::move(bounds.second), sigma), nullptr, block);
   }
 
   /// The share of each term at the final state (the history frames are fixed, so only this

@@ -30,4 +30,13 @@ class JointLimitCost final : public ceres::CostFunction {
   double inv_sigma_;
 };
 
+struct PosePieces;
+
+/// Adds the limits [lower_i, upper_i] of the pose entries y_i (D each; infinite: none) to
+/// `problem`: with sigma > 0 one JointLimitCost per parameter block of y (the joint pieces of
+/// `pieces`, or y itself when null), with sigma = 0 Ceres' parameter bounds. Blocks that are not
+/// in the problem are left out.
+void add_joint_limits(ceres::Problem* problem, const PosePieces* pieces, double* y, const std::vector<double>& lower,
+                      const std::vector<double>& upper, double sigma);
+
 }  // namespace priortrack::costs
