@@ -25,6 +25,9 @@ void track_pca_motion(const TrackArgs& a, const ImageCues& cues, const Silhouett
     model = pca::model_on_skeleton(model, body.skeleton);
   }
   const ObservationSequence obs = read_observations(a.obs);
+  if (!a.sigma_e_per_view.empty())
+    throw InvalidArgument("track: --sigma-e has " + std::to_string(a.sigma_e_per_view.size()) +
+                          " values, one per view; a pca-motion prior tracks one view (--obs " + a.obs + "): give one value");
   pca::PcaTrackerOptions o;
   o.sigma_e = a.sigma_e;
   o.window = a.window;

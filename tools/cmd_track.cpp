@@ -154,6 +154,7 @@ void run_track(TrackCliOptions& o) {
   }
   TrackerOptions t;
   t.sigma_e = a.sigma_e;
+  t.sigma_e_per_view = a.sigma_e_per_view;
   t.estimate_proportions = !a.fixed_proportions;
   t.estimate_style = !o.fixed_style;
   t.refine_focal = o.refine_focal;
@@ -223,7 +224,7 @@ void run_track(TrackCliOptions& o) {
              (multi_view ? " of " + std::to_string(views.size()) + " views" : std::string()) + " with the " + prior.model_type + " prior (" +
              std::to_string(prior.pose_dim()) + "-D pose" +
              (prior.latent_dim() ? ", " + std::to_string(prior.latent_dim()) + "-D latent" : std::string()) + "), sigma_e " +
-             (a.sigma_e > 0 ? std::to_string(a.sigma_e) + " px" : std::string("automatic")) +
+             (a.sigma_e > 0 ? std::to_string(a.sigma_e) + " px" : a.sigma_e_per_view.empty() ? std::string("automatic") : std::string("given per view")) +
              (a.fixed_proportions ? ", fixed proportions" : ", proportions estimated") + ", window " + std::to_string(a.window));
   const auto every = std::max(1, obs.num_frames() / 10);
   const TrackResult r = track(prior, views, cues, t, [&](int f, int n, const FrameReport& rep) {
@@ -300,23 +301,33 @@ void add_track(CLI::App& app) {
   sub->add_option_function<std::string>(
          "--sigma-e",
          [&a](const std::string& v) {
-           if (v == "auto") {
-             a.sigma_e = 0.0;
-             return;
+           a.sigma_e = 0.0;
+           a.sigma_e_per_view.clear();
+           if (v == "auto") return;
+           std::vector<double> values;
+           std::size_t start = 0;
+           while (start <= v.size()) {
+             const std::size_t comma = std::min(v.find(',', start), v.size());
+             const std::string item = v.substr(start, comma - start);
+             std::size_t used = 0;
+             double x = 0;
+             try {
+               x = std::stod(item, &used);
+             } catch (const std::exception&) {
+               used = 0;
+             }
+             if (item.empty() || used != item.size() || !(x > 0) || !std::isfinite(x))
+               throw CLI::ValidationError("--sigma-e", "expected a positive number of pixels, one per --obs separated by "
+                                                       "commas, or 'auto', found '" + v + "'");
+             values.push_back(x);
+             start = comma + 1;
            }
-           std::size_t used = 0;
-           double x = 0;
-           try {
-             x = std::stod(v, &used);
-           } catch (const std::exception&) {
-             used = 0;
-           }
-           if (used != v.size() || !(x > 0) || !std::isfinite(x))
-             throw CLI::ValidationError("--sigma-e", "expected a positive number of pixels or 'auto', found '" + v + "'");
-           a.sigma_e = x;
+           if (values.size() == 1) a.sigma_e = values.front();
+           else a.sigma_e_per_view = values;
          },
-         "image noise, px, or 'auto' (default: estimated from the observations and a first pass; thesis: 3 or 10)")
-      ->type_name("PX|auto");
+         "image noise, px: one value, one per --obs (A,B,...: each camera's own), or 'auto' (default: estimated "
+         "from the observations and a first pass, per view with several; thesis: 3 or 10)")
+      ->type_name("PX[,PX...]|auto");
   sub->add_flag("--fixed-style", o->fixed_style,
                 "GP priors: keep the prior's mean pose (default: shift it by the person's mean deviation from a first pass)");
   sub->add_option("--robust-prior", o->robust_prior,

@@ -65,6 +65,7 @@ struct TrackArgs {
   std::string prior, skeleton, obs, out, report, mode = "full", robust = "none";
   MotionInputOptions input;  ///< --asf, --bvh-unit-mm (of --skeleton and --init-motion)
   double sigma_e = 0.0;  ///< px; 0 = automatic (track/noise_estimate.h)
+  std::vector<double> sigma_e_per_view;  ///< px, one per --obs (--sigma-e A,B,...); empty: sigma_e
   int window = 3;
   bool fixed_proportions = false;
   std::string view;      ///< viewer page; empty: beside the BVH (track_view_path)

@@ -61,6 +61,11 @@ def read_points_csv(path):
     return {n: a[:, i, :] for i, n in enumerate(names)}
 
 
+# Per-view sigma_e settings of the robustness table: the automatic estimate, then given ones
+# around it (the estimate on this capture is about 17 / 11 / 30 / 15 px).
+ROBUSTNESS_SIGMAS = ["auto", "17,11.4,24,12", "17,11.4,30,10", "15,10,25,10", "17,11.4,20,15.3"]
+
+
 def read_obs(path):
     j = json.load(open(path))
     c = j["camera"]
@@ -108,6 +113,32 @@ def reprojection(obs, pts3d, frames):
         if ok.any():
             errs.append(np.linalg.norm(project(obs, P[ok]) - det[ok, :2], axis=1))
     return float(np.mean(np.concatenate(errs))) if errs else float("nan")
+
+
+def mean_residual(obs, pts3d, frames):
+    """Mean detection-minus-projection vector (px) over the observed points of one view."""
+    cols = common_columns(obs)
+    res = []
+    for _, kp in JOINTS:
+        if kp not in pts3d or kp not in cols:
+            continue
+        P = pts3d[kp][:frames]
+        det = obs["points"][:frames, cols[kp], :]
+        ok = np.isfinite(P).all(1) & (det[:, 2] > 0)
+        if ok.any():
+            res.append(det[ok, :2] - project(obs, P[ok]))
+    return np.concatenate(res).mean(0) if res else np.array([np.nan, np.nan])
+
+
+def target_text(rows, peer):
+    """Which views meet the per-view reprojection target for the first tracker row (prior none): no worse than
+    the DLT triangulation (rows[0]) and the peer's."""
+    ours, dlt = rows[1][2], rows[0][2]
+    met = [v for v, a, b, c in zip(VIEWS, ours, dlt, peer[2]) if a <= min(b, c)]
+    missed = [f"{v} ({a:.1f} against {min(b, c):.1f} px)" for v, a, b, c in zip(VIEWS, ours, dlt, peer[2]) if a > min(b, c)]
+    if not missed:
+        return "met in every view"
+    return ("met in " + (", ".join(met) if met else "no view") + ", not in " + ", ".join(missed))
 
 
 def distances(pts, ref, frames):
@@ -161,7 +192,7 @@ def main():
     tri = read_points_csv(tri_csv)
     rows.append(("DLT triangulation (ours, RANSAC over views)", distances(tri, ref, frames),
                  [reprojection(v, tri, frames) for v in views], bone_variation(tri, frames), sec,
-                 json.load(open(tri_report))["coverage"]))
+                 json.load(open(tri_report))["coverage"], [mean_residual(v, tri, frames) for v in views]))
     # 2. the multi-view tracker
     prior = os.path.join(out, "cmu49_bgpdm.model")
     run([cli, "learn", *B49.learn_args(), "--quiet", "--out", prior, *B49.train], log)
@@ -177,12 +208,29 @@ def main():
         pts = read_fk(fk)
         rep = json.load(open(report))
         rows.append((label, distances(pts, ref, frames), [reprojection(v, pts, frames) for v in views],
-                     bone_variation(pts, frames), sec, 1.0, rep))
-    # 3. the peer's triangulation itself
+                     bone_variation(pts, frames), sec, 1.0, rep, [mean_residual(v, pts, frames) for v in views]))
+    # 3. robustness: the `none` tracker under other per-view noise levels a user could give, with
+    # the joint limits as soft walls (the default) and as hard bounds (--joint-limit-sigma 0).
+    robust = []  # (setting, walls, mean distance, mean reprojection, worst frame's reprojection, seconds)
+    for setting in ROBUSTNESS_SIGMAS:
+        for walls, extra in [("soft walls (default)", []), ("hard bounds", ["--joint-limit-sigma", "0"])]:
+            tag = "rb_" + setting.replace(",", "_") + ("_hard" if extra else "")
+            bvh, report = os.path.join(out, f"{tag}.bvh"), os.path.join(out, f"{tag}.report.json")
+            sigma = [] if setting == "auto" else ["--sigma-e", setting]
+            _, sec = run([cli, "track"] + none + obs_args + sigma + extra +
+                         ["--out", bvh, "--report", report, "--quiet", "--no-view"], log)
+            fk = os.path.join(out, f"{tag}.csv")
+            run([cli, "fk", bvh, "--out", fk], log)
+            pts = read_fk(fk)
+            d = [x for x in distances(pts, ref, frames).values() if x == x]
+            per_frame = json.load(open(report))["per_frame"]["reprojection_px"]
+            robust.append((setting, walls, float(np.mean(d)), float(np.mean([reprojection(v, pts, frames) for v in views])),
+                           float(np.max(per_frame)), sec))
+    # 4. the peer's triangulation itself
     peer = {kp: ref[n] for n, kp in JOINTS}
     peer_row = ("peer triangulation (Pose2Sim, reference)", None, [reprojection(v, peer, frames) for v in views],
-                bone_variation(peer, frames), float("nan"), 1.0)
-    write_md(rows, peer_row, frames, log, args)
+                bone_variation(peer, frames), float("nan"), 1.0, [mean_residual(v, peer, frames) for v in views])
+    write_md(rows, peer_row, robust, frames, log, args)
 
 
 def batch_text(report):
@@ -194,7 +242,7 @@ def batch_text(report):
             f"{b['iterations']} iterations" + ("" if b["converged"] else " (iteration limit)"))
 
 
-def write_md(rows, peer, frames, log, args):
+def write_md(rows, peer, robust, frames, log, args):
     L = ["# Several calibrated cameras (issue 11)", "",
          f"Generated by `/usr/bin/python3 scripts/track/results_multiview.py --build {args.build}` on "
          f"{time.strftime('%Y-%m-%d')} ({machine()}).", "",
@@ -221,7 +269,29 @@ def write_md(rows, peer, frames, log, args):
           "| bone | " + " | ".join(r[0] for r in rows + [peer]) + " |", "|---|" + "---|" * (len(rows) + 1)]
     for b in peer[3]:
         L.append(f"| {b} | " + " | ".join(f"{r[3][b][0]:.0f} / {r[3][b][1]:.1f}" for r in rows + [peer]) + " |")
-    tracked = [r for r in rows if len(r) > 6]
+    L += ["", "Mean 2D residual (detection minus projection, px, x / y) per view: a constant offset that no 3D point "
+          "removes is the view's calibration or its detector, not the method.", "",
+          "| method | " + " | ".join(VIEWS) + " |", "|---|" + "---|" * len(VIEWS)]
+    for r in [rows[0], rows[1], peer]:
+        L.append(f"| {r[0]} | " + " | ".join(f"{b[0]:+.1f} / {b[1]:+.1f}" for b in r[-1]) + " |")
+    L += ["", "## Robustness: other per-view noise levels", "",
+          "The `none` tracker (CMU 49 skeleton, every other default) with per-view sigma_e given "
+          "(`--sigma-e A,B,C,D`, px for cam01..04) instead of estimated, with the `none` prior's joint limits as soft "
+          "walls (the default, `--joint-limit-sigma 0.02`: 0.02 rad past a limit costs one unit) and as Ceres parameter "
+          "bounds (`--joint-limit-sigma 0`, before). Worst frame: the largest per-frame mean reprojection of the "
+          "tracked frames (all views), from the report.", "",
+          "| sigma_e per view (px) | joint limits | mean distance to the peer, mm | mean reprojection, px | worst frame, px | seconds |",
+          "|---|---|---|---|---|---|"]
+    for setting, walls, dist, rep, worst, sec in robust:
+        L.append(f"| {setting} | {walls} | {dist:.1f} | {rep:.1f} | {worst:.1f} | {sec:.1f} |")
+    L += ["", "With bounds, a window's Levenberg-Marquardt step that pushed a pose out of its box was projected back and "
+          "shortened, lowered the cost by less than the solve's function tolerance (1 %), and the solve stopped far "
+          "from its minimum: the track drifted for tens of frames (with one setting the cost of a window grew from 51 "
+          "to 2792 over 18 frames at 1-2 iterations each), or a start 110 px off took 40 frames to recover. The "
+          "walls do not shorten steps. The final pass also starts from pass 1's first-window states now, instead of a "
+          "second automatic initialisation whose outcome changed with the new sigma_e "
+          "(tests/data/test_multiview_real_data.cpp, EveryFrameTracksUnderOtherPerViewNoiseSettings)."]
+    tracked = [r for r in rows if len(r) > 7]  # the tracker rows (with their report)
     if tracked:
         L += ["", "Tracker reports: " + "; ".join(
             f"{r[0]}: sigma_e {r[6]['sigma_e']:.2f} px (per view "
@@ -235,8 +305,7 @@ def write_md(rows, peer, frames, log, args):
           "detections barely jitter, their errors are slow) gave 29.4 mm and 20.4 / 13.4 / 26.5 / 14.6 px (cam01..04). "
           "cam03, the least consistent view (its detections sit about 25 px off the other views' triangulation, for "
           "the peer's too), now weighs least (its sigma_e at the sigma_e_max bound), so its reprojection grows while the other three shrink; "
-          "the per-view reprojection target (no worse than the triangulation in every view) is met in cam01 and cam02, "
-          "not in cam03 and cam04.",
+          "the per-view reprojection target (no worse than the triangulation in every view) is " + target_text(rows, peer) + ".",
           "- Defaults: automatic sigma_e (two passes), body proportions (global scale + 9 segments) and, with two or more "
           "views, keypoint offsets: a 3D correction of where the hip, shoulder, neck, head and chest keypoints sit on the "
           "skeleton (prior sd 25 mm), estimated with the proportions in the calibration batch. An OpenPose hip is not a "

@@ -1272,7 +1272,7 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["sigma_e_first_pass"] = r.sigma_e_first;
   j["sigma_e_per_view"] = r.sigma_e_per_view;
   j["sigma_e_first_pass_per_view"] = r.sigma_e_first_per_view;
-  j["sigma_e_automatic"] = options.sigma_e == 0.0;
+  j["sigma_e_automatic"] = options.sigma_e == 0.0 && options.sigma_e_per_view.empty();
   detail::write_silhouette_sigma(&j, r.silhouette_sigma_mm, r.silhouette_sigma_first_mm, options.automatic_silhouette_sigma(),
                                  r.silhouette_rms_mm);
   j["passes"] = r.passes;

@@ -42,6 +42,45 @@ TEST(VideoCli, ImportOpenPoseBody25bWithTheCalibration) {
   EXPECT_NEAR(j.at("camera").at("camera_t_world")[2].get<double>(), 3067.5519599999994, 1e-6) << "translation in mm";
 }
 
+TEST(VideoCli, TrackTakesOneNoiseLevelPerView) {
+  PRIORTRACK_DATA_OR_SKIP(calib, "real/pose2sim-balance/calibration/Calib_qualisys.toml");
+  PRIORTRACK_DATA_OR_SKIP(pose1, "real/pose2sim-balance/pose/cam01");
+  PRIORTRACK_DATA_OR_SKIP(skeleton, "cmu/49/49_18.amc");
+  const fs::path dir = testing::temp_dir("video_cli_sigmas");
+  std::vector<std::string> obs;
+  for (const std::string v : {"1", "2"}) {
+    obs.push_back((dir / ("cam0" + v + ".json")).string());
+    const auto r = run_cli({"import-openpose", (pose1.parent_path() / ("cam0" + v)).string(), "--model", "body25b", "--camera",
+                            calib.string(), "--camera-name", "cam_0" + v, "--fps", "60", "--out", obs.back()});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const std::string out = (dir / "t.bvh").string(), report = (dir / "t.json").string();
+  std::vector<std::string> args = {"track", "--prior", "none", "--skeleton", skeleton.string(), "--obs", obs[0], "--obs", obs[1],
+                                   "--fixed-proportions", "--no-view", "--quiet", "--out", out, "--report", report};
+  auto with = [&](const std::string& sigmas) {
+    std::vector<std::string> a = args;
+    a.insert(a.end(), {"--sigma-e", sigmas});
+    return run_cli(a);
+  };
+  const auto r = with("12,8");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = read_json(report);
+  ASSERT_EQ(j.at("sigma_e_per_view").size(), 2u);
+  EXPECT_DOUBLE_EQ(j.at("sigma_e_per_view")[0].get<double>(), 12.0) << "cam01's sigma_e as given";
+  EXPECT_DOUBLE_EQ(j.at("sigma_e_per_view")[1].get<double>(), 8.0) << "cam02's sigma_e as given";
+  EXPECT_FALSE(j.at("sigma_e_automatic").get<bool>());
+  fs::remove(out);
+  const auto three = with("12,8,3");
+  EXPECT_NE(three.exit_code, 0) << "three values for two views";
+  EXPECT_NE(three.err.find("one sigma_e_per_view entry per view (2), found 3"), std::string::npos) << three.err;
+  EXPECT_FALSE(fs::exists(out));
+  for (const std::string bad : {"12,,8", "12,-1", "12,x", ","}) {
+    const auto e = with(bad);
+    EXPECT_NE(e.exit_code, 0) << "--sigma-e " << bad;
+    EXPECT_NE(e.err.find("one per --obs"), std::string::npos) << "--sigma-e " << bad << ": " << e.err;
+  }
+}
+
 TEST(VideoCli, TrackVideoWritesEveryOutputOfAFewRealFrames) {
   PRIORTRACK_DATA_OR_SKIP(clip, "real/pose2sim-balance/videos/cam01.mp4");
   PRIORTRACK_DATA_OR_SKIP(calib, "real/pose2sim-balance/calibration/Calib_qualisys.toml");
