@@ -126,7 +126,8 @@ def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str
     robust_scale_px, dynamics_lambda, dynamics_step_ratio, sigma_z, sigma_o, sigma_y,
     alternations (default 0: one solve of the window's whole state; k: Algorithm 1's
     latents-only / full alternation k times), pose_pieces (True: the pose as one solver block per joint; False: one
-    block, the earlier solver), max_solver_iterations, function_tolerance, joint_limits, frame_step,
+    block, the earlier solver), max_solver_iterations, function_tolerance, joint_limits, joint_limit_sigma (radians
+    past a `none` joint limit that cost one unit, default 0.02; 0: hard bounds), frame_step,
     init_candidates, initial_motion (a Motion), estimate_proportions, estimate_style,
     refine_focal (each camera's focal length refined with the proportions,
     report["focal_scale_per_view"]), focal_sigma_log, robust_prior_scale (Cauchy scale of each

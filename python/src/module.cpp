@@ -529,6 +529,7 @@ TrackerOptions tracker_options(const py::kwargs& kw) {
     else if (key == "max_solver_iterations") t.max_solver_iterations = v.cast<int>();
     else if (key == "function_tolerance") t.function_tolerance = v.cast<double>();
     else if (key == "joint_limits") t.joint_limits = v.cast<bool>();
+    else if (key == "joint_limit_sigma") t.joint_limit_sigma = v.cast<double>();
     else if (key == "frame_step") t.frame_step = v.cast<int>();
     else if (key == "init_candidates") t.init_candidates = v.cast<int>();
     else if (key == "estimate_proportions") t.estimate_proportions = v.cast<bool>();

@@ -278,7 +278,7 @@ def write_md(rows, peer, robust, frames, log, args):
           "The `none` tracker (CMU 49 skeleton, every other default) with per-view sigma_e given "
           "(`--sigma-e A,B,C,D`, px for cam01..04) instead of estimated, with the `none` prior's joint limits as soft "
           "walls (the default, `--joint-limit-sigma 0.02`: 0.02 rad past a limit costs one unit) and as Ceres parameter "
-          "bounds (`--joint-limit-sigma 0`, before). Worst frame: the largest per-frame mean reprojection of the "
+          "bounds (`--joint-limit-sigma 0`, the earlier behaviour; both rows with the final pass started from pass 1). Worst frame: the largest per-frame mean reprojection of the "
           "tracked frames (all views), from the report.", "",
           "| sigma_e per view (px) | joint limits | mean distance to the peer, mm | mean reprojection, px | worst frame, px | seconds |",
           "|---|---|---|---|---|---|"]
