@@ -100,23 +100,8 @@ def common_columns(obs):
     return out
 
 
-def reprojection(obs, pts3d, frames):
-    """Mean px distance of projected 3D keypoints from the detections, over observed points."""
-    cols = common_columns(obs)
-    errs = []
-    for _, kp in JOINTS:
-        if kp not in pts3d or kp not in cols:
-            continue
-        P = pts3d[kp][:frames]
-        det = obs["points"][:frames, cols[kp], :]
-        ok = np.isfinite(P).all(1) & (det[:, 2] > 0)
-        if ok.any():
-            errs.append(np.linalg.norm(project(obs, P[ok]) - det[ok, :2], axis=1))
-    return float(np.mean(np.concatenate(errs))) if errs else float("nan")
-
-
-def mean_residual(obs, pts3d, frames):
-    """Mean detection-minus-projection vector (px) over the observed points of one view."""
+def residuals(obs, pts3d, frames):
+    """Detection-minus-projection vectors (n x 2, px) of the observed points of one view."""
     cols = common_columns(obs)
     res = []
     for _, kp in JOINTS:
@@ -127,7 +112,19 @@ def mean_residual(obs, pts3d, frames):
         ok = np.isfinite(P).all(1) & (det[:, 2] > 0)
         if ok.any():
             res.append(det[ok, :2] - project(obs, P[ok]))
-    return np.concatenate(res).mean(0) if res else np.array([np.nan, np.nan])
+    return np.concatenate(res) if res else np.zeros((0, 2))
+
+
+def reprojection(obs, pts3d, frames):
+    """Mean px distance of projected 3D keypoints from the detections, over observed points."""
+    r = residuals(obs, pts3d, frames)
+    return float(np.linalg.norm(r, axis=1).mean()) if len(r) else float("nan")
+
+
+def mean_residual(obs, pts3d, frames):
+    """Mean detection-minus-projection vector (px) over the observed points of one view."""
+    r = residuals(obs, pts3d, frames)
+    return r.mean(0) if len(r) else np.array([np.nan, np.nan])
 
 
 def target_text(rows, peer):

@@ -38,11 +38,16 @@ void load_capture(std::vector<ObservationSequence>* views, Motion* start) {
   *start = canonicalize_root(load_motion(amc.string()));
 }
 
-TEST(MultiViewRealData, ProportionBatchReachesItsMinimumWithGivenPerViewNoise) {
+/// The capture and CMU 49's first pose (the `none` prior's body), loaded for each test.
+class MultiViewRealData : public ::testing::Test {
+ protected:
+  void SetUp() override { load_capture(&views, &start); }
   std::vector<ObservationSequence> views;
   Motion start;
-  load_capture(&views, &start);
-  if (::testing::Test::HasFatalFailure() || ::testing::Test::IsSkipped()) return;
+};
+
+TEST_F(MultiViewRealData, ProportionBatchReachesItsMinimumWithGivenPerViewNoise) {
+  if (HasFatalFailure() || IsSkipped()) return;
   const TrackingPrior none = make_none_prior(start.skeleton, start.frame(0));
   // Each camera's detector reports its confidences on its own scale (here the per-view noise
   // of the automatic estimate on this capture, docs/results/multiview.md, 17 / 11.4 / 30 /
@@ -75,11 +80,8 @@ TEST(MultiViewRealData, ProportionBatchReachesItsMinimumWithGivenPerViewNoise) {
 // every frame's reprojection 17 -> 65 px (the body falling 300 mm away); with others, 30
 // iterations per frame without converging. As soft walls (TrackerOptions::joint_limit_sigma)
 // the same settings track every frame. Each setting is one noise model a user could give.
-TEST(MultiViewRealData, EveryFrameTracksUnderOtherPerViewNoiseSettings) {
-  std::vector<ObservationSequence> views;
-  Motion start;
-  load_capture(&views, &start);
-  if (::testing::Test::HasFatalFailure() || ::testing::Test::IsSkipped()) return;
+TEST_F(MultiViewRealData, EveryFrameTracksUnderOtherPerViewNoiseSettings) {
+  if (HasFatalFailure() || IsSkipped()) return;
   const TrackingPrior none = make_none_prior(start.skeleton, start.frame(0));
   const std::vector<std::vector<double>> settings = {{17, 11.4, 24, 12}, {17, 11.4, 30, 10}, {15, 10, 25, 10}};
   for (const std::vector<double>& sigmas : settings) {
