@@ -126,7 +126,7 @@ ProportionFitResult fit_proportions(const costs::BodyModel& body, const Tracking
       }
     }
     if (!mean_pose && options.lower.size() == static_cast<size_t>(D) && options.upper.size() == static_cast<size_t>(D))
-      costs::add_joint_limits(&problem, pieces ? &*pieces : nullptr, v.y.data(), options.lower, options.upper, options.joint_limit_sigma);
+      costs::add_joint_limits(&problem, pieces ? &*pieces : nullptr, v.y.data(), options.lower, options.upper, 0.0);
   }
   // A segment is estimated only where the observations delimit it (both end keypoints of one
   // side seen) in at least a third of the frames; the others keep the global scale. Otherwise

@@ -55,12 +55,12 @@ struct ProportionFitOptions {
   /// scale per view (cost 3429 -> 3429, the prior's skeleton kept; its minimum is 1034, 66
   /// iterations on; tests/data/test_multiview_real_data.cpp).
   double function_tolerance = 1e-8;
-  std::vector<double> lower, upper;  ///< bounds of the pose entries (the `none` prior's joint limits)
-  /// How they bind (costs::add_joint_limits): 0, Ceres' bounds. Not the tracker's soft walls:
-  /// with walls of 0.02 rad here, the three-view synthetic walk's hip keypoint offsets came out
-  /// 16-22 mm off instead of within 10 (test_multiview.cpp, KeypointOffsetsOfTheDetectorAreLearned),
-  /// the hip angles trading past their limits against the offsets.
-  double joint_limit_sigma = 0.0;
+  /// Bounds of the pose entries (the `none` prior's joint limits), as Ceres bounds: not the
+  /// tracker's soft walls (TrackerOptions::joint_limit_sigma). With walls of 0.02 rad here, the
+  /// three-view synthetic walk's hip keypoint offsets came out 16-22 mm off instead of within 10
+  /// (test_multiview.cpp, KeypointOffsetsOfTheDetectorAreLearned), the hip angles trading past
+  /// their limits against the offsets.
+  std::vector<double> lower, upper;
   bool pose_pieces = true;  ///< y as one block per joint (track/pose_pieces.h), Full mode
   /// Also a focal-length scale a_v per view (TrackerOptions::refine_focal): the views' cameras
   /// with focal a_v f_v (track/focal_scale_cost.h), prior log a_v ~ N(0, focal_sigma_log^2).

@@ -199,8 +199,9 @@ class Engine {
   }
 
   /// The first window's states for run(), instead of the automatic initialisation: another
-  /// pass's over the same frames (latents, poses and global poses kept as they are).
-  void start_from(const std::vector<FrameVars>& states) { start_ = states; }
+  /// pass's over the same frames (latents, poses and global poses kept as they are). `states`
+  /// must outlive run().
+  void start_from(const std::vector<FrameVars>& states) { start_ = &states; }
 
   TrackResult run(const TrackProgress& progress) {
     const auto t0 = Clock::now();
@@ -480,13 +481,10 @@ class Engine {
 
   // ---- initialisation: tracker_init.h ---------------------------------------------------------
   void initialise_first_window(int W) {
-    if (start_.size() >= static_cast<size_t>(W) && start_.size() == vars_.size()) {
-      bool ready = true;
-      for (int s = 0; s < W; ++s) ready = ready && start_[static_cast<size_t>(s)].initialized;
-      if (ready) {
-        std::copy(start_.begin(), start_.begin() + W, vars_.begin());
-        return;
-      }
+    if (start_ && start_->size() == vars_.size() &&
+        std::all_of(start_->begin(), start_->begin() + W, [](const FrameVars& v) { return v.initialized; })) {
+      std::copy(start_->begin(), start_->begin() + W, vars_.begin());
+      return;
     }
     detail::InitProblem problem{&prior_, &body_, views_, &opt_, tracked_observations(), tracked_};
     detail::initialise_first_window(problem, W, &vars_);
@@ -979,7 +977,7 @@ class Engine {
   int step_ = 1;
   std::vector<int> tracked_;
   std::vector<FrameVars> vars_;
-  std::vector<FrameVars> start_;  ///< start_from()
+  const std::vector<FrameVars>* start_ = nullptr;  ///< start_from()
   std::vector<std::vector<int>> column_joint_;  ///< per view, per column: skeleton joint or -1
   std::vector<FrameObservations> all_frame_obs_;
   std::unique_ptr<gp::PosePrior::Workspace> pose_ws_;
