@@ -60,7 +60,10 @@ void run_eval(const EvalCliOptions& o) {
   std::cout << "frames:        " << e.frames << "\n"
             << "joints:        " << e.joints.size() << " common keypoints\n"
             << "3D error (mm): mean " << e.mpjpe_mm << ", median " << e.median_mm << ", min " << e.min_mm << ", max " << e.max_mm
-            << "\n";
+            << "\n"
+            << "Procrustes:    " << e.procrustes_mm << " mm (per-frame similarity alignment)\n";
+  if (e.depth_mm)
+    std::cout << "along / across the line of sight (mm): " << *e.depth_mm << " / " << *e.image_plane_mm << "\n";
   if (e.reproj_px) std::cout << "2D error (px): " << *e.reproj_px << "\n";
   if (e.angle_rad) std::cout << "angle error:   " << *e.angle_rad << " rad over " << e.angle_dofs << " DOFs\n";
 }
@@ -75,7 +78,7 @@ void add_eval(CLI::App& app) {
   sub->add_option("--plot", o->plot, "write a PNG of the 3D error per frame (occlusions shaded when --obs is given)");
   sub->add_option("--overlay", o->overlay, "write a PNG of six frames: observations, truth (green), result (red); needs --obs");
   sub->add_flag("--no-global-motion", o->no_global_motion, "the observations were made with synth --no-global-motion");
-  sub->add_flag("--json", o->json, "print JSON (mpjpe_mm, median_mm, max_mm, reproj_px, angle_rad, frames)");
+  sub->add_flag("--json", o->json, "print JSON (mpjpe_mm, median_mm, max_mm, reproj_px, angle_rad, frames, procrustes_mm, depth_mm, ...)");
   o->input.add_to(sub);
   sub->callback([o] { run_eval(*o); });
 }

@@ -989,7 +989,8 @@ PYBIND11_MODULE(_priortrack, mod) {
       },
       py::arg("truth"), py::arg("result"), py::arg("observations") = py::none(),
       "Tracking errors as `priortrack eval --json` (thesis ch. 7.2): mpjpe_mm, median_mm, min_mm, max_mm, reproj_px "
-      "(with observations), angle_rad, frames, joints, per_joint_mm.");
+      "(with observations), angle_rad, frames, joints, per_joint_mm, world_mpjpe_mm, procrustes_mm, depth_mm and "
+      "image_plane_mm (along and across the camera's lines of sight; with observations).");
 
   // ---- viewer
   mod.def(

@@ -176,6 +176,61 @@ def main():
            "treadmill input, sigma_e = 1, the true initial poses, its own skeletons); the distance to it is "
            "given by the rows above.", ""]
 
+    # ---- depth ---------------------------------------------------------------------------------
+    md += ["## What one camera leaves to the prior", "",
+           "The same tracks (prior rows of the first table), their errors split (`eval`, track/evaluation.h): "
+           "*Procrustes*, after a per-frame similarity alignment of the whole body (PA-MPJPE: articulation only); "
+           "*along / across*, each root-aligned error vector's component along the camera's line of sight through "
+           "the true joint (mean absolute value) and across it (mean length); and the same for the joints the "
+           "thesis9 points observe (ankles, knees, chest, head, left shoulder, elbow and wrist).", "",
+           "| case | root-aligned | Procrustes | along / across the line of sight | observed joints: error / along the line of sight |",
+           "|---|---|---|---|---|"]
+    loso_along = []  # left-out iClone subjects: share of the observed joints' error along the line of sight
+    for key, (label, e, *_rest) in rows.items():
+        obs_names = set(json.load(open(R.path(key + ".obs.json")))["joints"])
+        obs_names = {"left_wrist" if n == "left_hand" else n for n in obs_names}
+        seen = [i for i, j in enumerate(e["joints"]) if j in obs_names]
+        err = sum(e["per_joint_mm"][i] for i in seen) / len(seen)
+        along = sum(e["per_joint_depth_mm"][i] for i in seen) / len(seen)
+        md.append(f"| {label} | {e['mpjpe_mm']:.1f} | {e['procrustes_mm']:.1f} | {e['depth_mm']:.1f} / {e['image_plane_mm']:.1f} | "
+                  f"{err:.1f} / {along:.1f} |")
+        if key.startswith("iclone_") and key[7:] in iclone_walks:
+            loso_along.append(along / err)
+    # How far each iClone subject holds its left wrist out from its shoulder (along its hip axis):
+    # the person's width, which a side view sees only through foreshortening.
+    def wrist_out(bvh):
+        csv = bvh + ".fk.csv"
+        R.run("fk", bvh, "--out", csv)
+        lines = open(csv).read().splitlines()
+        names = [h[:-2] for h in lines[0].split(",")[2::3]]
+        rows_ = [[float(x) for x in l.split(",")[2:]] for l in lines[1:] if l.strip()]
+        col = {n: i for i, n in enumerate(names)}
+        tot = 0.0
+        for r in rows_:
+            P = {n: r[3 * i:3 * i + 3] for n, i in col.items()}
+            ax = [a - b for a, b in zip(P["left_hip"], P["right_hip"])]
+            norm = sum(a * a for a in ax) ** 0.5
+            tot += sum((w - sh) * a / norm for w, sh, a in zip(P["left_wrist"], P["left_shoulder"], ax))
+        return tot / len(rows_)
+    subjects = list(iclone_walks)
+    out_truth = {t: wrist_out(R.path(f"iclone_{t}.truth.bvh")) for t in subjects}
+    md += ["", "How far the left wrist is held out from the shoulder (mm, along the hip axis, mean over the frames; "
+           "`fk` of the truth and of the track) by each left-out iClone subject, and by the three people its prior "
+           "learned from:", "",
+           "| left-out subject | truth | tracked | the three training subjects (mean) |", "|---|---|---|---|"]
+    for t in subjects:
+        others_ = [out_truth[o] for o in subjects if o != t]
+        md.append(f"| {t} | {out_truth[t]:.0f} | {wrist_out(R.path(f'iclone_{t}_prior.bvh')):.0f} | "
+                  f"{sum(others_) / len(others_):.0f} |")
+    md += ["", f"In the left-out iClone subjects, the mean distance along the line of sight is {100 * min(loso_along):.0f}-"
+           f"{100 * max(loso_along):.0f} % of the observed joints' mean error: the image fixes where an observed joint "
+           "is across the line of sight to about a pixel (10-20 mm at the body's distance here, plus the misplacement "
+           "of the unobserved pelvis that every root-aligned error shares), and how far it sits in depth comes from the "
+           "prior. For a walk seen from the side, depth is the person's width: how far the arms swing out and how far "
+           "apart the feet are. The table shows one such width: it differs between the four people by more than 100 mm, "
+           "one view sees it only through foreshortening (below the noise), and the track holds neither the person's "
+           "value nor the training people's mean. The left-out-subject target (40 mm) is smaller than that spread.", ""]
+
     # ---- proportions -------------------------------------------------------------------------
     e35 = rows[O][1]
     md += [f"## Proportions of {O} recovered from the 07 prior's skeleton", "",

@@ -2,6 +2,7 @@
 
 #include "priortrack/body/proportions.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -74,8 +75,12 @@ Evaluation evaluate_motion(const Motion& truth, const Motion& result, const Eval
   Eigen::Matrix3Xd pt, pr, p2;
   std::vector<double> all_errors;
   e.per_joint_mm.assign(e.joints.size(), 0.0);
-  double reproj_sum = 0.0, angle_sum = 0.0, world_sum = 0.0, root_sum = 0.0;
+  double reproj_sum = 0.0, angle_sum = 0.0, world_sum = 0.0, root_sum = 0.0, procrustes_sum = 0.0;
+  double depth_sum = 0.0, plane_sum = 0.0;
   long reproj_n = 0, angle_n = 0;
+  const PinholeCamera* camera = options.observations ? &options.observations->camera : nullptr;
+  const Eigen::Vector3d eye = camera ? camera->center_world() : Eigen::Vector3d::Zero();
+  if (camera) e.per_joint_depth_mm.assign(e.joints.size(), 0.0);
   for (int f = first; f < last; ++f) {
     fkt.positions(truth.frames.row(f).transpose(), jt, &wst, &pt);
     fkr.positions(result.frames.row(f).transpose(), jr, &wsr, &pr);
@@ -85,13 +90,30 @@ Evaluation evaluate_motion(const Motion& truth, const Motion& result, const Eval
     root_sum += (ot - orr).norm();
     for (size_t k = 0; k < e.joints.size(); ++k) {
       world_sum += (pt.col(static_cast<Eigen::Index>(k)) - pr.col(static_cast<Eigen::Index>(k))).norm();
-      const double err = ((pt.col(static_cast<Eigen::Index>(k)) - ot) - (pr.col(static_cast<Eigen::Index>(k)) - orr)).norm();
+      const Eigen::Vector3d d = (pr.col(static_cast<Eigen::Index>(k)) - orr) - (pt.col(static_cast<Eigen::Index>(k)) - ot);
+      const double err = d.norm();
+      if (camera) {
+        const Eigen::Vector3d ray = pt.col(static_cast<Eigen::Index>(k)) - eye;
+        const double len = ray.norm();
+        const double along = len > 0 ? d.dot(ray) / len : 0.0;
+        depth_sum += std::abs(along);
+        e.per_joint_depth_mm[k] += std::abs(along);
+        plane_sum += std::sqrt(std::max(0.0, d.squaredNorm() - along * along));
+      }
       all_errors.push_back(err);
       e.per_joint_mm[k] += err;
       fe.mpjpe_mm += err;
       fe.max_mm = std::max(fe.max_mm, err);
     }
     fe.mpjpe_mm /= static_cast<double>(e.joints.size());
+    {  // Procrustes: the similarity that best maps the result's joints (pelvis included) onto the truth's.
+      const Eigen::Matrix4d T = Eigen::umeyama(pr, pt, true);
+      const Eigen::Matrix3Xd aligned = (T.topLeftCorner<3, 3>() * pr).colwise() + T.topRightCorner<3, 1>();
+      double s = 0.0;
+      for (size_t k = 0; k < e.joints.size(); ++k)
+        s += (aligned.col(static_cast<Eigen::Index>(k)) - pt.col(static_cast<Eigen::Index>(k))).norm();
+      procrustes_sum += s;
+    }
     if (!obs_cols.empty() && f < options.observations->num_frames()) {
       const ObservationSequence& obs = *options.observations;
       fkr.positions(result.frames.row(f).transpose(), result_2d_joints, &wsr, &p2);
@@ -134,6 +156,13 @@ Evaluation evaluate_motion(const Motion& truth, const Motion& result, const Eval
                               lr[static_cast<size_t>(k)]});
   }
   for (auto& v : e.per_joint_mm) v /= e.frames;
+  const double joint_frames = static_cast<double>(e.frames) * static_cast<double>(e.joints.size());
+  e.procrustes_mm = procrustes_sum / joint_frames;
+  if (camera) {
+    e.depth_mm = depth_sum / joint_frames;
+    e.image_plane_mm = plane_sum / joint_frames;
+    for (auto& v : e.per_joint_depth_mm) v /= e.frames;
+  }
   double sum = 0.0;
   for (double v : all_errors) sum += v;
   e.mpjpe_mm = sum / static_cast<double>(all_errors.size());
@@ -177,6 +206,10 @@ std::string evaluation_json(const Evaluation& e) {
   j["per_joint_mm"] = e.per_joint_mm;
   j["world_mpjpe_mm"] = e.world_mpjpe_mm;
   j["root_mm"] = e.root_mm;
+  j["procrustes_mm"] = e.procrustes_mm;
+  j["depth_mm"] = e.depth_mm ? nlohmann::json(*e.depth_mm) : nlohmann::json(nullptr);
+  j["image_plane_mm"] = e.image_plane_mm ? nlohmann::json(*e.image_plane_mm) : nlohmann::json(nullptr);
+  j["per_joint_depth_mm"] = e.per_joint_depth_mm;
   nlohmann::json segs = nlohmann::json::object();
   for (const SegmentError& s : e.segments)
     segs[s.name] = {{"truth_mm", s.truth_mm}, {"result_mm", s.result_mm}, {"error_mm", s.result_mm - s.truth_mm}};

@@ -10,6 +10,14 @@
 //   projections of the observation file when it has them ("clean"), else against the
 //   observed points; only joints both the observations and the result skeleton have.
 // * World frame: the same joints without alignment (world_mpjpe_mm), and the pelvis alone.
+// * Procrustes: per frame, the result's joints (pelvis included) aligned to the truth's by the
+//   similarity (rotation, translation, scale) of least squares (Eigen::umeyama), as PA-MPJPE in
+//   the monocular literature: what is left is the articulation, not the body's orientation,
+//   position or size.
+// * Depth against image plane (with the observations' camera): each root-aligned error vector
+//   split into its component along the camera's line of sight through the true joint (depth_mm,
+//   mean absolute value) and the rest (image_plane_mm, mean length). One camera sees the second
+//   directly and the first only through foreshortening and the prior.
 // * Segments: each body segment's length in both skeletons (body/proportions.h).
 // * Angles: mean absolute (wrapped) difference of the native rotation channels that both
 //   skeletons have under the same DOF name, root excluded; absent when they share none.
@@ -53,6 +61,10 @@ struct Evaluation {
   /// pelvis, so depth and global-position errors count; root_mm is the pelvis alone.
   double world_mpjpe_mm = 0.0;
   double root_mm = 0.0;
+  double procrustes_mm = 0.0;                ///< mean over frames and joints after a per-frame similarity alignment
+  std::optional<double> depth_mm;            ///< mean |error along the line of sight| (needs observations' camera)
+  std::optional<double> image_plane_mm;      ///< mean |error across the line of sight|
+  std::vector<double> per_joint_depth_mm;    ///< per joint in `joints` (empty without a camera)
   std::vector<SegmentError> segments;        ///< bone-length comparison (proportions)
 };
 
@@ -70,7 +82,8 @@ Evaluation evaluate_motion(const Motion& truth, const Motion& result, const Eval
 
 /// Per-frame CSV (frame, mpjpe_mm, max_mm, reproj_px, angle_rad) and JSON with the keys
 /// mpjpe_mm, median_mm, min_mm, max_mm, reproj_px, angle_rad, frames, joints, per_joint_mm,
-/// world_mpjpe_mm, root_mm, segments ({name: {truth_mm, result_mm, error_mm}}).
+/// world_mpjpe_mm, root_mm, procrustes_mm, depth_mm, image_plane_mm, per_joint_depth_mm (null / empty
+/// without a camera), segments ({name: {truth_mm, result_mm, error_mm}}).
 std::string evaluation_csv(const Evaluation& e);
 std::string evaluation_json(const Evaluation& e);
 
