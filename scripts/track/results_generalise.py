@@ -97,8 +97,9 @@ def main():
           "noise, then the noise of its residuals), body proportions estimated with the motion (global scale + 9 "
           "left/right-symmetric segment factors). `none` is the prior-free tracker (limits + smoothness) with the "
           "same defaults, so it also estimates proportions. Errors are root-aligned mean per-joint 3D errors over "
-          "the 17 common joints unless marked *world* (no alignment: includes the depth of the root, which one "
-          "camera hardly sees).", ""]
+          "the keypoints both skeletons have (17; 19 between two iClone skeletons, whose eyes count too: they follow "
+          "the head's pitch, which no thesis9 point shows) unless marked *world* (no alignment: includes the depth of "
+          "the root, which one camera hardly sees).", ""]
 
     # ---- cases -----------------------------------------------------------------------------
     cases = []

@@ -154,6 +154,10 @@ def test_learn_and_track_give_the_cli_numbers(learned, cmu07, run_cli):
     print(f"CLI {cli_eval['mpjpe_mm']:.3f} mm, Python {ours['mpjpe_mm']:.3f} mm")
     assert abs(ours["mpjpe_mm"] - cli_eval["mpjpe_mm"]) <= 0.1, (ours["mpjpe_mm"], cli_eval["mpjpe_mm"])
     assert ours["mpjpe_mm"] < 150, "the prior tracks the walk (the no-prior tracker is ~350 mm off)"
+    assert abs(ours["procrustes_mm"] - cli_eval["procrustes_mm"]) <= 0.1, (ours["procrustes_mm"], cli_eval["procrustes_mm"])
+    assert ours["depth_mm"] is None, "no camera given: no split along the lines of sight"
+    seen = pt.evaluate(truth, res.motion, obs)
+    assert seen["depth_mm"] > 0 and seen["image_plane_mm"] > 0, seen
     # Saving the tracked motion gives the CLI's file back to its text precision.
     mine = folder / "mine.bvh"
     pt.save_motion(str(mine), res.motion)
