@@ -286,6 +286,8 @@ void run_learn(LearnArgs a) {
   if (a.subsample < 1) throw InvalidArgument("learn: --subsample must be >= 1, found " + std::to_string(a.subsample));
   if (a.iters < 1) throw InvalidArgument("learn: --iters must be >= 1, found " + std::to_string(a.iters));
   if (a.active_set < 0) throw InvalidArgument("learn: --active-set must be >= 0, found " + std::to_string(a.active_set));
+  if (a.pose_dims < 0) throw InvalidArgument("learn: --pose-dims must be >= 0 (0: every varying entry), found " + std::to_string(a.pose_dims));
+  if (a.pose_dims > 0 && !a.matrix.empty()) throw InvalidArgument("learn: --pose-dims goes with motion files, not --matrix");
   if (a.param.empty()) a.param = std::string(parameterization_name(PoseLayoutOptions{}.parameterization));
   if (a.model != "sgplvm" && a.model != "gpdm" && a.model != "bgpdm")
     throw InvalidArgument("learn: --model must be sgplvm, gpdm, bgpdm or pca-motion, found '" + a.model + "'");
@@ -341,7 +343,7 @@ void run_learn(LearnArgs a) {
     const TrainingSet t = load_training_motions(a);
     const std::vector<Motion> motions = t.motions();
     const Parameterization parameterization = parse_parameterization(a.param);
-    TrainingPoses training = encode_training_motions(motions, parameterization);
+    TrainingPoses training = encode_training_motions(motions, parameterization, a.pose_dims);
     poses = std::move(training.poses);
     context = std::move(training.context);
     context.training_files = a.files;
@@ -375,7 +377,7 @@ void run_learn(LearnArgs a) {
     learn_progress("learn: " + std::to_string(t.sequences.size()) + " sequence(s), " + std::to_string(poses.rows()) + " poses at " +
              std::to_string(context.fps) + " Hz, " + std::string(parameterization_name(parameterization)) + " layout: " +
              std::to_string(layout.size()) + " of " + std::to_string(layout.full_size()) + " entries (" + std::to_string(removed) +
-             " constant ones removed)");
+             " constant" + (a.pose_dims > 0 ? " or low-variance" : "") + " ones removed)");
   }
   context.sequence_lengths = lengths;
   extra["model"] = a.model;
@@ -388,6 +390,7 @@ void run_learn(LearnArgs a) {
   extra["replicate_first"] = a.replicate_first;
   extra["close_cycles"] = a.close_cycles;
   extra["cycles_only"] = a.cycles_only;
+  extra["pose_dims"] = a.pose_dims;
   extra["active_set"] = a.active_set;
 
   learn_progress("learn: " + a.model + ", d = " + std::to_string(a.latent_dim) + ", " + a.optimizer + ", at most " +
@@ -416,6 +419,9 @@ void add_learn(CLI::App& app) {
   sub->add_option("--out", a->out, "model file to write")->required();
   sub->add_option("--report", a->report, "LEARN.json: seconds, iterations, objective, converged, N, D, jumps ...");
   sub->add_option("--param", a->param, "pose parameterisation: expmap (GP default) | quat | euler | cossin | position");
+  sub->add_option("--pose-dims", a->pose_dims,
+                  "GP models: a lower-dimensional pose vector (thesis sec. 7.2.2, its 20D models): keep the N rotation entries "
+                  "of largest training variance, hold the others at their training mean (default 0: every varying entry)");
   sub->add_option("--latent-dim", a->latent_dim, "latent dimension d (default 3)");
   sub->add_option("--active-set", a->active_set, "sgplvm: active-set size m (0 = every pose)");
   sub->add_option("--init", a->init, "latent initialisation: pca | isomap | lle | laplacian | circle");

@@ -40,6 +40,7 @@ struct LearnArgs {
   std::string optimizer = "scg";     ///< scg (default, as the reference code) | lbfgs
   int sparse = 0;                    ///< gpdm/bgpdm: M inducing points (0 = full GP)
   int threads = 1;                   ///< gpdm/bgpdm: learning threads (results identical for any count)
+  int pose_dims = 0;                 ///< > 0: keep the pose vector's pose_dims highest-variance rotation entries (thesis 20D)
   // PCA motion models
   PcaModelCliOptions pca_model;            ///< --samples, --variance, --dims (the --param above)
   std::string labels;                ///< CSV file,label

@@ -70,7 +70,7 @@ def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param:
           names: Optional[Sequence[str]] = None,
           progress: Optional[Callable[[int, float, float], None]] = None,
           samples: int = 33, variance: float = 0.9, dims: int = 0, min_dims: int = 5,
-          close_cycles: str = "auto") -> Prior:
+          close_cycles: str = "auto", pose_dims: int = 0) -> Prior:
     """Learns a prior as ``priortrack learn`` does from motion files.
 
     model: "sgplvm" (ch. 5.1), "gpdm" or "bgpdm" (Balanced GPDM, eq. 6.13), or "pca-motion"
@@ -90,7 +90,9 @@ def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param:
     (0 = every pose); replicate_first: gpdm/bgpdm, append each sequence's first pose (cyclic
     motions, ch. 6.1.3); close_cycles: gpdm/bgpdm, "auto" (default) loops the dynamics of a
     sequence that is one complete cycle back to its start, "always" every sequence, "never"
-    none (``priortrack learn --close-cycles``). names: the training file names stored in the model (default: each
+    none (``priortrack learn --close-cycles``). pose_dims > 0: a lower-dimensional pose vector (thesis sec.
+    7.2.2, its 20D models): the pose_dims rotation entries of largest training variance, the others held at
+    their training mean (``priortrack learn --pose-dims``; 0, the default: every varying entry). names: the training file names stored in the model (default: each
     motion's source). progress(iteration, objective, gradient_norm) is called after every
     iteration. The GIL is released; Ctrl-C raises KeyboardInterrupt.
     """
@@ -100,7 +102,7 @@ def learn(model: str, motions: Iterable[MotionLike], latent_dim: int = 3, param:
         param = "euler" if model == "pca-motion" else "expmap"
     return _priortrack._learn(model, ms, given, latent_dim, param, subsample, iters, init, optimizer,
                               active_set, replicate_first, cycles_only, samples, variance, dims, min_dims,
-                              progress, close_cycles)
+                              progress, close_cycles, pose_dims)
 
 
 def track(prior: Prior, observations: Union[Observations, str, "_os.PathLike[str]"],

@@ -323,6 +323,7 @@ struct LearnArguments {
   bool replicate_first = false;
   std::string close_cycles = "auto";  ///< gp/training_data.h: auto | always | never
   bool cycles_only = false;
+  int pose_dims = 0;  ///< > 0: the pose vector's pose_dims highest-variance rotation entries (io/model_context.h)
 };
 
 /// As `priortrack learn` from motion files (tools/cmd_learn.cpp): training set, encoding,
@@ -387,7 +388,7 @@ Prior learn_prior(const std::vector<Motion>& motions, const std::vector<std::str
   set_options.subsample = a.subsample;
   set_options.cycles_only = a.cycles_only;
   const TrainingSet t = make_training_set(motions, names, set_options);
-  TrainingPoses training = encode_training_motions(t.motions(), parameterization);
+  TrainingPoses training = encode_training_motions(t.motions(), parameterization, a.pose_dims);
   Prior p;
   p.type = a.model;
   p.context = std::move(training.context);
@@ -447,6 +448,7 @@ Prior learn_prior(const std::vector<Motion>& motions, const std::vector<std::str
   extra["replicate_first"] = a.replicate_first;
   extra["close_cycles"] = a.close_cycles;
   extra["cycles_only"] = a.cycles_only;
+  extra["pose_dims"] = a.pose_dims;
   extra["active_set"] = a.active_set;
   extra["jumps"] = gp::count_jumps(p.latent(), p.sequence_lengths());
   p.context.extra_json = extra.dump();
@@ -826,8 +828,9 @@ PYBIND11_MODULE(_priortrack, mod) {
       [](const std::string& model, const std::vector<Motion>& motions, const std::vector<std::string>& names, int latent_dim,
          const std::string& param, int subsample, int iters, const std::string& init, const std::string& optimizer,
          int active_set, bool replicate_first, bool cycles_only, int samples, double variance, int dims, int min_dims,
-         const std::function<void(int, double, double)>& progress, const std::string& close_cycles) {
+         const std::function<void(int, double, double)>& progress, const std::string& close_cycles, int pose_dims) {
         LearnArguments a;
+        a.pose_dims = pose_dims;
         a.samples = samples;
         a.variance = variance;
         a.dims = dims;
@@ -848,7 +851,7 @@ PYBIND11_MODULE(_priortrack, mod) {
       py::arg("model"), py::arg("motions"), py::arg("names"), py::arg("latent_dim"), py::arg("param"), py::arg("subsample"),
       py::arg("iters"), py::arg("init"), py::arg("optimizer"), py::arg("active_set"), py::arg("replicate_first"),
       py::arg("cycles_only"), py::arg("samples"), py::arg("variance"), py::arg("dims"), py::arg("min_dims"), py::arg("progress"),
-      py::arg("close_cycles") = "auto");
+      py::arg("close_cycles") = "auto", py::arg("pose_dims") = 0);
 
   // ---- tracking
   py::class_<TrackOutput>(mod, "TrackResult", "What track() returns: the tracked motion, its latent path and the report.")

@@ -255,7 +255,7 @@ def main():
         ablations(R, md, rows, cases, (H, O))
         global_motion(R, md, walk07, held)
         root_terms(R, md, rows, cases, (H, pca, obs_pca, truth_pca, e_pca))
-        stretch(R, md, rows, cases, (H, O), first_cycle, IC)
+        stretch(R, md, rows, cases, (H, O), first_cycle, IC, E)
         multi_model(R, md, bvh, IC)
 
     md += ["## Commands", "", f"Total time {time.time() - t_start:.0f} s.", "", "```"] + R.log + ["```", ""]
@@ -285,7 +285,7 @@ def ablations(R, md, rows, cases, walks):
     md.append("")
 
 
-def stretch(R, md, rows, cases, walks, first_cycle, IC):
+def stretch(R, md, rows, cases, walks, first_cycle, IC, E):
     """Priors that stretch (issue 9): the dynamics' annealing exponent lambda (thesis eq. 6.26, default
     0.5) and multi-subject against single-subject training, on the same observations."""
     md += ["## Priors that stretch", "",
@@ -357,8 +357,37 @@ def stretch(R, md, rows, cases, walks, first_cycle, IC):
            f"walk cycle of the three others. One cycle of each of the three: mean {sum(gains_one) / len(gains_one):.1f} mm, "
            f"worst {max(gains_one):.1f}, against {mean_all:.1f} and "
            f"{max(rows[f'iclone_{s}'][1]['mpjpe_mm'] for s in first_cycle):.1f} with every walk cycle.", ""]
-    md += ["Not measured here: the thesis's lower-dimensional pose vector (its 20-D against 80-D models, sec. 7.2.2; "
-           "priortrack's pose vector is every non-constant joint angle, 56 entries for the CMU walk).", ""]
+    # Lower-dimensional pose vectors (thesis sec. 7.2.2: its 20D models, "60D were constants", did
+    # better on an exaggerated gait than the 80D ones): the 07 prior learned again with only the D
+    # rotation entries of largest training variance (`learn --pose-dims D`), the rest at their mean.
+    dims = [10, 20, 30]
+    full_dim = json.loads(R.run("info", R.path("walk07_bgpdm.model"), "--json"))["D"]
+    models = {d: R.learn(f"walk07_pd{d}", E.model, E.train, E.rate_args() + E.iters_args() + ["--pose-dims", d], exp=E)
+              for d in dims}
+    md += ["Lower-dimensional pose vectors (thesis sec. 7.2.2: its 20D models, whose other 60 entries were held "
+           "constant, tracked an exaggerated gait better than its 80D ones): the 07 prior learned again with only the "
+           "D rotation entries of largest training variance (`learn --pose-dims D`; the others held at their training "
+           "mean), every other setting the same. Mean root-aligned error (mm):", "",
+           "| case | " + " | ".join(f"D = {d}" for d in dims) + f" | every varying entry (default, D = {full_dim}) |",
+           "|---|" + "---|" * (len(dims) + 1)]
+    better, worse = [], []  # (label, mm) of the best smaller pose vector against the default
+    for key, label, prior, prior_label, *_ in cases:
+        if prior_label != "B-GPDM, 07 walks":
+            continue
+        obs, truth = R.path(key + ".obs.json"), R.path(key + ".truth.bvh")
+        vals = []
+        for d in dims:
+            out, _ = R.track(f"{key}_pd{d}", models[d], obs)
+            vals.append(R.evaluate(truth, out, obs)["mpjpe_mm"])
+        full = rows[key][1]["mpjpe_mm"]
+        md.append(f"| {label} | " + " | ".join(f"{v:.1f}" for v in vals) + f" | {full:.1f} |")
+        (better if min(vals) < full else worse).append((label, abs(full - min(vals))))
+    md += ["", f"The best smaller pose vector is better than the default in {len(better)} of {len(better) + len(worse)} cases"
+           + (f" ({', '.join(f'{l}: {g:.1f} mm' for l, g in better)})" if better else "")
+           + (f" and worse in the others, by {min(g for _, g in worse):.1f}-{max(g for _, g in worse):.1f} mm" if worse else "")
+           + (f": the gains (at most {max(g for _, g in better):.1f} mm) are smaller than the losses (up to "
+              f"{max(g for _, g in worse):.1f} mm), so the default keeps every varying entry." if better and worse else
+              ": the default keeps every varying entry." if worse else "."), ""]
 
 
 def root_terms(R, md, rows, cases, pca_case):

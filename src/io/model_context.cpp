@@ -1,5 +1,7 @@
 #include "priortrack/io/model_context.h"
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "priortrack/core/error.h"
@@ -60,7 +62,11 @@ ModelContext decode_model_context(const std::string& layout_json, const std::str
   return c;
 }
 
-TrainingPoses encode_training_motions(const std::vector<Motion>& motions, Parameterization parameterization) {
+TrainingPoses encode_training_motions(const std::vector<Motion>& motions, Parameterization parameterization,
+                                      int max_pose_dims) {
+  if (max_pose_dims < 0)
+    throw InvalidArgument("training motions: the pose vector's size limit must be >= 0 (0: every varying entry), found " +
+                          std::to_string(max_pose_dims));
   if (motions.empty()) throw InvalidArgument("training motions: expected at least one motion, found none");
   const Skeleton& skeleton = motions.front().skeleton;
   const auto label = [](const Motion& m, size_t i) {
@@ -95,6 +101,23 @@ TrainingPoses encode_training_motions(const std::vector<Motion>& motions, Parame
     row += b.rows();
   }
   layout.fit(full);
+  if (max_pose_dims > 0 && layout.size() > max_pose_dims) {
+    // Rank the kept rotation entries by their training variance; drop the smallest at their mean.
+    const Eigen::MatrixXd kept = layout.reduce_rows(full);
+    const Eigen::RowVectorXd mean = kept.colwise().mean();
+    const Eigen::RowVectorXd variance = (kept.rowwise() - mean).colwise().squaredNorm() / static_cast<double>(kept.rows());
+    std::vector<int> rotations;
+    for (int i = 0; i < layout.size(); ++i)
+      if (layout.entry(i).kind == EntryKind::Rotation) rotations.push_back(i);
+    std::stable_sort(rotations.begin(), rotations.end(), [&](int a, int b) { return variance(a) > variance(b); });
+    const int translations = layout.size() - static_cast<int>(rotations.size());
+    const size_t keep = static_cast<size_t>(std::max(0, max_pose_dims - translations));
+    std::vector<std::pair<int, double>> dropped;  // (full index, value)
+    for (size_t r = keep; r < rotations.size(); ++r)
+      dropped.emplace_back(layout.kept()[static_cast<size_t>(rotations[r])], mean(rotations[r]));
+    for (const auto& [full_index, value] : dropped) layout.drop(full_index, value);
+    layout.set_mean(layout.reduce_rows(full).colwise().mean().transpose());
+  }
   TrainingPoses out;
   out.poses = layout.reduce_rows(full);
   out.context.skeleton = skeleton;

@@ -1,6 +1,9 @@
 // Model context: encoding training motions and the metadata round trip of model files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <functional>
+
 #include "priortrack/core/error.h"
 #include "priortrack/io/bvh.h"
 #include "priortrack/io/model_context.h"
@@ -42,6 +45,39 @@ TEST(ModelContext, EncodesStackedMotionsWithConstantEntriesDropped) {
   EXPECT_LT((layout.mean() - t.poses.colwise().mean().transpose()).norm(), 1e-12);
   // The same frames encoded directly give the same rows.
   EXPECT_LT((layout.encode(a) - t.poses.topRows(a.num_frames())).norm(), 1e-9);
+}
+
+TEST(ModelContext, LowerDimensionalPoseVectorKeepsTheEntriesThatVaryMost) {
+  const Motion a = fixture_motion();
+  const TrainingPoses all = encode_training_motions({a}, Parameterization::ExpMap);
+  const int D = all.context.layout->size();
+  ASSERT_GT(D, 6) << "the fixture varies in more than six entries";
+  const Eigen::RowVectorXd mean = all.poses.colwise().mean();
+  const Eigen::RowVectorXd var = (all.poses.rowwise() - mean).colwise().squaredNorm();
+  std::vector<double> sorted(var.data(), var.data() + var.size());
+  std::sort(sorted.begin(), sorted.end(), std::greater<>());
+  const TrainingPoses low = encode_training_motions({a}, Parameterization::ExpMap, 6);
+  const PoseLayout& layout = *low.context.layout;
+  ASSERT_EQ(layout.size(), 6);
+  ASSERT_EQ(low.poses.cols(), 6);
+  for (int i = 0; i < layout.size(); ++i) {
+    const int j = all.context.layout->find(layout.entry(i).name);
+    ASSERT_GE(j, 0) << layout.entry(i).name;
+    EXPECT_GE(var(j), sorted[5]) << layout.entry(i).name << " is among the six of largest variance";
+    EXPECT_LT((low.poses.col(i) - all.poses.col(j)).norm(), 1e-12) << layout.entry(i).name << ": the same training values";
+  }
+  // The entries left out decode to their training mean.
+  for (int j = 0; j < D; ++j) {
+    const std::string& name = all.context.layout->entry(j).name;
+    if (layout.find(name) >= 0) continue;
+    const auto value = layout.dropped_value(layout.find_full(name));
+    ASSERT_TRUE(value.has_value()) << name;
+    EXPECT_NEAR(*value, mean(j), 1e-12) << name;
+  }
+  EXPECT_LT((layout.mean() - low.poses.colwise().mean().transpose()).norm(), 1e-12);
+  // A limit above the varying entries changes nothing; a negative one is refused.
+  EXPECT_EQ(encode_training_motions({a}, Parameterization::ExpMap, D + 5).context.layout->size(), D);
+  EXPECT_THROW(encode_training_motions({a}, Parameterization::ExpMap, -1), InvalidArgument);
 }
 
 TEST(ModelContext, RejectsMotionsOnAnotherSkeleton) {

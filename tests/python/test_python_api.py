@@ -68,6 +68,10 @@ def test_bad_shapes_and_files_raise_with_the_library_message(fixtures, tmp_path)
         pt.read_observations(str(bad_obs))
     with pytest.raises(ValueError, match="model must be sgplvm, gpdm, bgpdm or pca-motion"):
         pt.learn("nonsense", [m])
+    low = pt.learn("bgpdm", [m], iters=3, pose_dims=6)
+    assert low.pose_dim == 6, "pose_dims keeps the six entries that vary most"
+    with pytest.raises(ValueError, match="pose vector's size limit"):
+        pt.learn("bgpdm", [m], iters=3, pose_dims=-1)
     assert issubclass(pt.ParseError, pt.Error) and issubclass(pt.Error, RuntimeError)
 
 

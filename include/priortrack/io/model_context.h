@@ -45,7 +45,13 @@ struct TrainingPoses {
 /// 5.1.2) and takes the mean of the kept ones (ch. 5.1.1); each motion is one sequence. The
 /// context's template is the first frame of the first motion and its fps that motion's rate.
 /// Throws InvalidArgument naming the motion that does not fit.
-TrainingPoses encode_training_motions(const std::vector<Motion>& motions, Parameterization parameterization);
+///
+/// max_pose_dims > 0: a lower-dimensional pose vector (thesis sec. 7.2.2, its 20D models: "60D
+/// were constants"): of the varying rotation entries, only the max_pose_dims of largest training
+/// variance stay in the pose vector; the others are dropped at their training mean, so the prior
+/// holds them there (translation entries, in mm, are always kept). 0: every varying entry.
+TrainingPoses encode_training_motions(const std::vector<Motion>& motions, Parameterization parameterization,
+                                      int max_pose_dims = 0);
 
 /// The two metadata strings of a model file.
 std::string model_context_layout_json(const ModelContext& context);
