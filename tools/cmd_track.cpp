@@ -259,6 +259,9 @@ void run_track(TrackCliOptions& o) {
     sum << ")";
   }
   if (!a.fixed_proportions) sum << ", body scale " << r.proportions.scale;
+  if (r.leading_frames > 0)
+    sum << "; nobody seen in the first " << r.leading_frames << " frames: tracked from frame " << r.leading_frames
+        << ", the frames before hold its pose";
   for (size_t v = 0; v < r.focal_scale.size(); ++v) sum << (v ? " " : ", focal scale ") << r.focal_scale[v];
   sum << "; wrote " << a.out << (view.empty() ? "" : " and " + view);
   progress(sum.str());

@@ -1023,8 +1023,97 @@ double mean_track_reprojection(const TrackResult& r) {
 }
 }  // namespace
 
+namespace {
+TrackResult track_with_retry(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
+                             const TrackerOptions& options, const TrackProgress& progress);
+
+/// Frames at the start in which the views together see fewer than 3 joints of the tracked
+/// skeleton (the automatic initialisation needs 3): a person who walks into the picture.
+int leading_unobserved_frames(const TrackingPrior& prior, std::span<const ObservationSequence> views) {
+  const SkeletonKeypoints kp = resolve_keypoints(prior.skeleton());
+  std::vector<std::vector<int>> columns(views.size());  // per view: the columns the skeleton has
+  for (size_t v = 0; v < views.size(); ++v) {
+    const auto keys = views[v].keypoints();
+    for (size_t c = 0; c < keys.size(); ++c)
+      if (keys[c] && kp.has(*keys[c])) columns[v].push_back(static_cast<int>(c));
+  }
+  const int n = views.empty() ? 0 : views.front().num_frames();
+  for (int f = 0; f < n; ++f) {
+    int seen = 0;
+    for (size_t v = 0; v < views.size(); ++v)
+      for (int c : columns[v]) seen += views[v].observed(f, c);
+    if (seen >= 3) return f;
+  }
+  return n;
+}
+
+template <class Sequence>
+std::vector<Sequence> drop_leading(std::span<const Sequence> in, int lead) {
+  std::vector<Sequence> out(in.begin(), in.end());
+  for (Sequence& s : out)
+    s.frames.erase(s.frames.begin(), s.frames.begin() + std::min<std::ptrdiff_t>(lead, static_cast<std::ptrdiff_t>(s.frames.size())));
+  return out;
+}
+
+ObservationSequence drop_leading(const ObservationSequence& o, int lead) {
+  ObservationSequence out = o;
+  const Eigen::Index rows = o.num_frames() - lead;
+  out.u = o.u.bottomRows(rows);
+  out.v = o.v.bottomRows(rows);
+  out.confidence = o.confidence.bottomRows(rows);
+  if (o.clean_u) out.clean_u = o.clean_u->bottomRows(rows);
+  if (o.clean_v) out.clean_v = o.clean_v->bottomRows(rows);
+  return out;
+}
+}  // namespace
+
 TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
                   const TrackerOptions& options, const TrackProgress& progress) {
+  // A person who is not in the picture yet: track from the first frame that sees enough of them
+  // (every view and cue shortened alike); the frames before hold that frame's state.
+  prior.validate();
+  detail::validate_views(views, "track");  // before counting: same frames in every view
+  const int lead = options.initial_motion ? 0 : leading_unobserved_frames(prior, views);
+  if (lead == 0) return track_with_retry(prior, views, cues, options, progress);
+  const int n = views.front().num_frames();
+  if (lead >= n) {
+    std::string files;
+    for (const ObservationSequence& o : views) files += (files.empty() ? "" : ", ") + (o.source.empty() ? "(in memory)" : o.source);
+    throw InvalidArgument("track: " + files + ": no frame of the " + std::to_string(n) +
+                          " has 3 observed joints of the tracked skeleton (the automatic initialisation needs 3)");
+  }
+  std::vector<ObservationSequence> later;
+  for (const ObservationSequence& o : views) later.push_back(drop_leading(o, lead));
+  const std::vector<SilhouetteSequence> silhouettes = drop_leading(cues.silhouettes, lead);
+  const std::vector<StereoSequence> stereo = drop_leading(cues.stereo, lead);
+  const std::vector<GreyFrames> frames = drop_leading(cues.frames, lead);
+  ImageCues later_cues{silhouettes, stereo, frames};
+  TrackProgress shifted;
+  if (progress) shifted = [&](int f, int total, const FrameReport& rep) { progress(f + lead, total + lead, rep); };
+  TrackResult r = track_with_retry(prior, later, later_cues, options, shifted);
+  // Prepend the held frames.
+  const int m = r.motion.num_frames();
+  FrameMatrix all(m + lead, r.motion.frames.cols());
+  all.bottomRows(m) = r.motion.frames;
+  for (int f = 0; f < lead; ++f) all.row(f) = r.motion.frames.row(0);
+  r.motion.frames = std::move(all);
+  if (r.latent.rows() > 0) {
+    Eigen::MatrixXd latent(r.latent.rows() + lead, r.latent.cols());
+    latent.bottomRows(r.latent.rows()) = r.latent;
+    for (int f = 0; f < lead; ++f) latent.row(f) = r.latent.row(0);
+    r.latent = std::move(latent);
+  }
+  std::vector<FrameReport> reports(static_cast<size_t>(lead));
+  for (FrameReport& f : reports) f.tracked = false;
+  reports.insert(reports.end(), r.frames.begin(), r.frames.end());
+  r.frames = std::move(reports);
+  r.leading_frames = lead;
+  return r;
+}
+
+namespace {
+TrackResult track_with_retry(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
+                             const TrackerOptions& options, const TrackProgress& progress) {
   TrackResult r = track_single_run(prior, views, cues, options, progress);
   // A track whose images are not explained (mean reprojection above root_up_retry_ratio sigma_e)
   // with the up term's pose-predicted mean gets a second run with the one training mean; the
@@ -1045,6 +1134,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   out.seconds = seconds;
   return out;
 }
+}  // namespace
 
 namespace {
 TrackResult track_single_run(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
@@ -1321,6 +1411,7 @@ std::string track_report_json(const TrackResult& r, const TrackingPrior& prior, 
   j["iterations_per_frame"] = r.mean_iterations();
   j["cost_per_frame"] = tracked ? cost / tracked : 0.0;
   j["failed_frames"] = r.failed_frames;
+  j["leading_unobserved_frames"] = r.leading_frames;
   j["failed_frame_indices"] = failed;
   std::vector<double> per_joint, per_sil, per_stereo, per_flow, per_prior;
   std::vector<int> per_stereo_points, per_flow_points;

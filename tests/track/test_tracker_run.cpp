@@ -113,6 +113,41 @@ TEST(TrackerRun, TotalOcclusionIsPredictedByThePrior) {
   EXPECT_GT((r.motion.frames.row(n / 3 + 6) - r.motion.frames.row(n / 3 + 1)).norm(), 1e-3);
 }
 
+TEST(TrackerRun, APersonWhoWalksInIsTrackedFromTheFirstFrameThatSeesThem) {
+  SHARED_OR_SKIP();
+  // Nobody in the picture for the first 6 frames (a person walking into view): tracking starts
+  // at frame 6, the frames before hold its state, and the rest tracks as usual.
+  Motion truth;
+  const int n = S.truth_source.num_frames(), lead = 6;
+  const ObservationSequence obs = make_obs(S.truth_source, "thesis9", 1.0, &truth, {{0, lead, {}}});
+  TrackerOptions o;
+  o.sigma_e = 1.0;
+  const TrackResult r = track(S.bgpdm, obs, o);
+  ASSERT_TRUE(finite(r));
+  EXPECT_EQ(r.leading_frames, lead);
+  ASSERT_EQ(r.motion.num_frames(), n);
+  ASSERT_EQ(static_cast<int>(r.frames.size()), n);
+  ASSERT_EQ(r.latent.rows(), n);
+  for (int f = 0; f < lead; ++f) {
+    EXPECT_FALSE(r.frames[static_cast<size_t>(f)].tracked) << "frame " << f;
+    EXPECT_EQ(r.motion.frames.row(f), r.motion.frames.row(lead)) << "frame " << f << " holds the first tracked state";
+  }
+  EXPECT_TRUE(r.frames[static_cast<size_t>(lead)].tracked);
+  EvaluationOptions eo;
+  eo.first_frame = lead;
+  EXPECT_LT(evaluate_motion(truth, r.motion, eo).mpjpe_mm, 60.0) << "frames " << lead << ".." << n;
+  // Nobody in any frame: an error naming the observations.
+  ObservationSequence empty = obs;
+  empty.source = "empty_obs.json";
+  empty.confidence.setZero();
+  try {
+    track(S.bgpdm, empty, o);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("empty_obs.json: no frame"), std::string::npos) << e.what();
+  }
+}
+
 TEST(TrackerRun, FasterObservationsAreInterpolated) {
   SHARED_OR_SKIP();
   // 30 Hz observations against the 15 Hz prior: every 2nd frame is tracked.
@@ -227,7 +262,7 @@ TEST(TrackerRun, RejectsBadInputClearly) {
     track(S.bgpdm, none, o);
     FAIL() << "expected InvalidArgument";
   } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("first frame"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no frame of the 5 has 3 observed joints"), std::string::npos) << e.what();
   }
   o.mode = TrackMode::MeanPose;
   EXPECT_THROW(track(make_none_prior(S.bgpdm.skeleton()), obs, o), InvalidArgument);

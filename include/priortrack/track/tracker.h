@@ -342,6 +342,10 @@ struct TrackResult {
   /// with the one training mean explained the images better and is this result.
   bool root_up_retried = false;
   bool root_up_one_mean = false;
+  /// Frames at the start in which the views together saw fewer than 3 joints of the skeleton (a
+  /// person not yet in the picture): tracking began after them, and they hold the first tracked
+  /// frame's state (FrameReport::tracked false). 0 with `initial_motion`, which starts at frame 0.
+  int leading_frames = 0;
   double fps() const { return seconds > 0 ? frames.size() / seconds : 0.0; }
   double mean_iterations() const;
 };
@@ -349,6 +353,8 @@ struct TrackResult {
 /// Called after every tracked frame: (frame, frames in total, report).
 using TrackProgress = std::function<void(int, int, const FrameReport&)>;
 
+/// Tracks from the first frame whose views together observe 3 joints of the prior's skeleton
+/// (TrackResult::leading_frames); InvalidArgument naming the observation files when none does.
 TrackResult track(const TrackingPrior& prior, const ObservationSequence& observations, const TrackerOptions& options,
                   const TrackProgress& progress = {});
 
