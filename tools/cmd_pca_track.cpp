@@ -61,7 +61,11 @@ void track_pca_motion(const TrackArgs& a, const ImageCues& cues, const Silhouett
   const std::string page = write_track_view(a, view);
   std::cout << "tracked " << r.frames.size() << " frames with pca-motion (window " << o.window << "): " << r.fps() << " fps, "
             << r.mean_iterations() << " iterations/frame, " << 1000 * r.seconds_per_frame() << " ms/frame, cost/frame "
-            << r.mean_cost() << ", failed " << r.failed_frames << "\nwrote " << a.out << (page.empty() ? "" : " and " + page) << "\n";
+            << r.mean_cost() << ", failed " << r.failed_frames
+            << (r.leading_frames > 0 ? "; nobody seen in the first " + std::to_string(r.leading_frames) +
+                                           " frames: tracked from there, the frames before hold its pose"
+                                     : std::string())
+            << "\nwrote " << a.out << (page.empty() ? "" : " and " + page) << "\n";
 }
 
 }  // namespace priortrack::cli

@@ -595,8 +595,49 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs,
   return track_pca(model, obs, cues, o, progress);
 }
 
+namespace {
+PcaTrackResult track_pca_all(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,
+                             const PcaTrackerOptions& o, const PcaTrackProgress& progress);
+}  // namespace
+
 PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,
                          const PcaTrackerOptions& o, const PcaTrackProgress& progress) {
+  // A person who is not in the picture yet: track from the first frame that sees 3 of their
+  // joints (the cues shortened alike); the frames before hold that frame's state.
+  obs.validate();
+  const int lead = priortrack::detail::leading_unobserved_frames(model.skeleton(), std::span<const ObservationSequence>(&obs, 1));
+  if (lead == 0) return track_pca_all(model, obs, cues, o, progress);
+  const int n = obs.num_frames();
+  if (lead >= n)
+    throw InvalidArgument("PCA tracking: " + (obs.source.empty() ? std::string("(in memory)") : obs.source) + ": no frame of the " +
+                          std::to_string(n) + " has 3 observed joints of the model's skeleton; cannot place the body");
+  const ObservationSequence later = priortrack::detail::drop_leading_frames(obs, lead);
+  const std::vector<SilhouetteSequence> silhouettes = priortrack::detail::drop_leading_frames(cues.silhouettes, lead);
+  const std::vector<StereoSequence> stereo = priortrack::detail::drop_leading_frames(cues.stereo, lead);
+  const std::vector<GreyFrames> frames = priortrack::detail::drop_leading_frames(cues.frames, lead);
+  PcaTrackProgress shifted;
+  if (progress) shifted = [&](int f, int total, const PcaFrameReport& rep) { progress(f + lead, total + lead, rep); };
+  PcaTrackResult r = track_pca_all(model, later, ImageCues{silhouettes, stereo, frames}, o, shifted);
+  const int m = r.motion.num_frames();
+  FrameMatrix all(m + lead, r.motion.frames.cols());
+  all.bottomRows(m) = r.motion.frames;
+  for (int f = 0; f < lead; ++f) all.row(f) = r.motion.frames.row(0);
+  r.motion.frames = std::move(all);
+  if (r.coefficients.rows() > 0) {
+    Eigen::MatrixXd x(r.coefficients.rows() + lead, r.coefficients.cols());
+    x.bottomRows(r.coefficients.rows()) = r.coefficients;
+    for (int f = 0; f < lead; ++f) x.row(f) = r.coefficients.row(0);
+    r.coefficients = std::move(x);
+  }
+  if (!r.phase.empty()) r.phase.insert(r.phase.begin(), static_cast<size_t>(lead), r.phase.front());
+  r.frames.insert(r.frames.begin(), static_cast<size_t>(lead), PcaFrameReport{});
+  r.leading_frames = lead;
+  return r;
+}
+
+namespace {
+PcaTrackResult track_pca_all(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,
+                             const PcaTrackerOptions& o, const PcaTrackProgress& progress) {
   for (const StereoSequence& c : cues.stereo) check_stereo_clouds(c, obs);
   if (cues.silhouettes.size() > 1 || cues.frames.size() > 1)
     throw InvalidArgument("PCA tracking: one view is tracked; found " + std::to_string(cues.silhouettes.size()) +
@@ -635,6 +676,7 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs,
   r.seconds += r1.seconds;
   return r;
 }
+}  // namespace
 
 namespace {
 PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,
@@ -837,6 +879,7 @@ std::string pca_track_report_json(const PcaTrackResult& r, const PcaTrackerOptio
   j["iterations_per_frame"] = r.mean_iterations();
   j["cost_per_frame"] = r.mean_cost();
   j["failed_frames"] = r.failed_frames;
+  j["leading_unobserved_frames"] = r.leading_frames;
   j["root_up_term"] = r.root_up_term;
   j["root_turn_term"] = r.root_turn_term;
   nlohmann::json it = nlohmann::json::array(), cost = nlohmann::json::array(), sec = nlohmann::json::array(),

@@ -1027,44 +1027,6 @@ namespace {
 TrackResult track_with_retry(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
                              const TrackerOptions& options, const TrackProgress& progress);
 
-/// Frames at the start in which the views together see fewer than 3 joints of the tracked
-/// skeleton (the automatic initialisation needs 3): a person who walks into the picture.
-int leading_unobserved_frames(const TrackingPrior& prior, std::span<const ObservationSequence> views) {
-  const SkeletonKeypoints kp = resolve_keypoints(prior.skeleton());
-  std::vector<std::vector<int>> columns(views.size());  // per view: the columns the skeleton has
-  for (size_t v = 0; v < views.size(); ++v) {
-    const auto keys = views[v].keypoints();
-    for (size_t c = 0; c < keys.size(); ++c)
-      if (keys[c] && kp.has(*keys[c])) columns[v].push_back(static_cast<int>(c));
-  }
-  const int n = views.empty() ? 0 : views.front().num_frames();
-  for (int f = 0; f < n; ++f) {
-    int seen = 0;
-    for (size_t v = 0; v < views.size(); ++v)
-      for (int c : columns[v]) seen += views[v].observed(f, c);
-    if (seen >= 3) return f;
-  }
-  return n;
-}
-
-template <class Sequence>
-std::vector<Sequence> drop_leading(std::span<const Sequence> in, int lead) {
-  std::vector<Sequence> out(in.begin(), in.end());
-  for (Sequence& s : out)
-    s.frames.erase(s.frames.begin(), s.frames.begin() + std::min<std::ptrdiff_t>(lead, static_cast<std::ptrdiff_t>(s.frames.size())));
-  return out;
-}
-
-ObservationSequence drop_leading(const ObservationSequence& o, int lead) {
-  ObservationSequence out = o;
-  const Eigen::Index rows = o.num_frames() - lead;
-  out.u = o.u.bottomRows(rows);
-  out.v = o.v.bottomRows(rows);
-  out.confidence = o.confidence.bottomRows(rows);
-  if (o.clean_u) out.clean_u = o.clean_u->bottomRows(rows);
-  if (o.clean_v) out.clean_v = o.clean_v->bottomRows(rows);
-  return out;
-}
 }  // namespace
 
 TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
@@ -1073,7 +1035,7 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   // (every view and cue shortened alike); the frames before hold that frame's state.
   prior.validate();
   detail::validate_views(views, "track");  // before counting: same frames in every view
-  const int lead = options.initial_motion ? 0 : leading_unobserved_frames(prior, views);
+  const int lead = options.initial_motion ? 0 : detail::leading_unobserved_frames(prior.skeleton(), views);
   if (lead == 0) return track_with_retry(prior, views, cues, options, progress);
   const int n = views.front().num_frames();
   if (lead >= n) {
@@ -1083,10 +1045,10 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
                           " has 3 observed joints of the tracked skeleton (the automatic initialisation needs 3)");
   }
   std::vector<ObservationSequence> later;
-  for (const ObservationSequence& o : views) later.push_back(drop_leading(o, lead));
-  const std::vector<SilhouetteSequence> silhouettes = drop_leading(cues.silhouettes, lead);
-  const std::vector<StereoSequence> stereo = drop_leading(cues.stereo, lead);
-  const std::vector<GreyFrames> frames = drop_leading(cues.frames, lead);
+  for (const ObservationSequence& o : views) later.push_back(detail::drop_leading_frames(o, lead));
+  const std::vector<SilhouetteSequence> silhouettes = detail::drop_leading_frames(cues.silhouettes, lead);
+  const std::vector<StereoSequence> stereo = detail::drop_leading_frames(cues.stereo, lead);
+  const std::vector<GreyFrames> frames = detail::drop_leading_frames(cues.frames, lead);
   ImageCues later_cues{silhouettes, stereo, frames};
   TrackProgress shifted;
   if (progress) shifted = [&](int f, int total, const FrameReport& rep) { progress(f + lead, total + lead, rep); };

@@ -36,4 +36,33 @@ Eigen::Vector3d world_up(const Eigen::Vector3d& given, std::span<const Observati
   return given.norm() > 0 ? Eigen::Vector3d(given.normalized()) : cameras_up(views);
 }
 
+int leading_unobserved_frames(const Skeleton& skeleton, std::span<const ObservationSequence> views) {
+  const SkeletonKeypoints kp = resolve_keypoints(skeleton);
+  std::vector<std::vector<int>> columns(views.size());  // per view: the columns the skeleton has
+  for (size_t v = 0; v < views.size(); ++v) {
+    const auto keys = views[v].keypoints();
+    for (size_t c = 0; c < keys.size(); ++c)
+      if (keys[c] && kp.has(*keys[c])) columns[v].push_back(static_cast<int>(c));
+  }
+  const int n = views.empty() ? 0 : views.front().num_frames();
+  for (int f = 0; f < n; ++f) {
+    int seen = 0;
+    for (size_t v = 0; v < views.size(); ++v)
+      for (int c : columns[v]) seen += views[v].observed(f, c);
+    if (seen >= 3) return f;
+  }
+  return n;
+}
+
+ObservationSequence drop_leading_frames(const ObservationSequence& o, int lead) {
+  ObservationSequence out = o;
+  const Eigen::Index rows = o.num_frames() - std::clamp(lead, 0, o.num_frames());
+  out.u = o.u.bottomRows(rows);
+  out.v = o.v.bottomRows(rows);
+  out.confidence = o.confidence.bottomRows(rows);
+  if (o.clean_u) out.clean_u = o.clean_u->bottomRows(rows);
+  if (o.clean_v) out.clean_v = o.clean_v->bottomRows(rows);
+  return out;
+}
+
 }  // namespace priortrack::detail

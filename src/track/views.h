@@ -3,9 +3,12 @@
 // PCA tracker's too). Private to the library (src/track, src/pca).
 #pragma once
 
+#include <algorithm>
 #include <span>
 #include <string>
+#include <vector>
 
+#include "priortrack/body/skeleton.h"
 #include "priortrack/track/observations.h"
 
 namespace priortrack::detail {
@@ -19,5 +22,23 @@ void validate_views(std::span<const ObservationSequence> views, const std::strin
 Eigen::Vector3d cameras_up(std::span<const ObservationSequence> views);
 /// `given` normalised when it is not zero (TrackerOptions::world_up), else cameras_up(views).
 Eigen::Vector3d world_up(const Eigen::Vector3d& given, std::span<const ObservationSequence> views);
+
+/// Frames at the start in which the views together observe fewer than 3 joints of `skeleton`
+/// (the automatic initialisations need 3): a person who walks into the picture. The views'
+/// frame count when no frame has 3 (0 views: 0). The views must have passed validate_views.
+int leading_unobserved_frames(const Skeleton& skeleton, std::span<const ObservationSequence> views);
+
+/// The observations from frame `lead` on (0 <= lead <= frames).
+ObservationSequence drop_leading_frames(const ObservationSequence& observations, int lead);
+
+/// Per-frame cue sequences (silhouettes, stereo clouds, video frames: a `frames` vector each)
+/// from frame `lead` on.
+template <class Sequence>
+std::vector<Sequence> drop_leading_frames(std::span<const Sequence> sequences, int lead) {
+  std::vector<Sequence> out(sequences.begin(), sequences.end());
+  for (Sequence& s : out)
+    s.frames.erase(s.frames.begin(), s.frames.begin() + std::min<std::ptrdiff_t>(lead, static_cast<std::ptrdiff_t>(s.frames.size())));
+  return out;
+}
 
 }  // namespace priortrack::detail

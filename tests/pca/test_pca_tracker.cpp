@@ -246,6 +246,35 @@ TEST(PcaTracker, WindowFiveAndRobustLossAndMissingJoints) {
   EXPECT_LT(e.mpjpe_mm, 15.0) << "thesis9 joints, window 5, Huber";
 }
 
+TEST(PcaTracker, APersonWhoWalksInIsTrackedFromTheFirstFrameThatSeesThem) {
+  // Nobody in the first 7 frames: tracking starts at frame 7, the frames before hold its state.
+  const MotionPca& model = synthetic_model();
+  Scene s = scene(1.0);
+  const int lead = 7, n = s.obs.num_frames();
+  s.obs.confidence.topRows(lead).setZero();
+  PcaTrackerOptions o;
+  o.sigma_e = 1.0;
+  const PcaTrackResult r = track_pca(model_on_skeleton(model, s.truth.skeleton), s.obs, o);
+  EXPECT_EQ(r.leading_frames, lead);
+  ASSERT_EQ(r.motion.num_frames(), n);
+  ASSERT_EQ(static_cast<int>(r.frames.size()), n);
+  ASSERT_EQ(static_cast<int>(r.phase.size()), n);
+  ASSERT_EQ(r.coefficients.rows(), n);
+  for (int f = 0; f < lead; ++f) EXPECT_EQ(r.motion.frames.row(f), r.motion.frames.row(lead)) << "frame " << f;
+  EvaluationOptions eo;
+  eo.first_frame = lead;
+  EXPECT_LT(evaluate_motion(s.truth, r.motion, eo).mpjpe_mm, 15.0) << "frames " << lead << ".." << n;
+  EXPECT_EQ(nlohmann::json::parse(pca_track_report_json(r, o))["leading_unobserved_frames"], lead);
+  s.obs.confidence.setZero();
+  s.obs.source = "nobody.json";
+  try {
+    track_pca(model, s.obs, o);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("nobody.json: no frame"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PcaTracker, RootTermsComeWithTheModelAndHoldItsLean) {
   // As the GP tracker's (tests/track/test_tracker_run.cpp UprightTermHoldsTheLeanThePriorLearned):
   // one side view, thesis9, 3 px noise, so a lean of the body towards the camera barely changes

@@ -144,6 +144,9 @@ struct PcaTrackResult {
   double silhouette_rms_mm = 0;        ///< RMS of the final pass's silhouette residuals e, mm
   bool root_up_term = false;           ///< the up term ran (weight > 0 and the model has the statistics)
   bool root_turn_term = false;         ///< the turn term ran
+  /// Frames at the start with fewer than 3 observed joints of the model's skeleton (a person not
+  /// yet in the picture): tracking began after them; they hold the first tracked frame's state.
+  int leading_frames = 0;
 
   double fps() const { return seconds > 0 ? frames.size() / seconds : 0.0; }
   double mean_iterations() const;
@@ -153,8 +156,10 @@ struct PcaTrackResult {
 
 using PcaTrackProgress = std::function<void(int frame, int frames, const PcaFrameReport&)>;
 
-/// Tracks the observations (thesis ch. 4.2). Throws InvalidArgument for invalid options, an
-/// observation without frames, or a skeleton that shares no keypoint with the observations.
+/// Tracks the observations (thesis ch. 4.2), from the first frame that observes 3 joints of the
+/// model's skeleton (PcaTrackResult::leading_frames). Throws InvalidArgument for invalid options,
+/// an observation without frames or without such a frame, or a skeleton that shares no keypoint
+/// with the observations.
 PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& observations,
                          const PcaTrackerOptions& options, const PcaTrackProgress& progress = {});
 
