@@ -618,17 +618,8 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs,
   PcaTrackProgress shifted;
   if (progress) shifted = [&](int f, int total, const PcaFrameReport& rep) { progress(f + lead, total + lead, rep); };
   PcaTrackResult r = track_pca_all(model, later, ImageCues{silhouettes, stereo, frames}, o, shifted);
-  const int m = r.motion.num_frames();
-  FrameMatrix all(m + lead, r.motion.frames.cols());
-  all.bottomRows(m) = r.motion.frames;
-  for (int f = 0; f < lead; ++f) all.row(f) = r.motion.frames.row(0);
-  r.motion.frames = std::move(all);
-  if (r.coefficients.rows() > 0) {
-    Eigen::MatrixXd x(r.coefficients.rows() + lead, r.coefficients.cols());
-    x.bottomRows(r.coefficients.rows()) = r.coefficients;
-    for (int f = 0; f < lead; ++f) x.row(f) = r.coefficients.row(0);
-    r.coefficients = std::move(x);
-  }
+  priortrack::detail::hold_first_row(&r.motion.frames, lead);
+  priortrack::detail::hold_first_row(&r.coefficients, lead);
   if (!r.phase.empty()) r.phase.insert(r.phase.begin(), static_cast<size_t>(lead), r.phase.front());
   r.frames.insert(r.frames.begin(), static_cast<size_t>(lead), PcaFrameReport{});
   r.leading_frames = lead;

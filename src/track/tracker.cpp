@@ -1054,17 +1054,8 @@ TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequenc
   if (progress) shifted = [&](int f, int total, const FrameReport& rep) { progress(f + lead, total + lead, rep); };
   TrackResult r = track_with_retry(prior, later, later_cues, options, shifted);
   // Prepend the held frames.
-  const int m = r.motion.num_frames();
-  FrameMatrix all(m + lead, r.motion.frames.cols());
-  all.bottomRows(m) = r.motion.frames;
-  for (int f = 0; f < lead; ++f) all.row(f) = r.motion.frames.row(0);
-  r.motion.frames = std::move(all);
-  if (r.latent.rows() > 0) {
-    Eigen::MatrixXd latent(r.latent.rows() + lead, r.latent.cols());
-    latent.bottomRows(r.latent.rows()) = r.latent;
-    for (int f = 0; f < lead; ++f) latent.row(f) = r.latent.row(0);
-    r.latent = std::move(latent);
-  }
+  detail::hold_first_row(&r.motion.frames, lead);
+  detail::hold_first_row(&r.latent, lead);
   std::vector<FrameReport> reports(static_cast<size_t>(lead));
   for (FrameReport& f : reports) f.tracked = false;
   reports.insert(reports.end(), r.frames.begin(), r.frames.end());

@@ -41,4 +41,15 @@ std::vector<Sequence> drop_leading_frames(std::span<const Sequence> sequences, i
   return out;
 }
 
+/// `rows` with `lead` copies of its first row in front (the held frames of a track that began at
+/// frame `lead`); an empty matrix stays empty.
+template <class Matrix>
+void hold_first_row(Matrix* rows, int lead) {
+  if (rows->rows() == 0 || lead <= 0) return;
+  Matrix out(rows->rows() + lead, rows->cols());
+  out.bottomRows(rows->rows()) = *rows;
+  for (int f = 0; f < lead; ++f) out.row(f) = rows->row(0);
+  *rows = std::move(out);
+}
+
 }  // namespace priortrack::detail
