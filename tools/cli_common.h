@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -46,6 +47,26 @@ inline Eigen::Vector3d parse_xyz(const std::string& text, const std::string& opt
       !std::isfinite(z))
     throw InvalidArgument(option + ": expected X,Y,Z " + what + ", found '" + text + "'");
   return {x, y, z};
+}
+
+/// "A,B,..." as numbers: every item a whole finite number (no empty item, no trailing text), else nullopt.
+inline std::optional<std::vector<double>> parse_number_list(const std::string& text) {
+  std::vector<double> values;
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, comma - start);
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+    if (used != item.size() || !std::isfinite(x)) return std::nullopt;
+    values.push_back(x);
+    start = comma + 1;
+  }
+  return values;
 }
 
 /// Prints a progress line to stderr (long runs), flushing so it appears at once.

@@ -1,6 +1,5 @@
 // priortrack cycles FILE [--asf SKEL] [--json] [--key-frames k0,k1,...] — detected gait cycles.
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "cli_common.h"
 #include "command_registry.h"
@@ -18,26 +17,17 @@ struct CyclesOptions {
   MotionInputOptions input;
 };
 
-std::vector<double> parse_keys(const std::string& text) {
-  std::vector<double> keys;
-  std::stringstream ss(text);
-  for (std::string part; std::getline(ss, part, ',');) {
-    try {
-      size_t used = 0;
-      keys.push_back(std::stod(part, &used));
-      if (used != part.size()) throw std::invalid_argument(part);
-    } catch (const std::exception&) {
-      throw InvalidArgument("--key-frames: expected comma-separated frame numbers, found '" + part + "'");
-    }
-  }
-  return keys;
+std::vector<double> key_frames(const std::string& text) {
+  const std::optional<std::vector<double>> keys = cli::parse_number_list(text);
+  if (!keys) throw InvalidArgument("--key-frames: expected comma-separated frame numbers, found '" + text + "'");
+  return *keys;
 }
 
 void run_cycles(const CyclesOptions& o) {
   const Motion m = o.input.load(o.file);
   CycleDetection d;
   if (!o.key_frames.empty()) {
-    d.cycles = cycles_from_key_frames(parse_keys(o.key_frames), m.num_frames());
+    d.cycles = cycles_from_key_frames(key_frames(o.key_frames), m.num_frames());
     d.event_definition = "given key frames";
     d.confidence = 1.0;
     d.end_frame = m.num_frames();

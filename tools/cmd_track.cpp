@@ -307,26 +307,12 @@ void add_track(CLI::App& app) {
            a.sigma_e = 0.0;
            a.sigma_e_per_view.clear();
            if (v == "auto") return;
-           std::vector<double> values;
-           std::size_t start = 0;
-           while (start <= v.size()) {
-             const std::size_t comma = std::min(v.find(',', start), v.size());
-             const std::string item = v.substr(start, comma - start);
-             std::size_t used = 0;
-             double x = 0;
-             try {
-               x = std::stod(item, &used);
-             } catch (const std::exception&) {
-               used = 0;
-             }
-             if (item.empty() || used != item.size() || !(x > 0) || !std::isfinite(x))
-               throw CLI::ValidationError("--sigma-e", "expected a positive number of pixels, one per --obs separated by "
-                                                       "commas, or 'auto', found '" + v + "'");
-             values.push_back(x);
-             start = comma + 1;
-           }
-           if (values.size() == 1) a.sigma_e = values.front();
-           else a.sigma_e_per_view = values;
+           const std::optional<std::vector<double>> values = cli::parse_number_list(v);
+           if (!values || !std::all_of(values->begin(), values->end(), [](double x) { return x > 0; }))
+             throw CLI::ValidationError("--sigma-e", "expected a positive number of pixels, one per --obs separated by "
+                                                     "commas, or 'auto', found '" + v + "'");
+           if (values->size() == 1) a.sigma_e = values->front();
+           else a.sigma_e_per_view = *values;
          },
          "image noise, px: one value, one per --obs (A,B,...: each camera's own), or 'auto' (default: estimated "
          "from the observations and a first pass, per view with several; thesis: 3 or 10)")

@@ -597,37 +597,6 @@ PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs,
 
 namespace {
 PcaTrackResult track_pca_all(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,
-                             const PcaTrackerOptions& o, const PcaTrackProgress& progress);
-}  // namespace
-
-PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,
-                         const PcaTrackerOptions& o, const PcaTrackProgress& progress) {
-  // A person who is not in the picture yet: track from the first frame that sees 3 of their
-  // joints (the cues shortened alike); the frames before hold that frame's state.
-  obs.validate();
-  const int lead = priortrack::detail::leading_unobserved_frames(model.skeleton(), std::span<const ObservationSequence>(&obs, 1));
-  if (lead == 0) return track_pca_all(model, obs, cues, o, progress);
-  const int n = obs.num_frames();
-  if (lead >= n)
-    throw InvalidArgument("PCA tracking: " + (obs.source.empty() ? std::string("(in memory)") : obs.source) + ": no frame of the " +
-                          std::to_string(n) + " has 3 observed joints of the model's skeleton; cannot place the body");
-  const ObservationSequence later = priortrack::detail::drop_leading_frames(obs, lead);
-  const std::vector<SilhouetteSequence> silhouettes = priortrack::detail::drop_leading_frames(cues.silhouettes, lead);
-  const std::vector<StereoSequence> stereo = priortrack::detail::drop_leading_frames(cues.stereo, lead);
-  const std::vector<GreyFrames> frames = priortrack::detail::drop_leading_frames(cues.frames, lead);
-  PcaTrackProgress shifted;
-  if (progress) shifted = [&](int f, int total, const PcaFrameReport& rep) { progress(f + lead, total + lead, rep); };
-  PcaTrackResult r = track_pca_all(model, later, ImageCues{silhouettes, stereo, frames}, o, shifted);
-  priortrack::detail::hold_first_row(&r.motion.frames, lead);
-  priortrack::detail::hold_first_row(&r.coefficients, lead);
-  if (!r.phase.empty()) r.phase.insert(r.phase.begin(), static_cast<size_t>(lead), r.phase.front());
-  r.frames.insert(r.frames.begin(), static_cast<size_t>(lead), PcaFrameReport{});
-  r.leading_frames = lead;
-  return r;
-}
-
-namespace {
-PcaTrackResult track_pca_all(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,
                              const PcaTrackerOptions& o, const PcaTrackProgress& progress) {
   for (const StereoSequence& c : cues.stereo) check_stereo_clouds(c, obs);
   if (cues.silhouettes.size() > 1 || cues.frames.size() > 1)
@@ -668,6 +637,30 @@ PcaTrackResult track_pca_all(const MotionPca& model, const ObservationSequence& 
   return r;
 }
 }  // namespace
+
+PcaTrackResult track_pca(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,
+                         const PcaTrackerOptions& o, const PcaTrackProgress& progress) {
+  // A person who is not in the picture yet: track from the first frame that sees 3 of their
+  // joints (the cues shortened alike); the frames before hold that frame's state.
+  obs.validate();
+  const int lead = priortrack::detail::leading_unobserved_frames(model.skeleton(), std::span<const ObservationSequence>(&obs, 1));
+  if (lead == 0) return track_pca_all(model, obs, cues, o, progress);
+  const int n = obs.num_frames();
+  if (lead >= n)
+    throw InvalidArgument("PCA tracking: " + (obs.source.empty() ? std::string("(in memory)") : obs.source) + ": no frame of the " +
+                          std::to_string(n) + " has 3 observed joints of the model's skeleton; cannot place the body");
+  const ObservationSequence later = priortrack::detail::drop_leading_frames(obs, lead);
+  const priortrack::detail::LaterCues later_cues = priortrack::detail::drop_leading_frames(cues, lead);
+  PcaTrackProgress shifted;
+  if (progress) shifted = [&](int f, int total, const PcaFrameReport& rep) { progress(f + lead, total + lead, rep); };
+  PcaTrackResult r = track_pca_all(model, later, later_cues.cues(), o, shifted);
+  priortrack::detail::hold_first_row(&r.motion.frames, lead);
+  priortrack::detail::hold_first_row(&r.coefficients, lead);
+  if (!r.phase.empty()) r.phase.insert(r.phase.begin(), static_cast<size_t>(lead), r.phase.front());
+  r.frames.insert(r.frames.begin(), static_cast<size_t>(lead), PcaFrameReport{});
+  r.leading_frames = lead;
+  return r;
+}
 
 namespace {
 PcaTrackResult track_pca_pass(const MotionPca& model, const ObservationSequence& obs, const ImageCues& cues,

@@ -1021,50 +1021,7 @@ double mean_track_reprojection(const TrackResult& r) {
     if (f.observed > 0 && !f.failed && std::isfinite(f.reprojection_px)) sum += f.reprojection_px, ++n;
   return n ? sum / n : std::numeric_limits<double>::infinity();
 }
-}  // namespace
 
-namespace {
-TrackResult track_with_retry(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
-                             const TrackerOptions& options, const TrackProgress& progress);
-
-}  // namespace
-
-TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
-                  const TrackerOptions& options, const TrackProgress& progress) {
-  // A person who is not in the picture yet: track from the first frame that sees enough of them
-  // (every view and cue shortened alike); the frames before hold that frame's state.
-  prior.validate();
-  detail::validate_views(views, "track");  // before counting: same frames in every view
-  const int lead = options.initial_motion ? 0 : detail::leading_unobserved_frames(prior.skeleton(), views);
-  if (lead == 0) return track_with_retry(prior, views, cues, options, progress);
-  const int n = views.front().num_frames();
-  if (lead >= n) {
-    std::string files;
-    for (const ObservationSequence& o : views) files += (files.empty() ? "" : ", ") + (o.source.empty() ? "(in memory)" : o.source);
-    throw InvalidArgument("track: " + files + ": no frame of the " + std::to_string(n) +
-                          " has 3 observed joints of the tracked skeleton (the automatic initialisation needs 3)");
-  }
-  std::vector<ObservationSequence> later;
-  for (const ObservationSequence& o : views) later.push_back(detail::drop_leading_frames(o, lead));
-  const std::vector<SilhouetteSequence> silhouettes = detail::drop_leading_frames(cues.silhouettes, lead);
-  const std::vector<StereoSequence> stereo = detail::drop_leading_frames(cues.stereo, lead);
-  const std::vector<GreyFrames> frames = detail::drop_leading_frames(cues.frames, lead);
-  ImageCues later_cues{silhouettes, stereo, frames};
-  TrackProgress shifted;
-  if (progress) shifted = [&](int f, int total, const FrameReport& rep) { progress(f + lead, total + lead, rep); };
-  TrackResult r = track_with_retry(prior, later, later_cues, options, shifted);
-  // Prepend the held frames.
-  detail::hold_first_row(&r.motion.frames, lead);
-  detail::hold_first_row(&r.latent, lead);
-  std::vector<FrameReport> reports(static_cast<size_t>(lead));
-  for (FrameReport& f : reports) f.tracked = false;
-  reports.insert(reports.end(), r.frames.begin(), r.frames.end());
-  r.frames = std::move(reports);
-  r.leading_frames = lead;
-  return r;
-}
-
-namespace {
 TrackResult track_with_retry(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
                              const TrackerOptions& options, const TrackProgress& progress) {
   TrackResult r = track_single_run(prior, views, cues, options, progress);
@@ -1088,6 +1045,38 @@ TrackResult track_with_retry(const TrackingPrior& prior, std::span<const Observa
   return out;
 }
 }  // namespace
+
+TrackResult track(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,
+                  const TrackerOptions& options, const TrackProgress& progress) {
+  // A person who is not in the picture yet: track from the first frame that sees enough of them
+  // (every view and cue shortened alike); the frames before hold that frame's state.
+  prior.validate();
+  detail::validate_views(views, "track");  // before counting: same frames in every view
+  const int lead = options.initial_motion ? 0 : detail::leading_unobserved_frames(prior.skeleton(), views);
+  if (lead == 0) return track_with_retry(prior, views, cues, options, progress);
+  const int n = views.front().num_frames();
+  if (lead >= n) {
+    std::string files;
+    for (const ObservationSequence& o : views) files += (files.empty() ? "" : ", ") + (o.source.empty() ? "(in memory)" : o.source);
+    throw InvalidArgument("track: " + files + ": no frame of the " + std::to_string(n) +
+                          " has 3 observed joints of the tracked skeleton (the automatic initialisation needs 3)");
+  }
+  std::vector<ObservationSequence> later;
+  for (const ObservationSequence& o : views) later.push_back(detail::drop_leading_frames(o, lead));
+  const detail::LaterCues later_cues = detail::drop_leading_frames(cues, lead);
+  TrackProgress shifted;
+  if (progress) shifted = [&](int f, int total, const FrameReport& rep) { progress(f + lead, total + lead, rep); };
+  TrackResult r = track_with_retry(prior, later, later_cues.cues(), options, shifted);
+  // Prepend the held frames.
+  detail::hold_first_row(&r.motion.frames, lead);
+  detail::hold_first_row(&r.latent, lead);
+  std::vector<FrameReport> reports(static_cast<size_t>(lead));
+  for (FrameReport& f : reports) f.tracked = false;
+  reports.insert(reports.end(), r.frames.begin(), r.frames.end());
+  r.frames = std::move(reports);
+  r.leading_frames = lead;
+  return r;
+}
 
 namespace {
 TrackResult track_single_run(const TrackingPrior& prior, std::span<const ObservationSequence> views, const ImageCues& cues,

@@ -1,6 +1,7 @@
 // The multi-view checks of the track area (views.h).
 #include "views.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "priortrack/core/error.h"
@@ -63,6 +64,20 @@ ObservationSequence drop_leading_frames(const ObservationSequence& o, int lead) 
   if (o.clean_u) out.clean_u = o.clean_u->bottomRows(rows);
   if (o.clean_v) out.clean_v = o.clean_v->bottomRows(rows);
   return out;
+}
+
+namespace {
+template <class Sequence>
+std::vector<Sequence> drop_leading(std::span<const Sequence> sequences, int lead) {
+  std::vector<Sequence> out(sequences.begin(), sequences.end());
+  for (Sequence& s : out)
+    s.frames.erase(s.frames.begin(), s.frames.begin() + std::min<std::ptrdiff_t>(lead, static_cast<std::ptrdiff_t>(s.frames.size())));
+  return out;
+}
+}  // namespace
+
+LaterCues drop_leading_frames(const ImageCues& cues, int lead) {
+  return {drop_leading(cues.silhouettes, lead), drop_leading(cues.stereo, lead), drop_leading(cues.frames, lead)};
 }
 
 }  // namespace priortrack::detail

@@ -1,15 +1,17 @@
 // src/track/views.h — the checks every multi-view entry point of the track area makes
-// (track(prior, views, ...), triangulate()), and the world's up axis that the root terms use (the
-// PCA tracker's too). Private to the library (src/track, src/pca).
+// (track(prior, views, ...), triangulate()), the world's up axis that the root terms use (the
+// PCA tracker's too), and what both trackers need to start at the first frame that sees the
+// person (leading_unobserved_frames, the views and cues from there on, the held rows before it).
+// Private to the library (src/track, src/pca).
 #pragma once
 
-#include <algorithm>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "priortrack/body/skeleton.h"
 #include "priortrack/track/observations.h"
+#include "priortrack/track/tracker.h"
 
 namespace priortrack::detail {
 
@@ -31,15 +33,14 @@ int leading_unobserved_frames(const Skeleton& skeleton, std::span<const Observat
 /// The observations from frame `lead` on (0 <= lead <= frames).
 ObservationSequence drop_leading_frames(const ObservationSequence& observations, int lead);
 
-/// Per-frame cue sequences (silhouettes, stereo clouds, video frames: a `frames` vector each)
-/// from frame `lead` on.
-template <class Sequence>
-std::vector<Sequence> drop_leading_frames(std::span<const Sequence> sequences, int lead) {
-  std::vector<Sequence> out(sequences.begin(), sequences.end());
-  for (Sequence& s : out)
-    s.frames.erase(s.frames.begin(), s.frames.begin() + std::min<std::ptrdiff_t>(lead, static_cast<std::ptrdiff_t>(s.frames.size())));
-  return out;
-}
+/// The image cues from frame `lead` on, with the sequences they point into.
+struct LaterCues {
+  std::vector<SilhouetteSequence> silhouettes;
+  std::vector<StereoSequence> stereo;
+  std::vector<GreyFrames> frames;
+  ImageCues cues() const { return {silhouettes, stereo, frames}; }
+};
+LaterCues drop_leading_frames(const ImageCues& cues, int lead);
 
 /// `rows` with `lead` copies of its first row in front (the held frames of a track that began at
 /// frame `lead`); an empty matrix stays empty.
