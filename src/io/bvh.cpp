@@ -1,5 +1,6 @@
 #include "priortrack/io/bvh.h"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <unordered_map>
@@ -77,6 +78,7 @@ class BvhParser {
     m.source = source_;
     m.skeleton = std::move(skeleton);
     parse_motion(&m);
+    absolute_translations_to_offsets(&m);
     return m;
   }
 
@@ -339,6 +341,31 @@ class BvhParser {
            std::to_string(frames));
     }
     m->frames = Eigen::Map<const FrameMatrix>(data.data(), static_cast<Eigen::Index>(frames), static_cast<Eigen::Index>(ndofs));
+  }
+
+  // Position channels on a joint below the root are read as translations added to OFFSET
+  // (three.js, this project's writer). Some exporters (Axis Neuron, Blender-style readers) store
+  // the joint's whole local translation in them instead, so that the values sit at the OFFSET in
+  // every frame: added, every such bone would come out twice its length. A joint whose position
+  // channels average within a quarter of its OFFSET's length of the OFFSET itself (a bone near
+  // twice its rest length is no body) is read that way: the OFFSET is subtracted from its values.
+  static void absolute_translations_to_offsets(Motion* m) {
+    const Eigen::Index n = m->frames.rows();
+    if (n == 0) return;
+    for (const Joint& j : m->skeleton.joints()) {
+      if (j.parent < 0 || j.is_end_site) continue;
+      std::array<int, 3> dof{-1, -1, -1};
+      for (int c = 0; c < j.num_dofs(); ++c) {
+        const Channel ch = j.channels[static_cast<size_t>(c)];
+        if (!is_rotation(ch)) dof[static_cast<size_t>(channel_axis(ch))] = j.first_dof + c;
+      }
+      if (dof[0] < 0 || dof[1] < 0 || dof[2] < 0) continue;
+      const double length = j.offset.norm();
+      if (!(length > 1e-9)) continue;
+      Eigen::Vector3d mean(m->frames.col(dof[0]).mean(), m->frames.col(dof[1]).mean(), m->frames.col(dof[2]).mean());
+      if ((mean - j.offset).norm() >= 0.25 * length) continue;
+      for (int a = 0; a < 3; ++a) m->frames.col(dof[static_cast<size_t>(a)]).array() -= j.offset[a];
+    }
   }
 
   LineReader reader_;

@@ -111,6 +111,36 @@ TEST(BvhReader, ForwardKinematicsFollowsChannelOrder) {
   EXPECT_EQ(m.skeleton.joint(2).name, "arm_end");
 }
 
+// Six channels on every joint, the position values holding the joint's whole local translation
+// (Axis Neuron style: about the OFFSET in every frame) are read as that translation, so the
+// bones keep their lengths; small position values on a joint still add to its OFFSET.
+TEST(BvhReader, PositionChannelsThatHoldTheWholeTranslationAreNotAddedTwice) {
+  const auto file = [](const std::string& arm_channels, const std::string& arm_values, const std::string& arm_values_1) {
+    return "HIERARCHY\nROOT base\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+           " JOINT arm\n {\n  OFFSET 10 4 0\n  CHANNELS " + arm_channels + "\n  End Site\n  {\n   OFFSET 0 5 0\n  }\n }\n}\n"
+           "MOTION\nFrames: 2\nFrame Time: 0.1\n1 2 3 30 -40 50 " + arm_values + "\n1 2 3 20 10 -5 " + arm_values_1 + "\n";
+  };
+  const Motion three = parse_bvh(file("3 Zrotation Xrotation Yrotation", "10 20 -60", "5 6 7"), "three.bvh", {.length_unit_mm = 10.0});
+  const Motion six = parse_bvh(file("6 Xposition Yposition Zposition Zrotation Xrotation Yrotation", "9.8 4.1 -0.1 10 20 -60",
+                                    "10.2 3.9 0.1 5 6 7"),
+                               "six.bvh", {.length_unit_mm = 10.0});
+  const Kinematics k3(three.skeleton), k6(six.skeleton);
+  for (int f = 0; f < 2; ++f) {
+    const Eigen::Matrix3Xd p3 = k3.positions(three.frame(f)), p6 = k6.positions(six.frame(f));
+    // The six-channel file's translations differ from the OFFSET by up to 2 mm: the arm moves by that.
+    EXPECT_LT((p6.col(1) - p3.col(1)).norm(), 3.0) << "frame " << f << ": " << p6.col(1).transpose() << " vs " << p3.col(1).transpose();
+    EXPECT_NEAR((p6.col(1) - p6.col(0)).norm(), (p3.col(1) - p3.col(0)).norm(), 3.0) << "frame " << f;
+  }
+  // A small translation (0.5 units against an OFFSET of 10.8) is still added to the OFFSET.
+  const Motion small = parse_bvh(file("6 Xposition Yposition Zposition Zrotation Xrotation Yrotation", "0.5 0 0 10 20 -60",
+                                      "0.5 0 0 5 6 7"),
+                                 "small.bvh", {.length_unit_mm = 10.0});
+  const Eigen::Matrix3Xd ps = Kinematics(small.skeleton).positions(small.frame(0));
+  const Eigen::Matrix3Xd p3 = k3.positions(three.frame(0));
+  EXPECT_GT((ps.col(1) - p3.col(1)).norm(), 4.0);
+  EXPECT_NEAR(small.frames(0, small.skeleton.find_dof("arm.Xposition")), 5.0, 1e-12);
+}
+
 TEST(BvhReader, EndSiteNamesNeverCollide) {
   const std::string text =
       "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 0\n JOINT b\n {\n  OFFSET 0 1 0\n  CHANNELS 1 Zrotation\n  End Site\n  {\n"

@@ -9,7 +9,11 @@
 //
 //   parent_T_joint = Translate(OFFSET + t) * R_c1 * R_c2 * R_c3,
 //
-// the body/skeleton.h convention with identity dof_frame. Position channels add to OFFSET.
+// the body/skeleton.h convention with identity dof_frame. Position channels add to OFFSET, except
+// on a joint below the root whose position values average within 25 % of its OFFSET's length of
+// the OFFSET (exporters that store the whole local translation there, e.g. Axis Neuron's six
+// channels per joint): those values are read as the translation itself (OFFSET subtracted), so
+// the bones keep their rest lengths.
 //
 // Reads any channel order per joint, any channel count on any joint (3 or 6 usually), End Site
 // (a joint named "<parent>_end", as for ASF leaf bones; "<parent>_end2"... if that name is
