@@ -264,6 +264,7 @@ Classified classify(std::string_view name) {
                          contains(core, "thumb") || contains(core, "finger");
   if (sided) {
     if (contains(core, "toe") && !fingerish) set(Part::Toe, contains(core, "base") || core == "toes" ? 0 : 1);
+    else if (core == "ball") set(Part::Toe, 0);  // Unreal "ball_l": the ball of the foot
     else if (contains(core, "ankle")) set(Part::Ankle, 0);
     else if (contains(core, "foot") && !fingerish) set(Part::Ankle, core == "foot" ? 0 : 1);
     else if (contains(core, "knee")) set(Part::Knee, 0);
@@ -353,7 +354,9 @@ SkeletonKeypoints resolve_generic(const Skeleton& s) {
     const int hip = pick(s, cls, Part::Hip, side, -1);
     const int knee = pick(s, cls, Part::Knee, side, hip);
     const int ankle = pick(s, cls, Part::Ankle, side, knee);
-    const int toe = pick(s, cls, Part::Toe, side, ankle);
+    int toe = pick(s, cls, Part::Toe, side, ankle);
+    // SMPL names its toes "L_Foot", below "L_Ankle": a second foot joint under the ankle is the toe.
+    if (toe < 0 && ankle >= 0) toe = pick(s, cls, Part::Ankle, side, ankle);
     const int shoulder = pick(s, cls, Part::Shoulder, side, -1);
     const int elbow = pick(s, cls, Part::Elbow, side, shoulder);
     const int wrist = pick(s, cls, Part::Wrist, side, elbow);

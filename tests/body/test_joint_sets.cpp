@@ -190,6 +190,44 @@ Skeleton blender() {
                            {"shin.R", "thigh.R"},       {"foot.R", "shin.R"},          {"toe.R", "foot.R"}});
 }
 
+// Unreal Engine mannequin names (side suffix "_l", "ball" for the ball of the foot, twist bones)
+// and SMPL's 24 joints (as in AMASS BVH exports: "L_Foot" is the toes below "L_Ankle",
+// "L_Collar" the clavicle, "L_Shoulder" the shoulder joint).
+Skeleton unreal() {
+  std::vector<Spec> rows = {{"root", ""}, {"pelvis", "root"}, {"spine_01", "pelvis"}, {"spine_02", "spine_01"},
+                            {"spine_03", "spine_02"}, {"neck_01", "spine_03"}, {"head", "neck_01"}};
+  for (const std::string side : {"l", "r"}) {
+    rows.push_back({"clavicle_" + side, "spine_03"});
+    rows.push_back({"upperarm_" + side, "clavicle_" + side});
+    rows.push_back({"upperarm_twist_01_" + side, "upperarm_" + side});
+    rows.push_back({"lowerarm_" + side, "upperarm_" + side});
+    rows.push_back({"hand_" + side, "lowerarm_" + side});
+    rows.push_back({"thigh_" + side, "pelvis"});
+    rows.push_back({"thigh_twist_01_" + side, "thigh_" + side});
+    rows.push_back({"calf_" + side, "thigh_" + side});
+    rows.push_back({"foot_" + side, "calf_" + side});
+    rows.push_back({"ball_" + side, "foot_" + side});
+  }
+  return build("unreal", rows);
+}
+
+Skeleton smpl() {
+  std::vector<Spec> rows = {{"Pelvis", ""}, {"Spine1", "Pelvis"}, {"Spine2", "Spine1"}, {"Spine3", "Spine2"},
+                            {"Neck", "Spine3"}, {"Head", "Neck"}};
+  for (const std::string side : {"L", "R"}) {
+    rows.push_back({side + "_Hip", "Pelvis"});
+    rows.push_back({side + "_Knee", side + "_Hip"});
+    rows.push_back({side + "_Ankle", side + "_Knee"});
+    rows.push_back({side + "_Foot", side + "_Ankle"});
+    rows.push_back({side + "_Collar", "Spine3"});
+    rows.push_back({side + "_Shoulder", side + "_Collar"});
+    rows.push_back({side + "_Elbow", side + "_Shoulder"});
+    rows.push_back({side + "_Wrist", side + "_Elbow"});
+    rows.push_back({side + "_Hand", side + "_Wrist"});
+  }
+  return build("smpl", rows);
+}
+
 std::string joint_name_or_absent(const Skeleton& s, int j) { return j < 0 ? std::string("<absent>") : s.joint(j).name; }
 
 // Expected joint name per common keypoint ("" = absent).
@@ -342,6 +380,16 @@ TEST(JointSets, GenericRulesOnOtherNamings) {
                     {Keypoint::LeftAnkle, "foot.L"},      {Keypoint::RightToe, "toe.R"},   {Keypoint::Chest, "chest"},
                     {Keypoint::LeftShoulder, "upper_arm.L"}, {Keypoint::RightElbow, "forearm.R"},
                     {Keypoint::LeftWrist, "hand.L"},      {Keypoint::Head, "head"}});
+  expect_keypoints(unreal(), SkeletonNaming::Generic,
+                   {{Keypoint::Pelvis, "pelvis"},            {Keypoint::LeftHip, "thigh_l"},      {Keypoint::RightKnee, "calf_r"},
+                    {Keypoint::LeftAnkle, "foot_l"},         {Keypoint::RightToe, "ball_r"},      {Keypoint::Neck, "neck_01"},
+                    {Keypoint::Head, "head"},                {Keypoint::LeftShoulder, "upperarm_l"},
+                    {Keypoint::RightElbow, "lowerarm_r"},    {Keypoint::LeftWrist, "hand_l"},     {Keypoint::Chest, "spine_02"}});
+  expect_keypoints(smpl(), SkeletonNaming::Generic,
+                   {{Keypoint::Pelvis, "Pelvis"},            {Keypoint::LeftHip, "L_Hip"},        {Keypoint::RightKnee, "R_Knee"},
+                    {Keypoint::LeftAnkle, "L_Ankle"},        {Keypoint::RightToe, "R_Foot"},      {Keypoint::Neck, "Neck"},
+                    {Keypoint::Head, "Head"},                {Keypoint::LeftShoulder, "L_Shoulder"},
+                    {Keypoint::RightElbow, "R_Elbow"},       {Keypoint::LeftWrist, "L_Wrist"},    {Keypoint::Chest, "Spine2"}});
 }
 
 TEST(JointSets, GenericRulesAgreeWithKnownTablesOnTheirLimbs) {

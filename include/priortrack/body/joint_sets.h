@@ -35,9 +35,11 @@
 //
 // Skeletons in another naming are matched by a generic rule set: case-insensitive words
 // (left/l/l_/_l, right/r...; thigh/upleg/femur/upperleg, knee/calf/shin/tibia/lowleg/leg,
-// ankle/foot, toe, upperarm/uparm/humerus/arm, elbow/forearm/lowarm/radius, wrist/hand, neck,
+// ankle/foot, toe/ball, upperarm/uparm/humerus/arm, elbow/forearm/lowarm/radius, wrist/hand, neck,
 // head, chest/thorax/spine...), helper bones (twist, share, roll, nub, ik, end) excluded, and
-// hierarchy checks (the knee descends from the hip, the ankle from the knee, ...).
+// hierarchy checks (the knee descends from the hip, the ankle from the knee, ...; a second foot
+// joint below the ankle, SMPL's "L_Foot", is the toe). Tested on Mixamo, 3dsMax Biped, Blender,
+// Unreal mannequin and SMPL names.
 #pragma once
 
 #include <array>
