@@ -35,7 +35,7 @@ ModelContext decode_model_context(const std::string& layout_json, const std::str
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(layout_json);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw ParseError(source, 0, "a model context JSON document", e.what());
   }
   if (j.value("format", std::string()) != "priortrack-model-context")

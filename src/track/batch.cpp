@@ -11,6 +11,7 @@
 
 #include "priortrack/core/atomic_file.h"
 #include "priortrack/core/error.h"
+#include "priortrack/core/json_text.h"
 #include "priortrack/io/motion_file.h"
 #include "priortrack/track/observations.h"
 #include "priortrack/track/prior_file.h"
@@ -45,6 +46,8 @@ BatchManifest read_batch_manifest(const std::filesystem::path& path) {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw ParseError(file, line_of(text, e.byte > 0 ? e.byte - 1 : 0), "a JSON manifest", e.what());
+  } catch (const json::exception& e) {  // a number outside double's range (1e999)
+    throw json_parse_error(text, file, e);
   }
   if (!j.is_object()) throw ParseError(file, 1, "a JSON object with \"sequences\"", j.type_name());
   BatchManifest m;

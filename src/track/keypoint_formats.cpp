@@ -7,6 +7,7 @@
 
 #include "priortrack/core/atomic_file.h"
 #include "priortrack/core/error.h"
+#include "priortrack/core/json_text.h"
 
 namespace priortrack {
 
@@ -53,6 +54,8 @@ nlohmann::json parse_json_file(const std::filesystem::path& path, const std::str
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw ParseError(path.string(), line_of_byte(text, e.byte), what, e.what());
+  } catch (const nlohmann::json::exception& e) {  // a number outside double's range (1e999)
+    throw json_parse_error(text, path.string(), e);
   }
 }
 

@@ -139,5 +139,32 @@ TEST(JsonText, TheCliReportsAnOverflowWithTheFileName) {
   std::filesystem::remove_all(dir);
 }
 
+// The other user-written JSON inputs: OpenPose keypoint files and track-many manifests. A
+// number beyond double used to escape as "unexpected error: [json.exception.out_of_range.406]".
+TEST(JsonText, OpenPoseFilesAndManifestsReportAnOverflowWithTheFileAndLine) {
+  const auto dir = testing::temp_dir("json_errors_more");
+  const auto poses = dir / "poses";
+  std::filesystem::create_directories(poses);
+  std::string keypoints;
+  for (int k = 0; k < 25; ++k) keypoints += std::string(k ? "," : "") + (k == 3 ? "1e999" : "100") + ",200,0.9";
+  std::ofstream(poses / "clip_000000000000_keypoints.json") << "{\"version\": 1.3,\n\"people\": [{\"pose_keypoints_2d\": ["
+                                                              << keypoints << "]}]}\n";
+  const testing::CliResult r = testing::run_cli(
+      {"import-openpose", poses.string(), "--model", "body25", "--fps", "30", "--out", (dir / "obs.json").string()});
+  EXPECT_NE(r.exit_code, 0);
+  const std::string where = (poses / "clip_000000000000_keypoints.json").string() + ":2: expected a number within the range of double";
+  EXPECT_NE(r.err.find(where), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("unexpected error"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "obs.json"));
+
+  const auto manifest = dir / "batch.json";
+  std::ofstream(manifest) << "{\n  \"threads\": 1,\n  \"sigma_e\": -1e999,\n  \"sequences\": []\n}\n";
+  const testing::CliResult m = testing::run_cli({"track-many", manifest.string()});
+  EXPECT_NE(m.exit_code, 0);
+  EXPECT_NE(m.err.find(manifest.string() + ":3: expected a number within the range of double"), std::string::npos) << m.err;
+  EXPECT_EQ(m.err.find("unexpected error"), std::string::npos) << m.err;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace priortrack
