@@ -369,7 +369,7 @@ void add_track(CLI::App& app) {
       ->check(CLI::Range(1, 100000));
   sub->add_option("--keypoint-offsets", o->keypoint_offsets,
                   "with the proportions, also correct where each observed keypoint sits on the body: auto (default: with "
-                  "two or more views), on, off")
+                  "two or more views that see both hips and both shoulders), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
   sub->add_option("--keypoint-offset-sigma", o->keypoint_offset_sigma, "prior sd of each keypoint offset correction, mm (default 25)")
       ->check(CLI::PositiveNumber);

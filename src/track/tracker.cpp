@@ -247,6 +247,13 @@ class Engine {
     return out;
   }
   const costs::BodyModel& body() const { return body_; }
+  /// Per skeleton joint: observed in some frame of some view.
+  std::vector<char> seen_joints() const {
+    std::vector<char> seen(static_cast<size_t>(prior_.skeleton().num_joints()), 0);
+    for (const FrameObservations& fo : all_frame_obs_)
+      for (int j : fo.joints) seen[static_cast<size_t>(j)] = 1;
+    return seen;
+  }
   /// Joints (not the root) of the observed keypoints where detectors and mocap skeletons
   /// disagree across the bone, not along it: the hips, shoulders, neck, head and chest. The
   /// limbs' keypoints (knees, elbows, ankles, wrists, feet) are left out: their placement along
@@ -254,9 +261,7 @@ class Engine {
   /// angles and their limits (measured: with them, a synthetic walk's ankles drifted 35 mm).
   std::vector<int> observed_keypoint_joints() const {
     const Skeleton& skeleton = prior_.skeleton();
-    std::vector<char> seen(static_cast<size_t>(skeleton.num_joints()), 0);
-    for (const FrameObservations& fo : all_frame_obs_)
-      for (int j : fo.joints) seen[static_cast<size_t>(j)] = 1;
+    const std::vector<char> seen = seen_joints();
     std::vector<int> out;
     for (size_t j = 1; j < seen.size(); ++j) {
       if (!seen[j]) continue;
@@ -266,6 +271,22 @@ class Engine {
         out.push_back(static_cast<int>(j));
     }
     return out;
+  }
+  /// Whether the views see the torso's four corners (both hips and both shoulders). Without
+  /// them the offsets of the chest, head and one shoulder trade against the torso's length and
+  /// the global scale: on a synthetic two-view walk with the nine thesis points, whose keypoints
+  /// are the skeleton's own joints, the batch moved the chest keypoint 33 mm down the spine and
+  /// grew the body 4.4 % (root-aligned error 17.6 -> 28.9 mm); with every joint seen the offsets
+  /// stayed harmless (7.8 -> 7.7 mm).
+  bool observes_torso_corners() const {
+    const Skeleton& skeleton = prior_.skeleton();
+    const std::vector<char> seen = seen_joints();
+    const SkeletonKeypoints k = resolve_keypoints(skeleton);
+    for (Keypoint corner : {Keypoint::LeftHip, Keypoint::RightHip, Keypoint::LeftShoulder, Keypoint::RightShoulder}) {
+      const int j = k[corner];
+      if (j < 0 || !seen[static_cast<size_t>(j)]) return false;
+    }
+    return true;
   }
   /// Mean of y_t - mu_Y(x_t) over the tracked frames with observations (Full mode, GP priors):
   /// how the person's poses differ from the prior's manifold on average; empty otherwise.
@@ -1220,7 +1241,8 @@ TrackResult track_single_run(const TrackingPrior& prior, std::span<const Observa
   if (options.estimate_proportions) {
     detail::ProportionFitOptions po = batch_options(calibration);
     costs::BodyModel body = calibration.body();
-    const bool offsets = options.keypoint_offsets > 0 || (options.keypoint_offsets < 0 && views.size() >= 2);
+    const bool offsets = options.keypoint_offsets > 0 ||
+                         (options.keypoint_offsets < 0 && views.size() >= 2 && calibration.observes_torso_corners());
     if (offsets) body.offset_joints = calibration.observed_keypoint_joints();
     const detail::ProportionFitResult fit =
         detail::fit_proportions(body, prior, calibration.states(), calibration.tracked_observations(), po);

@@ -183,12 +183,13 @@ const Walk& walk() {
 }
 
 /// One view per entry of `noise_px` (its Gaussian noise, px per coordinate), on a ring.
-std::vector<ObservationSequence> walk_views(const Walk& w, const std::vector<double>& noise_px) {
+std::vector<ObservationSequence> walk_views(const Walk& w, const std::vector<double>& noise_px,
+                                           const std::string& joints = "all") {
   std::vector<ObservationSequence> views;
   int i = 0;
   for (const PinholeCamera& c : ring(w.centre, 6000, static_cast<int>(noise_px.size()), 600)) {
     SynthOptions so;
-    so.joints = "all";  // every common keypoint: with the `none` prior an unobserved limb is free
+    so.joints = joints;  // by default every common keypoint: with the `none` prior an unobserved limb is free
     so.noise_px = noise_px[static_cast<size_t>(i)];
     so.camera = c;
     so.camera->width = 4000;  // nothing leaves the image: this test is about the views, not the border
@@ -351,6 +352,24 @@ TEST(MultiViewTracking, KeypointOffsetsOfTheDetectorAreLearned) {
   const double r_without = evaluate_motion(observed, without.motion).mpjpe_mm;
   EXPECT_LT(r_with, 0.7 * r_without) << "root aligned: offsets on " << r_with << " mm, off " << r_without << " mm";
   EXPECT_EQ(TrackerOptions{}.keypoint_offsets, -1) << "default: only with several views";
+}
+
+TEST(MultiViewTracking, AutomaticKeypointOffsetsNeedBothHipsAndBothShoulders) {
+  // The nine thesis points (no hips, one shoulder) leave the chest, head and shoulder offsets
+  // free to trade against the torso's length and the global scale: by default (-1) the offsets
+  // are then not estimated, although two views are given; with every keypoint they are.
+  const Walk& w = walk();
+  if (!w.ok) GTEST_SKIP() << "bundled mocap cmu/07 not found: set PRIORTRACK_DATA to the folder holding cmu/";
+  const TrackingPrior none = make_none_prior(w.truth.skeleton, w.truth.frame(0));
+  const TrackerOptions defaults;
+  const TrackResult sparse = track(none, walk_views(w, {1.0, 1.0}, "thesis9"), defaults);
+  ASSERT_TRUE(sparse.motion.frames.allFinite());
+  EXPECT_TRUE(sparse.keypoint_offsets.empty()) << "thesis9, two views: " << sparse.keypoint_offsets.size() << " offsets estimated";
+  const TrackResult full = track(none, walk_views(w, {1.0, 1.0}), defaults);
+  EXPECT_FALSE(full.keypoint_offsets.empty()) << "every keypoint, two views: no offset estimated";
+  TrackerOptions forced = defaults;
+  forced.keypoint_offsets = 1;
+  EXPECT_FALSE(track(none, walk_views(w, {1.0, 1.0}, "thesis9"), forced).keypoint_offsets.empty()) << "forced on";
 }
 
 TEST(MultiViewTracking, ViewsThatDoNotFitAreRefused) {

@@ -157,7 +157,9 @@ struct TrackerOptions : ImageTermOptions {
   /// keypoints' joints sit on the body (a 3D change of the joint's rest offset, mm, in its
   /// parent's frame, prior sd keypoint_offset_sigma_mm): a detector's keypoints (an OpenPose
   /// hip, neck or shoulder) are not a mocap skeleton's joint centres. -1: only with two or more views, where the keypoints
-  /// are pinned in 3D; 0: never; 1: always (one view leaves them to the prior along the depth).
+  /// are pinned in 3D, that see both hips and both shoulders (without the torso's corners the
+  /// chest, head and shoulder offsets trade against the torso's length and the global scale);
+  /// 0: never; 1: always (one view leaves them to the prior along the depth).
   int keypoint_offsets = -1;
   double keypoint_offset_sigma_mm = 25.0;
   /// Refine each view's focal length (fx and fy by one factor a_v, principal point kept) in the
