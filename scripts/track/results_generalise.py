@@ -50,7 +50,8 @@ class Runner:
         obs, truth = self.path(name + ".obs.json"), self.path(name + ".truth.bvh")
         if not os.path.exists(obs):
             camera = [] if "--camera" in extra else ["--auto-camera"]
-            self.run("synth", "--mocap", mocap, *camera, "--joints", "thesis9", "--noise-px", 1, "--seed", 1,
+            seed = [] if "--seed" in extra else ["--seed", 1]
+            self.run("synth", "--mocap", mocap, *camera, "--joints", "thesis9", "--noise-px", 1, *seed,
                      "--out", obs, "--truth-out", truth, *extra)
         return obs, truth
 
@@ -232,6 +233,8 @@ def main():
            "one view sees it only through foreshortening (below the noise), and the track holds neither the person's "
            "value nor the training people's mean. The left-out-subject target (40 mm) is smaller than that spread.", ""]
 
+    second_camera(R, md, rows, cases)
+
     # ---- proportions -------------------------------------------------------------------------
     e35 = rows[O][1]
     md += [f"## Proportions of {O} recovered from the 07 prior's skeleton", "",
@@ -262,6 +265,58 @@ def main():
     os.makedirs(os.path.dirname(args.out), exist_ok=True)
     open(args.out, "w").write("\n".join(md) + "\n")
     print(f"wrote {args.out}")
+
+
+def second_camera_json(camera, centre):
+    """The automatic camera turned 90 degrees about its own image-up axis through `centre` (the
+    person's mean pelvis): the same person seen from the front or back instead of the side."""
+    Rw, t = camera["camera_R_world"], camera["camera_t_world"]
+    C = [-sum(Rw[r][c] * t[r] for r in range(3)) for c in range(3)]  # -R^T t
+    up = [-Rw[1][c] for c in range(3)]  # the image's -y axis in the world
+    def rot(v):  # Rodrigues, 90 degrees about `up`: v cos + (u x v) sin + u (u . v)(1 - cos)
+        cross = [up[1] * v[2] - up[2] * v[1], up[2] * v[0] - up[0] * v[2], up[0] * v[1] - up[1] * v[0]]
+        dot = sum(a * b for a, b in zip(up, v))
+        return [cross[i] + up[i] * dot for i in range(3)]
+    C2 = [centre[i] + d for i, d in enumerate(rot([C[i] - centre[i] for i in range(3)]))]
+    # R2 = R Q^T with Q the rotation: row r of R2 is Q applied to row r of R.
+    R2 = [rot(Rw[r]) for r in range(3)]
+    t2 = [-sum(R2[r][c] * C2[c] for c in range(3)) for r in range(3)]
+    out = dict(camera)
+    out["camera_R_world"], out["camera_t_world"] = R2, t2
+    return out
+
+
+def second_camera(R, md, rows, cases):
+    """Every case tracked again with a second view (the thesis9 points, 1 px noise, another seed)
+    from a camera turned 90 degrees about the person: what depth costs one camera."""
+    md += ["## With a second camera", "",
+           "The same cases with a second view added: the automatic camera turned 90 degrees about the vertical through "
+           "the person's mean pelvis (a front or back view; `synth --camera` with the thesis9 points, 1 px noise, seed 2), "
+           "tracked from both views with the defaults (`track --obs side.json --obs front.json`). Not the issue's "
+           "protocol, which has one camera: it shows what the missing depth costs.", "",
+           "| case | one camera | two cameras | two cameras, world frame | target |", "|---|---|---|---|---|"]
+    by_key = {c[0]: c for c in cases}
+    targets = {"07_11": 20, "35_01": 40}
+    for key, (label, e, *_rest) in rows.items():
+        _, _, prior, _, bkey, mocap, _, _ = by_key[key]
+        obs = json.load(open(R.path(key + ".obs.json")))
+        truth_csv = R.path(key + ".truth.bvh.fk.csv")
+        R.run("fk", R.path(key + ".truth.bvh"), "--out", truth_csv)
+        lines = open(truth_csv).read().splitlines()
+        head = lines[0].split(",")
+        px = head.index("pelvis_x")
+        pel = [[float(x) for x in l.split(",")[px:px + 3]] for l in lines[1:] if l.strip()]
+        centre = [sum(p[i] for p in pel) / len(pel) for i in range(3)]
+        cam2 = R.path(key + "_cam2.camera.json")
+        with open(cam2, "w") as f:
+            json.dump(second_camera_json(obs["camera"], centre), f)
+        obs2, _ = R.synth(key + "_cam2", mocap, ["--camera", cam2, "--seed", 2])
+        out, _ = R.track(key + "_two", prior, R.path(key + ".obs.json"), ["--obs", obs2])
+        e2 = R.evaluate(R.path(key + ".truth.bvh"), out, R.path(key + ".obs.json"))
+        target = targets.get(key, 40 if bkey == "iclone" else None)
+        md.append(f"| {label} | {e['mpjpe_mm']:.1f} | **{e2['mpjpe_mm']:.1f}** | {e2['world_mpjpe_mm']:.0f} | "
+                  f"{'<= %d mm' % target if target else '—'} |")
+    md.append("")
 
 
 def ablations(R, md, rows, cases, walks):

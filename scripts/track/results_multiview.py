@@ -304,7 +304,7 @@ def write_md(rows, peer, robust, frames, log, args):
           "the peer's too), now weighs least (its sigma_e at the sigma_e_max bound), so its reprojection grows while the other three shrink; "
           "the per-view reprojection target (no worse than the triangulation in every view) is " + target_text(rows, peer) + ".",
           "- Defaults: automatic sigma_e (two passes), body proportions (global scale + 9 segments) and, with two or more "
-          "views, keypoint offsets: a 3D correction of where the hip, shoulder, neck, head and chest keypoints sit on the "
+          "views that see both hips and both shoulders (as here), keypoint offsets: a 3D correction of where the hip, shoulder, neck, head and chest keypoints sit on the "
           "skeleton (prior sd 25 mm), estimated with the proportions in the calibration batch. An OpenPose hip is not a "
           "mocap hip centre; the ablation rows show what each adds.",
           "- The DLT rows and the peer's reprojection are the triangulations' own consistency with the detections; the "

@@ -210,9 +210,11 @@ def main():
            "limbs by a few cm; with a = 4 points 2 cm off a limb pull almost nothing.",
            f"* Both views' joints (multi-view tracking): {rows[8]['mpjpe']:.1f} mm (world {rows[8]['world']:.1f}), + stereo "
            f"{rows[9]['mpjpe']:.1f} mm (world {rows[9]['world']:.1f}). Two views already pin the joints in 3D and the clouds do not "
-           "help there; with two views the tracker also estimates the keypoints' offsets on the skeleton (`--keypoint-offsets "
-           f"auto`), which these synthetic joints do not have: with `--keypoint-offsets off` {rows[20]['mpjpe']:.1f} mm "
-           f"(world {rows[20]['world']:.1f}).",
+           "help there. With two views the tracker estimates the keypoints' offsets on the skeleton only when the views see "
+           "both hips and both shoulders (`--keypoint-offsets auto`); the nine thesis points have no hip and one shoulder, "
+           f"so the offsets stay off: with `--keypoint-offsets off` {rows[20]['mpjpe']:.1f} mm (world {rows[20]['world']:.1f}), "
+           "the same track. (Before that rule the offsets were estimated here, and the chest and head offsets traded "
+           "against the torso's length and the body's scale: 35.4 mm, world 21.6.)",
            f"* Walking through the scene, 10 m away (depth resolution Z^2 / (f B) per pixel of disparity is about 8x "
            f"worse than at 4 m): B-GPDM {rows[10]['mpjpe']:.1f} -> {rows[11]['mpjpe']:.1f} mm (world {rows[10]['world']:.1f} -> "
            f"{rows[11]['world']:.1f}), PCA {rows[12]['mpjpe']:.1f} -> {rows[13]['mpjpe']:.1f} mm (world "
