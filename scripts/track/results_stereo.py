@@ -209,8 +209,9 @@ def main():
            "for a small a: the field reaches about r / a outside a metaball of radius r, and the prediction misses the "
            "limbs by a few cm; with a = 4 points 2 cm off a limb pull almost nothing.",
            f"* Both views' joints (multi-view tracking): {rows[8]['mpjpe']:.1f} mm (world {rows[8]['world']:.1f}), + stereo "
-           f"{rows[9]['mpjpe']:.1f} mm (world {rows[9]['world']:.1f}). Two views already pin the joints in 3D and the clouds do not "
-           "help there. With two views the tracker estimates the keypoints' offsets on the skeleton only when the views see "
+           f"{rows[9]['mpjpe']:.1f} mm (world {rows[9]['world']:.1f}): two views already pin the joints in 3D, and the clouds "
+           + ("still lower the root-aligned error" if rows[9]['mpjpe'] < rows[8]['mpjpe'] else "do not help there")
+           + (" but not the world error" if rows[9]['world'] > rows[8]['world'] else "") + ". With two views the tracker estimates the keypoints' offsets on the skeleton only when the views see "
            "both hips and both shoulders (`--keypoint-offsets auto`); the nine thesis points have no hip and one shoulder, "
            f"so the offsets stay off: with `--keypoint-offsets off` {rows[20]['mpjpe']:.1f} mm (world {rows[20]['world']:.1f}), "
            "the same track. (Before that rule the offsets were estimated here, and the chest and head offsets traded "
