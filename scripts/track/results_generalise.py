@@ -297,6 +297,7 @@ def second_camera(R, md, rows, cases):
            "| case | one camera | two cameras | two cameras, world frame | target |", "|---|---|---|---|---|"]
     by_key = {c[0]: c for c in cases}
     targets = {"07_11": 20, "35_01": 40}
+    met, gains = [], []
     for key, (label, e, *_rest) in rows.items():
         _, _, prior, _, bkey, mocap, _, _ = by_key[key]
         obs = json.load(open(R.path(key + ".obs.json")))
@@ -316,7 +317,13 @@ def second_camera(R, md, rows, cases):
         target = targets.get(key, 40 if bkey == "iclone" else None)
         md.append(f"| {label} | {e['mpjpe_mm']:.1f} | **{e2['mpjpe_mm']:.1f}** | {e2['world_mpjpe_mm']:.0f} | "
                   f"{'<= %d mm' % target if target else '—'} |")
-    md.append("")
+        if target:
+            met.append((label, e['mpjpe_mm'] <= target, e2['mpjpe_mm'] <= target))
+        gains.append(e['mpjpe_mm'] - e2['mpjpe_mm'])
+    md += ["", f"One camera meets {sum(m1 for _, m1, _ in met)} of the {len(met)} error targets, two cameras "
+           f"{sum(m2 for _, _, m2 in met)} (missed: {', '.join(l for l, _, m2 in met if not m2) or 'none'}). The second "
+           f"view lowers the root-aligned error by {min(gains):.1f}-{max(gains):.1f} mm with the same priors and defaults: "
+           "most of what separates the one-camera figures from the targets is the depth one camera does not see.", ""]
 
 
 def ablations(R, md, rows, cases, walks):
