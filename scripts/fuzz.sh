@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # scripts/fuzz.sh — builds the libFuzzer targets (fuzz/) with Debian's clang and runs each for a
 # fixed number of executions from the checked-in seed corpus, then writes the executions and
-# crashes of each to docs/results/health.md.
+# crashes of each to docs/results/health.md; then mutates every kind of input file the CLI reads
+# and runs the command that reads it (scripts/fuzz_cli.py, PRIORTRACK_FUZZ_CLI_RUNS runs, default
+# 650, with the CLI of PRIORTRACK_CLI_BUILD, default build).
 #
 #   bash scripts/fuzz.sh [RUNS]          (RUNS: executions per target, default 1000000)
 #
@@ -71,6 +73,18 @@ for t in "${targets[@]}"; do
   rows+=("| \`$t\` | $(seeds "$t" | tr ' ' ',') | ${executed:-0} | ${crashes} | ${cov:-?} | ${corpus} | ${seconds} |")
 done
 
+# One level up: every kind of input file mutated and read by the command that reads it
+# (scripts/fuzz_cli.py), with the CLI of the main build.
+cli_build="${PRIORTRACK_CLI_BUILD:-build}"
+cli_runs="${PRIORTRACK_FUZZ_CLI_RUNS:-650}"
+[[ -x "$cli_build/priortrack" ]] || { cmake -S . -B "$cli_build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null;
+                                      cmake --build "$cli_build" -j"$(nproc)" --target priortrack; }
+source scripts/data_root.sh
+cli_rc=0
+python3 scripts/fuzz_cli.py --build "$cli_build" --runs "$cli_runs" --seed 1 --markdown "$work/cli.md" \
+  --keep "$build/crashes/cli" || cli_rc=$?
+if ((cli_rc != 0)); then status=1; fi
+
 machine="$(nproc) cores, $(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1), $(clang++ --version | head -1)"
 {
   echo "# Code health: fuzzing"
@@ -89,12 +103,25 @@ Findings (each input is kept in fuzz/regressions/):
 - `fuzz_observations`: heap-buffer-overflow in `parse_observations` (src/track/observations.cpp),
   a "clean" frame with fewer entries than joints was indexed past its end. Fixed; regression test
   `JsonText.ShortCleanRowsAreRejectedNotReadPastTheirEnd` (tests/cli/test_json_errors.cpp).
-- `fuzz_model_file`: open. A model file whose payload field is a CBOR text string with invalid
-  UTF-8 and a valid checksum (the kept input gets it from the target's checksum repair) makes `PayloadReader::matrix` (src/gp/payload.cpp) throw
-  nlohmann's type_error.316 while printing the value into its error message
-  (`f.dump()`); the fix is `f.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)`
-  there (src/gp belongs to the GP engineer). Until then this target stops at that input.
+- `fuzz_model_file`: a model file whose payload field is a CBOR text string with invalid UTF-8
+  and a valid checksum made `PayloadReader::matrix` (src/gp/payload.cpp) throw nlohmann's
+  type_error.316 while printing the value into its error message. Fixed (the value is printed
+  with invalid bytes replaced); the input is kept in fuzz/regressions/.
+- CLI (scripts/fuzz_cli.py): a number beyond double (1e999) in an OpenPose keypoint file, a
+  track-many manifest or a clicks file escaped as "unexpected error:
+  [json.exception.out_of_range.406]" naming no file. Fixed (core/json_text.h json_parse_error);
+  regression test `JsonText.OpenPoseFilesAndManifestsReportAnOverflowWithTheFileAndLine`.
 FINDINGS
+  echo
+  echo "## The command line (scripts/fuzz_cli.py)"
+  echo
+  echo "\`python3 scripts/fuzz_cli.py --runs ${cli_runs} --seed 1\`: each kind of input file, made valid"
+  echo "from the bundled data, mutated (truncated; a line deleted, duplicated or swapped; numbers"
+  echo "replaced by nan, inf, 1e999, text or brackets; bytes flipped) and read by the command that"
+  echo "reads it. A failure is an exit code other than 0, 1 or 2, a failure without a message, an"
+  echo "\"unexpected error\" (an exception that names no file) or a timeout."
+  echo
+  cat "$work/cli.md"
 } >"$out"
 echo "fuzz: wrote $out"
 exit "$status"
