@@ -39,10 +39,11 @@ std::size_t find_number_literal(std::string_view text, std::string_view literal)
 
 }  // namespace
 
-ParseError json_parse_error(std::string_view text, const std::string& source, const std::exception& error) {
+ParseError json_parse_error(std::string_view text, const std::string& source, const std::exception& error,
+                            const std::string& what) {
   using nlohmann::json;
   if (const auto* parse = dynamic_cast<const json::parse_error*>(&error))
-    return ParseError(source, line_of_parse_error_byte(text, parse->byte), "valid JSON", parse->what());
+    return ParseError(source, line_of_parse_error_byte(text, parse->byte), what, parse->what());
   if (const auto* range = dynamic_cast<const json::out_of_range*>(&error); range && range->id == 406) {
     // "[json.exception.out_of_range.406] number overflow parsing '1e999'"
     const std::string message = range->what();

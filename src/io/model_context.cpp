@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "priortrack/core/error.h"
+#include "priortrack/core/json_text.h"
 #include "priortrack/io/skeleton_json.h"
 
 namespace priortrack {
@@ -36,7 +37,7 @@ ModelContext decode_model_context(const std::string& layout_json, const std::str
   try {
     j = nlohmann::json::parse(layout_json);
   } catch (const nlohmann::json::exception& e) {
-    throw ParseError(source, 0, "a model context JSON document", e.what());
+    throw json_parse_error(layout_json, source, e, "a model context JSON document");
   }
   if (j.value("format", std::string()) != "priortrack-model-context")
     throw ParseError(source, 0, "a priortrack-model-context document", priortrack::quoted(j.value("format", std::string())));

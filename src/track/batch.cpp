@@ -23,14 +23,6 @@ namespace {
 
 using json = nlohmann::json;
 
-// Line of byte offset `pos` in `text` (1-based).
-int line_of(const std::string& text, std::size_t pos) {
-  int line = 1;
-  for (std::size_t i = 0; i < pos && i < text.size(); ++i)
-    if (text[i] == '\n') ++line;
-  return line;
-}
-
 std::filesystem::path resolve(const std::filesystem::path& base, const std::string& p) {
   const std::filesystem::path path(p);
   return path.is_absolute() ? path : base / path;
@@ -44,10 +36,8 @@ BatchManifest read_batch_manifest(const std::filesystem::path& path) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw ParseError(file, line_of(text, e.byte > 0 ? e.byte - 1 : 0), "a JSON manifest", e.what());
-  } catch (const json::exception& e) {  // a number outside double's range (1e999)
-    throw json_parse_error(text, file, e);
+  } catch (const json::exception& e) {
+    throw json_parse_error(text, file, e, "a JSON manifest");
   }
   if (!j.is_object()) throw ParseError(file, 1, "a JSON object with \"sequences\"", j.type_name());
   BatchManifest m;

@@ -42,20 +42,12 @@ const std::vector<std::string>& coco18_names() {
   return names;
 }
 
-int line_of_byte(const std::string& text, size_t byte) {
-  int line = 1;
-  for (size_t i = 0; i < std::min(byte, text.size()); ++i) line += text[i] == '\n';
-  return line;
-}
-
 nlohmann::json parse_json_file(const std::filesystem::path& path, const std::string& what) {
   const std::string text = read_file(path);
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ParseError(path.string(), line_of_byte(text, e.byte), what, e.what());
-  } catch (const nlohmann::json::exception& e) {  // a number outside double's range (1e999)
-    throw json_parse_error(text, path.string(), e);
+  } catch (const nlohmann::json::exception& e) {
+    throw json_parse_error(text, path.string(), e, what);
   }
 }
 

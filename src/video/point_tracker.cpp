@@ -20,12 +20,8 @@ PointClicks read_point_clicks(const std::filesystem::path& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    int line = 1;
-    for (size_t i = 0; i < std::min<size_t>(e.byte, text.size()); ++i) line += text[i] == '\n';
-    throw ParseError(source, line, "clicks JSON", e.what());
-  } catch (const nlohmann::json::exception& e) {  // a number outside double's range (1e999)
-    throw json_parse_error(text, source, e);
+  } catch (const nlohmann::json::exception& e) {
+    throw json_parse_error(text, source, e, "clicks JSON");
   }
   if (!j.is_object() || !j.contains("points") || !j["points"].is_object())
     throw ParseError(source, 1, "an object with \"points\": {name: [u, v], ...}", priortrack::quoted(j.dump().substr(0, 40)));

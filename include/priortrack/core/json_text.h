@@ -33,8 +33,10 @@ int line_of_parse_error_byte(std::string_view text, std::size_t byte);
 int line_of_key(std::string_view text, std::string_view key);
 
 /// The ParseError of `source` for an exception thrown while parsing or reading the JSON `text`:
-/// nlohmann's parse_error (at its line: "valid JSON"), a number overflow (at the literal's line:
-/// "a number within the range of double"), or any other exception (line 0, its message).
-ParseError json_parse_error(std::string_view text, const std::string& source, const std::exception& error);
+/// nlohmann's parse_error (at its line: "expected `what`", e.g. "OpenPose JSON"), a number
+/// overflow (at the literal's line: "a number within the range of double"), or any other
+/// exception (line 0, its message).
+ParseError json_parse_error(std::string_view text, const std::string& source, const std::exception& error,
+                            const std::string& what = "valid JSON");
 
 }  // namespace priortrack
