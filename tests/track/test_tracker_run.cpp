@@ -136,16 +136,7 @@ TEST(TrackerRun, APersonWhoWalksInIsTrackedFromTheFirstFrameThatSeesThem) {
   EvaluationOptions eo;
   eo.first_frame = lead;
   EXPECT_LT(evaluate_motion(truth, r.motion, eo).mpjpe_mm, 60.0) << "frames " << lead << ".." << n;
-  // Nobody in any frame: an error naming the observations.
-  ObservationSequence empty = obs;
-  empty.source = "empty_obs.json";
-  empty.confidence.setZero();
-  try {
-    track(S.bgpdm, empty, o);
-    FAIL() << "expected InvalidArgument";
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("empty_obs.json: no frame"), std::string::npos) << e.what();
-  }
+  // Nobody in any frame: TrackerRun.RejectsBadInputClearly.
 }
 
 TEST(TrackerRun, FasterObservationsAreInterpolated) {
@@ -256,13 +247,16 @@ TEST(TrackerRun, RejectsBadInputClearly) {
   o.window = 0;
   EXPECT_THROW(track(S.bgpdm, obs, o), InvalidArgument);
   o = TrackerOptions{};
+  // Nobody in any frame: an error naming the observations.
   ObservationSequence none = obs;
+  none.source = "empty_obs.json";
   none.confidence.setZero();
   try {
     track(S.bgpdm, none, o);
     FAIL() << "expected InvalidArgument";
   } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("no frame of the 5 has 3 observed joints"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("empty_obs.json: no frame of the 5 has 3 observed joints"), std::string::npos)
+        << e.what();
   }
   o.mode = TrackMode::MeanPose;
   EXPECT_THROW(track(make_none_prior(S.bgpdm.skeleton()), obs, o), InvalidArgument);
