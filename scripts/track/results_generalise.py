@@ -201,19 +201,13 @@ def main():
     # How far each iClone subject holds its left wrist out from its shoulder (along its hip axis):
     # the person's width, which a side view sees only through foreshortening.
     def wrist_out(bvh):
-        csv = bvh + ".fk.csv"
-        R.run("fk", bvh, "--out", csv)
-        lines = open(csv).read().splitlines()
-        names = [h[:-2] for h in lines[0].split(",")[2::3]]
-        rows_ = [[float(x) for x in l.split(",")[2:]] for l in lines[1:] if l.strip()]
-        col = {n: i for i, n in enumerate(names)}
         tot = 0.0
-        for r in rows_:
-            P = {n: r[3 * i:3 * i + 3] for n, i in col.items()}
+        frames = fk_points(R, bvh)
+        for P in frames:
             ax = [a - b for a, b in zip(P["left_hip"], P["right_hip"])]
             norm = sum(a * a for a in ax) ** 0.5
             tot += sum((w - sh) * a / norm for w, sh, a in zip(P["left_wrist"], P["left_shoulder"], ax))
-        return tot / len(rows_)
+        return tot / len(frames)
     subjects = list(iclone_walks)
     out_truth = {t: wrist_out(R.path(f"iclone_{t}.truth.bvh")) for t in subjects}
     md += ["", "How far the left wrist is held out from the shoulder (mm, along the hip axis, mean over the frames; "
@@ -267,6 +261,21 @@ def main():
     print(f"wrote {args.out}")
 
 
+def fk_points(R, bvh):
+    """`fk` of a BVH, per frame {keypoint: [x, y, z] mm} (read without numpy, which this script's
+    python3 may lack)."""
+    csv = bvh + ".fk.csv"
+    R.run("fk", bvh, "--out", csv)
+    lines = open(csv).read().splitlines()
+    names = [h[:-2] for h in lines[0].split(",")[2::3]]
+    out = []
+    for line in lines[1:]:
+        if line.strip():
+            v = [float(x) for x in line.split(",")[2:]]
+            out.append({n: v[3 * i:3 * i + 3] for i, n in enumerate(names)})
+    return out
+
+
 def second_camera_json(camera, centre):
     """The automatic camera turned 90 degrees about its own image-up axis through `centre` (the
     person's mean pelvis): the same person seen from the front or back instead of the side."""
@@ -301,12 +310,7 @@ def second_camera(R, md, rows, cases):
     for key, (label, e, *_rest) in rows.items():
         _, _, prior, _, bkey, mocap, _, _ = by_key[key]
         obs = json.load(open(R.path(key + ".obs.json")))
-        truth_csv = R.path(key + ".truth.bvh.fk.csv")
-        R.run("fk", R.path(key + ".truth.bvh"), "--out", truth_csv)
-        lines = open(truth_csv).read().splitlines()
-        head = lines[0].split(",")
-        px = head.index("pelvis_x")
-        pel = [[float(x) for x in l.split(",")[px:px + 3]] for l in lines[1:] if l.strip()]
+        pel = [P["pelvis"] for P in fk_points(R, R.path(key + ".truth.bvh"))]
         centre = [sum(p[i] for p in pel) / len(pel) for i in range(3)]
         cam2 = R.path(key + "_cam2.camera.json")
         with open(cam2, "w") as f:

@@ -350,8 +350,7 @@ class BvhParser {
   // channels average within a quarter of its OFFSET's length of the OFFSET itself (a bone near
   // twice its rest length is no body) is read that way: the OFFSET is subtracted from its values.
   static void absolute_translations_to_offsets(Motion* m) {
-    const Eigen::Index n = m->frames.rows();
-    if (n == 0) return;
+    if (m->frames.rows() == 0) return;
     for (const Joint& j : m->skeleton.joints()) {
       if (j.parent < 0 || j.is_end_site) continue;
       std::array<int, 3> dof{-1, -1, -1};
